@@ -1,0 +1,225 @@
+"""Command-line interface: a thin layer over the library.
+
+Each subcommand parses its options, calls one library function and prints the result.
+:class:`~phasefit.errors.PhasefitError` becomes a one-line message on stderr and exit status 2.
+"""
+
+import argparse
+import json
+import math
+import sys
+from pathlib import Path
+
+from . import __version__
+from .errors import PhasefitError
+from .families import FAMILIES, get_family
+from .geometry import QUANTITIES, compute_member
+
+__all__ = ["main"]
+
+_UNITS_NOTE = "all quantities dimensionless; lengths in units of the lattice constant a"
+
+_LABELS = {
+    "omega0": "omega0", "c_over_a": "c/a", "z_a": "Z_A", "x_b": "X_B", "y_c": "Y_C",
+    "y_d": "Y_D", "y_e": "Y_E", "area_piece": "S_p (a = 1)", "sigma": "sigma = S/V^(2/3)",
+    "phi": "phi (second labyrinth)",
+}
+
+
+def _json_float(x):
+    return None if x is None or (isinstance(x, float) and math.isnan(x)) else float(x)
+
+
+def _print_json(obj):
+    print(json.dumps(obj, indent=2))
+
+
+def _cmd_family(args):
+    fam = get_family(args.family)
+    member = compute_member(fam, args.omega0)
+    d = {k: (float(v) if k != "family" else v) for k, v in member.as_dict().items()}
+    if args.json:
+        _print_json(d)
+        return 0
+    print(f"{fam.name} ({fam.lattice}, {fam.space_group}, No. {fam.space_group_number}); "
+          f"phi = volume fraction of the {fam.labyrinths[1]} labyrinth")
+    for k in ("omega0",) + QUANTITIES:
+        print(f"  {_LABELS[k]:<24} {d[k]:.12g}")
+    print(f"  ({_UNITS_NOTE})")
+    return 0
+
+
+def _cmd_table(args):
+    from .tables import load_table
+
+    fam = get_family(args.family)
+    frame = load_table(fam).to_frame()
+    if args.csv:
+        frame.to_csv(sys.stdout, index=False, float_format="%.17g")
+    else:
+        print(f"{fam.name} table ({len(frame)} members; {_UNITS_NOTE})")
+        print(frame.to_string(index=False, float_format=lambda v: f"{v:.8f}"))
+    return 0
+
+
+def _cmd_landmarks(args):
+    from .landmarks import landmarks
+
+    fam = get_family(args.family)
+    lm = landmarks(fam)
+    if args.json:
+        _print_json(lm.as_dict())
+        return 0
+    print(f"{fam.name} landmarks ({_UNITS_NOTE})")
+    for name, ext in (("c/a maximum", lm.c_over_a_max), ("sigma local minimum", lm.sigma_min),
+                      ("sigma local maximum", lm.sigma_max)):
+        print(f"  {name:<22} {ext.value:.10f} at omega0 = {ext.omega0:.10f}")
+    print(f"  {'phi = 1/2':<22} at omega0 = {lm.phi_half_omega0:.10f}")
+    return 0
+
+
+def _cmd_omega0(args):
+    from .landmarks import omega0_for_c_over_a
+
+    fam = get_family(args.family)
+    sol = omega0_for_c_over_a(fam, args.c_over_a)
+    if args.json:
+        _print_json({k: _json_float(v) for k, v in sol.items()})
+        return 0
+    print(f"{fam.name} members with c/a = {args.c_over_a:g}:")
+    for side in ("left", "right"):
+        w = sol[side]
+        text = f"{w:.12g}" if w is not None else "none inside the accurate omega0 range"
+        print(f"  {side:<6} branch  omega0 = {text}")
+    return 0
+
+
+def _cmd_tables_build(args):
+    from tqdm import tqdm
+
+    from .tables import DEFAULT_NODES, build_table, table_filename, write_table
+
+    out = Path(args.out) if args.out else _package_data_dir()
+    out.mkdir(parents=True, exist_ok=True)
+    targets = [(key, out / table_filename(key)) for key in FAMILIES]
+    existing = [str(p) for _, p in targets if p.exists()]
+    if existing and not args.force:
+        raise PhasefitError(f"{', '.join(existing)} already exist(s); pass --force to overwrite")
+    for key, path in targets:
+        with tqdm(total=DEFAULT_NODES, desc=f"{FAMILIES[key].name} table", unit="member",
+                  file=sys.stderr, disable=args.quiet) as bar:
+            table = build_table(key, progress=lambda _w: bar.update())
+        write_table(table, path)
+        print(f"wrote {path} ({DEFAULT_NODES} members, estimated max relative error "
+              f"{table.provenance['max_relative_error_estimate']:.1e})")
+    return 0
+
+
+def _package_data_dir():
+    from importlib import resources
+
+    return Path(str(resources.files("phasefit.data")))
+
+
+def _cmd_tables_check(args):
+    from .tables import check_tables
+
+    report = check_tables(samples=args.samples, seed=args.seed)
+    ok = True
+    for key, res in report.items():
+        print(f"{FAMILIES[key].name}: {args.samples} random members, omega0 in "
+              f"[{res['omega0_min']:g}, {res['omega0_max']:g}]; worst relative interpolation "
+              f"error {res['worst_relative_error']:.2e} ({res['worst_column']} at omega0 = "
+              f"{res['worst_omega0']:.6f}); target {res['target']:.0e}")
+        ok &= res["worst_relative_error"] <= res["target"]
+    print("OK" if ok else "FAILED: interpolation error above target")
+    return 0 if ok else 1
+
+
+def _cmd_figures(args):
+    from .figures import write_paper_figures
+
+    for path in write_paper_figures(args.out, overwrite=args.force):
+        print(f"wrote {path}")
+    return 0
+
+
+def _finite_float(text):
+    try:
+        value = float(text)
+    except ValueError:
+        raise argparse.ArgumentTypeError(f"not a number: {text!r}") from None
+    if not math.isfinite(value):
+        raise argparse.ArgumentTypeError(f"not a finite number: {text!r}")
+    return value
+
+
+class _UsageError(Exception):
+    pass
+
+
+class _Parser(argparse.ArgumentParser):
+    """argparse whose errors reach :func:`main` as exceptions (one line, exit status 2)."""
+
+    def error(self, message):
+        raise _UsageError(message)
+
+
+def build_parser():
+    """The argument parser of the ``phasefit`` command."""
+    p = _Parser(prog="phasefit", description="Minimal-surface models of lyotropic "
+                "intermediate phases: the S'-S'' (P4/mmm) and H'-T (P6/mmm) families.")
+    p.add_argument("--version", action="version", version=f"phasefit {__version__}")
+    sub = p.add_subparsers(dest="command", required=True, parser_class=_Parser)
+    fam_help = "family: ss, S'-S'', tetragonal, P4/mmm, 123, ht, H'-T, hexagonal, P6/mmm, 191"
+
+    s = sub.add_parser("family", help="exact geometry of one family member")
+    s.add_argument("family", help=fam_help)
+    s.add_argument("--omega0", type=_finite_float, required=True, help="family parameter in (0, 1)")
+    s.add_argument("--json", action="store_true", help="print one JSON object")
+    s.set_defaults(func=_cmd_family)
+
+    s = sub.add_parser("table", help="print the shipped family table")
+    s.add_argument("family", help=fam_help)
+    s.add_argument("--csv", action="store_true", help="CSV with full precision")
+    s.set_defaults(func=_cmd_table)
+
+    s = sub.add_parser("landmarks", help="c/a maximum, sigma extrema, phi = 1/2")
+    s.add_argument("family", help=fam_help)
+    s.add_argument("--json", action="store_true", help="print one JSON object")
+    s.set_defaults(func=_cmd_landmarks)
+
+    s = sub.add_parser("omega0", help="the two omega0 for a given c/a")
+    s.add_argument("family", help=fam_help)
+    s.add_argument("--c-over-a", type=_finite_float, required=True, dest="c_over_a",
+                   help="cell ratio c/a")
+    s.add_argument("--json", action="store_true", help="print one JSON object")
+    s.set_defaults(func=_cmd_omega0)
+
+    s = sub.add_parser("tables", help="rebuild or check the shipped tables")
+    tsub = s.add_subparsers(dest="tables_command", required=True, parser_class=_Parser)
+    b = tsub.add_parser("build", help="recompute both tables from scratch")
+    b.add_argument("--out", help="write into this folder instead of the package")
+    b.add_argument("--force", action="store_true", help="overwrite existing table files")
+    b.add_argument("--quiet", action="store_true", help="no progress bar")
+    b.set_defaults(func=_cmd_tables_build)
+    c = tsub.add_parser("check", help="compare the splines with exact members")
+    c.add_argument("--samples", type=int, default=200, help="random members per family")
+    c.add_argument("--seed", type=int, default=0, help="random seed")
+    c.set_defaults(func=_cmd_tables_check)
+
+    s = sub.add_parser("figures", help="redraw figures 4-7 of Fogden (1996) as PNG")
+    s.add_argument("--out", required=True, help="output folder")
+    s.add_argument("--force", action="store_true", help="overwrite existing files")
+    s.set_defaults(func=_cmd_figures)
+    return p
+
+
+def main(argv=None) -> int:
+    """Run the ``phasefit`` command with ``argv`` (default: ``sys.argv[1:]``)."""
+    try:
+        args = build_parser().parse_args(argv)
+        return args.func(args)
+    except (PhasefitError, _UsageError) as exc:
+        print(f"phasefit: error: {exc}", file=sys.stderr)
+        return 2

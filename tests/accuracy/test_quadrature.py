@@ -1,0 +1,47 @@
+"""Convergence of the boundary quadrature and agreement with independent routes."""
+
+import numpy as np
+import pytest
+
+from phasefit import QUANTITIES, compute_member
+from phasefit.crosscheck import area_piece_2d
+
+from ..reference_mpmath import reference_member
+
+
+def _values(family, omega0, order):
+    m = compute_member(family, omega0, order=order)
+    return np.array([getattr(m, k) for k in QUANTITIES])
+
+
+@pytest.mark.parametrize("family", ["ss", "ht"])
+@pytest.mark.parametrize("omega0", [1e-4, 0.05, 0.5, 0.95, 0.9999])
+def test_order_doubling_converges(family, omega0):
+    # The error against an order-40 run falls as the order rises, reaching the 1e-10 target
+    # by order 12 and rounding level (< 1e-13) at the default order 20.
+    ref = _values(family, omega0, 40)
+    errors = [np.max(np.abs(_values(family, omega0, q) / ref - 1)) for q in (4, 8, 12, 20)]
+    assert errors[0] > errors[1] > errors[2] or errors[2] < 1e-13
+    assert errors[2] < 1e-10
+    assert errors[3] < 1e-13
+
+
+@pytest.mark.parametrize("n, family, omega0", [(4, "ss", 0.5), (6, "ht", 0.3),
+                                               (4, "ss", 1e-4), (6, "ht", 0.9999)])
+def test_against_40_digit_mpmath(n, family, omega0):
+    # tests/reference_mpmath.py: mpmath tanh-sinh quadrature at 40 digits, no shared code.
+    # Measured agreement: ~1e-15 in the middle, ~3e-12 at the ends of the accurate range
+    # (there the reference itself is limited by its break points). The target is 1e-10.
+    ref = reference_member(n, omega0, dps=40)
+    m = compute_member(family, omega0)
+    for name, value in ref.items():
+        assert abs(getattr(m, name) / value - 1) < 1e-10, name
+
+
+@pytest.mark.parametrize("family", ["ss", "ht"])
+@pytest.mark.parametrize("omega0", [0.01, 0.2, 0.5, 0.8, 0.99])
+def test_boundary_area_equals_2d_area_of_eq_2_9(family, omega0):
+    # Area by the boundary formula (DESIGN.md §6.3) against the 2-D integral of eq. 2.9 with
+    # Cardano roots summed over the three sheets (phasefit.crosscheck). Measured agreement
+    # ~1e-15; 1e-11 allows for the 2-D rule's graded corner cells.
+    assert abs(area_piece_2d(family, omega0) / compute_member(family, omega0).area_piece - 1) < 1e-11

@@ -1,0 +1,11 @@
+"""Layering: the numerical modules do not pull in plotting."""
+
+import subprocess
+import sys
+
+
+def test_geometry_and_tables_do_not_import_matplotlib():
+    code = ("import sys, phasefit, phasefit.tables, phasefit.landmarks; "
+            "print('matplotlib' in sys.modules)")
+    out = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, check=True)
+    assert out.stdout.strip() == "False"
