@@ -1,0 +1,304 @@
+"""Judge measured samples against the S'-S'' and H'-T families.
+
+For each sample and each family with the sample's symmetry:
+
+1. the exact grid posterior of (ω0, k) with a integrated out (:mod:`phasefit.likelihood`);
+2. the goodness of fit: minimum χ² over ω0, a and k (1 degree of freedom: a, c and φ are
+   measured, ω0 and a fitted), p-value from the χ² distribution; **consistent** when
+   p >= threshold (default 0.05), otherwise **inconsistent**, with the reason in words;
+3. emcee sampling of (±ω0, a), walkers started in equal numbers in every mode (branch ×
+   assignment) holding more than 1e-3 of the grid posterior, with stretch moves and
+   mode-jump moves (:class:`phasefit.likelihood.ModeProposal`), run to 50 autocorrelation times;
+   the MCMC mode probabilities and ω0 distribution are compared with the grid's;
+4. the packing dimensions of every posterior sample, summarised by 16/50/84 % quantiles.
+
+Lengths are in nm throughout.
+"""
+
+from dataclasses import dataclass, field
+
+import numpy as np
+
+from .families import get_family
+from .likelihood import MODES, FamilyModel, ModeProposal, Observation
+from .sampler import run_ensemble
+
+__all__ = ["AssessOptions", "FamilyResult", "SampleAssessment", "assess_sample",
+           "assess_family", "VERDICTS"]
+
+VERDICTS = ("consistent", "inconsistent", "not applicable")
+_MODE_MIN_MASS = 1e-3
+
+
+@dataclass(frozen=True)
+class AssessOptions:
+    """Settings of an assessment (the CLI's options map onto these)."""
+
+    threshold: float = 0.05
+    walkers: int = 64
+    tau_multiple: float = 50.0
+    max_steps: int = 20000
+    seed: int = 0
+
+
+@dataclass
+class FamilyResult:
+    """The judgement of one sample under one family (lengths in nm).
+
+    ``as_dict`` gives the JSON contract; the remaining attributes (``draws``, ``grid``)
+    feed the report's tables and plots.
+    """
+
+    family: str
+    verdict: str
+    p_value: float
+    reason: str
+    omega0: dict
+    modes: list
+    p_second_apolar: float
+    c_over_a: float
+    phi_apolar: float
+    sigma: float
+    packing: dict
+    diagnostics: dict
+    best_fit: dict
+    draws: dict = field(repr=False, default=None)
+    chain: np.ndarray = field(repr=False, default=None)
+    grid: object = field(repr=False, default=None)
+
+    def as_dict(self):
+        return {"family": self.family, "verdict": self.verdict, "p_value": self.p_value,
+                "reason": self.reason, "omega0": self.omega0, "modes": self.modes,
+                "p_second_apolar": self.p_second_apolar, "c_over_a": self.c_over_a,
+                "phi_apolar": self.phi_apolar, "sigma": self.sigma, "packing": self.packing,
+                "diagnostics": self.diagnostics, "best_fit": self.best_fit}
+
+
+@dataclass
+class SampleAssessment:
+    """All judgements of one sample."""
+
+    sample: object
+    results: list
+    verdict: str = None
+    reason: str = None
+    log_evidence: dict = None
+
+    @property
+    def bayes_factor_log10(self):
+        """log10 of the Bayes factor S'-S'' : H'-T (both families judged), else None."""
+        if not self.log_evidence or len(self.log_evidence) < 2:
+            return None
+        return float((self.log_evidence["ss"] - self.log_evidence["ht"]) / np.log(10))
+
+    def as_dict(self):
+        s = self.sample
+        d = {"sample": s.sample, "lattice": s.lattice,
+             "measured": {"a": s.a, "a_err": s.a_err, "c": s.c, "c_err": s.c_err,
+                          "ac_corr": s.ac_corr, "phi_apolar": s.phi_apolar,
+                          "phi_err": s.phi_err, "phi_given": s.phi_given}}
+        if self.verdict is not None:
+            d["verdict"], d["reason"] = self.verdict, self.reason
+        d["results"] = [r.as_dict() for r in self.results]
+        lg = self.bayes_factor_log10
+        if lg is not None:
+            d["bayes_factor_ss_ht"] = 10.0 ** lg if abs(lg) < 300 else None
+            d["log10_bayes_factor_ss_ht"] = lg
+        return d
+
+
+def _quantiles(values, unit):
+    q16, q50, q84 = np.percentile(values, [16, 50, 84])
+    return {"median": float(q50), "q16": float(q16), "q84": float(q84), "unit": unit}
+
+
+def _observation(sample):
+    return Observation(a=sample.a, a_err=sample.a_err, c=sample.c, c_err=sample.c_err,
+                       ac_corr=sample.ac_corr, phi_apolar=sample.phi_apolar,
+                       phi_err=sample.phi_err)
+
+
+def _reason(model, fit, threshold, name):
+    r, r_err = model.obs.c_over_a
+    p = fit["p_value"]
+    stats = f"best-fit chi2 = {fit['chi2']:.2f} (1 d.o.f.), p = {p:.3g}"
+    if p >= threshold:
+        return f"a {name} member fits a, c and phi_apolar together: {stats} >= {threshold:g}"
+    excess = (r - model.c_over_a_max) / r_err
+    if excess > 2:
+        return (f"measured c/a = {r:.4f} +/- {r_err:.4f} exceeds the {name} maximum "
+                f"{model.c_over_a_max:.4f} by {excess:.1f} standard errors: no {name} minimal "
+                f"surface is this elongated ({stats})")
+    part = "phi_apolar" if fit["chi2_phi"] > fit["chi2_lattice"] else "c/a"
+    return (f"no {name} member matches c/a and phi_apolar together: {stats} < {threshold:g}; "
+            f"the misfit is mostly in {part} (chi2 {fit['chi2_lattice']:.2f} from a and c, "
+            f"{fit['chi2_phi']:.2f} from phi)")
+
+
+def _occupied_modes(probs):
+    return [m for m in MODES if probs[m] > _MODE_MIN_MASS] or [max(probs, key=probs.get)]
+
+
+def _initial_walkers(model, grid, modes, walkers, rng):
+    counts = np.full(len(modes), walkers // len(modes))
+    counts[: walkers - counts.sum()] += 1
+    rows = []
+    for mode, count in zip(modes, counts):
+        omega0 = grid.sample(mode, count, rng)
+        mean, sd = model.conditional_a(omega0)
+        a = np.clip(mean + sd * rng.standard_normal(count), model.a_min, model.a_max)
+        sign = 1.0 if mode[1] == "second" else -1.0
+        rows.append(np.column_stack([sign * omega0, a]))
+    return np.vstack(rows)
+
+
+def _packing(family, omega0, a, k, model, sample):
+    fam = get_family(family)
+    ratio = model.c_over_a(omega0)
+    c = a * ratio
+    volume = a * a * c * (1.0 if fam.n == 4 else np.sqrt(3.0) / 2.0)
+    area = model.sigma(omega0) * volume ** (2.0 / 3.0)
+    phi_second = model.phi_second(omega0)
+    phi_apolar = np.where(k == 1, phi_second, 1.0 - phi_second)
+    thickness = phi_apolar * volume / area
+    out = {
+        "cell_volume": _quantiles(volume, "nm^3"),
+        "interface_area_per_cell": _quantiles(area, "nm^2"),
+        f"volume_first_labyrinth_{fam.labyrinths[0]}": _quantiles((1 - phi_second) * volume, "nm^3"),
+        f"volume_second_labyrinth_{fam.labyrinths[1]}": _quantiles(phi_second * volume, "nm^3"),
+        "apolar_volume": _quantiles(phi_apolar * volume, "nm^3"),
+        "apolar_thickness": _quantiles(thickness, "nm"),
+        "c": _quantiles(c, "nm"),
+        "a": _quantiles(a, "nm"),
+    }
+    if sample.chain_volume is not None:
+        ratio_l = thickness / sample.chain_length
+        out["chain_volume"] = {"value": sample.chain_volume, "unit": "nm^3",
+                               "source": sample.chain_source}
+        out["chain_length_max"] = {"value": sample.chain_length, "unit": "nm",
+                                   "source": sample.chain_source}
+        out["area_per_molecule"] = _quantiles(sample.chain_volume / thickness, "nm^2")
+        out["thickness_over_chain_length"] = _quantiles(ratio_l, "1")
+        p_fill = float(np.mean(ratio_l <= 1.0))
+        med = float(np.median(ratio_l))
+        verdict = "yes" if med <= 1 else "no"
+        out["chains_fill_apolar_labyrinth"] = {
+            "verdict": verdict,
+            "probability": p_fill,
+            "statement": (
+                f"{verdict}: the mean apolar thickness t = phi_apolar V / S is "
+                f"{med:.2f} times the fully extended chain length l_max "
+                f"(P(t <= l_max) = {p_fill:.2f}); "
+                + ("chains need not stretch beyond l_max on average"
+                   if verdict == "yes" else "chains would have to stretch beyond l_max even on "
+                   "average")
+                + ". This uses the mean thickness only, a necessary condition: the largest "
+                  "distance from the surface inside the labyrinth is not computed yet."),
+        }
+    return out
+
+
+def assess_family(sample, family, options=AssessOptions(), seed=None):
+    """Judge one sample under one family.
+
+    Parameters
+    ----------
+    sample : phasefit.samples.Sample
+        Validated sample (lengths in nm).
+    family : str
+        Family key.
+    options : AssessOptions
+        Threshold, walkers, convergence settings.
+    seed : int, optional
+        Seed of this run (default ``options.seed``).
+
+    Returns
+    -------
+    FamilyResult
+    """
+    fam = get_family(family)
+    seed = options.seed if seed is None else seed
+    rng = np.random.default_rng(seed)
+    model = FamilyModel(fam.key, _observation(sample))
+    grid = model.grid_posterior()
+    probs_grid = grid.mode_probabilities()
+    fit = model.best_fit()
+    verdict = "consistent" if fit["p_value"] >= options.threshold else "inconsistent"
+    reason = _reason(model, fit, options.threshold, fam.name)
+
+    peak = model.omega0_peak
+    modes_used = _occupied_modes(probs_grid)
+    init = _initial_walkers(model, grid, modes_used, options.walkers, rng)
+    run = run_ensemble(model.log_probability, init, seed=int(rng.integers(2 ** 31)),
+                       proposal=ModeProposal(model, grid, modes_used),
+                       tau_multiple=options.tau_multiple, max_steps=options.max_steps)
+    thin = max(1, int(np.max(run.tau) / 2))
+    flat = run.flat(thin)
+    omega0, a = np.abs(flat[:, 0]), flat[:, 1]
+    k = (flat[:, 0] > 0).astype(int)
+    branch = np.where(omega0 >= peak, "right", "left")
+
+    modes, worst = [], 0.0
+    for br, lab in MODES:
+        sel = (branch == br) & (k == (1 if lab == "second" else 0))
+        p_mcmc = float(np.mean(sel))
+        worst = max(worst, abs(p_mcmc - probs_grid[(br, lab)]))
+        modes.append({"branch": br, "apolar_labyrinth": lab, "probability": p_mcmc,
+                      "probability_grid": probs_grid[(br, lab)],
+                      "omega0_median": float(np.median(omega0[sel])) if sel.any() else None})
+    sorted_w = np.sort(omega0)
+    ecdf = np.arange(1, len(sorted_w) + 1) / len(sorted_w)
+    ks = float(np.max(np.abs(ecdf - grid.omega0_cdf(sorted_w))))
+    worst = max(worst, ks)
+
+    ratio = model.c_over_a(omega0)
+    phi_pred = model.phi_apolar(omega0, k)
+    diagnostics = {
+        "tau": {"x (signed omega0)": float(run.tau[0]), "a": float(run.tau[1])},
+        "acceptance": run.acceptance,
+        "n_samples": int(len(flat)),
+        "n_walkers": int(run.chain.shape[1]),
+        "n_steps": int(run.steps),
+        "burn_in": int(run.burn_in),
+        "thin": thin,
+        "converged": run.converged,
+        "tau_multiple": run.tau_multiple,
+        "grid_max_abs_diff": worst,
+        "grid_ks_omega0": ks,
+        "seed": seed,
+    }
+    return FamilyResult(
+        family=fam.key, verdict=verdict, p_value=fit["p_value"], reason=reason,
+        omega0=_quantiles(omega0, "1"), modes=modes,
+        p_second_apolar=float(np.mean(k == 1)),
+        c_over_a=float(np.median(ratio)), phi_apolar=float(np.median(phi_pred)),
+        sigma=float(np.median(model.sigma(omega0))),
+        packing=_packing(fam.key, omega0, a, k, model, sample), diagnostics=diagnostics,
+        best_fit=fit, draws={"omega0": omega0, "a": a, "k": k, "branch": branch},
+        chain=run.chain, grid=grid)
+
+
+def assess_sample(sample, options=AssessOptions(), seed=None):
+    """Judge one sample under every family with its symmetry.
+
+    Returns
+    -------
+    SampleAssessment
+        ``verdict = "not applicable"`` with a reason when neither family has the lattice's
+        symmetry; otherwise one :class:`FamilyResult` per family and, for ``unknown``
+        lattices, the evidence of both (Bayes factor).
+    """
+    if not sample.applicable:
+        return SampleAssessment(
+            sample=sample, results=[], verdict="not applicable",
+            reason=(f"not applicable: neither family has this symmetry (lattice "
+                    f"{sample.lattice!r}; S'-S'' is tetragonal P4/mmm, H'-T hexagonal P6/mmm)"))
+    seed = options.seed if seed is None else seed
+    children = np.random.SeedSequence(seed).spawn(len(sample.families))
+    results, log_z = [], {}
+    for family, child in zip(sample.families, children):
+        res = assess_family(sample, family, options, seed=int(child.generate_state(1)[0]))
+        results.append(res)
+        log_z[family] = res.grid.log_evidence
+    return SampleAssessment(sample=sample, results=results,
+                            log_evidence=log_z if len(results) == 2 else None)

@@ -1,0 +1,354 @@
+"""The statistical model of a measured sample under one surface family.
+
+Model
+-----
+Parameters: the family parameter ω0, the true lattice constant a, and the labyrinth
+assignment k (k = 1: the apolar region is the second-listed labyrinth, S'' resp. T, so
+φ_apolar = φ(ω0); k = 0: it is the first-listed one, φ_apolar = 1 − φ(ω0)).
+
+Priors: ω0 uniform over the shipped table's range [1e-4, 0.9999]; k = 0, 1 with probability
+½ each; a uniform on [a_obs/2, 2 a_obs] (a generous range around the measurement, the same
+for both families, so it cancels in their Bayes factor).
+
+Predictions: c = a · (c/a)(ω0), φ_apolar as above (spline-interpolated tables).
+
+Likelihood: (a_obs, c_obs) bivariate normal about (a, c) with the given errors and
+correlation; φ_obs normal about φ_apolar with its error. Independent of each other.
+
+Because c is linear in a, the likelihood is Gaussian in a and a can be integrated out in
+closed form (with the truncation of its prior): that gives the exact posterior of (ω0, k) on a
+fine grid (:meth:`FamilyModel.grid_posterior`), the evidence for Bayes factors, and the
+profile χ² for the goodness of fit. The sampler works on the same density with a kept
+(:meth:`FamilyModel.log_probability`), so the two are independent routes to the posterior.
+
+Sampling coordinates: ``theta = (x, a)`` with ``x = +ω0`` for k = 1 and ``x = −ω0`` for
+k = 0, so the discrete assignment becomes the sign of a continuous coordinate.
+"""
+
+from dataclasses import dataclass
+
+import numpy as np
+from scipy.special import logsumexp, ndtr
+from scipy.stats import chi2
+
+from .landmarks import landmarks
+from .tables import load_table
+
+__all__ = ["Observation", "FamilyModel", "GridPosterior", "ModeProposal", "MODES"]
+
+_LOG_2PI = np.log(2.0 * np.pi)
+
+#: The four posterior modes: (branch, apolar labyrinth).
+MODES = (("left", "first"), ("left", "second"), ("right", "first"), ("right", "second"))
+
+
+@dataclass(frozen=True)
+class Observation:
+    """A measurement: lattice constants (any one length unit) and apolar volume fraction."""
+
+    a: float
+    a_err: float
+    c: float
+    c_err: float
+    ac_corr: float
+    phi_apolar: float
+    phi_err: float
+
+    @property
+    def covariance(self):
+        """2x2 covariance of the (a, c) errors."""
+        cov = self.ac_corr * self.a_err * self.c_err
+        return np.array([[self.a_err ** 2, cov], [cov, self.c_err ** 2]])
+
+    @property
+    def c_over_a(self):
+        """Measured ratio and its 1-sigma error (first-order propagation)."""
+        r = self.c / self.a
+        rel2 = ((self.c_err / self.c) ** 2 + (self.a_err / self.a) ** 2
+                - 2 * self.ac_corr * self.a_err * self.c_err / (self.a * self.c))
+        return r, r * np.sqrt(max(rel2, 0.0))
+
+
+@dataclass(frozen=True)
+class GridPosterior:
+    """Exact posterior of (ω0, k) on a grid, a integrated out.
+
+    Attributes
+    ----------
+    omega0 : (N,) ndarray
+        Grid (uniform).
+    density : (2, N) ndarray
+        Posterior density in ω0 for k = 0 (row 0) and k = 1 (row 1); integrates to 1 overall.
+    log_evidence : float
+        log of the marginal likelihood (densities in the length unit of the observation).
+    omega0_peak : float
+        ω0 of the c/a maximum (separates the left and right branches).
+    """
+
+    omega0: np.ndarray
+    density: np.ndarray
+    log_evidence: float
+    omega0_peak: float
+
+    def mode_probabilities(self):
+        """Probability of each of :data:`MODES`."""
+        w = self.omega0
+        out = {}
+        for branch, lab in MODES:
+            k = 1 if lab == "second" else 0
+            sel = w < self.omega0_peak if branch == "left" else w >= self.omega0_peak
+            out[(branch, lab)] = float(_trapezoid(self.density[k] * sel, w))
+        return out
+
+    def omega0_cdf(self, points):
+        """Cumulative distribution of ω0 (both assignments) at ``points``."""
+        dens = self.density.sum(axis=0)
+        w = self.omega0
+        cdf = np.concatenate([[0.0], np.cumsum(0.5 * (dens[1:] + dens[:-1]) * np.diff(w))])
+        return np.interp(points, w, cdf / cdf[-1])
+
+    def sample(self, mode, size, rng):
+        """Draw ω0 from the grid posterior restricted to one mode."""
+        branch, lab = mode
+        k = 1 if lab == "second" else 0
+        w = self.omega0
+        sel = w < self.omega0_peak if branch == "left" else w >= self.omega0_peak
+        dens = self.density[k] * sel
+        cdf = np.concatenate([[0.0], np.cumsum(0.5 * (dens[1:] + dens[:-1]) * np.diff(w))])
+        return np.interp(rng.uniform(0, cdf[-1], size), cdf, w)
+
+
+def _trapezoid(y, x):
+    return float(np.sum(0.5 * (y[1:] + y[:-1]) * np.diff(x)))
+
+
+class FamilyModel:
+    """Posterior of one observation under one family.
+
+    Parameters
+    ----------
+    family : str
+        Family key.
+    observation : Observation
+        The measurement.
+    """
+
+    def __init__(self, family, observation):
+        table = load_table(family)
+        self.family = table.family
+        self.obs = observation
+        self.c_over_a = table.spline("c_over_a")
+        self.phi_second = table.spline("phi")
+        self.sigma = table.spline("sigma")
+        self.omega0_min = float(table.omega0[0])
+        self.omega0_max = float(table.omega0[-1])
+        self.omega0_peak = landmarks(self.family).c_over_a_max.omega0
+        self.c_over_a_max = landmarks(self.family).c_over_a_max.value
+        self.a_min, self.a_max = 0.5 * observation.a, 2.0 * observation.a
+        cov = observation.covariance
+        self._icov = np.linalg.inv(cov)
+        self._log_norm = -_LOG_2PI - 0.5 * np.log(np.linalg.det(cov)) \
+            - 0.5 * _LOG_2PI - np.log(observation.phi_err)
+        self._log_prior = -np.log(2.0 * (self.omega0_max - self.omega0_min)) \
+            - np.log(self.a_max - self.a_min)
+
+    # -- predictions ----------------------------------------------------------------------
+    def phi_apolar(self, omega0, k):
+        """Predicted apolar fraction for assignment k (1: second labyrinth apolar)."""
+        phi = self.phi_second.unchecked(omega0)
+        return np.where(k == 1, phi, 1.0 - phi)
+
+    # -- the density the sampler sees ------------------------------------------------------
+    def log_probability(self, theta):
+        """Log posterior (unnormalised) at ``theta = (x, a)``; vectorised over rows.
+
+        Parameters
+        ----------
+        theta : (W, 2) or (2,) array_like
+            ``x = ±ω0`` (sign: assignment) and a (length unit of the observation).
+
+        Returns
+        -------
+        (W,) ndarray or float
+            ``-inf`` outside the prior support.
+        """
+        theta = np.asarray(theta, dtype=float)
+        single = theta.ndim == 1
+        theta = np.atleast_2d(theta)
+        x, a = theta[:, 0], theta[:, 1]
+        omega0 = np.abs(x)
+        k = (x > 0).astype(int)
+        inside = (omega0 >= self.omega0_min) & (omega0 <= self.omega0_max) \
+            & (a >= self.a_min) & (a <= self.a_max)
+        ratio = self.c_over_a.unchecked(omega0)
+        d_a = self.obs.a - a
+        d_c = self.obs.c - a * ratio
+        q = self._icov[0, 0] * d_a ** 2 + 2 * self._icov[0, 1] * d_a * d_c \
+            + self._icov[1, 1] * d_c ** 2
+        d_phi = (self.obs.phi_apolar - self.phi_apolar(omega0, k)) / self.obs.phi_err
+        out = np.where(inside, self._log_norm + self._log_prior - 0.5 * (q + d_phi ** 2), -np.inf)
+        if np.any(inside & ~np.isfinite(out)):
+            bad = theta[inside & ~np.isfinite(out)][0]
+            raise FloatingPointError(f"log-probability is not finite at x, a = {bad}")
+        return out[0] if single else out
+
+    # -- a integrated out ------------------------------------------------------------------
+    def _a_gaussian(self, ratio):
+        """Mean, precision and profile χ² of a given c/a (closed form)."""
+        y = np.array([self.obs.a, self.obs.c])
+        ic = self._icov
+        m0, m1 = 1.0, ratio
+        prec = ic[0, 0] * m0 * m0 + 2 * ic[0, 1] * m0 * m1 + ic[1, 1] * m1 * m1
+        b = (ic[0, 0] * y[0] + ic[0, 1] * y[1]) * m0 + (ic[0, 1] * y[0] + ic[1, 1] * y[1]) * m1
+        c_term = y @ ic @ y
+        return b / prec, prec, c_term - b * b / prec
+
+    def conditional_a(self, omega0):
+        """Mean and standard deviation of a given ω0 (before the prior's truncation)."""
+        mean, prec, _ = self._a_gaussian(self.c_over_a(omega0))
+        return mean, 1.0 / np.sqrt(prec)
+
+    def profile_chi2(self, omega0, k):
+        """χ² minimised over a, split into its lattice and volume-fraction parts."""
+        _, _, chi2_lattice = self._a_gaussian(self.c_over_a(omega0))
+        chi2_phi = ((self.obs.phi_apolar - self.phi_apolar(omega0, k)) / self.obs.phi_err) ** 2
+        return chi2_lattice, chi2_phi
+
+    def _log_marginal(self, omega0, k):
+        mean, prec, chi2_lattice = self._a_gaussian(self.c_over_a(omega0))
+        sd = 1.0 / np.sqrt(prec)
+        hi = (self.a_max - mean) / sd
+        lo = (self.a_min - mean) / sd
+        # Prior mass of the truncated Gaussian in a (~1 unless the fit wants a far from a_obs).
+        log_mass = np.log(np.maximum(ndtr(hi) - ndtr(lo), 1e-300))
+        chi2_phi = ((self.obs.phi_apolar - self.phi_apolar(omega0, k)) / self.obs.phi_err) ** 2
+        return (self._log_norm + self._log_prior + 0.5 * _LOG_2PI + np.log(sd) + log_mass
+                - 0.5 * (chi2_lattice + chi2_phi))
+
+    def grid_posterior(self, points=20001):
+        """Exact posterior of (ω0, k) with a integrated out, on an adaptive uniform grid.
+
+        A first grid over the whole table range locates the posterior mass; a second grid of
+        the same size spans only where the density exceeds 1e-14 of its peak.
+        """
+        w = np.linspace(self.omega0_min, self.omega0_max, points)
+        for _ in range(2):
+            logp = np.array([self._log_marginal(w, k) for k in (0, 1)])
+            keep = np.nonzero((logp > logp.max() + np.log(1e-14)).any(axis=0))[0]
+            lo, hi = w[max(keep[0] - 1, 0)], w[min(keep[-1] + 1, len(w) - 1)]
+            if (hi - lo) > 0.5 * (self.omega0_max - self.omega0_min):
+                break
+            w = np.linspace(lo, hi, points)
+        log_z = logsumexp([np.log(np.sum(0.5 * (np.exp(lp[1:] - logp.max())
+                                              + np.exp(lp[:-1] - logp.max())) * np.diff(w)))
+                           for lp in logp]) + logp.max()
+        density = np.exp(logp - log_z)
+        return GridPosterior(omega0=w, density=density, log_evidence=float(log_z),
+                             omega0_peak=self.omega0_peak)
+
+    def best_fit(self):
+        """Minimum χ² over ω0, a and k, refined around the best grid point of each mode.
+
+        Returns
+        -------
+        dict
+            ``chi2``, ``chi2_lattice``, ``chi2_phi``, ``omega0``, ``k``, ``dof`` (= 1: three
+            measured numbers, two fitted continuous parameters) and ``p_value``.
+        """
+        from scipy.optimize import minimize_scalar
+
+        w = np.linspace(self.omega0_min, self.omega0_max, 20001)
+        best = None
+        for k in (0, 1):
+            total = sum(self.profile_chi2(w, k))
+            for sel in (w < self.omega0_peak, w >= self.omega0_peak):
+                idx = np.nonzero(sel)[0]
+                i = idx[np.argmin(total[idx])]
+                lo, hi = w[max(i - 1, idx[0])], w[min(i + 1, idx[-1])]
+                res = minimize_scalar(lambda v: sum(self.profile_chi2(v, k)), bounds=(lo, hi),
+                                      method="bounded", options={"xatol": 1e-12})
+                value = float(res.fun) if res.fun < total[i] else float(total[i])
+                where = float(res.x) if res.fun < total[i] else float(w[i])
+                if best is None or value < best[0]:
+                    best = (value, where, k)
+        chi2_lattice, chi2_phi = self.profile_chi2(best[1], best[2])
+        return {"chi2": best[0], "chi2_lattice": float(chi2_lattice), "chi2_phi": float(chi2_phi),
+                "omega0": best[1], "k": best[2], "dof": 1,
+                "p_value": float(chi2.sf(best[0], df=1))}
+
+
+class ModeProposal:
+    """Independence proposal for the sampler's mode-jump moves.
+
+    An equal-weight mixture over the given modes; within a mode, ω0 follows the grid
+    posterior's shape (piecewise-constant density between grid points) and a given ω0 a
+    normal about its conditional mean with the conditional spread inflated by ``a_inflate``.
+    Equal weights, not the grid's mode probabilities: the mode shares of the chain then come
+    from the Metropolis-Hastings acceptance, i.e. from :meth:`FamilyModel.log_probability`.
+
+    Parameters
+    ----------
+    model : FamilyModel
+    grid : GridPosterior
+    modes : sequence of (branch, labyrinth)
+        The modes to cover (those holding non-negligible grid mass).
+    a_inflate : float
+        Factor on the conditional standard deviation of a.
+    """
+
+    def __init__(self, model, grid, modes, a_inflate=1.5):
+        self.model = model
+        self.grid = grid
+        self.modes = list(modes)
+        self.a_inflate = a_inflate
+        w = grid.omega0
+        self._cdf, self._density = [], []
+        for branch, lab in self.modes:
+            k = 1 if lab == "second" else 0
+            sel = w < grid.omega0_peak if branch == "left" else w >= grid.omega0_peak
+            dens = grid.density[k] * sel
+            cdf = np.concatenate([[0.0], np.cumsum(0.5 * (dens[1:] + dens[:-1]) * np.diff(w))])
+            cdf /= cdf[-1]
+            self._cdf.append(cdf)
+            self._density.append(np.diff(cdf) / np.diff(w))
+
+    def _mode_index(self, omega0, k):
+        branch = np.where(omega0 >= self.grid.omega0_peak, "right", "left")
+        lab = np.where(k == 1, "second", "first")
+        idx = np.full(omega0.shape, -1)
+        for i, (b, l) in enumerate(self.modes):
+            idx[(branch == b) & (lab == l)] = i
+        return idx
+
+    def sample(self, n, random):
+        """Draw ``n`` points ``(x, a)``; ``random`` is a numpy RandomState."""
+        pick = random.randint(len(self.modes), size=n)
+        out = np.empty((n, 2))
+        for i, (_, lab) in enumerate(self.modes):
+            sel = pick == i
+            m = int(sel.sum())
+            omega0 = np.interp(random.uniform(0.0, 1.0, m), self._cdf[i], self.grid.omega0)
+            mean, sd = self.model.conditional_a(omega0)
+            a = mean + self.a_inflate * sd * random.standard_normal(m)
+            out[sel] = np.column_stack([(1.0 if lab == "second" else -1.0) * omega0, a])
+        return out
+
+    def logpdf(self, theta):
+        """Log density of the proposal at ``theta`` ``(n, 2)``; -inf where it has none."""
+        theta = np.asarray(theta, dtype=float)
+        omega0, a = np.abs(theta[:, 0]), theta[:, 1]
+        k = (theta[:, 0] > 0).astype(int)
+        idx = self._mode_index(omega0, k)
+        out = np.full(len(theta), -np.inf)
+        w = self.grid.omega0
+        for i in range(len(self.modes)):
+            sel = (idx == i) & (omega0 >= w[0]) & (omega0 < w[-1])
+            if not sel.any():
+                continue
+            j = np.searchsorted(w, omega0[sel], side="right") - 1
+            mean, sd = self.model.conditional_a(omega0[sel])
+            sd = self.a_inflate * sd
+            with np.errstate(divide="ignore"):
+                out[sel] = (np.log(self._density[i][j]) - np.log(len(self.modes))
+                            - 0.5 * ((a[sel] - mean) / sd) ** 2 - np.log(sd) - 0.5 * _LOG_2PI)
+        return out

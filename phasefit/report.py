@@ -1,0 +1,227 @@
+"""Reports of an assessment: terminal text, JSON, and the report folder.
+
+The folder holds, in this order of writing: ``summary.json`` and ``summary.md`` (numbers
+first), ``chains/<sample>_<family>.csv`` (every kept walker position), then the figures
+(``plots/``). Nothing is overwritten without ``force``.
+"""
+
+import csv
+import datetime
+import hashlib
+import json
+import re
+from importlib import resources
+from pathlib import Path
+
+import numpy as np
+
+from . import __version__
+from .errors import PhasefitError
+from .families import FAMILIES, get_family
+from .tables import table_filename
+
+__all__ = ["format_sample", "assessment_json", "write_report", "check_output_folder",
+           "provenance"]
+
+UNIT = "nm"
+
+
+def _fmt(q, digits=4):
+    if q is None:
+        return "-"
+    return f"{q['median']:.{digits}g} (+{q['q84'] - q['median']:.2g} / -{q['median'] - q['q16']:.2g})"
+
+
+def _mode_line(m, fam):
+    lab = fam.labyrinths[1 if m["apolar_labyrinth"] == "second" else 0]
+    med = "-" if m["omega0_median"] is None else f"{m['omega0_median']:.4f}"
+    return (f"    {m['branch']:<5} branch, apolar = {lab:<4}  P = {m['probability']:.3f} "
+            f"(grid {m['probability_grid']:.3f})  omega0 median {med}")
+
+
+def format_sample(assessment, threshold=0.05):
+    """Readable text block for one sample (lengths in nm)."""
+    s = assessment.sample
+    lines = [f"sample {s.sample} (line {s.line}; lattice {s.lattice}): a = {s.a:.4g} +/- "
+             f"{s.a_err:.2g} nm, c = {s.c:.4g} +/- {s.c_err:.2g} nm, c/a = {s.c / s.a:.4f}, "
+             f"phi_apolar = {s.phi_apolar:.4f} +/- {s.phi_err:.2g}"]
+    if assessment.verdict is not None:
+        lines.append(f"  {assessment.verdict.upper()}: {assessment.reason}")
+        return "\n".join(lines)
+    for r in assessment.results:
+        fam = get_family(r.family)
+        d = r.diagnostics
+        pk = r.packing
+        lines += [
+            f"  {fam.name} ({fam.space_group}): {r.verdict.upper()} (p = {r.p_value:.3g}, "
+            f"threshold {threshold:g})",
+            f"    {r.reason}",
+            f"    omega0 = {_fmt(r.omega0)}; P(apolar = {fam.labyrinths[1]}) = "
+            f"{r.p_second_apolar:.3f}",
+            "  modes (MCMC, exact grid in brackets):",
+            *[_mode_line(m, fam) for m in r.modes],
+            f"    predicted (medians): c/a = {r.c_over_a:.4f}, phi_apolar = {r.phi_apolar:.4f}, "
+            f"sigma = S/V^(2/3) = {r.sigma:.4f}",
+            "  packing (median, 16-84 % range):",
+            f"    cell volume V           {_fmt(pk['cell_volume'])} nm^3",
+            f"    interface area S/cell   {_fmt(pk['interface_area_per_cell'])} nm^2",
+            f"    apolar volume           {_fmt(pk['apolar_volume'])} nm^3",
+            f"    apolar thickness t      {_fmt(pk['apolar_thickness'])} nm",
+        ]
+        if "area_per_molecule" in pk:
+            lines += [
+                f"    area per molecule       {_fmt(pk['area_per_molecule'])} nm^2 "
+                f"({pk['chain_volume']['source']})",
+                f"    t / l_max               {_fmt(pk['thickness_over_chain_length'])}",
+                f"    chains fill the apolar labyrinth? "
+                f"{pk['chains_fill_apolar_labyrinth']['statement']}",
+            ]
+        conv = "converged" if d["converged"] else "NOT CONVERGED - treat with caution"
+        lines.append(f"  sampler: {d['n_walkers']} walkers x {d['n_steps']} steps (burn-in "
+                     f"{d['burn_in']}), tau = {max(d['tau'].values()):.1f}, acceptance "
+                     f"{d['acceptance']:.2f}, {conv}; largest MCMC-grid difference "
+                     f"{d['grid_max_abs_diff']:.3f}")
+        if not d["converged"]:
+            lines.append(f"  WARNING: chain shorter than {d['tau_multiple']:g} autocorrelation "
+                         f"times; raise --max-steps")
+    lg = assessment.bayes_factor_log10
+    if lg is not None:
+        favoured = "S'-S''" if lg > 0 else "H'-T"
+        lines.append(f"  Bayes factor S'-S'' : H'-T = 10^{lg:.2f} (favours {favoured}; exact "
+                     f"grid evidence)")
+    return "\n".join(lines)
+
+
+def _sha256(text):
+    return hashlib.sha256(text.encode("utf-8")).hexdigest()
+
+
+def provenance(options, input_path=None):
+    """Version, tables (file and hash), options and date of a run."""
+    tables = {}
+    for key in FAMILIES:
+        text = (resources.files("phasefit.data") / table_filename(key)).read_text(encoding="utf-8")
+        meta = json.loads(text.splitlines()[0][2:])
+        tables[key] = {"file": f"phasefit/data/{table_filename(key)}", "sha256": _sha256(text),
+                       "created": meta.get("created")}
+    return {"phasefit_version": __version__, "input": str(input_path) if input_path else None,
+            "tables": tables, "seed": options.seed, "threshold": options.threshold,
+            "walkers": options.walkers, "tau_multiple": options.tau_multiple,
+            "max_steps": options.max_steps,
+            "date": datetime.datetime.now(datetime.timezone.utc).isoformat(timespec="seconds")}
+
+
+def assessment_json(assessments, options, input_path=None, skipped=()):
+    """The JSON object of issue #3: ``phasefit_version``, ``unit``, ``samples`` (+ provenance)."""
+    out = {"phasefit_version": __version__, "unit": UNIT,
+           "samples": [a.as_dict() for a in assessments],
+           "provenance": provenance(options, input_path)}
+    if skipped:
+        out["skipped_rows"] = [{"line": e.line, "sample": e.sample, "error": str(e)}
+                               for e in skipped]
+    return out
+
+
+def _markdown(assessments, data, threshold):
+    lines = [f"# phasefit assessment", "",
+             f"phasefit {__version__}; lengths in nm, volumes nm^3, areas nm^2; input "
+             f"`{data['provenance']['input']}`; seed {data['provenance']['seed']}; "
+             f"p-value threshold {threshold:g}.", "",
+             "| sample | family | verdict | p | omega0 (median, 16-84 %) | P(second apolar) | "
+             "c/a | phi_apolar | sigma | t (nm) |",
+             "|---|---|---|---|---|---|---|---|---|---|"]
+    for a in assessments:
+        if a.verdict is not None:
+            lines.append(f"| {a.sample.sample} | - | {a.verdict} | - | - | - | - | - | - | - |")
+            continue
+        for r in a.results:
+            o, t = r.omega0, r.packing["apolar_thickness"]
+            lines.append(
+                f"| {a.sample.sample} | {get_family(r.family).name} | {r.verdict} | "
+                f"{r.p_value:.3g} | {o['median']:.4f} ({o['q16']:.4f}-{o['q84']:.4f}) | "
+                f"{r.p_second_apolar:.3f} | {r.c_over_a:.4f} | {r.phi_apolar:.4f} | "
+                f"{r.sigma:.4f} | {t['median']:.3f} |")
+    lines += ["", "## Details", ""]
+    for a in assessments:
+        lines += ["```", format_sample(a, threshold), "```", ""]
+    lines += ["## Provenance", "", "```json", json.dumps(data["provenance"], indent=2), "```", ""]
+    return "\n".join(lines)
+
+
+def _safe(name):
+    return re.sub(r"[^A-Za-z0-9._-]+", "_", name)
+
+
+def check_output_folder(out, force):
+    """Refuse a non-empty existing folder unless ``force``; create it otherwise."""
+    out = Path(out)
+    if out.exists() and not out.is_dir():
+        raise PhasefitError(f"{out} exists and is not a folder")
+    if out.exists() and any(out.iterdir()) and not force:
+        raise PhasefitError(f"report folder {out} already exists and is not empty; pass "
+                            f"--force to overwrite it or --out to choose another")
+    try:
+        out.mkdir(parents=True, exist_ok=True)
+    except OSError as exc:
+        raise PhasefitError(f"cannot create report folder {out}: {exc.strerror}") from None
+    return out
+
+
+def write_report(assessments, out, options, input_path=None, plots=True, force=False,
+                 skipped=()):
+    """Write the report folder; returns the list of files written."""
+    out = check_output_folder(out, force)
+    data = assessment_json(assessments, options, input_path, skipped)
+    written = []
+
+    def _write_text(path, text):
+        path.write_text(text, encoding="utf-8")
+        written.append(path)
+
+    _write_text(out / "summary.json", json.dumps(data, indent=2) + "\n")
+    _write_text(out / "summary.md", _markdown(assessments, data, options.threshold))
+    chains = out / "chains"
+    chains.mkdir(exist_ok=True)
+    for a in assessments:
+        for r in a.results:
+            path = chains / f"{_safe(a.sample.sample)}_{r.family}.csv"
+            steps, walkers, _ = r.chain.shape
+            with path.open("w", newline="", encoding="utf-8") as fh:
+                w = csv.writer(fh)
+                w.writerow(["step", "walker", "omega0", "apolar_labyrinth", "a_nm"])
+                for i in range(steps):
+                    for j in range(walkers):
+                        x, a_nm = r.chain[i, j]
+                        w.writerow([i, j, f"{abs(x):.12g}", "second" if x > 0 else "first",
+                                    f"{a_nm:.12g}"])
+            written.append(path)
+    if plots:
+        written += _write_plots(assessments, out / "plots")
+    return written
+
+
+def _write_plots(assessments, folder):
+    import matplotlib
+
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+
+    from .plots import plot_corner, plot_omega0_modes, plot_plane, plot_trace
+
+    folder.mkdir(exist_ok=True)
+    written = []
+
+    def save(fig, name):
+        path = folder / name
+        fig.savefig(path, dpi=110, metadata={"Software": None}, bbox_inches="tight")
+        plt.close(fig)
+        written.append(path)
+
+    for a in assessments:
+        sid = _safe(a.sample.sample)
+        save(plot_plane(a), f"{sid}_plane.png")
+        for r in a.results:
+            save(plot_omega0_modes(r, a.sample.sample), f"{sid}_{r.family}_omega0.png")
+            save(plot_corner(r, a.sample.sample), f"{sid}_{r.family}_corner.png")
+            save(plot_trace(r, a.sample.sample), f"{sid}_{r.family}_trace.png")
+    return written

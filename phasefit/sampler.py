@@ -1,0 +1,125 @@
+"""A generic emcee wrapper: ensemble sampling to a stated convergence criterion.
+
+Knows nothing about surfaces: it takes a vectorised ``log_probability(theta)``, initial
+walker positions and a mode-labelling function (for the mode-jump proposal), and returns the
+chain with its diagnostics.
+
+Multimodality: emcee's stretch move does not carry walkers between separated modes, so a
+share of the moves can be Metropolis-Hastings steps with an *independence proposal* supplied
+by the caller (an object with ``sample(n, random)`` and ``logpdf(x)``), through emcee's own
+:class:`emcee.moves.MHMove`. The acceptance is computed from ``log_probability``, so the
+chain converges to it whatever the proposal; a proposal that covers every mode lets the
+walkers' shares of the modes reach the posterior mode probabilities.
+"""
+
+from dataclasses import dataclass
+
+import emcee
+import numpy as np
+
+from .errors import PhasefitError
+
+__all__ = ["SamplerResult", "run_ensemble"]
+
+
+def _independence_move(proposal):
+    def get_proposal(coords, random):
+        new = proposal.sample(len(coords), random)
+        return new, proposal.logpdf(coords) - proposal.logpdf(new)
+
+    return emcee.moves.MHMove(get_proposal)
+
+
+@dataclass(frozen=True)
+class SamplerResult:
+    """Chains and diagnostics of one run.
+
+    Attributes
+    ----------
+    chain : (steps, walkers, D) ndarray
+        Positions after burn-in.
+    log_prob : (steps, walkers) ndarray
+        Log-probability at those positions.
+    tau : (D,) ndarray
+        Integrated autocorrelation time per coordinate (steps).
+    acceptance : float
+        Mean acceptance fraction over the walkers.
+    burn_in, steps : int
+        Discarded and kept steps.
+    converged : bool
+        Whether ``steps >= tau_multiple * max(tau)``.
+    tau_multiple : float
+        The criterion used.
+    """
+
+    chain: np.ndarray
+    log_prob: np.ndarray
+    tau: np.ndarray
+    acceptance: float
+    burn_in: int
+    steps: int
+    converged: bool
+    tau_multiple: float
+
+    def flat(self, thin=1):
+        """All kept samples, ``(n, D)``."""
+        return self.chain[::thin].reshape(-1, self.chain.shape[-1])
+
+
+def run_ensemble(log_probability, initial, seed, proposal=None, tau_multiple=50, min_steps=1000,
+                 max_steps=20000, burn_in=200, chunk=1000, jump_fraction=0.5):
+    """Sample ``log_probability`` with emcee until the chain is ``tau_multiple`` τ long.
+
+    Parameters
+    ----------
+    log_probability : callable
+        Vectorised: ``(W, D) -> (W,)``; ``-inf`` outside the support.
+    initial : (W, D) ndarray
+        Starting positions (finite log-probability each).
+    seed : int
+        Seed of emcee's random state (the run is reproducible).
+    proposal : object, optional
+        Independence proposal with ``sample(n, random) -> (n, D)`` and ``logpdf((n, D))``,
+        used for ``jump_fraction`` of the moves.
+    tau_multiple : float
+        Required chain length after burn-in, in units of the largest autocorrelation time.
+    min_steps, max_steps : int
+        Bounds on the kept steps.
+    burn_in : int
+        Steps discarded at the start (raised to 5 τ if that is longer).
+    chunk : int
+        Steps between convergence checks.
+    jump_fraction : float
+        Share of the moves that use ``proposal`` (the rest are emcee's stretch move).
+
+    Returns
+    -------
+    SamplerResult
+        ``converged`` is False when ``max_steps`` was reached first; the caller reports it.
+    """
+    initial = np.asarray(initial, dtype=float)
+    lp0 = log_probability(initial)
+    if not np.all(np.isfinite(lp0)):
+        raise PhasefitError(f"initial walker positions outside the posterior support: "
+                            f"{initial[~np.isfinite(lp0)][0]}")
+    walkers, dim = initial.shape
+    moves = [(emcee.moves.StretchMove(), 1.0)]
+    if proposal is not None:
+        moves = [(emcee.moves.StretchMove(), 1 - jump_fraction),
+                 (_independence_move(proposal), jump_fraction)]
+    sampler = emcee.EnsembleSampler(walkers, dim, log_probability, moves=moves, vectorize=True)
+    sampler.random_state = np.random.RandomState(seed).get_state()
+    state = sampler.run_mcmc(initial, burn_in + min_steps, progress=False)
+    while True:
+        tau = emcee.autocorr.integrated_time(sampler.get_chain(discard=burn_in), quiet=True) \
+            if sampler.iteration > burn_in else np.full(dim, np.inf)
+        burn = max(burn_in, int(np.ceil(5 * np.max(tau))))
+        kept = sampler.iteration - burn
+        if kept >= max(min_steps, tau_multiple * np.max(tau)) or sampler.iteration >= burn + max_steps:
+            break
+        state = sampler.run_mcmc(state, chunk, progress=False)
+    converged = kept >= tau_multiple * np.max(tau)
+    return SamplerResult(chain=sampler.get_chain(discard=burn), log_prob=sampler.get_log_prob(discard=burn),
+                         tau=np.asarray(tau), acceptance=float(np.mean(sampler.acceptance_fraction)),
+                         burn_in=burn, steps=kept, converged=bool(converged),
+                         tau_multiple=tau_multiple)

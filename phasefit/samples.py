@@ -1,0 +1,307 @@
+"""Reading and validating measured samples (the input of ``phasefit assess``).
+
+One sample per CSV row. Columns (case-insensitive names):
+
+============== ======== ==================================================================
+column         required meaning
+============== ======== ==================================================================
+sample         yes      text id, unique
+lattice        yes      tetragonal / P4/mmm / 123, hexagonal / P6/mmm / 191, unknown
+                        (both families judged), or any other lattice (not applicable)
+a, a_err       yes      lattice constant a and its 1-sigma error (> 0)
+c, c_err       yes      lattice constant c and its 1-sigma error (> 0)
+ac_corr        no       correlation of the a and c errors, in (-1, 1); default 0
+phi_apolar     one of   volume fraction of the apolar region, in (0, 1)
+phi_polar      the two  volume fraction of the polar region, in (0, 1)
+phi_err        yes      1-sigma error of the given volume fraction (> 0)
+unit           no       nm (default) or A / Å / angstrom, for a, c, chain_length, chain_volume
+chain_carbons  no       carbons n_c of a saturated chain (Tanford volume and length)
+chain_volume   no       chain volume (unit³); with chain_length, instead of chain_carbons
+chain_length   no       fully extended chain length l_max (unit)
+============== ======== ==================================================================
+
+Every problem is reported with the file, the line, the sample id, the column and what was
+expected. No numerics here: the output is a list of validated :class:`Sample` objects, all
+lengths converted to nm.
+"""
+
+import csv
+import difflib
+import math
+from dataclasses import dataclass
+from pathlib import Path
+
+from .errors import DataFormatError, UnknownFamilyError
+from .families import get_family
+
+__all__ = ["Sample", "RowError", "read_samples", "tanford_chain", "COLUMNS", "LENGTH_UNITS"]
+
+COLUMNS = ("sample", "lattice", "a", "a_err", "c", "c_err", "ac_corr", "phi_apolar",
+           "phi_polar", "phi_err", "unit", "chain_carbons", "chain_volume", "chain_length")
+_REQUIRED = ("sample", "lattice", "a", "a_err", "c", "c_err", "phi_err")
+
+#: Accepted length units and their size in nm.
+LENGTH_UNITS = {"nm": 1.0, "a": 0.1, "å": 0.1, "angstrom": 0.1, "angstroms": 0.1,
+                "\u212b": 0.1}
+
+# Lattices that are certainly neither family; any other unrecognised name that is close to a
+# valid one is treated as a typo (an error), the rest as "not applicable".
+_VALID_LATTICE_WORDS = ("tetragonal", "hexagonal", "unknown", "p4/mmm", "p6/mmm")
+
+
+def tanford_chain(n_carbons):
+    """Tanford (1972) volume (nm³) and fully extended length (nm) of a saturated chain.
+
+    v = 27.4 + 26.9 n_c Å³ and l_max = 1.5 + 1.265 n_c Å.
+    """
+    return (27.4 + 26.9 * n_carbons) * 1e-3, (1.5 + 1.265 * n_carbons) * 0.1
+
+
+@dataclass(frozen=True)
+class Sample:
+    """One validated measurement, lengths in nm.
+
+    Attributes
+    ----------
+    sample : str
+        Id.
+    line : int
+        Line of the CSV file (the header is line 1).
+    lattice : str
+        As written in the file.
+    families : tuple of str
+        Family keys to judge (empty if not applicable).
+    a, a_err, c, c_err : float
+        Lattice constants and 1-sigma errors (nm).
+    ac_corr : float
+        Correlation of the a and c errors.
+    phi_apolar, phi_err : float
+        Apolar volume fraction and its 1-sigma error (converted from ``phi_polar`` if given).
+    phi_given : str
+        ``"phi_apolar"`` or ``"phi_polar"``: which column the file gave.
+    chain_volume, chain_length : float or None
+        Chain volume (nm³) and fully extended length (nm), if given.
+    chain_source : str or None
+        ``"chain_carbons = N (Tanford)"`` or ``"chain_volume, chain_length"``.
+    unit_given : str
+        The unit the row was written in.
+    """
+
+    sample: str
+    line: int
+    lattice: str
+    families: tuple
+    a: float
+    a_err: float
+    c: float
+    c_err: float
+    ac_corr: float
+    phi_apolar: float
+    phi_err: float
+    phi_given: str
+    chain_volume: float = None
+    chain_length: float = None
+    chain_source: str = None
+    unit_given: str = "nm"
+
+    @property
+    def applicable(self):
+        """Whether at least one family has this lattice's symmetry."""
+        return bool(self.families)
+
+
+@dataclass(frozen=True)
+class RowError:
+    """A problem with one row (the row is skipped under ``--keep-going``)."""
+
+    line: int
+    sample: str
+    message: str
+
+    def __str__(self):
+        return self.message
+
+
+def _lattice_families(text):
+    word = text.strip().lower()
+    if word == "unknown":
+        return ("ss", "ht")
+    try:
+        return (get_family(word).key,)
+    except UnknownFamilyError:
+        pass
+    close = difflib.get_close_matches(word, _VALID_LATTICE_WORDS, n=1, cutoff=0.75)
+    if close or not word:
+        hint = f" (did you mean {close[0]!r}?)" if close else ""
+        raise ValueError(f"unrecognised lattice {text!r}{hint}; expected tetragonal, P4/mmm, "
+                         f"123, hexagonal, P6/mmm, 191, unknown, or another lattice name")
+    return ()
+
+
+def read_samples(path, default_unit="nm"):
+    """Read and validate a samples CSV file.
+
+    Parameters
+    ----------
+    path : str or Path
+        The CSV file.
+    default_unit : str
+        Length unit of rows without a ``unit`` value (``nm`` or ``A``).
+
+    Returns
+    -------
+    samples : list of Sample
+        The valid rows, in file order.
+    errors : list of RowError
+        One entry per invalid row (empty if all rows are valid).
+
+    Raises
+    ------
+    DataFormatError
+        For problems with the whole file: missing, unreadable, empty, not CSV, a missing or
+        unknown column, an unknown ``default_unit``.
+    """
+    path = Path(path)
+    if default_unit.strip().lower() not in LENGTH_UNITS:
+        raise DataFormatError(f"unknown unit {default_unit!r}; expected nm or A (angstrom)")
+    try:
+        raw = path.read_bytes()
+    except FileNotFoundError:
+        raise DataFormatError(f"{path}: no such file") from None
+    except IsADirectoryError:
+        raise DataFormatError(f"{path}: is a folder, not a CSV file") from None
+    except OSError as exc:
+        raise DataFormatError(f"{path}: cannot read ({exc.strerror})") from None
+    if b"\0" in raw:
+        raise DataFormatError(f"{path}: not a text CSV file (contains binary data)")
+    try:
+        text = raw.decode("utf-8-sig")
+    except UnicodeDecodeError:
+        raise DataFormatError(f"{path}: not a UTF-8 text CSV file") from None
+    rows = [r for r in csv.reader(text.splitlines()) if any(cell.strip() for cell in r)]
+    if not rows:
+        raise DataFormatError(f"{path}: the file is empty; expected a header line with the "
+                              f"columns {', '.join(_REQUIRED)} and phi_apolar or phi_polar")
+    header = [h.strip().lower() for h in rows[0]]
+    _check_header(path, header)
+    if len(rows) == 1:
+        raise DataFormatError(f"{path}: no samples below the header line")
+
+    samples, errors, seen = [], [], {}
+    lines = _data_line_numbers(text)
+    for line, cells in zip(lines, rows[1:]):
+        if len(cells) != len(header):
+            errors.append(RowError(line, None, f"{path}, line {line}: expected {len(header)} "
+                                   f"comma-separated values, found {len(cells)}"))
+            continue
+        record = {h: cell.strip() for h, cell in zip(header, cells)}
+        sid = record["sample"]
+        where = f"{path}, line {line}" + (f" (sample {sid!r})" if sid else "")
+        try:
+            if not sid:
+                raise ValueError("column 'sample': expected a non-empty id")
+            if sid in seen:
+                raise ValueError(f"column 'sample': duplicate id {sid!r} (first on line "
+                                 f"{seen[sid]})")
+            seen[sid] = line
+            samples.append(_parse_row(record, line, default_unit))
+        except ValueError as exc:
+            errors.append(RowError(line, sid or None, f"{where}, {exc}"))
+    return samples, errors
+
+
+def _data_line_numbers(text):
+    # Physical line numbers of the non-blank rows after the header (csv rows may not span
+    # lines here: phasefit's columns never contain quoted newlines).
+    numbers = [i + 1 for i, line in enumerate(text.splitlines()) if line.strip(" ,\t")]
+    return numbers[1:]
+
+
+def _check_header(path, header):
+    unknown = [h for h in header if h not in COLUMNS]
+    if unknown:
+        parts = []
+        for h in unknown:
+            close = difflib.get_close_matches(h, COLUMNS, n=1, cutoff=0.6)
+            parts.append(f"{h!r}" + (f" (did you mean {close[0]!r}?)" if close else ""))
+        raise DataFormatError(f"{path}, line 1: unknown column {', '.join(parts)}; valid "
+                              f"columns: {', '.join(COLUMNS)}")
+    dup = sorted({h for h in header if header.count(h) > 1})
+    if dup:
+        raise DataFormatError(f"{path}, line 1: column {', '.join(map(repr, dup))} appears twice")
+    missing = [c for c in _REQUIRED if c not in header]
+    if missing:
+        raise DataFormatError(f"{path}, line 1: missing column {', '.join(map(repr, missing))}")
+    has = [c for c in ("phi_apolar", "phi_polar") if c in header]
+    if len(has) != 1:
+        raise DataFormatError(f"{path}, line 1: give exactly one of the columns 'phi_apolar' "
+                              f"and 'phi_polar' (found {len(has)})")
+
+
+def _number(record, column, *, positive=False, open_unit=False, open_corr=False,
+            optional=False, integer=False):
+    text = record.get(column, "")
+    if text == "":
+        if optional:
+            return None
+        raise ValueError(f"column {column!r}: missing value")
+    try:
+        value = float(text)
+    except ValueError:
+        raise ValueError(f"column {column!r}: expected a number, got {text!r}") from None
+    if not math.isfinite(value):
+        raise ValueError(f"column {column!r}: expected a finite number, got {text!r}")
+    if positive and value <= 0:
+        raise ValueError(f"column {column!r}: expected a number > 0, got {text!r}")
+    if open_unit and not 0 < value < 1:
+        raise ValueError(f"column {column!r}: expected a volume fraction in (0, 1), got {text!r}")
+    if open_corr and not -1 < value < 1:
+        raise ValueError(f"column {column!r}: expected a correlation in (-1, 1), got {text!r}")
+    if integer and (value != int(value) or value < 1):
+        raise ValueError(f"column {column!r}: expected a whole number >= 1, got {text!r}")
+    return value
+
+
+def _parse_row(record, line, default_unit):
+    unit_text = record.get("unit", "") or default_unit
+    unit = unit_text.strip().lower()
+    if unit not in LENGTH_UNITS:
+        raise ValueError(f"column 'unit': unknown unit {unit_text!r}; expected nm or "
+                         f"A / Å / angstrom")
+    scale = LENGTH_UNITS[unit]
+    try:
+        families = _lattice_families(record["lattice"])
+    except ValueError as exc:
+        raise ValueError(f"column 'lattice': {exc}") from None
+    a = _number(record, "a", positive=True)
+    a_err = _number(record, "a_err", positive=True)
+    c = _number(record, "c", positive=True)
+    c_err = _number(record, "c_err", positive=True)
+    corr = _number(record, "ac_corr", open_corr=True, optional=True) or 0.0
+    given = "phi_apolar" if "phi_apolar" in record else "phi_polar"
+    phi = _number(record, given, open_unit=True)
+    phi_err = _number(record, "phi_err", positive=True)
+    phi_apolar = phi if given == "phi_apolar" else 1.0 - phi
+
+    n_c = _number(record, "chain_carbons", optional=True, integer=True)
+    v = _number(record, "chain_volume", optional=True, positive=True)
+    l_max = _number(record, "chain_length", optional=True, positive=True)
+    if n_c is not None and (v is not None or l_max is not None):
+        raise ValueError("give either 'chain_carbons' or 'chain_volume' and 'chain_length', "
+                         "not both")
+    if (v is None) != (l_max is None):
+        col = "chain_length" if l_max is None else "chain_volume"
+        raise ValueError(f"column {col!r}: missing value ('chain_volume' and 'chain_length' "
+                         f"go together)")
+    source = None
+    if n_c is not None:
+        v, l_max = tanford_chain(n_c)
+        source = f"chain_carbons = {int(n_c)} (Tanford)"
+    elif v is not None:
+        v, l_max = v * scale ** 3, l_max * scale
+        source = "chain_volume, chain_length"
+    return Sample(sample=record["sample"], line=line, lattice=record["lattice"],
+                  families=families, a=a * scale, a_err=a_err * scale, c=c * scale,
+                  c_err=c_err * scale, ac_corr=corr, phi_apolar=phi_apolar, phi_err=phi_err,
+                  phi_given=given, chain_volume=v, chain_length=l_max, chain_source=source,
+                  unit_given=unit_text)
