@@ -239,9 +239,9 @@ class FamilyModel:
             if (hi - lo) > 0.5 * (self.omega0_max - self.omega0_min):
                 break
             w = np.linspace(lo, hi, points)
-        log_z = logsumexp([np.log(np.sum(0.5 * (np.exp(lp[1:] - logp.max())
-                                              + np.exp(lp[:-1] - logp.max())) * np.diff(w)))
-                           for lp in logp]) + logp.max()
+        trapezoid = np.full(len(w), w[1] - w[0])
+        trapezoid[[0, -1]] *= 0.5
+        log_z = logsumexp(logp + np.log(trapezoid))
         density = np.exp(logp - log_z)
         return GridPosterior(omega0=w, density=density, log_evidence=float(log_z),
                              omega0_peak=self.omega0_peak)

@@ -1,11 +1,11 @@
 """Reports of an assessment: terminal text, JSON, and the report folder.
 
 The folder holds, in this order of writing: ``summary.json`` and ``summary.md`` (numbers
-first), ``chains/<sample>_<family>.csv`` (every kept walker position), then the figures
-(``plots/``). Nothing is overwritten without ``force``.
+first), ``chains/<sample>_<family>.csv`` (every kept walker position after burn-in: step,
+walker, ω0, ``second_labyrinth_apolar`` = 1 when k = 1, a in nm; load with
+``pandas.read_csv``), then the figures (``plots/``). Nothing is overwritten without ``force``.
 """
 
-import csv
 import datetime
 import hashlib
 import json
@@ -186,14 +186,12 @@ def write_report(assessments, out, options, input_path=None, plots=True, force=F
         for r in a.results:
             path = chains / f"{_safe(a.sample.sample)}_{r.family}.csv"
             steps, walkers, _ = r.chain.shape
-            with path.open("w", newline="", encoding="utf-8") as fh:
-                w = csv.writer(fh)
-                w.writerow(["step", "walker", "omega0", "apolar_labyrinth", "a_nm"])
-                for i in range(steps):
-                    for j in range(walkers):
-                        x, a_nm = r.chain[i, j]
-                        w.writerow([i, j, f"{abs(x):.12g}", "second" if x > 0 else "first",
-                                    f"{a_nm:.12g}"])
+            step, walker = np.meshgrid(np.arange(steps), np.arange(walkers), indexing="ij")
+            x = r.chain[..., 0].ravel()
+            table = np.column_stack([step.ravel(), walker.ravel(), np.abs(x), x > 0,
+                                     r.chain[..., 1].ravel()])
+            np.savetxt(path, table, fmt=["%d", "%d", "%.12g", "%d", "%.12g"], delimiter=",",
+                       header="step,walker,omega0,second_labyrinth_apolar,a_nm", comments="")
             written.append(path)
     if plots:
         written += _write_plots(assessments, out / "plots")

@@ -18,12 +18,12 @@ HERE = Path(__file__).resolve().parent
 
 # id, lattice written, family, omega0, apolar labyrinth, a (nm), unit, errors, extras
 SPECS = [
-    dict(sample="S1", lattice="tetragonal", family="ss", omega0=0.85, apolar="second", a=12.0,
-         unit="nm", a_err=0.05, c_err=0.05, phi_err=0.02, chain_carbons=16,
+    dict(sample="S1", lattice="tetragonal", family="ss", omega0=0.80, apolar="second", a=12.0,
+         unit="nm", a_err=0.03, c_err=0.03, phi_err=0.008, chain_carbons=16,
          note="S'-S'' right branch, apolar = S''"),
-    dict(sample="S2", lattice="P6/mmm", family="ht", omega0=0.30, apolar="first", a=8.5,
-         unit="A", a_err=0.05, c_err=0.05, phi_err=0.02, chain_carbons=10,
-         note="H'-T left branch, apolar = H'; lengths given in angstrom"),
+    dict(sample="S2", lattice="P6/mmm", family="ht", omega0=0.95, apolar="first", a=14.0,
+         unit="A", a_err=0.04, c_err=0.04, phi_err=0.008, chain_carbons=12,
+         note="H'-T right branch, apolar = H'; lengths given in angstrom"),
     dict(sample="S3", lattice="123", family=None, c_over_a=0.86, phi=0.45, a=10.0, unit="nm",
          a_err=0.04, c_err=0.04, phi_err=0.02,
          note="not a family member: c/a = 0.86 lies above the S'-S'' maximum 0.783"),
@@ -33,8 +33,13 @@ SPECS = [
     dict(sample="S5", lattice="cubic", family=None, c_over_a=1.0, phi=0.5, a=9.0, unit="nm",
          a_err=0.05, c_err=0.05, phi_err=0.02, note="cubic: neither family applies"),
     dict(sample="S6", lattice="tetragonal", family="ss", omega0=0.35, apolar="first", a=9.5,
-         unit="nm", a_err=0.04, c_err=0.05, ac_corr=0.5, phi_err=0.015,
+         unit="nm", a_err=0.04, c_err=0.05, ac_corr=0.5, phi_err=0.01,
          note="S'-S'' left branch, apolar = S', correlated a and c errors"),
+    dict(sample="S7", lattice="tetragonal", family="ss", omega0=0.85, apolar="second", a=10.0,
+         unit="nm", a_err=0.03, c_err=0.03, phi_err=0.02,
+         note="S'-S'' right branch, apolar = S''; ambiguous by design: the left-branch member "
+         "with the same c/a and the S' labyrinth apolar has nearly the same phi_apolar "
+         "(0.597 vs 0.573), so the data cannot tell the two modes apart"),
 ]
 
 

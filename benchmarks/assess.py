@@ -1,0 +1,98 @@
+"""Benchmark of `phasefit assess` (issue #3): speed, and calibration of the MCMC intervals.
+
+Run:  python benchmarks/assess.py [--calibration N]
+
+Targets (2-core machine): per sample, with --no-plots and converged, <= 2 s; a batch of
+100 samples <= 2 min. Calibration: over draws from the prior, the 68 % and 95 % MCMC
+intervals of ω0 cover the truth at their nominal rates within sampling error.
+"""
+
+import argparse
+import contextlib
+import io
+import sys
+import tempfile
+import time
+from pathlib import Path
+
+import numpy as np
+
+sys.path.insert(0, str(Path(__file__).resolve().parent))
+from _machine import describe  # noqa: E402
+
+from phasefit import compute_member  # noqa: E402
+from phasefit.assess import AssessOptions, assess_sample  # noqa: E402
+from phasefit.cli import main as cli_main  # noqa: E402
+from phasefit.samples import Sample  # noqa: E402
+
+
+def draw(rng, family=None):
+    """A synthetic sample drawn from the prior (a = 10 nm, 0.5 % errors, phi_err 0.02)."""
+    family = family or ("ss" if rng.uniform() < 0.5 else "ht")
+    omega0 = rng.uniform(1e-4, 0.9999)
+    second = rng.uniform() < 0.5
+    m = compute_member(family, omega0)
+    phi = m.phi if second else 1 - m.phi
+    a, c = 10 + 0.05 * rng.standard_normal(), 10 * m.c_over_a + 0.05 * rng.standard_normal()
+    phi_obs = phi + 0.02 * rng.standard_normal()
+    sample = Sample(sample="b", line=2, lattice=family, families=(family,), a=a, a_err=0.05,
+                    c=c, c_err=0.05, ac_corr=0.0, phi_apolar=phi_obs, phi_err=0.02,
+                    phi_given="phi_apolar")
+    return sample, omega0
+
+
+def main():
+    parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    parser.add_argument("--calibration", type=int, default=0, metavar="N",
+                        help="also run N prior draws through the MCMC and report coverage")
+    args = parser.parse_args()
+    print(describe())
+    rng = np.random.default_rng(1)
+
+    print("\n1. per-sample time (API, one family, converged, no plots)")
+    times, conv = [], 0
+    for i in range(20):
+        sample, _ = draw(rng)
+        t0 = time.perf_counter()
+        res = assess_sample(sample, AssessOptions(seed=i))
+        times.append(time.perf_counter() - t0)
+        conv += res.results[0].diagnostics["converged"]
+    print(f"   median {np.median(times):.2f} s, max {np.max(times):.2f} s over 20 samples "
+          f"({conv}/20 converged)   (target <= 2 s)")
+
+    print("\n2. batch of 100 samples through the CLI (--no-plots, --json to a buffer)")
+    with tempfile.TemporaryDirectory() as tmp:
+        path = Path(tmp) / "batch.csv"
+        lines = ["sample,lattice,a,a_err,c,c_err,phi_apolar,phi_err"]
+        for i in range(100):
+            s, _ = draw(rng)
+            lines.append(f"B{i},{s.families[0]},{s.a},{s.a_err},{s.c},{s.c_err},"
+                         f"{min(max(s.phi_apolar, 0.01), 0.99)},{s.phi_err}")
+        path.write_text("\n".join(lines) + "\n")
+        t0 = time.perf_counter()
+        with contextlib.redirect_stdout(io.StringIO()), contextlib.redirect_stderr(io.StringIO()):
+            code = cli_main(["assess", str(path), "--no-plots", "--json", "--out",
+                             str(Path(tmp) / "rep")])
+        dt = time.perf_counter() - t0
+    print(f"   {dt:.1f} s for 100 samples (exit status {code})   (target <= 120 s)")
+
+    if args.calibration:
+        n = args.calibration
+        print(f"\n3. calibration of the MCMC intervals over {n} prior draws")
+        hit68 = hit95 = 0
+        worst = 0.0
+        for i in range(n):
+            sample, truth = draw(rng)
+            r = assess_sample(sample, AssessOptions(seed=100 + i)).results[0]
+            q = np.percentile(r.draws["omega0"], [2.5, 16, 84, 97.5])
+            hit68 += q[1] <= truth <= q[2]
+            hit95 += q[0] <= truth <= q[3]
+            worst = max(worst, r.diagnostics["grid_max_abs_diff"])
+        se68, se95 = np.sqrt(0.68 * 0.32 / n), np.sqrt(0.95 * 0.05 / n)
+        print(f"   68 % interval coverage {hit68 / n:.3f} (nominal 0.68 +/- {se68:.3f})")
+        print(f"   95 % interval coverage {hit95 / n:.3f} (nominal 0.95 +/- {se95:.3f})")
+        print(f"   largest MCMC-grid difference over the draws: {worst:.3f}")
+
+
+if __name__ == "__main__":
+    main()

@@ -1,0 +1,128 @@
+"""Bad input to `phasefit assess`: each case through the CLI, with file, line and column."""
+
+import json
+
+import pytest
+
+from phasefit.cli import main
+from phasefit.samples import read_samples, tanford_chain
+
+HEADER = "sample,lattice,a,a_err,c,c_err,phi_apolar,phi_err"
+GOOD = "G1,tetragonal,10.0,0.05,7.5,0.05,0.45,0.02"
+
+
+def write(tmp_path, text, name="in.csv"):
+    path = tmp_path / name
+    path.write_text(text)
+    return path
+
+
+def assess(capsys, tmp_path, path, *extra):
+    out = tmp_path / "report"
+    code = main(["assess", str(path), "--out", str(out), "--no-plots", *extra])
+    captured = capsys.readouterr()
+    return code, captured.out, captured.err, out
+
+
+@pytest.mark.parametrize("body, fragments", [
+    (f"{HEADER}\nB1,tetragonal,abc,0.05,7.5,0.05,0.45,0.02", ["line 2", "'B1'", "'a'", "expected a number", "'abc'"]),
+    (f"{HEADER}\nB1,tetragonal,-10,0.05,7.5,0.05,0.45,0.02", ["line 2", "'a'", "> 0"]),
+    (f"{HEADER}\nB1,tetragonal,10,0.05,7.5,0,0.45,0.02", ["line 2", "'c_err'", "> 0"]),
+    (f"{HEADER}\nB1,tetragonal,10,0.05,7.5,0.05,1.2,0.02", ["'phi_apolar'", "(0, 1)"]),
+    (f"{HEADER}\nB1,tetragonal,10,0.05,7.5,0.05,0,0.02", ["'phi_apolar'", "(0, 1)"]),
+    (f"{HEADER}\nB1,tetragonal,10,0.05,,0.05,0.45,0.02", ["'c'", "missing value"]),
+    (f"{HEADER}\nB1,tetragonal,10,0.05,7.5,0.05,0.45,nan", ["'phi_err'", "finite"]),
+    (f"{HEADER}\nB1,tetragnal,10,0.05,7.5,0.05,0.45,0.02", ["'lattice'", "did you mean 'tetragonal'"]),
+    (f"{HEADER}\n{GOOD}\nG1,hexagonal,10,0.05,7.5,0.05,0.45,0.02", ["line 3", "duplicate id 'G1'", "line 2"]),
+    (f"{HEADER}\nB1,tetragonal,10,0.05,7.5,0.05,0.45", ["line 2", "expected 8", "found 7"]),
+    (f"{HEADER},unit\nB1,tetragonal,10,0.05,7.5,0.05,0.45,0.02,furlong", ["'unit'", "furlong", "nm"]),
+    (f"{HEADER},ac_corr\nB1,tetragonal,10,0.05,7.5,0.05,0.45,0.02,1.5", ["'ac_corr'", "(-1, 1)"]),
+    (f"{HEADER},chain_volume\nB1,tetragonal,10,0.05,7.5,0.05,0.45,0.02,0.4", ["'chain_length'", "missing"]),
+    (f"{HEADER},chain_carbons\nB1,tetragonal,10,0.05,7.5,0.05,0.45,0.02,12.5", ["'chain_carbons'", "whole number"]),
+])
+def test_bad_row(capsys, tmp_path, body, fragments):
+    path = write(tmp_path, body + "\n")
+    code, out, err, report = assess(capsys, tmp_path, path)
+    assert code == 2 and out == ""
+    assert str(path) in err
+    for fragment in fragments:
+        assert fragment in err, fragment
+    assert "Traceback" not in err
+    assert not report.exists()          # nothing written by default
+
+
+@pytest.mark.parametrize("body, fragments", [
+    ("", ["empty"]),
+    ("sample,lattice,a,a_err,c,c_err,phi_apolar,phi_er\n" + GOOD, ["line 1", "'phi_er'", "did you mean 'phi_err'"]),
+    ("sample,lattice,a,a_err,c,phi_apolar,phi_err\nB,tetragonal,1,1,1,0.4,0.1", ["line 1", "missing column", "'c_err'"]),
+    (HEADER + ",phi_polar\n" + GOOD + ",0.55", ["exactly one", "phi_apolar", "phi_polar"]),
+    (HEADER + "\n", ["no samples"]),
+])
+def test_bad_file(capsys, tmp_path, body, fragments):
+    path = write(tmp_path, body)
+    code, out, err, report = assess(capsys, tmp_path, path)
+    assert code == 2 and out == ""
+    for fragment in fragments:
+        assert fragment in err, fragment
+    assert len(err.strip().splitlines()) == 1 and "Traceback" not in err
+    assert not report.exists()
+
+
+def test_missing_binary_and_folder_inputs(capsys, tmp_path):
+    cases = [(tmp_path / "nope.csv", "no such file"),
+             (write(tmp_path, "", "x.bin"), "empty"),
+             (tmp_path, "folder")]
+    binary = tmp_path / "data.csv"
+    binary.write_bytes(b"\x89PNG\r\n\x1a\n\0\0\0IHDR")
+    cases.append((binary, "not a text CSV"))
+    for path, fragment in cases:
+        code, _, err, _ = assess(capsys, tmp_path, path)
+        assert code == 2 and fragment in err and "Traceback" not in err
+
+
+def test_unknown_unit_option(capsys, tmp_path):
+    path = write(tmp_path, f"{HEADER}\n{GOOD}\n")
+    code, _, err, _ = assess(capsys, tmp_path, path, "--unit", "inch")
+    assert code == 2 and "unknown unit 'inch'" in err
+
+
+def test_keep_going_assesses_the_good_rows(capsys, tmp_path):
+    path = write(tmp_path, f"{HEADER}\n{GOOD}\nB2,tetragonal,10,-1,7.5,0.05,0.45,0.02\n")
+    code, out, err, report = assess(capsys, tmp_path, path, "--keep-going", "--json")
+    assert code == 1
+    data = json.loads(out)
+    assert [s["sample"] for s in data["samples"]] == ["G1"]
+    assert data["skipped_rows"][0]["line"] == 3 and "'a_err'" in data["skipped_rows"][0]["error"]
+    assert "line 3" in err and (report / "summary.json").exists()
+
+
+def test_report_folder_is_not_overwritten(capsys, tmp_path):
+    path = write(tmp_path, f"{HEADER}\n{GOOD}\n")
+    assert assess(capsys, tmp_path, path)[0] == 0
+    before = (tmp_path / "report" / "summary.json").read_text()
+    code, _, err, report = assess(capsys, tmp_path, path, "--seed", "5")
+    assert code == 2 and "--force" in err
+    assert (report / "summary.json").read_text() == before
+
+
+def test_units_angstrom_and_polar_fraction_are_converted(tmp_path):
+    path = write(tmp_path, "sample,lattice,a,a_err,c,c_err,phi_polar,phi_err,unit,chain_carbons\n"
+                           "A1,hexagonal,85,0.5,67,0.5,0.45,0.02,Å,12\n")
+    (s,), errors = read_samples(path)
+    assert not errors
+    assert (s.a, s.a_err, s.c) == pytest.approx((8.5, 0.05, 6.7))
+    assert s.phi_apolar == pytest.approx(0.55) and s.phi_given == "phi_polar"
+    # Tanford (1972): C12 chain 350.2 Å³ and 16.68 Å.
+    assert (s.chain_volume, s.chain_length) == pytest.approx(tanford_chain(12))
+    assert tanford_chain(12) == pytest.approx((0.3502, 1.668))
+
+
+def test_other_lattices_are_not_applicable(capsys, tmp_path):
+    path = write(tmp_path, f"{HEADER}\nC1,cubic,10,0.05,10,0.05,0.5,0.02\n"
+                           f"R1,R-3m,10,0.05,30,0.05,0.5,0.02\n")
+    code, out, _, _ = assess(capsys, tmp_path, path, "--json")
+    data = json.loads(out)
+    assert code == 0
+    for s in data["samples"]:
+        assert s["verdict"] == "not applicable" and "neither family" in s["reason"]
+        assert s["results"] == []
