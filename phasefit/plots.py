@@ -71,7 +71,6 @@ def plot_omega0_modes(result, sample_id, fig=None):
     d, grid = result.draws, result.grid
     lo, hi = np.percentile(d["omega0"], [0.05, 99.95])
     pad = 0.05 * (hi - lo) + 1e-4
-    bins = np.linspace(lo - pad, hi + pad, 80)
     for i, (branch, lab) in enumerate(MODES):
         k = 1 if lab == "second" else 0
         sel = (d["branch"] == branch) & (d["k"] == k)
@@ -79,15 +78,20 @@ def plot_omega0_modes(result, sample_id, fig=None):
         in_mode = w < grid.omega0_peak if branch == "left" else w >= grid.omega0_peak
         density = grid.density[k] * in_mode
         name = f"{branch} branch, apolar = {fam.labyrinths[k]}"
-        if sel.any():
-            ax.hist(d["omega0"][sel], bins=bins, weights=np.full(sel.sum(), 1.0 / len(sel) / np.diff(bins)[0]),
+        if sel.sum() > 1:
+            # Bins per mode, so that narrow, distant modes are each resolved; the weights make
+            # each histogram integrate to its mode probability, like the grid curve.
+            m_lo, m_hi = np.percentile(d["omega0"][sel], [0.1, 99.9])
+            bins = np.linspace(m_lo, m_hi + 1e-12, 40)
+            ax.hist(d["omega0"][sel], bins=bins,
+                    weights=np.full(sel.sum(), 1.0 / len(sel) / (bins[1] - bins[0])),
                     histtype="stepfilled", alpha=0.35, color=f"C{i}",
                     label=f"MCMC {name}: P = {sel.mean():.3f}")
         if density.max() > 0:
             ax.plot(w, density, color=f"C{i}", lw=1.2,
                     label=f"exact grid {name}: P = {result.modes[i]['probability_grid']:.3f}")
     ax.axvline(grid.omega0_peak, color="0.5", ls=":", lw=1)
-    ax.set_xlim(bins[0], bins[-1])
+    ax.set_xlim(lo - pad, hi + pad)
     ax.set_xlabel(r"$\omega_0$ (dimensionless)")
     ax.set_ylabel(r"posterior density of $\omega_0$")
     ax.set_title(f"sample {sample_id}, {fam.name}: ω0 posterior per mode "
