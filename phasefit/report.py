@@ -123,7 +123,7 @@ def assessment_json(assessments, options, input_path=None, skipped=()):
 
 
 def _markdown(assessments, data, threshold):
-    lines = [f"# phasefit assessment", "",
+    lines = ["# phasefit assessment", "",
              f"phasefit {__version__}; lengths in nm, volumes nm^3, areas nm^2; input "
              f"`{data['provenance']['input']}`; seed {data['provenance']['seed']}; "
              f"p-value threshold {threshold:g}.", "",

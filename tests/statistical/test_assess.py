@@ -171,7 +171,7 @@ def test_example_file_end_to_end_json_contract(tmp_path, capsys):
     # The truth behind the synthetic samples (data/examples/synthetic_truth.csv).
     truth = {"S1": (0.80, "right", "second"), "S2": (0.95, "right", "first"),
              "S6": (0.35, "left", "first")}
-    for sid, (omega0, branch, apolar) in truth.items():
+    for sid, (_omega0, branch, apolar) in truth.items():
         r = by_id[sid]["results"][0]
         best = max(r["modes"], key=lambda m: m["probability"])
         assert (best["branch"], best["apolar_labyrinth"]) == (branch, apolar), sid
