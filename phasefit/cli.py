@@ -14,7 +14,7 @@ import numpy as np
 
 from . import __version__
 from .errors import PhasefitError
-from .families import FAMILIES, get_family
+from .families import FAMILIES, FAMILY_NAMES, get_family
 from .geometry import QUANTITIES, compute_member
 
 __all__ = ["main"]
@@ -111,7 +111,9 @@ def _cmd_tables_build(args):
         with tqdm(total=DEFAULT_NODES, desc=f"{FAMILIES[key].name} table", unit="member",
                   file=sys.stderr, disable=args.quiet) as bar:
             table = build_table(key, progress=lambda _w: bar.update())
-        write_table(table, path)
+        tmp = path.with_name(path.name + ".tmp")
+        write_table(table, tmp)
+        tmp.replace(path)                 # never leave a half-written table behind
         print(f"wrote {path} ({DEFAULT_NODES} members, estimated max relative error "
               f"{table.provenance['max_relative_error_estimate']:.1e})")
     return 0
@@ -139,6 +141,9 @@ def _cmd_tables_check(args):
 
 
 def _cmd_figures(args):
+    import matplotlib
+
+    matplotlib.use("Agg")
     from .figures import write_paper_figures
 
     for path in write_paper_figures(args.out, overwrite=args.force):
@@ -179,6 +184,10 @@ def _cmd_assess(args):
               f"{args.seed})\n")
         for a in assessments:
             print(format_sample(a, args.threshold) + "\n")
+    if not args.no_plots:
+        import matplotlib
+
+        matplotlib.use("Agg")
     written = write_report(assessments, out, options, args.file, plots=not args.no_plots,
                            force=True, skipped=errors)
     print(f"report: {out}/ ({len(written)} files: summary.md, summary.json, chains/"
@@ -240,7 +249,7 @@ def build_parser():
                 "intermediate phases: the S'-S'' (P4/mmm) and H'-T (P6/mmm) families.")
     p.add_argument("--version", action="version", version=f"phasefit {__version__}")
     sub = p.add_subparsers(dest="command", required=True, parser_class=_Parser)
-    fam_help = "family: ss, S'-S'', tetragonal, P4/mmm, 123, ht, H'-T, hexagonal, P6/mmm, 191"
+    fam_help = "family: " + ", ".join(FAMILY_NAMES)
 
     s = sub.add_parser("family", help="exact geometry of one family member")
     s.add_argument("family", help=fam_help)
@@ -273,7 +282,7 @@ def build_parser():
     b.add_argument("--quiet", action="store_true", help="no progress bar")
     b.set_defaults(func=_cmd_tables_build)
     c = tsub.add_parser("check", help="compare the splines with exact members")
-    c.add_argument("--samples", type=int, default=200, help="random members per family")
+    c.add_argument("--samples", type=_positive_int, default=200, help="random members per family")
     c.add_argument("--seed", type=int, default=0, help="random seed")
     c.set_defaults(func=_cmd_tables_check)
 
@@ -310,4 +319,8 @@ def main(argv=None) -> int:
         return args.func(args)
     except (PhasefitError, _UsageError) as exc:
         print(f"phasefit: error: {exc}", file=sys.stderr)
+        return 2
+    except OSError as exc:
+        where = f" {exc.filename}" if exc.filename else ""
+        print(f"phasefit: error: cannot write or read{where}: {exc.strerror or exc}", file=sys.stderr)
         return 2

@@ -59,6 +59,8 @@ class Family:
         (relative error <= 1e-10), established by order doubling and a 40-digit mpmath
         reference (``benchmarks/geometry.py``, ``tests/accuracy``): the measured error is
         below 1e-11 at both ends. Outside it phasefit refuses to compute.
+    aliases : tuple of str
+        Accepted names, lower case (the first is the key).
     """
 
     key: str
@@ -93,7 +95,9 @@ FAMILIES = {
     ),
 }
 
-FAMILY_NAMES = tuple(alias for fam in FAMILIES.values() for alias in fam.aliases)
+#: Every accepted family name, as printed in messages and help texts.
+FAMILY_NAMES = ("ss", "S'-S''", "tetragonal", "P4/mmm", "123",
+                "ht", "H'-T", "hexagonal", "P6/mmm", "191")
 
 
 def get_family(name) -> Family:
@@ -116,6 +120,4 @@ def get_family(name) -> Family:
     for fam in FAMILIES.values():
         if key in fam.aliases:
             return fam
-    valid = ", ".join(["ss", "S'-S''", "tetragonal", "P4/mmm", "123",
-                       "ht", "H'-T", "hexagonal", "P6/mmm", "191"])
-    raise UnknownFamilyError(f"unknown family {name!r}; valid names: {valid}")
+    raise UnknownFamilyError(f"unknown family {name!r}; valid names: {', '.join(FAMILY_NAMES)}")

@@ -141,9 +141,6 @@ def write_paper_figures(out, overwrite=False):
     list of Path
         The files written.
     """
-    import matplotlib
-
-    matplotlib.use("Agg")
     import matplotlib.pyplot as plt
 
     out = Path(out)

@@ -261,8 +261,7 @@ def _area_2d(p, dp, closing):
     """Signed area ½∮(x dy − y dx) of a curve (nodes ``p``, tangents ``dp``, both (2, N) with
     quadrature weights folded into ``dp``) closed by the straight polyline ``closing``."""
     curve = 0.5 * np.sum(p[0] * dp[1] - p[1] * dp[0])
-    poly = closing
-    lines = 0.5 * np.sum(poly[:-1, 0] * poly[1:, 1] - poly[1:, 0] * poly[:-1, 1])
+    lines = 0.5 * np.sum(closing[:-1, 0] * closing[1:, 1] - closing[1:, 0] * closing[:-1, 1])
     return curve + lines
 
 
@@ -273,8 +272,8 @@ class _Boundary:
         self.n = n
         nodes = boundary_nodes(n, omega0, order)
         self.nodes = nodes
-        self.phi = weierstrass_vector(nodes.omega) * nodes.R          # (3, P, q)
-        integrand = self.phi * nodes.domega                           # d G / dx
+        self.Phi = weierstrass_vector(nodes.omega) * nodes.R          # (3, P, q)
+        integrand = self.Phi * nodes.domega                           # d G / dx
         panel_totals = integrand @ nodes.weights                      # (3, P)
         starts = np.concatenate([np.zeros((3, 1)), np.cumsum(panel_totals, axis=1)], axis=1)
         self.G = starts[:, :-1, None] + integrand @ nodes.cumulative.T  # (3, P, q)
@@ -294,7 +293,7 @@ class _Boundary:
 
     def green(self, h, k, l):
         """``∫∫_S h φ_k conj(φ_l) du dv`` for h holomorphic (values at the nodes, or 1)."""
-        return -0.5j * np.sum(h * self.phi[k] * np.conj(self.G[l]) * self.wdomega)
+        return -0.5j * np.sum(h * self.Phi[k] * np.conj(self.G[l]) * self.wdomega)
 
     def re_g_times_jacobian(self, j, k, l):
         """``∫∫_S Re(G_j) Im(φ_k conj(φ_l)) du dv``."""
@@ -311,7 +310,7 @@ class _Boundary:
     def top_area(self):
         """Area of the top face (z = c/2) on the Q side of the curve DE."""
         sel = self.arc_mask("DE")
-        P, Q, _ = _prism(self.n, self.a)
+        _, Q, _ = _prism(self.n, self.a)
         D, E = self.vertex["D"][:2], self.vertex["E"][:2]
         area = _area_2d(self.X[:2, sel].reshape(2, -1), self.dX[:2, sel].reshape(2, -1),
                         np.array([E, Q, D]))
@@ -322,18 +321,14 @@ class _Boundary:
         sel = self.arc_mask("CD")
         P, Q, _ = _prism(self.n, self.a)
         e = (Q - P) / np.linalg.norm(Q - P)
+        # In-plane coordinates (distance from P along PQ, z) of the curve and its tangents.
         s = (self.X[0, sel] - P[0]) * e[0] + (self.X[1, sel] - P[1]) * e[1]
         ds = self.dX[0, sel] * e[0] + self.dX[1, sel] * e[1]
-        z, dz = self.X[2, sel], self.dX[2, sel]
+        C, D = ([(v[:2] - P) @ e, v[2]] for v in (self.vertex["C"], self.vertex["D"]))
         sq = np.linalg.norm(Q - P)
-
-        def inplane(v):
-            return np.array([(v[0] - P[0]) * e[0] + (v[1] - P[1]) * e[1], v[2]])
-
-        D, C = inplane(self.vertex["D"]), inplane(self.vertex["C"])
         closing = np.array([D, [sq, self.c / 2], [sq, 0.0], C])
-        area = _area_2d(np.array([s.ravel(), z.ravel()]), np.array([ds.ravel(), dz.ravel()]),
-                        closing)
+        area = _area_2d(np.array([s.ravel(), self.X[2, sel].ravel()]),
+                        np.array([ds.ravel(), self.dX[2, sel].ravel()]), closing)
         return abs(area)
 
 
@@ -431,7 +426,14 @@ def surface_points(family, omega0, omega, order=DEFAULT_ORDER):
 
     Each point is reached along the ray from ω = 0 (the vertex A), which stays inside S, with
     the same graded rule as the boundary arc AB. Points within ~1e-3 of the slit tip are less
-    accurate (the ray passes close to the branch point).
+    accurate (the ray passes close to the branch point). Points on the ray arg ω = 2π/n
+    below the tip (where both sheets agree but the closed form has its cut) are evaluated a
+    relative 1e-12 off the ray.
+
+    Raises
+    ------
+    OutOfRangeError
+        For points outside S or on the slit itself (ambiguous: it has two sides).
 
     Parameters
     ----------
@@ -452,6 +454,15 @@ def surface_points(family, omega0, omega, order=DEFAULT_ORDER):
     omega0 = check_omega0(fam, omega0)
     b = _Boundary(fam.n, omega0, order)
     omega = np.asarray(omega, dtype=complex)
+    ray = 2.0 * np.pi / fam.n
+    arg = np.angle(omega)
+    on_ray = np.abs(arg - ray) < 1e-12
+    if np.any(~((np.abs(omega) > 0) & (np.abs(omega) <= 1) & (arg >= 0) & (arg <= 3 * np.pi / fam.n))):
+        raise OutOfRangeError("surface_points needs 0 < |omega| <= 1 and 0 <= arg omega <= 3 pi/n")
+    if np.any(on_ray & (np.abs(omega) >= omega0)):
+        raise OutOfRangeError("points on the slit (arg omega = 2 pi/n, |omega| >= omega0) are "
+                              "ambiguous: the slit has two sides; step off it")
+    omega = np.where(on_ray, omega * np.exp(-1e-12j), omega)
     x, wts, _ = gauss_legendre(order)
     h = 0.5 * (x + 1.0)
     out = np.empty((3,) + omega.shape)

@@ -61,7 +61,7 @@ class Landmarks:
     def as_dict(self):
         """The CLI/JSON contract: ``c_over_a_max``, ``sigma_min``, ``sigma_max`` as
         ``{"omega0", "value"}`` objects and ``phi_half_omega0``."""
-        return {"family": self.family, "c_over_a_max": self.c_over_a_max.as_dict(),
+        return {"c_over_a_max": self.c_over_a_max.as_dict(),
                 "sigma_min": self.sigma_min.as_dict(), "sigma_max": self.sigma_max.as_dict(),
                 "phi_half_omega0": self.phi_half_omega0}
 
@@ -85,7 +85,6 @@ def _scan_grid():
     return 1.0 / (1.0 + np.exp(-u))
 
 
-@lru_cache(maxsize=None)
 def landmarks(family) -> Landmarks:
     """Compute the landmarks of a family.
 
@@ -104,7 +103,12 @@ def landmarks(family) -> Landmarks:
     >>> round(lm.c_over_a_max.value, 3), round(lm.c_over_a_max.omega0, 3)
     (0.783, 0.517)
     """
-    fam = get_family(family)
+    return _landmarks(get_family(family).key)
+
+
+@lru_cache(maxsize=None)
+def _landmarks(key):
+    fam = get_family(key)
     grid = _scan_grid()
     members = [compute_member(fam, w) for w in grid]
     ca = np.array([m.c_over_a for m in members])

@@ -199,9 +199,6 @@ def write_report(assessments, out, options, input_path=None, plots=True, force=F
 
 
 def _write_plots(assessments, folder):
-    import matplotlib
-
-    matplotlib.use("Agg")
     import matplotlib.pyplot as plt
 
     from .plots import plot_corner, plot_omega0_modes, plot_plane, plot_trace

@@ -34,8 +34,6 @@ __all__ = ["GeometryTable", "FamilySpline", "build_table", "load_table", "read_t
 DEFAULT_NODES = 601
 #: Degree of the interpolating B-splines.
 SPLINE_DEGREE = 5
-#: Order used to estimate each row's quadrature error (twice the table's order).
-_CHECK_ORDER = 2 * DEFAULT_ORDER
 
 
 def _logit(omega0):
@@ -184,8 +182,10 @@ def build_table(family, nodes=DEFAULT_NODES, omega0_range=None, order=DEFAULT_OR
     Returns
     -------
     GeometryTable
-        Its provenance records ``max_relative_error_estimate``: the largest relative change of
-        any quantity in any row when the order is doubled.
+        The stored values are computed at order ``2 * order``. Its provenance records
+        ``max_relative_error_estimate``: the largest relative difference between the orders
+        ``order`` and ``2 * order`` over all rows and quantities, i.e. an estimate of the error
+        at the lower order and so a conservative bound for the stored values.
     """
     from . import __version__
 
@@ -215,7 +215,8 @@ def build_table(family, nodes=DEFAULT_NODES, omega0_range=None, order=DEFAULT_OR
                    "DESIGN.md section 6), composite Gauss-Legendre on graded panels"),
         "quadrature_order": 2 * order,
         "max_relative_error_estimate": worst,
-        "error_estimate_method": f"order {order} vs order {2 * order}, worst over rows and columns",
+        "error_estimate_method": (f"order {order} vs order {2 * order} (the stored values), "
+                                  "worst over rows and columns: a conservative bound"),
         "interpolation": f"B-spline of degree {SPLINE_DEGREE} in logit(omega0)",
         "units": "dimensionless; area_piece for a = 1",
         "phasefit_version": __version__,

@@ -1,10 +1,12 @@
 """Independent high-precision reference for the boundary quantities (tests only).
 
 Re-derives the vertex positions, cell ratio and boundary area of one family member with
-mpmath at 30 significant digits and mpmath's own tanh-sinh quadrature (which handles the
-endpoint singularities without substitutions), sharing no code with ``phasefit``: only the
-closed-form root of DESIGN.md §4 is the same formula. It checks phasefit's graded
-Gauss-Legendre quadrature, its cancellation-free evaluation of R and its rounding.
+mpmath (the tests use 40 significant digits) and mpmath's own tanh-sinh quadrature (which
+handles the endpoint singularities without substitutions), sharing no code with
+``phasefit``. It does share formulas: the closed-form root of DESIGN.md §4, the boundary-area
+formula of DESIGN.md §6.3 and the split of the paths at ω0. So it checks phasefit's graded
+Gauss-Legendre quadrature, its cancellation-free evaluation of R and its rounding, not those
+formulas (which tests/accuracy/test_quadrature.py checks by other routes).
 """
 
 import mpmath as mp

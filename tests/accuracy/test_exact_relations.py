@@ -39,8 +39,10 @@ def test_sigma_is_stationary_where_c_over_a_is(family):
 @pytest.mark.parametrize("family", ["ss", "ht"])
 @pytest.mark.parametrize("omega0", OMEGAS)
 def test_volume_two_routes(family, omega0):
-    # §6.5: V1 + V2 (eq. 2.12) against the divergence theorem with X/3; they share the
-    # boundary nodes but no formula.
+    # §6.5: V1 + V2 (eq. 2.12) against the divergence theorem with X/3. They share the
+    # boundary nodes, the running integrals G and the top-face area (the fully independent
+    # route is test_quadrature.py::test_phi_equals_the_2d_volume_route); what differs is the
+    # surface integral (z N_z vs X·N) and the CD-face area.
     m = compute_member(family, omega0)
     assert abs(m.phi - m.phi_divergence) < 1e-12
 

@@ -3,6 +3,11 @@
 Interior points are computed by integrating Φ along rays from A (phasefit.geometry.surface_points);
 the fundamental forms are then estimated by central differences (step 1e-3 in ω) of those
 positions, independently of the Weierstrass formulas for the normal and the metric.
+
+Any holomorphic R gives a minimal surface, so this does not test R itself: it tests that the
+numerical integration produces a smooth conformal minimal surface with the stated Gauss map
+(the normal is the inverse stereographic image of ω, N(0) = −e_z), i.e. the sheet choice and
+the quadrature in the interior.
 """
 
 import numpy as np
@@ -49,3 +54,19 @@ def test_zero_mean_curvature_and_gauss_map(family, n, omega0):
     u, v = centre.real, centre.imag
     N_formula = np.array([2 * u, 2 * v, u * u + v * v - 1]) / (1 + u * u + v * v)
     np.testing.assert_allclose(N, N_formula, atol=1e-8)
+
+
+@pytest.mark.parametrize("family, n", [("ss", 4), ("ht", 6)])
+def test_points_on_the_ray_below_the_tip_and_the_slit(family, n):
+    # On arg ω = 2π/n below the tip both sheets agree, but the closed form has its cut there:
+    # the value must equal the limits from either side (found wrong once by review).
+    from phasefit import OutOfRangeError
+
+    omega0, ray = 0.5, 2 * np.pi / n
+    on = surface_points(family, omega0, np.array([0.15 * np.exp(1j * ray)]))
+    below = surface_points(family, omega0, np.array([0.15 * np.exp(1j * (ray - 1e-9))]))
+    above = surface_points(family, omega0, np.array([0.15 * np.exp(1j * (ray + 1e-9))]))
+    np.testing.assert_allclose(on, below, atol=1e-8)
+    np.testing.assert_allclose(on, above, atol=1e-8)
+    with pytest.raises(OutOfRangeError, match="slit"):
+        surface_points(family, omega0, np.array([0.7 * np.exp(1j * ray)]))

@@ -4,7 +4,8 @@ import numpy as np
 import pytest
 
 from phasefit import QUANTITIES, compute_member
-from phasefit.crosscheck import area_piece_2d
+from phasefit.crosscheck import area_piece_2d, phi_2d, v1_eq_2_13
+from phasefit.geometry import _Boundary
 
 from ..reference_mpmath import reference_member
 
@@ -21,7 +22,10 @@ def test_order_doubling_converges(family, omega0):
     # by order 12 and rounding level (< 1e-13) at the default order 20.
     ref = _values(family, omega0, 40)
     errors = [np.max(np.abs(_values(family, omega0, q) / ref - 1)) for q in (4, 8, 12, 20)]
-    assert errors[0] > errors[1] > errors[2] or errors[2] < 1e-13
+    # Strictly decreasing while above the rounding level (1e-13).
+    for lower, higher in zip(errors, errors[1:]):
+        assert higher < lower or lower < 1e-13
+    assert errors[0] > 1e-13              # order 4 is visibly unconverged: the study means something
     assert errors[2] < 1e-10
     assert errors[3] < 1e-13
 
@@ -45,3 +49,21 @@ def test_boundary_area_equals_2d_area_of_eq_2_9(family, omega0):
     # Cardano roots summed over the three sheets (phasefit.crosscheck). Measured agreement
     # ~1e-15; 1e-11 allows for the 2-D rule's graded corner cells.
     assert abs(area_piece_2d(family, omega0) / compute_member(family, omega0).area_piece - 1) < 1e-11
+
+
+@pytest.mark.parametrize("family, n", [("ss", 4), ("ht", 6)])
+@pytest.mark.parametrize("omega0", [0.01, 0.3, 0.6, 0.95])
+def test_top_face_area_equals_the_paper_eq_2_13(family, n, omega0):
+    # V1/(c/2) two ways: the boundary route's polygon-and-curve area of the top face against
+    # the paper's closed double integral over f(θ) (eqs. 2.13-2.14, as read in DESIGN.md §5).
+    # Measured agreement ~1e-15; tolerance 1e-12.
+    assert abs(v1_eq_2_13(family, omega0) / _Boundary(n, omega0, 20).top_area() - 1) < 1e-12
+
+
+@pytest.mark.parametrize("family", ["ss", "ht"])
+@pytest.mark.parametrize("omega0", [0.01, 0.2, 0.5, 0.8, 0.99])
+def test_phi_equals_the_2d_volume_route(family, omega0):
+    # φ from V1 (eq. 2.13) + V2 as the 2-D integral of eq. 2.15 with z integrated along rays
+    # (phasefit.crosscheck.phi_2d), against the boundary route. Measured ~1e-13 (3.5e-12 at
+    # ω0 = 0.01, the 2-D rule's graded corner cells); tolerance 1e-10, the accuracy target.
+    assert abs(phi_2d(family, omega0) / compute_member(family, omega0).phi - 1) < 1e-10

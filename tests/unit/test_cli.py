@@ -102,3 +102,14 @@ def test_figures_written_and_not_overwritten(tmp_path, capsys):
     assert all((tmp_path / n).read_bytes()[:8] == b"\x89PNG\r\n\x1a\n" for n in names)
     code, _, err = run(capsys, "figures", "--out", str(tmp_path))
     assert code == 2 and "--force" in err
+
+
+def test_unwritable_and_invalid_outputs_give_one_line_errors(tmp_path, capsys):
+    blocker = tmp_path / "file"
+    blocker.write_text("x")
+    for argv in (["tables", "build", "--out", str(blocker), "--quiet"],
+                 ["figures", "--out", str(blocker / "sub")],
+                 ["tables", "check", "--samples", "0"]):
+        code, out, err = run(capsys, *argv)
+        assert code == 2, argv
+        assert len(err.strip().splitlines()) == 1 and "Traceback" not in err
