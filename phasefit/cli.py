@@ -198,6 +198,57 @@ def _cmd_assess(args):
     return 0
 
 
+def _cmd_surface(args):
+    from .export import write_mesh
+    from .mesh import cell_mesh, piece_mesh
+    from .samples import LENGTH_UNITS
+
+    fam = get_family(args.family)
+    if args.unit.strip().lower() not in LENGTH_UNITS:
+        raise PhasefitError(f"unknown unit {args.unit!r}; expected nm or A (angstrom)")
+    if args.a is not None and not args.a > 0:
+        raise PhasefitError(f"--a must be a positive length, got {args.a:g}")
+    if args.piece and args.cells != [1, 1, 1]:
+        raise PhasefitError("--piece and --cells exclude each other")
+    out = Path(args.out)
+    if out.exists() and not args.force:
+        raise PhasefitError(f"{out} already exists; pass --force to overwrite")
+    mesh = piece_mesh(fam, args.omega0, args.edge_length)
+    if not args.piece:
+        mesh = cell_mesh(mesh, tuple(args.cells))
+    unit = "a"
+    if args.a is not None:
+        mesh = mesh.scaled(args.a, args.unit)
+        unit = args.unit
+    write_mesh(mesh, out, overwrite=args.force)
+    what = "basic piece" if args.piece else f"{' x '.join(map(str, args.cells))} unit cell(s)"
+    print(f"wrote {out}: {fam.name} omega0 = {mesh.omega0:g}, {what}, {len(mesh.vertices)} "
+          f"vertices, {len(mesh.faces)} triangles; lengths in {'units of a' if unit == 'a' else unit}"
+          f" (a = {mesh.a:g}, c = {mesh.c:.6g}); face normals point into the "
+          f"{fam.labyrinths[1]} labyrinth")
+    return 0
+
+
+def _cmd_render(args):
+    import matplotlib
+
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+
+    from .render import render_member
+
+    out = Path(args.out)
+    if out.suffix.lower() != ".png":
+        raise PhasefitError(f"{out}: the picture is written as PNG; use a .png file name")
+    if out.exists() and not args.force:
+        raise PhasefitError(f"{out} already exists; pass --force to overwrite")
+    fig = render_member(args.family, args.omega0)
+    fig.savefig(out, dpi=120, metadata={"Software": None})
+    plt.close(fig)
+    print(f"wrote {out}")
+    return 0
+
+
 def _probability(text):
     value = _finite_float(text)
     if not 0 < value < 1:
@@ -212,6 +263,14 @@ def _positive_int(text):
         raise argparse.ArgumentTypeError(f"expected a whole number, got {text!r}") from None
     if value < 1:
         raise argparse.ArgumentTypeError(f"expected a whole number >= 1, got {text!r}")
+    return value
+
+
+def _edge_length(text):
+    value = _finite_float(text)
+    if not 0 < value <= 0.5:
+        raise argparse.ArgumentTypeError(f"expected an edge length in (0, 0.5] (units of a), "
+                                         f"got {text!r}")
     return value
 
 
@@ -304,6 +363,27 @@ def build_parser():
     s.add_argument("--max-steps", type=_positive_int, default=20000, dest="max_steps",
                    help="cap on the kept steps per run (default 20000)")
     s.set_defaults(func=_cmd_assess)
+
+    s = sub.add_parser("surface", help="exact triangle mesh of a member (STL, OBJ or PLY)")
+    s.add_argument("family", help=fam_help)
+    s.add_argument("--omega0", type=_finite_float, required=True, help="family parameter in (0, 1)")
+    s.add_argument("--a", type=_finite_float, help="cell length a (default: lengths in units of a)")
+    s.add_argument("--unit", default="nm", help="unit of --a: nm (default) or A")
+    s.add_argument("--cells", type=_positive_int, nargs=3, default=[1, 1, 1],
+                   metavar=("NX", "NY", "NZ"), help="block of unit cells (default 1 1 1)")
+    s.add_argument("--piece", action="store_true", help="only the basic piece in its prism")
+    s.add_argument("--edge-length", type=_edge_length, default=None, dest="edge_length",
+                   help="target triangle edge length in units of a (default 0.004)")
+    s.add_argument("--out", required=True, help="output file: .stl, .obj or .ply")
+    s.add_argument("--force", action="store_true", help="overwrite an existing file")
+    s.set_defaults(func=_cmd_surface)
+
+    s = sub.add_parser("render", help="picture of the piece in its prism and of a block of cells")
+    s.add_argument("family", help=fam_help)
+    s.add_argument("--omega0", type=_finite_float, required=True, help="family parameter in (0, 1)")
+    s.add_argument("--out", required=True, help="output PNG file")
+    s.add_argument("--force", action="store_true", help="overwrite an existing file")
+    s.set_defaults(func=_cmd_render)
 
     s = sub.add_parser("figures", help="redraw figures 4-7 of Fogden (1996) as PNG")
     s.add_argument("--out", required=True, help="output folder")

@@ -38,16 +38,16 @@ from .geometry import _Boundary, check_omega0, ARCS, DEFAULT_ORDER
 from .quadrature import gauss_legendre
 from .weierstrass import sheet_R, weierstrass_vector
 
-__all__ = ["SurfaceMesh", "piece_mesh", "cell_mesh", "euler_characteristic", "mesh_area",
-           "DEFAULT_EDGE_LENGTH"]
+__all__ = ["SurfaceMesh", "piece_mesh", "cell_mesh", "lattice_vectors", "euler_characteristic",
+           "mesh_area", "piece_phi", "piece_sigma", "DEFAULT_EDGE_LENGTH"]
 
 #: Default target edge length on the surface, in units of a.
-DEFAULT_EDGE_LENGTH = 0.02
+DEFAULT_EDGE_LENGTH = 0.004
 _MIN_ANGLE = 28
 #: Triangles and boundary segments (other than those at A) are refined until their size is at
 #: most κ times their distance to the nearest singular point, so that Gauss rules on their
 #: edges converge fast.
-_KAPPA = 0.5
+_KAPPA = 0.25
 
 
 @dataclass(frozen=True)
@@ -270,16 +270,16 @@ def _triangulate(zeta_boundary, zmap, spacing_natural, max_rounds=40):
     return mesh["vertices"] @ np.array([1.0, 1j]), mesh["triangles"]
 
 
-_EDGE_ORDER = 10
+_EDGE_ORDER = 12
 
 
 def _positions(zeta, faces, zmap, origin, start):
     """Exact vertex positions by breadth-first integration along mesh edges from A.
 
     Every edge lies inside Z, so the integrand stays on the piece's sheet. Edges leaving A
-    use a cubic substitution (A's integrable singularity for n = 4); every other edge is at
-    least 1/κ of its length away from the singular points (see :func:`_triangulate`), so
-    10-point Gauss-Legendre is accurate to rounding on it.
+    use a cubic substitution (A's integrable singularity for n = 4); every other edge stays at
+    least 3 times its length away from the singular points (κ = 1/4, see
+    :func:`_triangulate`), so 12-point Gauss-Legendre is accurate to rounding on it.
     """
     x, w, _ = gauss_legendre(_EDGE_ORDER)
     h = 0.5 * (x + 1.0)
@@ -308,7 +308,7 @@ def _positions(zeta, faces, zmap, origin, start):
     return pos
 
 
-def piece_mesh(family, omega0, edge_length=DEFAULT_EDGE_LENGTH):
+def piece_mesh(family, omega0, edge_length=None):
     """Mesh of the basic piece, in units of the cell length a.
 
     Parameters
@@ -317,8 +317,9 @@ def piece_mesh(family, omega0, edge_length=DEFAULT_EDGE_LENGTH):
         Family name.
     omega0 : float
         Family parameter (accurate range only).
-    edge_length : float
-        Target edge length on the surface, in units of a.
+    edge_length : float, optional
+        Target edge length on the surface, in units of a (default
+        :data:`DEFAULT_EDGE_LENGTH`, at which the mesh's σ and φ are within 1e-4 of exact).
 
     Returns
     -------
@@ -327,6 +328,7 @@ def piece_mesh(family, omega0, edge_length=DEFAULT_EDGE_LENGTH):
     """
     fam = get_family(family)
     omega0 = check_omega0(fam, omega0)
+    edge_length = DEFAULT_EDGE_LENGTH if edge_length is None else edge_length
     if not 0 < edge_length <= 0.5:
         raise ValueError(f"edge_length must be in (0, 0.5] (units of a), got {edge_length!r}")
     b0 = _Boundary(fam.n, omega0, DEFAULT_ORDER)
@@ -462,3 +464,36 @@ def euler_characteristic(mesh, periodic=True):
     edges = np.unique(np.sort(np.concatenate([f[:, [0, 1]], f[:, [1, 2]], f[:, [2, 0]]]),
                               axis=1), axis=0)
     return len(v) - len(edges) + len(f)
+
+
+def _prism_volume(mesh):
+    return mesh.a ** 2 * mesh.c / (16.0 if get_family(mesh.family).n == 4 else 16.0 * np.sqrt(3.0))
+
+
+def piece_phi(mesh):
+    """Volume fraction of the second labyrinth from a piece mesh alone.
+
+    The divergence theorem with the field (0, 0, z) on the labyrinth's part of the prism:
+    V = (c/2) A_top − ∫ z N_z dA, the top-face area from the polygon of the mesh's DE boundary
+    vertices and Q', the surface integral exact for the flat triangles (z linear on each).
+    """
+    if mesh.kind != "piece" or mesh.boundary_arc is None:
+        raise ValueError("piece_phi needs a piece mesh from piece_mesh()")
+    fam = get_family(mesh.family)
+    v, f = mesh.vertices, mesh.faces
+    p = v[f]
+    cross = np.cross(p[:, 1] - p[:, 0], p[:, 2] - p[:, 0])   # 2 × area × normal
+    surface_term = -np.sum(p[:, :, 2].mean(axis=1) * 0.5 * cross[:, 2])
+    de = np.nonzero(mesh.boundary_arc == ARCS.index("DE"))[0]
+    e_corner = np.nonzero(mesh.boundary_arc == ARCS.index("EA"))[0][0]
+    q = np.array([-mesh.a / 2, mesh.a / 2]) if fam.n == 4 else np.array([0.0, mesh.a / 2])
+    poly = np.vstack([v[de, :2], v[e_corner, :2], q])
+    x, y = poly[:, 0], poly[:, 1]
+    top = 0.5 * abs(np.sum(x * np.roll(y, -1) - np.roll(x, -1) * y))
+    return float((0.5 * mesh.c * top + surface_term) / _prism_volume(mesh))
+
+
+def piece_sigma(mesh):
+    """σ = S/V^(2/3) of the unit cell from a piece mesh (4n times its area)."""
+    pieces = 4 * get_family(mesh.family).n
+    return float(pieces * mesh_area(mesh) / (pieces * _prism_volume(mesh)) ** (2.0 / 3.0))

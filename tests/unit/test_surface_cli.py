@@ -1,0 +1,95 @@
+"""`phasefit surface` and `phasefit render` through the CLI, and the exported files."""
+
+import numpy as np
+import pytest
+
+from phasefit.cli import main
+from phasefit.mesh import cell_mesh, mesh_area, piece_mesh
+
+
+def run(capsys, *argv):
+    code = main(list(argv))
+    out, err = capsys.readouterr()
+    return code, out, err
+
+
+@pytest.mark.parametrize("ext", ["stl", "obj", "ply"])
+def test_export_round_trip(tmp_path, capsys, ext):
+    trimesh = pytest.importorskip("trimesh")
+    path = tmp_path / f"cell.{ext}"
+    code, out, _ = run(capsys, "surface", "ht", "--omega0", "0.4", "--edge-length", "0.05",
+                       "--a", "12", "--unit", "nm", "--out", str(path))
+    assert code == 0 and "nm" in out and "T labyrinth" in out
+    loaded = trimesh.load(path, process=False, force="mesh")
+    expected = cell_mesh(piece_mesh("ht", 0.4, 0.05)).scaled(12.0, "nm")
+    # STL has no shared vertices and stores float32: compare areas (float32 rounding, 1e-6).
+    assert len(loaded.faces) == len(expected.faces)
+    assert abs(loaded.area / mesh_area(expected) - 1) < 1e-6
+    if ext != "stl":
+        assert len(loaded.vertices) == len(expected.vertices)
+
+
+def test_piece_option_and_units_of_a(tmp_path, capsys):
+    trimesh = pytest.importorskip("trimesh")
+    path = tmp_path / "piece.ply"
+    code, out, _ = run(capsys, "surface", "ss", "--omega0", "0.5", "--piece",
+                       "--edge-length", "0.05", "--out", str(path))
+    assert code == 0 and "units of a" in out
+    loaded = trimesh.load(path, process=False)
+    # The piece lies in its prism: -a/2 <= x <= 0, 0 <= y <= a/2, 0 <= z <= c/2.
+    v = loaded.vertices
+    assert v[:, 0].min() >= -0.5 - 1e-9 and v[:, 0].max() <= 1e-9
+    assert v[:, 1].min() >= -1e-9 and v[:, 2].min() >= -1e-9
+
+
+@pytest.mark.parametrize("argv, fragment", [
+    (["--cells", "0", "1", "1"], "whole number >= 1"),
+    (["--a", "-3"], "positive"),
+    (["--unit", "furlong", "--a", "2"], "unknown unit"),
+    (["--piece", "--cells", "2", "1", "1"], "exclude"),
+    (["--omega0", "1.2"], "(0, 1)"),
+])
+def test_surface_bad_input(tmp_path, capsys, argv, fragment):
+    base = ["surface", "ss", "--omega0", "0.5", "--edge-length", "0.05",
+            "--out", str(tmp_path / "x.stl")]
+    code, _, err = run(capsys, *base, *argv)
+    assert code == 2 and fragment in err and len(err.strip().splitlines()) == 1
+    assert not (tmp_path / "x.stl").exists()
+
+
+def test_surface_refuses_overwrite_unknown_extension_and_missing_folder(tmp_path, capsys):
+    path = tmp_path / "x.stl"
+    path.write_text("keep")
+    common = ["surface", "ss", "--omega0", "0.5", "--edge-length", "0.05", "--out"]
+    code, _, err = run(capsys, *common, str(path))
+    assert code == 2 and "--force" in err and path.read_text() == "keep"
+    code, _, err = run(capsys, *common, str(tmp_path / "x.vtk"))
+    assert code == 2 and ".stl, .obj or .ply" in err
+    code, _, err = run(capsys, *common, str(tmp_path / "missing" / "x.stl"))
+    assert code == 2 and "does not exist" in err
+
+
+def test_render_writes_png_and_refuses_overwrite(tmp_path, capsys):
+    path = tmp_path / "member.png"
+    code, _, _ = run(capsys, "render", "ht", "--omega0", "0.45", "--out", str(path))
+    assert code == 0 and path.read_bytes()[:8] == b"\x89PNG\r\n\x1a\n"
+    code, _, err = run(capsys, "render", "ht", "--omega0", "0.45", "--out", str(path))
+    assert code == 2 and "--force" in err
+    code, _, err = run(capsys, "render", "ht", "--omega0", "0.45", "--out", str(tmp_path / "a.jpg"))
+    assert code == 2 and "PNG" in err
+
+
+def test_render_colours_both_sides():
+    # From outside the prism beyond its P-Q face both sides of the piece are in view.
+    import matplotlib
+
+    matplotlib.use("Agg")
+    from phasefit.render import SIDE_COLORS, render_member
+
+    fig = render_member("ss", 0.6)
+    colls = fig.axes[0].collections
+    colours = np.concatenate([c.get_facecolor()[:, :3] for c in colls])
+    hue = colours / np.maximum(colours.max(axis=1, keepdims=True), 1e-9)
+    ref = {k: v / v.max() for k, v in SIDE_COLORS.items()}
+    near = {k: np.mean(np.linalg.norm(hue - r, axis=1) < 0.05) for k, r in ref.items()}
+    assert near["first"] > 0.05 and near["second"] > 0.05
