@@ -10,7 +10,9 @@ For each sample and each family with the sample's symmetry:
    assignment) holding more than 1e-3 of the grid posterior, with stretch moves and
    mode-jump moves (:class:`phasefit.likelihood.ModeProposal`), run to 50 autocorrelation times;
    the MCMC mode probabilities and ω0 distribution are compared with the grid's;
-4. the packing dimensions of every posterior sample, summarised by 16/50/84 % quantiles.
+4. the packing dimensions of every posterior sample, summarised by 16/50/84 % quantiles,
+   including the largest distance from the surface inside the apolar labyrinth (shipped
+   distance tables, :mod:`phasefit.distances`), compared with the chain length.
 
 Lengths are in nm throughout.
 """
@@ -152,6 +154,56 @@ def _initial_walkers(model, grid, modes, walkers, rng):
     return np.vstack(rows)
 
 
+def _largest_distance(family, omega0, k):
+    """Largest distance to the surface inside the apolar labyrinth, in units of a (NaN where
+    ω0 is outside the shipped distance table)."""
+    from .distances import load_distance_table
+
+    table = load_distance_table(family)
+    inside = (omega0 >= table.omega0_min) & (omega0 <= table.omega0_max)
+    out = np.full(omega0.shape, np.nan)
+    if inside.any():
+        w = omega0[inside]
+        out[inside] = np.where(k[inside] == 1, table("max_second", w), table("max_first", w))
+    return out
+
+
+def _chain_statement(thickness, reach, l_max):
+    """Can chains of fully extended length l_max fill the apolar labyrinth?"""
+    t_ratio = float(np.median(thickness / l_max))
+    p_mean = float(np.mean(thickness <= l_max))
+    result = {"mean_thickness_over_l_max": t_ratio, "probability_mean_thickness_within_l_max": p_mean}
+    covered = np.isfinite(reach)
+    if covered.mean() <= 0.5:
+        result["verdict"] = "yes (on average only)" if t_ratio <= 1 else "no"
+        result["statement"] = (
+            f"{result['verdict']}: mean apolar thickness t = {t_ratio:.2f} l_max; the largest "
+            f"distance inside the labyrinth is tabulated only for omega0 in [0.01, 0.99], which "
+            f"the posterior mostly lies outside")
+        return result
+    r_ratio = float(np.median(reach[covered] / l_max))
+    p_reach = float(np.mean(reach[covered] <= l_max))
+    result.update({"max_distance_over_l_max": r_ratio, "probability_max_distance_within_l_max": p_reach})
+    if r_ratio <= 1:
+        result["verdict"] = "yes"
+        text = (f"every point of the apolar labyrinth lies within l_max of the interface: its "
+                f"largest distance from the surface is {r_ratio:.2f} l_max")
+    elif t_ratio <= 1:
+        result["verdict"] = "only on average"
+        text = (f"on average the chains are long enough (mean thickness t = {t_ratio:.2f} l_max), "
+                f"but the farthest point of the apolar labyrinth is {r_ratio:.2f} l_max from the "
+                f"interface: filling it needs chains stretched beyond l_max or a non-uniform "
+                f"interface")
+    else:
+        result["verdict"] = "no"
+        text = (f"even the mean apolar thickness t = {t_ratio:.2f} l_max exceeds the fully "
+                f"extended chain length (largest distance {r_ratio:.2f} l_max)")
+    result["statement"] = (f"{result['verdict']}: {text} (P(largest distance <= l_max) = "
+                           f"{p_reach:.2f}; minimal-surface interface, largest distance from "
+                           f"the shipped distance tables)")
+    return result
+
+
 def _packing(family, omega0, a, k, model, sample):
     fam = get_family(family)
     ratio = model.c_over_a(omega0)
@@ -161,6 +213,7 @@ def _packing(family, omega0, a, k, model, sample):
     phi_second = model.phi_second(omega0)
     phi_apolar = np.where(k == 1, phi_second, 1.0 - phi_second)
     thickness = phi_apolar * volume / area
+    reach = _largest_distance(family, omega0, k) * a          # nm; NaN outside the table
     out = {
         "cell_volume": _quantiles(volume, "nm^3"),
         "interface_area_per_cell": _quantiles(area, "nm^2"),
@@ -171,6 +224,10 @@ def _packing(family, omega0, a, k, model, sample):
         "c": _quantiles(c, "nm"),
         "a": _quantiles(a, "nm"),
     }
+    covered = np.isfinite(reach)
+    if covered.mean() > 0.5:
+        out["max_distance_apolar"] = {**_quantiles(reach[covered], "nm"),
+                                      "posterior_fraction_covered": float(covered.mean())}
     if sample.chain_volume is not None:
         ratio_l = thickness / sample.chain_length
         out["chain_volume"] = {"value": sample.chain_volume, "unit": "nm^3",
@@ -179,22 +236,8 @@ def _packing(family, omega0, a, k, model, sample):
                                    "source": sample.chain_source}
         out["area_per_molecule"] = _quantiles(sample.chain_volume / thickness, "nm^2")
         out["thickness_over_chain_length"] = _quantiles(ratio_l, "1")
-        p_fill = float(np.mean(ratio_l <= 1.0))
-        med = float(np.median(ratio_l))
-        verdict = "yes" if med <= 1 else "no"
-        out["chains_fill_apolar_labyrinth"] = {
-            "verdict": verdict,
-            "probability": p_fill,
-            "statement": (
-                f"{verdict}: the mean apolar thickness t = phi_apolar V / S is "
-                f"{med:.2f} times the fully extended chain length l_max "
-                f"(P(t <= l_max) = {p_fill:.2f}); "
-                + ("chains need not stretch beyond l_max on average"
-                   if verdict == "yes" else "chains would have to stretch beyond l_max even on "
-                   "average")
-                + ". This uses the mean thickness only, a necessary condition: the largest "
-                  "distance from the surface inside the labyrinth is not computed yet."),
-        }
+        out["chains_fill_apolar_labyrinth"] = _chain_statement(
+            thickness, reach, sample.chain_length)
     return out
 
 

@@ -119,6 +119,29 @@ def _cmd_tables_build(args):
     return 0
 
 
+def _cmd_tables_distances(args):
+    from tqdm import tqdm
+
+    from .distances import (DISTANCE_TABLE_NODES, build_distance_table,
+                            distance_table_filename, write_distance_table)
+
+    out = Path(args.out) if args.out else _package_data_dir()
+    out.mkdir(parents=True, exist_ok=True)
+    targets = [(key, out / distance_table_filename(key)) for key in FAMILIES]
+    existing = [str(p) for _, p in targets if p.exists()]
+    if existing and not args.force:
+        raise PhasefitError(f"{', '.join(existing)} already exist(s); pass --force to overwrite")
+    for key, path in targets:
+        with tqdm(total=DISTANCE_TABLE_NODES, desc=f"{FAMILIES[key].name} distances",
+                  unit="member", file=sys.stderr, disable=args.quiet) as bar:
+            columns, provenance = build_distance_table(key, progress=lambda _w: bar.update())
+        tmp = path.with_name(path.name + ".tmp")
+        write_distance_table(columns, provenance, tmp)
+        tmp.replace(path)
+        print(f"wrote {path} ({DISTANCE_TABLE_NODES} members; lengths in units of a)")
+    return 0
+
+
 def _package_data_dir():
     from importlib import resources
 
@@ -340,6 +363,11 @@ def build_parser():
     b.add_argument("--force", action="store_true", help="overwrite existing table files")
     b.add_argument("--quiet", action="store_true", help="no progress bar")
     b.set_defaults(func=_cmd_tables_build)
+    d = tsub.add_parser("distances", help="recompute the labyrinth distance tables (minutes)")
+    d.add_argument("--out", help="write into this folder instead of the package")
+    d.add_argument("--force", action="store_true", help="overwrite existing table files")
+    d.add_argument("--quiet", action="store_true", help="no progress bar")
+    d.set_defaults(func=_cmd_tables_distances)
     c = tsub.add_parser("check", help="compare the splines with exact members")
     c.add_argument("--samples", type=_positive_int, default=200, help="random members per family")
     c.add_argument("--seed", type=int, default=0, help="random seed")

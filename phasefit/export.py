@@ -1,9 +1,10 @@
 """Writing surface meshes to STL, OBJ and PLY (through trimesh).
 
 Orientation is the labyrinth information these formats can carry: every face is wound so
-that its right-hand normal points into the second-listed labyrinth (S'' resp. T); STL stores
-those face normals, OBJ and PLY also the (area-weighted) vertex normals, which point the same
-way. Lengths are in the mesh's unit (units of a unless scaled).
+that its right-hand normal points into the second-listed labyrinth (S'' resp. T). STL stores
+those face normals; PLY also the (area-weighted) vertex normals, which point the same way; OBJ
+keeps the winding only (its text vertex normals would triple the export time).
+Lengths are in the mesh's unit (units of a unless scaled).
 """
 
 from pathlib import Path
@@ -37,9 +38,7 @@ def write_mesh(mesh, path, overwrite=False):
     if not path.parent.is_dir():
         raise PhasefitError(f"cannot write {path}: folder {path.parent} does not exist")
     tm = trimesh.Trimesh(vertices=mesh.vertices, faces=mesh.faces, process=False)
-    kwargs = {"include_normals": True} if fmt == "obj" else {}
-    if fmt == "ply":
-        kwargs = {"vertex_normal": True}
+    kwargs = {"obj": {"include_normals": False}, "ply": {"vertex_normal": True}}.get(fmt, {})
     try:
         data = tm.export(file_type=fmt, **kwargs)
         mode = "w" if isinstance(data, str) else "wb"

@@ -430,11 +430,6 @@ def surface_points(family, omega0, omega, order=DEFAULT_ORDER):
     below the tip (where both sheets agree but the closed form has its cut) are evaluated a
     relative 1e-12 off the ray.
 
-    Raises
-    ------
-    OutOfRangeError
-        For points outside S or on the slit itself (ambiguous: it has two sides).
-
     Parameters
     ----------
     family : str or Family
@@ -449,6 +444,11 @@ def surface_points(family, omega0, omega, order=DEFAULT_ORDER):
     (3,) + omega.shape ndarray
         Coordinates (x, y, z) in units of the cell length a, with the paper's origin (O at the
         foot of the axis through A).
+
+    Raises
+    ------
+    OutOfRangeError
+        For points outside S or on the slit itself (ambiguous: it has two sides).
     """
     fam = get_family(family)
     omega0 = check_omega0(fam, omega0)

@@ -3,7 +3,8 @@
 The folder holds, in this order of writing: ``summary.json`` and ``summary.md`` (numbers
 first), ``chains/<sample>_<family>.csv`` (every kept walker position after burn-in: step,
 walker, ω0, ``second_labyrinth_apolar`` = 1 when k = 1, a in nm; load with
-``pandas.read_csv``), then the figures (``plots/``). Nothing is overwritten without ``force``.
+``pandas.read_csv``), then the figures (``plots/``, including a picture of the best-fitting member's surface). Nothing is
+overwritten without ``force``.
 """
 
 import datetime
@@ -68,6 +69,9 @@ def format_sample(assessment, threshold=0.05):
             f"    apolar volume           {_fmt(pk['apolar_volume'])} nm^3",
             f"    apolar thickness t      {_fmt(pk['apolar_thickness'])} nm",
         ]
+        if "max_distance_apolar" in pk:
+            lines.append(f"    largest distance to the surface in the apolar labyrinth "
+                         f"{_fmt(pk['max_distance_apolar'])} nm")
         if "area_per_molecule" in pk:
             lines += [
                 f"    area per molecule       {_fmt(pk['area_per_molecule'])} nm^2 "
@@ -202,6 +206,7 @@ def _write_plots(assessments, folder):
     import matplotlib.pyplot as plt
 
     from .plots import plot_corner, plot_omega0_modes, plot_plane, plot_trace
+    from .render import render_member
 
     folder.mkdir(exist_ok=True)
     written = []
@@ -219,4 +224,6 @@ def _write_plots(assessments, folder):
             save(plot_omega0_modes(r, a.sample.sample), f"{sid}_{r.family}_omega0.png")
             save(plot_corner(r, a.sample.sample), f"{sid}_{r.family}_corner.png")
             save(plot_trace(r, a.sample.sample), f"{sid}_{r.family}_trace.png")
+            # The best-fitting member itself (minimum chi2), piece and block of cells.
+            save(render_member(r.family, r.best_fit["omega0"]), f"{sid}_{r.family}_surface.png")
     return written
