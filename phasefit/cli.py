@@ -96,48 +96,43 @@ def _cmd_omega0(args):
     return 0
 
 
-def _cmd_tables_build(args):
+def _rebuild(args, filename, nodes, label, build, write):
+    """Shared body of the table-rebuilding commands: refuse to overwrite, show progress,
+    write each file atomically (never a half-written table)."""
     from tqdm import tqdm
-
-    from .tables import DEFAULT_NODES, build_table, table_filename, write_table
 
     out = Path(args.out) if args.out else _package_data_dir()
     out.mkdir(parents=True, exist_ok=True)
-    targets = [(key, out / table_filename(key)) for key in FAMILIES]
+    targets = [(key, out / filename(key)) for key in FAMILIES]
     existing = [str(p) for _, p in targets if p.exists()]
     if existing and not args.force:
         raise PhasefitError(f"{', '.join(existing)} already exist(s); pass --force to overwrite")
     for key, path in targets:
-        with tqdm(total=DEFAULT_NODES, desc=f"{FAMILIES[key].name} table", unit="member",
+        with tqdm(total=nodes, desc=f"{FAMILIES[key].name} {label}", unit="member",
                   file=sys.stderr, disable=args.quiet) as bar:
-            table = build_table(key, progress=lambda _w: bar.update())
+            result = build(key, progress=lambda _w: bar.update())
         tmp = path.with_name(path.name + ".tmp")
-        write_table(table, tmp)
-        tmp.replace(path)                 # never leave a half-written table behind
+        write(result, tmp)
+        tmp.replace(path)
+        yield path, result
+
+
+def _cmd_tables_build(args):
+    from .tables import DEFAULT_NODES, build_table, table_filename, write_table
+
+    for path, table in _rebuild(args, table_filename, DEFAULT_NODES, "table", build_table,
+                                write_table):
         print(f"wrote {path} ({DEFAULT_NODES} members, estimated max relative error "
               f"{table.provenance['max_relative_error_estimate']:.1e})")
     return 0
 
 
 def _cmd_tables_distances(args):
-    from tqdm import tqdm
-
     from .distances import (DISTANCE_TABLE_NODES, build_distance_table,
                             distance_table_filename, write_distance_table)
 
-    out = Path(args.out) if args.out else _package_data_dir()
-    out.mkdir(parents=True, exist_ok=True)
-    targets = [(key, out / distance_table_filename(key)) for key in FAMILIES]
-    existing = [str(p) for _, p in targets if p.exists()]
-    if existing and not args.force:
-        raise PhasefitError(f"{', '.join(existing)} already exist(s); pass --force to overwrite")
-    for key, path in targets:
-        with tqdm(total=DISTANCE_TABLE_NODES, desc=f"{FAMILIES[key].name} distances",
-                  unit="member", file=sys.stderr, disable=args.quiet) as bar:
-            columns, provenance = build_distance_table(key, progress=lambda _w: bar.update())
-        tmp = path.with_name(path.name + ".tmp")
-        write_distance_table(columns, provenance, tmp)
-        tmp.replace(path)
+    for path, _ in _rebuild(args, distance_table_filename, DISTANCE_TABLE_NODES, "distances",
+                            build_distance_table, lambda res, p: write_distance_table(*res, p)):
         print(f"wrote {path} ({DISTANCE_TABLE_NODES} members; lengths in units of a)")
     return 0
 

@@ -111,8 +111,8 @@ def run_ensemble(log_probability, initial, seed, proposal=None, tau_multiple=50,
     sampler.random_state = np.random.RandomState(seed).get_state()
     state = sampler.run_mcmc(initial, burn_in + min_steps, progress=False)
     while True:
-        tau = emcee.autocorr.integrated_time(sampler.get_chain(discard=burn_in), quiet=True) \
-            if sampler.iteration > burn_in else np.full(dim, np.inf)
+        # tol=0: emcee's own length check would log a warning; the criterion is applied here.
+        tau = emcee.autocorr.integrated_time(sampler.get_chain(discard=burn_in), tol=0)
         burn = max(burn_in, int(np.ceil(5 * np.max(tau))))
         kept = sampler.iteration - burn
         if kept >= max(min_steps, tau_multiple * np.max(tau)) or sampler.iteration >= burn + max_steps:
