@@ -217,8 +217,10 @@ def _packing(family, omega0, a, k, model, sample):
     out = {
         "cell_volume": _quantiles(volume, "nm^3"),
         "interface_area_per_cell": _quantiles(area, "nm^2"),
-        f"volume_first_labyrinth_{fam.labyrinths[0]}": _quantiles((1 - phi_second) * volume, "nm^3"),
-        f"volume_second_labyrinth_{fam.labyrinths[1]}": _quantiles(phi_second * volume, "nm^3"),
+        "volume_first_labyrinth": {**_quantiles((1 - phi_second) * volume, "nm^3"),
+                                   "labyrinth": fam.labyrinths[0]},
+        "volume_second_labyrinth": {**_quantiles(phi_second * volume, "nm^3"),
+                                    "labyrinth": fam.labyrinths[1]},
         "apolar_volume": _quantiles(phi_apolar * volume, "nm^3"),
         "apolar_thickness": _quantiles(thickness, "nm"),
         "c": _quantiles(c, "nm"),
@@ -307,12 +309,20 @@ def assess_family(sample, family, options=AssessOptions(), seed=None):
         "converged": run.converged,
         "tau_multiple": run.tau_multiple,
         "grid_max_abs_diff": worst,
+        "grid_agreement": "ok" if worst <= 0.02 else "poor: prefer the grid's mode probabilities",
         "grid_ks_omega0": ks,
         "seed": seed,
     }
+    dominant = max(modes, key=lambda m: m["probability"])
+    sel = (branch == dominant["branch"]) & (k == (1 if dominant["apolar_labyrinth"] == "second" else 0))
+    omega0_summary = _quantiles(omega0, "1")
+    omega0_summary["dominant_mode"] = {**_quantiles(omega0[sel], "1"),
+                                       "branch": dominant["branch"],
+                                       "apolar_labyrinth": dominant["apolar_labyrinth"],
+                                       "probability": dominant["probability"]}
     return FamilyResult(
         family=fam.key, verdict=verdict, p_value=fit["p_value"], reason=reason,
-        omega0=_quantiles(omega0, "1"), modes=modes,
+        omega0=omega0_summary, modes=modes,
         p_second_apolar=float(np.mean(k == 1)),
         c_over_a=float(np.median(ratio)), phi_apolar=float(np.median(phi_pred)),
         sigma=float(np.median(model.sigma(omega0))),
@@ -334,7 +344,7 @@ def assess_sample(sample, options=AssessOptions(), seed=None):
     if not sample.applicable:
         return SampleAssessment(
             sample=sample, results=[], verdict="not applicable",
-            reason=(f"not applicable: neither family has this symmetry (lattice "
+            reason=(f"neither family has this symmetry (lattice "
                     f"{sample.lattice!r}; S'-S'' is tetragonal P4/mmm, H'-T hexagonal P6/mmm)"))
     seed = options.seed if seed is None else seed
     children = np.random.SeedSequence(seed).spawn(len(sample.families))

@@ -178,7 +178,11 @@ def _cmd_assess(args):
 
     options = AssessOptions(threshold=args.threshold, walkers=args.walkers,
                             max_steps=args.max_steps, seed=args.seed)
-    samples, errors = read_samples(args.file, default_unit=args.unit)
+    parsed = read_samples(args.file, default_unit=args.unit)
+    samples, errors = parsed
+    if parsed.ignored_columns:
+        print(f"phasefit: note: ignoring column(s) {', '.join(map(repr, parsed.ignored_columns))}"
+              f" of {args.file}", file=sys.stderr)
     for err in errors:
         print(f"phasefit: error: {err}", file=sys.stderr)
     if errors and not args.keep_going:
@@ -226,6 +230,8 @@ def _cmd_surface(args):
         raise PhasefitError(f"unknown unit {args.unit!r}; expected nm or A (angstrom)")
     if args.a is not None and not args.a > 0:
         raise PhasefitError(f"--a must be a positive length, got {args.a:g}")
+    if args.a is None and args.unit != "nm":
+        raise PhasefitError("--unit needs --a (without --a the lengths are in units of a)")
     if args.piece and args.cells != [1, 1, 1]:
         raise PhasefitError("--piece and --cells exclude each other")
     out = Path(args.out)
@@ -260,10 +266,12 @@ def _cmd_render(args):
         raise PhasefitError(f"{out}: the picture is written as PNG; use a .png file name")
     if out.exists() and not args.force:
         raise PhasefitError(f"{out} already exists; pass --force to overwrite")
-    fig = render_member(args.family, args.omega0)
+    fam = get_family(args.family)
+    fig = render_member(fam, args.omega0)
     fig.savefig(out, dpi=120, metadata={"Software": None})
     plt.close(fig)
-    print(f"wrote {out}")
+    print(f"wrote {out}: {fam.name} omega0 = {args.omega0:g}, the piece in its prism and "
+          f"2 x 2 x 1 unit cells seen along c; lengths in units of a")
     return 0
 
 
@@ -281,6 +289,16 @@ def _positive_int(text):
         raise argparse.ArgumentTypeError(f"expected a whole number, got {text!r}") from None
     if value < 1:
         raise argparse.ArgumentTypeError(f"expected a whole number >= 1, got {text!r}")
+    return value
+
+
+def _seed(text):
+    try:
+        value = int(text)
+    except ValueError:
+        raise argparse.ArgumentTypeError(f"expected a whole number >= 0, got {text!r}") from None
+    if value < 0:
+        raise argparse.ArgumentTypeError(f"expected a whole number >= 0, got {text!r}")
     return value
 
 
@@ -365,7 +383,7 @@ def build_parser():
     d.set_defaults(func=_cmd_tables_distances)
     c = tsub.add_parser("check", help="compare the splines with exact members")
     c.add_argument("--samples", type=_positive_int, default=200, help="random members per family")
-    c.add_argument("--seed", type=int, default=0, help="random seed")
+    c.add_argument("--seed", type=_seed, default=0, help="random seed, >= 0")
     c.set_defaults(func=_cmd_tables_check)
 
     s = sub.add_parser("assess", help="judge measured samples (CSV) against both families")
@@ -373,7 +391,7 @@ def build_parser():
     s.add_argument("--json", action="store_true", help="print the results as JSON on stdout")
     s.add_argument("--out", help="report folder (default reports/<input stem>/)")
     s.add_argument("--force", action="store_true", help="overwrite an existing report folder")
-    s.add_argument("--seed", type=int, default=0, help="random seed (default 0)")
+    s.add_argument("--seed", type=_seed, default=0, help="random seed, >= 0 (default 0)")
     s.add_argument("--no-plots", action="store_true", help="skip the figures (batch work)")
     s.add_argument("--keep-going", action="store_true",
                    help="assess the valid rows even if some rows are bad (exit status 1)")
@@ -423,6 +441,12 @@ def main(argv=None) -> int:
     except (PhasefitError, _UsageError) as exc:
         print(f"phasefit: error: {exc}", file=sys.stderr)
         return 2
+    except BrokenPipeError:
+        # The reader (e.g. `head`) stopped early: exit quietly, as command-line tools do.
+        import os
+
+        os.dup2(os.open(os.devnull, os.O_WRONLY), sys.stdout.fileno())
+        return 0
     except OSError as exc:
         where = f" {exc.filename}" if exc.filename else ""
         print(f"phasefit: error: cannot write or read{where}: {exc.strerror or exc}", file=sys.stderr)

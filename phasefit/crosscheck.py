@@ -117,7 +117,7 @@ def v1_eq_2_13(family, omega0, levels=20, order=20):
     """V1 / (c/2) of eq. 2.13: the area of the top face on the Q side of DE (natural units).
 
     ``f(θ) = 4γ^(1/6) (γ − 4cos²(nθ/2))^(−1/2) sin((π + arccos(2cos(nθ/2)/√γ))/3)`` with θ
-    measured from D along DE (DESIGN.md §5), and the prefactor 2^(−(6−n)/4).
+    measured from D along DE (docs/DESIGN.md §5), and the prefactor 2^(−(6−n)/4).
     """
     fam = get_family(family)
     n = fam.n

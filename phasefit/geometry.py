@@ -2,7 +2,7 @@
 
 Definition
 ----------
-The basic piece is the image of the Gauss-map region (DESIGN.md §3)
+The basic piece is the image of the Gauss-map region (docs/DESIGN.md §3)
 ``S = {|ω| < 1, 0 < arg ω < 3π/n}`` minus the slit ``{t e^(2πi/n): ω0 <= t <= 1}``, whose
 boundary, counter-clockwise, is A→B (ω = t), B→C (unit circle), C→F→D (both sides of the
 slit, F the tip), D→E (unit circle), E→A (ray at 3π/n). Every arc lies in a mirror plane of the
@@ -11,7 +11,7 @@ prism, so all reported quantities are boundary integrals:
 * vertices A..E by integrating ``Φ dω`` along the arcs (A at height z_A on the axis, B at z = 0);
   the cell lengths follow from C and D: ``a = −2 C_x`` (n = 4), ``a = 2 (C_y − √3 C_x)`` (n = 6),
   ``c = 2 D_z``;
-* the piece's area from ``2S = ∮ X·ν ds`` (DESIGN.md §6.3): only the CD and DE mirrors lie off
+* the piece's area from ``2S = ∮ X·ν ds`` (docs/DESIGN.md §6.3): only the CD and DE mirrors lie off
   the origin, so ``S_p = ½ (d_CD L_CD + (c/2) L_DE)``;
 * the volume of the second-listed labyrinth in the prism as ``V_p = V1 + V2`` (eq. 2.12):
   ``V1 = (c/2) A_top`` (top-face area on the Q side of DE) and
@@ -20,7 +20,7 @@ prism, so all reported quantities are boundary integrals:
   ``∫∫ h φ_k conj(φ_l) du dv = −(i/2) ∮ h φ_k conj(G_l) dω`` for holomorphic h.
 
 The same identity gives an independent volume (the divergence theorem with the field X/3 over
-the labyrinth's part of the prism, DESIGN.md §6.5), returned as ``phi_divergence``.
+the labyrinth's part of the prism, docs/DESIGN.md §6.5), returned as ``phi_divergence``.
 
 Quadrature: composite Gauss-Legendre on panels graded geometrically toward the points where
 the integrand or its nearest complex singularity sits (the origin for n = 4, the slit tip,

@@ -4,7 +4,7 @@ Every landmark is located by root finding on the exact quantities of
 :func:`phasefit.geometry.compute_member` (never read off a table): extrema as roots of a
 fourth-order central difference of the exact function (step 1e-3, truncation ~1e-13,
 rounding ~1e-12), bracketed by a scan of 121 exact members. Known exact relation used as a
-test (DESIGN.md §6.4): σ is stationary exactly where c/a is, so the σ minimum sits at the c/a
+test (docs/DESIGN.md §6.4): σ is stationary exactly where c/a is, so the σ minimum sits at the c/a
 maximum.
 """
 

@@ -228,17 +228,18 @@ class FamilyModel:
     def grid_posterior(self, points=20001):
         """Exact posterior of (ω0, k) with a integrated out, on an adaptive uniform grid.
 
-        A first grid over the whole table range locates the posterior mass; a second grid of
-        the same size spans only where the density exceeds 1e-14 of its peak.
+        A first grid over the whole table range locates the posterior mass; up to two further
+        grids of the same size span only where the density exceeds 1e-14 of its peak.
         """
         w = np.linspace(self.omega0_min, self.omega0_max, points)
+        logp = np.array([self._log_marginal(w, k) for k in (0, 1)])
         for _ in range(2):
-            logp = np.array([self._log_marginal(w, k) for k in (0, 1)])
             keep = np.nonzero((logp > logp.max() + np.log(1e-14)).any(axis=0))[0]
             lo, hi = w[max(keep[0] - 1, 0)], w[min(keep[-1] + 1, len(w) - 1)]
-            if (hi - lo) > 0.5 * (self.omega0_max - self.omega0_min):
+            if (hi - lo) > 0.5 * (w[-1] - w[0]):
                 break
             w = np.linspace(lo, hi, points)
+            logp = np.array([self._log_marginal(w, k) for k in (0, 1)])
         trapezoid = np.full(len(w), w[1] - w[0])
         trapezoid[[0, -1]] *= 0.5
         log_z = logsumexp(logp + np.log(trapezoid))

@@ -2,7 +2,7 @@
 
 Construction
 ------------
-The Gauss-map region S of the piece (DESIGN.md §3) is slit along ``t e^{2πi/n}``,
+The Gauss-map region S of the piece (docs/DESIGN.md §3) is slit along ``t e^{2πi/n}``,
 ``ω0 <= t <= 1``. The conformal change of variable
 
     ζ = i √(ω0 − ω e^{−2πi/n}),   ω = (ω0 + ζ²) e^{2πi/n},

@@ -12,7 +12,7 @@ from .tables import load_table
 
 __all__ = ["plot_plane", "plot_omega0_modes", "plot_corner", "plot_trace"]
 
-_CURVE_RANGE = (0.01, 0.99)
+
 
 
 def _figure(fig, **kwargs):
@@ -28,12 +28,15 @@ def plot_plane(assessment, fig=None):
 
     fig = _figure(fig, figsize=(7, 5.5))
     ax = fig.add_subplot(1, 1, 1)
-    w = np.linspace(*_CURVE_RANGE, 800)
     colors = {("ss", "second"): "C0", ("ss", "first"): "C9", ("ht", "second"): "C3",
               ("ht", "first"): "C1"}
     for key in FAMILIES:
         fam = get_family(key)
         table = load_table(key)
+        # The whole range the model uses (the table's), dense in logit ω0 toward both ends.
+        u = np.linspace(np.log(table.omega0[0] / (1 - table.omega0[0])),
+                        np.log(table.omega0[-1] / (1 - table.omega0[-1])), 1500)
+        w = np.clip(1 / (1 + np.exp(-u)), table.omega0[0], table.omega0[-1])
         ratio, phi = table.spline("c_over_a")(w), table.spline("phi")(w)
         peak = np.argmax(ratio)
         for lab, x in (("second", phi), ("first", 1 - phi)):

@@ -25,6 +25,9 @@ __all__ = ["format_sample", "assessment_json", "write_report", "check_output_fol
            "provenance"]
 
 UNIT = "nm"
+#: Largest MCMC-grid difference accepted without a warning (issue #3: mode probabilities
+#: within 0.02).
+GRID_TOLERANCE = 0.02
 
 
 def _fmt(q, digits=4):
@@ -57,7 +60,9 @@ def format_sample(assessment, threshold=0.05):
             f"  {fam.name} ({fam.space_group}): {r.verdict.upper()} (p = {r.p_value:.3g}, "
             f"threshold {threshold:g})",
             f"    {r.reason}",
-            f"    omega0 = {_fmt(r.omega0)}; P(apolar = {fam.labyrinths[1]}) = "
+            f"    omega0 = {_fmt(r.omega0['dominant_mode'])} in the most probable mode "
+            f"(P = {r.omega0['dominant_mode']['probability']:.3f}); all modes pooled "
+            f"{_fmt(r.omega0)}; P(apolar = {fam.labyrinths[1]}) = "
             f"{r.p_second_apolar:.3f}",
             "  modes (MCMC, exact grid in brackets):",
             *[_mode_line(m, fam) for m in r.modes],
@@ -88,6 +93,10 @@ def format_sample(assessment, threshold=0.05):
         if not d["converged"]:
             lines.append(f"  WARNING: chain shorter than {d['tau_multiple']:g} autocorrelation "
                          f"times; raise --max-steps")
+        if d["grid_max_abs_diff"] > GRID_TOLERANCE:
+            lines.append(f"  WARNING: MCMC and exact grid posterior differ by "
+                         f"{d['grid_max_abs_diff']:.3f} (more than {GRID_TOLERANCE}); prefer the "
+                         f"grid's mode probabilities and check the trace plot")
     lg = assessment.bayes_factor_log10
     if lg is not None:
         favoured = "S'-S''" if lg > 0 else "H'-T"
@@ -131,20 +140,25 @@ def _markdown(assessments, data, threshold):
              f"phasefit {__version__}; lengths in nm, volumes nm^3, areas nm^2; input "
              f"`{data['provenance']['input']}`; seed {data['provenance']['seed']}; "
              f"p-value threshold {threshold:g}.", "",
-             "| sample | family | verdict | p | omega0 (median, 16-84 %) | P(second apolar) | "
-             "c/a | phi_apolar | sigma | t (nm) |",
-             "|---|---|---|---|---|---|---|---|---|---|"]
+             "| sample | family | verdict | p | omega0, most probable mode (median, 16-84 %) | "
+             "P(mode) | P(second apolar) | c/a | phi_apolar | sigma | t (nm) |",
+             "|---|---|---|---|---|---|---|---|---|---|---|"]
     for a in assessments:
         if a.verdict is not None:
-            lines.append(f"| {a.sample.sample} | - | {a.verdict} | - | - | - | - | - | - | - |")
+            lines.append(f"| {a.sample.sample} | - | {a.verdict} | - | - | - | - | - | - | - | - |")
             continue
         for r in a.results:
-            o, t = r.omega0, r.packing["apolar_thickness"]
+            o, t = r.omega0["dominant_mode"], r.packing["apolar_thickness"]
             lines.append(
                 f"| {a.sample.sample} | {get_family(r.family).name} | {r.verdict} | "
-                f"{r.p_value:.3g} | {o['median']:.4f} ({o['q16']:.4f}-{o['q84']:.4f}) | "
+                f"{r.p_value:.3g} | {o['median']:.4f} ({o['q16']:.4f}-{o['q84']:.4f}), "
+                f"{o['branch']} branch, apolar {o['apolar_labyrinth']} | {o['probability']:.3f} | "
                 f"{r.p_second_apolar:.3f} | {r.c_over_a:.4f} | {r.phi_apolar:.4f} | "
                 f"{r.sigma:.4f} | {t['median']:.3f} |")
+    if data.get("skipped_rows"):
+        lines += ["", f"**{len(data['skipped_rows'])} row(s) of the input were not assessed "
+                      f"(--keep-going):**", ""]
+        lines += [f"- line {e['line']}: {e['error']}" for e in data["skipped_rows"]]
     lines += ["", "## Details", ""]
     for a in assessments:
         lines += ["```", format_sample(a, threshold), "```", ""]
@@ -157,17 +171,16 @@ def _safe(name):
 
 
 def check_output_folder(out, force):
-    """Refuse a non-empty existing folder unless ``force``; create it otherwise."""
+    """Refuse an existing non-empty folder (unless ``force``) or a file in the way.
+
+    Creates nothing, so that a run that fails later leaves no empty folder behind.
+    """
     out = Path(out)
     if out.exists() and not out.is_dir():
         raise PhasefitError(f"{out} exists and is not a folder")
     if out.exists() and any(out.iterdir()) and not force:
         raise PhasefitError(f"report folder {out} already exists and is not empty; pass "
                             f"--force to overwrite it or --out to choose another")
-    try:
-        out.mkdir(parents=True, exist_ok=True)
-    except OSError as exc:
-        raise PhasefitError(f"cannot create report folder {out}: {exc.strerror}") from None
     return out
 
 
@@ -175,6 +188,10 @@ def write_report(assessments, out, options, input_path=None, plots=True, force=F
                  skipped=()):
     """Write the report folder; returns the list of files written."""
     out = check_output_folder(out, force)
+    try:
+        out.mkdir(parents=True, exist_ok=True)
+    except OSError as exc:
+        raise PhasefitError(f"cannot create report folder {out}: {exc.strerror}") from None
     data = assessment_json(assessments, options, input_path, skipped)
     written = []
 

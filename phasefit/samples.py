@@ -20,8 +20,10 @@ chain_volume   no       chain volume (unit³); with chain_length, instead of cha
 chain_length   no       fully extended chain length l_max (unit)
 ============== ======== ==================================================================
 
-Every problem is reported with the file, the line, the sample id, the column and what was
-expected. No numerics here: the output is a list of validated :class:`Sample` objects, all
+Column names are case-insensitive. A column that looks like a misspelling of one of these
+(e.g. ``phi_er``) is an error; any other extra column (``notes``, ...) is ignored and listed
+in :attr:`SampleFile.ignored_columns`. Every problem is reported with the file, the line,
+the sample id, the column and what was expected. No numerics here: the output is a list of validated :class:`Sample` objects, all
 lengths converted to nm.
 """
 
@@ -184,6 +186,7 @@ def read_samples(path, default_unit="nm"):
                               f"columns {', '.join(_REQUIRED)} and phi_apolar or phi_polar")
     header = [h.strip().lower() for h in rows[0]]
     _check_header(path, header)
+    ignored = [h for h in header if h not in COLUMNS]
     if len(rows) == 1:
         raise DataFormatError(f"{path}: no samples below the header line")
 
@@ -194,7 +197,7 @@ def read_samples(path, default_unit="nm"):
             errors.append(RowError(line, None, f"{path}, line {line}: expected {len(header)} "
                                    f"comma-separated values, found {len(cells)}"))
             continue
-        record = {h: cell.strip() for h, cell in zip(header, cells)}
+        record = {h: cell.strip() for h, cell in zip(header, cells) if h in COLUMNS}
         sid = record["sample"]
         where = f"{path}, line {line}" + (f" (sample {sid!r})" if sid else "")
         try:
@@ -207,7 +210,16 @@ def read_samples(path, default_unit="nm"):
             samples.append(_parse_row(record, line, default_unit))
         except ValueError as exc:
             errors.append(RowError(line, sid or None, f"{where}, {exc}"))
-    return samples, errors
+    return SampleFile(samples, errors, ignored)
+
+
+class SampleFile(tuple):
+    """``(samples, errors)`` of :func:`read_samples`, with the ignored extra columns."""
+
+    def __new__(cls, samples, errors, ignored_columns):
+        self = super().__new__(cls, (samples, errors))
+        self.ignored_columns = list(ignored_columns)
+        return self
 
 
 def _data_line_numbers(text):
@@ -218,12 +230,15 @@ def _data_line_numbers(text):
 
 
 def _check_header(path, header):
+    if len(header) == 1 and any(sep in header[0] for sep in ";\t"):
+        sep = "semicolons" if ";" in header[0] else "tabs"
+        raise DataFormatError(f"{path}, line 1: the columns seem to be separated by {sep}; "
+                              f"phasefit reads comma-separated files")
     unknown = [h for h in header if h not in COLUMNS]
-    if unknown:
-        parts = []
-        for h in unknown:
-            close = difflib.get_close_matches(h, COLUMNS, n=1, cutoff=0.6)
-            parts.append(f"{h!r}" + (f" (did you mean {close[0]!r}?)" if close else ""))
+    misspelt = [(h, difflib.get_close_matches(h, COLUMNS, n=1, cutoff=0.75)) for h in unknown]
+    misspelt = [(h, close[0]) for h, close in misspelt if close]
+    if misspelt:
+        parts = [f"{h!r} (did you mean {close!r}?)" for h, close in misspelt]
         raise DataFormatError(f"{path}, line 1: unknown column {', '.join(parts)}; valid "
                               f"columns: {', '.join(COLUMNS)}")
     dup = sorted({h for h in header if header.count(h) > 1})

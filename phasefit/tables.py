@@ -212,7 +212,7 @@ def build_table(family, nodes=DEFAULT_NODES, omega0_range=None, order=DEFAULT_OR
         "omega0_min": lo,
         "omega0_max": hi,
         "method": ("boundary integrals of the Weierstrass representation (Fogden 1996, "
-                   "DESIGN.md section 6), composite Gauss-Legendre on graded panels"),
+                   "docs/DESIGN.md section 6), composite Gauss-Legendre on graded panels"),
         "quadrature_order": 2 * order,
         "max_relative_error_estimate": worst,
         "error_estimate_method": (f"order {order} vs order {2 * order} (the stored values), "

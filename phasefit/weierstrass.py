@@ -8,13 +8,13 @@ A minimal surface is ``X = Re ∫ Φ(ω) dω`` with ``Φ = (1 − ω², i(1 + ω
     ω^(6−n) P R³ + 3 γ^(1/3) ω² R + 2 = 0,   P = (ωⁿ + 1)² − γ ωⁿ,   γ = (ω0ⁿ + 1)²/ω0ⁿ.
 
 With ``w = ω^(n/2)``, ``ξ = (w + 1/w)/√γ`` and ``X = γ^(1/3) ω² R`` it becomes
-``(ξ² − 1) X³ + 3X + 2 = 0``, whose roots are (DESIGN.md §4)
+``(ξ² − 1) X³ + 3X + 2 = 0``, whose roots are (docs/DESIGN.md §4)
 
     X_k = 2 sin((π + arccos ξ + 2πk)/3) / sin(arccos ξ),   k = 0, 1, 2,
 
 with the principal arccos. The basic piece uses sheet k = 1 for 0 < arg ω < 2π/n and sheet
 k = 0 for 2π/n < arg ω < 3π/n. This closed form is used instead of root tracking because
-nearest-root tracking jumps sheets at double roots (DESIGN.md §7).
+nearest-root tracking jumps sheets at double roots (docs/DESIGN.md §7).
 
 Numerics
 --------

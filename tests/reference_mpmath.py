@@ -3,8 +3,8 @@
 Re-derives the vertex positions, cell ratio and boundary area of one family member with
 mpmath (the tests use 40 significant digits) and mpmath's own tanh-sinh quadrature (which
 handles the endpoint singularities without substitutions), sharing no code with
-``phasefit``. It does share formulas: the closed-form root of DESIGN.md §4, the boundary-area
-formula of DESIGN.md §6.3 and the split of the paths at ω0. So it checks phasefit's graded
+``phasefit``. It does share formulas: the closed-form root of docs/DESIGN.md §4, the boundary-area
+formula of docs/DESIGN.md §6.3 and the split of the paths at ω0. So it checks phasefit's graded
 Gauss-Legendre quadrature, its cancellation-free evaluation of R and its rounding, not those
 formulas (which tests/accuracy/test_quadrature.py checks by other routes).
 """

@@ -1,4 +1,4 @@
-"""Exact relations of DESIGN.md §6 and the geometric closure of the boundary.
+"""Exact relations of docs/DESIGN.md §6 and the geometric closure of the boundary.
 
 These are identities of the exact surfaces, so the tolerance is set by the quadrature's
 measured accuracy (~1e-14 relative): 1e-12 leaves room for rounding across the range.

@@ -60,7 +60,7 @@ def test_piece_boundary_vertices_lie_on_their_mirrors(family, n, omega0):
 
 @pytest.mark.parametrize("family", ["ss", "ht"])
 def test_face_normals_point_into_the_second_labyrinth(family):
-    # At A the unit normal is −e_z (DESIGN.md §1): the faces around A must face down.
+    # At A the unit normal is −e_z (docs/DESIGN.md §1): the faces around A must face down.
     mesh = piece_mesh(family, 0.5, 0.02)
     at_a = np.any(mesh.faces == 0, axis=1)
     assert np.all(mesh.face_normals[at_a][:, 2] < -0.9)

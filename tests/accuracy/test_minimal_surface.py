@@ -50,7 +50,7 @@ def test_zero_mean_curvature_and_gauss_map(family, n, omega0):
     # Conformal: E = G, F = 0 to the accuracy of the fourth-order differences (~1e-10).
     np.testing.assert_allclose(E, G, rtol=1e-8)
     assert np.all(np.abs(F) < 1e-8 * E)
-    # The normal is the inverse stereographic image of ω (DESIGN.md §1), N(0) = −e_z.
+    # The normal is the inverse stereographic image of ω (docs/DESIGN.md §1), N(0) = −e_z.
     u, v = centre.real, centre.imag
     N_formula = np.array([2 * u, 2 * v, u * u + v * v - 1]) / (1 + u * u + v * v)
     np.testing.assert_allclose(N, N_formula, atol=1e-8)

@@ -2,7 +2,7 @@
 
 Reference: A. Fogden, Phil. Trans. R. Soc. Lond. A 354 (1996) 2159-2172, text of §2.
 A printed value with d decimals is matched to half a unit in its last digit. The H'-T σ
-extrema and all σ-extremum locations are approximate in the paper (DESIGN.md §5): they are
+extrema and all σ-extremum locations are approximate in the paper (docs/DESIGN.md §5): they are
 tested loosely, with the exact values in the README.
 """
 
@@ -33,7 +33,7 @@ def test_ss_sigma_extremum_values():
 
 def test_sigma_extremum_locations_and_ht_values_approximately():
     # Printed: S'-S'' min at 0.520, max at 0.758; H'-T min 2.574 at 0.422, max 2.576 at 0.493.
-    # DESIGN.md §5: the locations are off by ~0.003-0.005 and the H'-T values ~0.001-0.002
+    # docs/DESIGN.md §5: the locations are off by ~0.003-0.005 and the H'-T values ~0.001-0.002
     # low, so the tolerances are 0.01 in ω0 and 0.003 in σ.
     ss, ht = landmarks("ss"), landmarks("ht")
     assert abs(ss.sigma_min.omega0 - 0.520) < 0.01

@@ -45,7 +45,7 @@ def test_against_40_digit_mpmath(n, family, omega0):
 @pytest.mark.parametrize("family", ["ss", "ht"])
 @pytest.mark.parametrize("omega0", [0.01, 0.2, 0.5, 0.8, 0.99])
 def test_boundary_area_equals_2d_area_of_eq_2_9(family, omega0):
-    # Area by the boundary formula (DESIGN.md §6.3) against the 2-D integral of eq. 2.9 with
+    # Area by the boundary formula (docs/DESIGN.md §6.3) against the 2-D integral of eq. 2.9 with
     # Cardano roots summed over the three sheets (phasefit.crosscheck). Measured agreement
     # ~1e-15; 1e-11 allows for the 2-D rule's graded corner cells.
     assert abs(area_piece_2d(family, omega0) / compute_member(family, omega0).area_piece - 1) < 1e-11
@@ -55,7 +55,7 @@ def test_boundary_area_equals_2d_area_of_eq_2_9(family, omega0):
 @pytest.mark.parametrize("omega0", [0.01, 0.3, 0.6, 0.95])
 def test_top_face_area_equals_the_paper_eq_2_13(family, n, omega0):
     # V1/(c/2) two ways: the boundary route's polygon-and-curve area of the top face against
-    # the paper's closed double integral over f(θ) (eqs. 2.13-2.14, as read in DESIGN.md §5).
+    # the paper's closed double integral over f(θ) (eqs. 2.13-2.14, as read in docs/DESIGN.md §5).
     # Measured agreement ~1e-15; tolerance 1e-12.
     assert abs(v1_eq_2_13(family, omega0) / _Boundary(n, omega0, 20).top_area() - 1) < 1e-12
 

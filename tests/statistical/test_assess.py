@@ -180,3 +180,13 @@ def test_example_file_end_to_end_json_contract(tmp_path, capsys):
     # S7 is ambiguous by design: two modes share the probability.
     probs = sorted(m["probability"] for m in by_id["S7"]["results"][0]["modes"])
     assert probs[-2] > 0.2
+
+
+def test_grid_and_mcmc_agree_next_to_the_end_of_the_range():
+    # Regression: a posterior squeezed against ω0 -> 1 (c/a = 0.28 needs ω0 ≈ 0.9997) once
+    # showed an MCMC-grid difference of 0.17 because the grid's final zoom was paired with the
+    # previous zoom's densities (found by a fresh-clone walkthrough).
+    s = synthetic("ss", 0.9997, "second", a_err=0.05, c_err=0.05, phi_err=0.01)
+    res = assess_family(s, "ss", AssessOptions(seed=0))
+    assert res.diagnostics["grid_max_abs_diff"] < 0.02
+    assert res.diagnostics["grid_agreement"] == "ok"

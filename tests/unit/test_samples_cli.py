@@ -105,6 +105,15 @@ def test_report_folder_is_not_overwritten(capsys, tmp_path):
     assert (report / "summary.json").read_text() == before
 
 
+def test_extra_columns_are_ignored_but_misspellings_and_semicolons_are_errors(capsys, tmp_path):
+    path = write(tmp_path, f"{HEADER},notes\n{GOOD},first batch\n")
+    code, _, err, _ = assess(capsys, tmp_path, path)
+    assert code == 0 and "ignoring column(s) 'notes'" in err
+    path = write(tmp_path, HEADER.replace(",", ";") + "\n" + GOOD.replace(",", ";") + "\n", "semi.csv")
+    code, _, err, _ = assess(capsys, tmp_path, path)
+    assert code == 2 and "semicolons" in err
+
+
 def test_units_angstrom_and_polar_fraction_are_converted(tmp_path):
     path = write(tmp_path, "sample,lattice,a,a_err,c,c_err,phi_polar,phi_err,unit,chain_carbons\n"
                            "A1,hexagonal,85,0.5,67,0.5,0.45,0.02,Å,12\n")
@@ -124,5 +133,5 @@ def test_other_lattices_are_not_applicable(capsys, tmp_path):
     data = json.loads(out)
     assert code == 0
     for s in data["samples"]:
-        assert s["verdict"] == "not applicable" and "neither family" in s["reason"]
+        assert s["verdict"] == "not applicable" and s["reason"].startswith("neither family")
         assert s["results"] == []

@@ -1,4 +1,4 @@
-"""The closed-form roots of eq. 2.4 and the piece's sheet (DESIGN.md §3-§4)."""
+"""The closed-form roots of eq. 2.4 and the piece's sheet (docs/DESIGN.md §3-§4)."""
 
 import numpy as np
 import pytest
@@ -33,7 +33,7 @@ def test_three_distinct_roots_solve_the_cubic(n, omega0):
 @pytest.mark.parametrize("n", [4, 6])
 @pytest.mark.parametrize("omega0", [0.05, 0.5, 0.95])
 def test_piece_sheet_is_continuous_across_the_ray_below_the_tip(n, omega0):
-    # DESIGN.md §4: sheets 1 (below the ray arg = 2π/n) and 0 (above) join analytically for
+    # docs/DESIGN.md §4: sheets 1 (below the ray arg = 2π/n) and 0 (above) join analytically for
     # |ω| < ω0 and differ across the slit (|ω| > ω0). Points 1e-9 either side of the ray.
     ray = 2 * np.pi / n
     t = np.linspace(0.05, 0.95, 19)
@@ -50,7 +50,7 @@ def test_piece_sheet_is_continuous_across_the_ray_below_the_tip(n, omega0):
 @pytest.mark.parametrize("n", [4, 6])
 @pytest.mark.parametrize("omega0", [0.02, 0.5, 0.98])
 def test_reality_conditions_on_the_mirror_arcs(n, omega0):
-    # DESIGN.md §3, "R on it": R real on AB, ω²R real on BC and DE, e^{4πi/n}R real on CD,
+    # docs/DESIGN.md §3, "R on it": R real on AB, ω²R real on BC and DE, e^{4πi/n}R real on CD,
     # e^{6πi/n}R real on EA. These are the conditions for each arc to lie in a mirror plane.
     nodes = boundary_nodes(n, omega0)
     factors = {0: lambda w: 1.0, 1: lambda w: w * w, 2: lambda w: np.exp(4j * np.pi / n),
