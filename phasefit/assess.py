@@ -20,6 +20,7 @@ Lengths are in nm throughout.
 from dataclasses import dataclass, field
 
 import numpy as np
+from scipy.stats import truncnorm
 
 from .families import get_family
 from .likelihood import MODES, FamilyModel, ModeProposal, Observation
@@ -124,10 +125,14 @@ def _reason(model, fit, threshold, name):
     r, r_err = model.obs.c_over_a
     p = fit["p_value"]
     stats = f"best-fit chi2 = {fit['chi2']:.2f} (1 d.o.f.), p = {p:.3g}"
-    if p >= threshold:
-        return f"a {name} member fits a, c and phi_apolar together: {stats} >= {threshold:g}"
     excess = (r - model.c_over_a_max) / r_err
-    if excess > 2:
+    if p >= threshold:
+        note = (f"; note: the measured c/a = {r:.4f} +/- {r_err:.4f} lies {excess:.1f} standard "
+                f"errors above the {name} maximum {model.c_over_a_max:.4f}, within what the "
+                f"threshold allows") if excess > 1 else ""
+        return (f"a {name} member fits a, c and phi_apolar together: {stats} >= "
+                f"{threshold:g}{note}")
+    if excess > 1:
         return (f"measured c/a = {r:.4f} +/- {r_err:.4f} exceeds the {name} maximum "
                 f"{model.c_over_a_max:.4f} by {excess:.1f} standard errors: no {name} minimal "
                 f"surface is this elongated ({stats})")
@@ -148,7 +153,10 @@ def _initial_walkers(model, grid, modes, walkers, rng):
     for mode, count in zip(modes, counts):
         omega0 = grid.sample(mode, count, rng)
         mean, sd = model.conditional_a(omega0)
-        a = np.clip(mean + sd * rng.standard_normal(count), model.a_min, model.a_max)
+        # a from its conditional truncated to the prior (clipping would pile walkers onto the
+        # prior's edge and leave emcee a degenerate ensemble when the fit wants a far away).
+        a = truncnorm.rvs((model.a_min - mean) / sd, (model.a_max - mean) / sd, loc=mean,
+                          scale=sd, random_state=rng)
         sign = 1.0 if mode[1] == "second" else -1.0
         rows.append(np.column_stack([sign * omega0, a]))
     return np.vstack(rows)
@@ -299,7 +307,7 @@ def assess_family(sample, family, options=AssessOptions(), seed=None):
     ratio = model.c_over_a(omega0)
     phi_pred = model.phi_apolar(omega0, k)
     diagnostics = {
-        "tau": {"x (signed omega0)": float(run.tau[0]), "a": float(run.tau[1])},
+        "tau": {"x_signed_omega0": float(run.tau[0]), "a": float(run.tau[1])},
         "acceptance": run.acceptance,
         "n_samples": int(len(flat)),
         "n_walkers": int(run.chain.shape[1]),

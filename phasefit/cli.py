@@ -222,7 +222,7 @@ def _cmd_assess(args):
 
 def _cmd_surface(args):
     from .export import write_mesh
-    from .mesh import cell_mesh, piece_mesh
+    from .mesh import MAX_TRIANGLES, cell_mesh, estimated_triangles, piece_mesh
     from .samples import LENGTH_UNITS
 
     fam = get_family(args.family)
@@ -237,6 +237,11 @@ def _cmd_surface(args):
     out = Path(args.out)
     if out.exists() and not args.force:
         raise PhasefitError(f"{out} already exists; pass --force to overwrite")
+    cells = 1 if args.piece else int(np.prod(args.cells))
+    estimate = estimated_triangles(fam, args.omega0, args.edge_length, cells)
+    if estimate > MAX_TRIANGLES:
+        raise PhasefitError(f"that mesh would have about {estimate:.2g} triangles (limit "
+                            f"{MAX_TRIANGLES:.0e}); use fewer --cells or a larger --edge-length")
     mesh = piece_mesh(fam, args.omega0, args.edge_length)
     if not args.piece:
         mesh = cell_mesh(mesh, tuple(args.cells))

@@ -7,10 +7,11 @@ chain anchored at the interface needs to fill it. All lengths in units of a.
 Two methods (issue #4), on the exact mesh of :mod:`phasefit.mesh`:
 
 * **nearest points** - for points on a grid in the basic prism (the surface's symmetry makes
-  the prism representative), the exact closest point on the mesh: candidate triangles from a
-  k-d tree of triangle centroids (the 8 nearest), then the point-triangle distance of each;
-  the side from the normal of the closest triangle. The maximum is then refined by a local
-  search from the best grid point.
+  the prism representative), the closest point on the mesh among the 12 triangles with the
+  nearest centroids (k-d tree), by exact point-triangle distances (against 64 candidates the
+  distance changes by < 5e-5 a);
+  the side from the normal of the closest triangle. The maximum is then refined by local
+  searches (Nelder-Mead) from the eight best, mutually distant grid points.
 * **voxel distance transform** - the labyrinth labels of a periodic voxel grid over a
   rectangular supercell, and scipy's exact Euclidean distance transform of each label (to the
   nearest voxel of the other label, minus half a voxel for the interface between them).
@@ -32,7 +33,7 @@ __all__ = ["LabyrinthDistances", "labyrinth_distances", "SurfaceDistance", "Dist
            "DISTANCE_COLUMNS"]
 
 _EDGE = 0.015         # mesh edge length (units of a) used for distances: chord error ~3e-5 a
-_CANDIDATES = 8
+_CANDIDATES = 12
 
 
 class SurfaceDistance:
@@ -159,6 +160,19 @@ class LabyrinthDistances:
     voxel: float
 
 
+def _starts(points, values, count=8, separation=0.03):
+    """The best grid points that are at least ``separation`` apart (multi-start search: the
+    distance function has several local maxima of similar height)."""
+    order = np.argsort(values)[::-1]
+    chosen = []
+    for i in order:
+        if all(np.linalg.norm(points[i] - points[j]) >= separation for j in chosen):
+            chosen.append(i)
+            if len(chosen) == count:
+                break
+    return points[chosen]
+
+
 def _refine_max(dist, start, sign):
     from scipy.optimize import minimize
 
@@ -195,8 +209,8 @@ def labyrinth_distances(family, omega0, grid_spacing=0.0125, voxel=1 / 64, edge_
     out = {}
     for name, sel, sign in (("first", first, -1.0), ("second", second, 1.0)):
         values = np.abs(d[sel])
-        start = pts[sel][np.argmax(values)]
-        out[f"max_{name}"] = float(_refine_max(dist, start, sign))
+        out[f"max_{name}"] = float(max(_refine_max(dist, start, sign)
+                                       for start in _starts(pts[sel], values)))
         out[f"median_{name}"] = float(np.median(values))
         out[f"q90_{name}"] = float(np.percentile(values, 90))
 
@@ -220,7 +234,7 @@ DISTANCE_COLUMNS = ("max_first", "max_second", "max_first_voxel", "max_second_vo
                     "median_first", "median_second", "q90_first", "q90_second", "phi_grid")
 #: ω0 range and size of the shipped distance tables.
 DISTANCE_TABLE_RANGE = (0.01, 0.99)
-DISTANCE_TABLE_NODES = 25
+DISTANCE_TABLE_NODES = 41
 
 
 def distance_table_filename(family):
@@ -251,11 +265,14 @@ def build_distance_table(family, nodes=DISTANCE_TABLE_NODES, omega0_range=DISTAN
         "family": fam.key, "family_name": fam.name,
         "grid": f"{nodes} points uniform in logit(omega0) over [{lo}, {hi}]",
         "method": ("nearest points on the exact mesh (edge length 0.015 a) from a 0.0125 a grid "
-                   "in the prism, maximum refined by Nelder-Mead; voxel columns: exact EDT on a "
+                   "in the prism, maximum refined by Nelder-Mead from the 8 best grid points; "
+                   "voxel columns: exact EDT on a "
                    "1/64 a periodic voxel grid"),
         "units": "units of the cell length a",
-        "accuracy": ("max_*: ~1e-4 a (mesh and refinement); *_voxel: within 1.5 voxels "
-                     "(0.024 a) below; medians and quantiles: grid sampling ~1e-3 a"),
+        "accuracy": ("at the nodes: max_* ~1e-4 a (mesh, candidate search, refinement); "
+                     "*_voxel within 1.5 voxels (0.024 a) below max_*; medians and quantiles "
+                     "~1e-3 a (grid sampling). Between the nodes the interpolation adds up to "
+                     "~3e-4 a (measured 2e-4; tests/accuracy/test_distances.py)"),
         "interpolation": "PCHIP in logit(omega0) (the maxima can have kinks where the "
                          "farthest point jumps between local maxima)",
         "phasefit_version": __version__,

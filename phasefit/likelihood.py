@@ -200,8 +200,11 @@ class FamilyModel:
         m0, m1 = 1.0, ratio
         prec = ic[0, 0] * m0 * m0 + 2 * ic[0, 1] * m0 * m1 + ic[1, 1] * m1 * m1
         b = (ic[0, 0] * y[0] + ic[0, 1] * y[1]) * m0 + (ic[0, 1] * y[0] + ic[1, 1] * y[1]) * m1
-        c_term = y @ ic @ y
-        return b / prec, prec, c_term - b * b / prec
+        mean = b / prec
+        # χ² of the residual at the best a (not yᵀΣ⁻¹y − b²/prec, which cancels for tiny errors)
+        r0, r1 = y[0] - mean * m0, y[1] - mean * m1
+        chi2_min = ic[0, 0] * r0 * r0 + 2 * ic[0, 1] * r0 * r1 + ic[1, 1] * r1 * r1
+        return mean, prec, chi2_min
 
     def conditional_a(self, omega0):
         """Mean and standard deviation of a given ω0 (before the prior's truncation)."""
@@ -302,16 +305,24 @@ class ModeProposal:
         self.grid = grid
         self.modes = list(modes)
         self.a_inflate = a_inflate
-        w = grid.omega0
-        self._cdf, self._density = [], []
+        w, peak = grid.omega0, grid.omega0_peak
+        self._w, self._cdf, self._density = [], [], []
         for branch, lab in self.modes:
             k = 1 if lab == "second" else 0
-            sel = w < grid.omega0_peak if branch == "left" else w >= grid.omega0_peak
-            dens = grid.density[k] * sel
-            cdf = np.concatenate([[0.0], np.cumsum(0.5 * (dens[1:] + dens[:-1]) * np.diff(w))])
+            at_peak = np.interp(peak, w, grid.density[k])
+            # Each mode's own grid, cut exactly at the c/a maximum, so that no interval
+            # carries density for both branches.
+            if branch == "left":
+                wm = np.append(w[w < peak], peak)
+                dens = np.append(grid.density[k][w < peak], at_peak)
+            else:
+                wm = np.insert(w[w > peak], 0, peak)
+                dens = np.insert(grid.density[k][w > peak], 0, at_peak)
+            cdf = np.concatenate([[0.0], np.cumsum(0.5 * (dens[1:] + dens[:-1]) * np.diff(wm))])
             cdf /= cdf[-1]
+            self._w.append(wm)
             self._cdf.append(cdf)
-            self._density.append(np.diff(cdf) / np.diff(w))
+            self._density.append(np.diff(cdf) / np.diff(wm))
 
     def _mode_index(self, omega0, k):
         branch = np.where(omega0 >= self.grid.omega0_peak, "right", "left")
@@ -328,7 +339,7 @@ class ModeProposal:
         for i, (_, lab) in enumerate(self.modes):
             sel = pick == i
             m = int(sel.sum())
-            omega0 = np.interp(random.uniform(0.0, 1.0, m), self._cdf[i], self.grid.omega0)
+            omega0 = np.interp(random.uniform(0.0, 1.0, m), self._cdf[i], self._w[i])
             mean, sd = self.model.conditional_a(omega0)
             a = mean + self.a_inflate * sd * random.standard_normal(m)
             out[sel] = np.column_stack([(1.0 if lab == "second" else -1.0) * omega0, a])
@@ -341,8 +352,8 @@ class ModeProposal:
         k = (theta[:, 0] > 0).astype(int)
         idx = self._mode_index(omega0, k)
         out = np.full(len(theta), -np.inf)
-        w = self.grid.omega0
         for i in range(len(self.modes)):
+            w = self._w[i]
             sel = (idx == i) & (omega0 >= w[0]) & (omega0 < w[-1])
             if not sel.any():
                 continue

@@ -39,7 +39,11 @@ from .quadrature import gauss_legendre
 from .weierstrass import sheet_R, weierstrass_vector
 
 __all__ = ["SurfaceMesh", "piece_mesh", "cell_mesh", "lattice_vectors", "euler_characteristic",
-           "mesh_area", "piece_phi", "piece_sigma", "DEFAULT_EDGE_LENGTH"]
+           "mesh_area", "piece_phi", "piece_sigma", "estimated_triangles", "DEFAULT_EDGE_LENGTH",
+           "MAX_TRIANGLES"]
+
+#: Largest mesh the CLI builds (about 1 GB as binary STL).
+MAX_TRIANGLES = 2e7
 
 #: Default target edge length on the surface, in units of a.
 DEFAULT_EDGE_LENGTH = 0.004
@@ -497,3 +501,17 @@ def piece_sigma(mesh):
     """σ = S/V^(2/3) of the unit cell from a piece mesh (4n times its area)."""
     pieces = 4 * get_family(mesh.family).n
     return float(pieces * mesh_area(mesh) / (pieces * _prism_volume(mesh)) ** (2.0 / 3.0))
+
+
+def estimated_triangles(family, omega0, edge_length=None, cells=1):
+    """Rough triangle count of a mesh before building it (to refuse absurd requests).
+
+    Twice the piece's area over that of an equilateral triangle of the edge length (the
+    measured ratio is 1.7-2 at the default resolution), times 4n pieces per cell.
+    """
+    from .geometry import compute_member
+
+    fam = get_family(family)
+    h = DEFAULT_EDGE_LENGTH if edge_length is None else edge_length
+    area = compute_member(fam, omega0).area_piece
+    return 2.0 * area / (np.sqrt(3.0) / 4.0 * h * h) * 4 * fam.n * cells

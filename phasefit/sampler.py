@@ -25,7 +25,9 @@ __all__ = ["SamplerResult", "run_ensemble"]
 def _independence_move(proposal):
     def get_proposal(coords, random):
         new = proposal.sample(len(coords), random)
-        return new, proposal.logpdf(coords) - proposal.logpdf(new)
+        old_lp, new_lp = proposal.logpdf(coords), proposal.logpdf(new)
+        # Both -inf: the proposal cannot return; reject (a nan factor would do so noisily).
+        return new, np.where(np.isneginf(old_lp), -np.inf, old_lp - new_lp)
 
     return emcee.moves.MHMove(get_proposal)
 
@@ -109,7 +111,11 @@ def run_ensemble(log_probability, initial, seed, proposal=None, tau_multiple=50,
                  (_independence_move(proposal), jump_fraction)]
     sampler = emcee.EnsembleSampler(walkers, dim, log_probability, moves=moves, vectorize=True)
     sampler.random_state = np.random.RandomState(seed).get_state()
-    state = sampler.run_mcmc(initial, burn_in + min_steps, progress=False)
+    min_steps = min(min_steps, max_steps)
+    try:
+        state = sampler.run_mcmc(initial, burn_in + min_steps, progress=False)
+    except ValueError as exc:          # e.g. a degenerate starting ensemble
+        raise PhasefitError(f"the sampler could not start: {exc}") from None
     while True:
         # tol=0: emcee's own length check would log a warning; the criterion is applied here.
         tau = emcee.autocorr.integrated_time(sampler.get_chain(discard=burn_in), tol=0)

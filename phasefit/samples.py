@@ -132,7 +132,8 @@ def _lattice_families(text):
         return (get_family(word).key,)
     except UnknownFamilyError:
         pass
-    close = difflib.get_close_matches(word, _VALID_LATTICE_WORDS, n=1, cutoff=0.75)
+    # Strict cutoff: 'tetragnal' is a typo, 'I4/mmm' (another tetragonal group) is not.
+    close = difflib.get_close_matches(word, _VALID_LATTICE_WORDS, n=1, cutoff=0.85)
     if close or not word:
         hint = f" (did you mean {close[0]!r}?)" if close else ""
         raise ValueError(f"unrecognised lattice {text!r}{hint}; expected tetragonal, P4/mmm, "
@@ -296,6 +297,13 @@ def _parse_row(record, line, default_unit):
     given = "phi_apolar" if "phi_apolar" in record else "phi_polar"
     phi = _number(record, given, open_unit=True)
     phi_err = _number(record, "phi_err", positive=True)
+    if phi_err >= 0.5:
+        raise ValueError(f"column 'phi_err': expected an error below 0.5 (an error of "
+                         f"{record['phi_err']} on a volume fraction carries no information)")
+    for length, err in (("a", a), ("c", c)):
+        if _number(record, f"{length}_err", positive=True) >= err:
+            raise ValueError(f"column '{length}_err': expected an error smaller than {length} "
+                             f"itself, got {record[f'{length}_err']}")
     phi_apolar = phi if given == "phi_apolar" else 1.0 - phi
 
     n_c = _number(record, "chain_carbons", optional=True, integer=True)

@@ -21,7 +21,7 @@ def test_nearest_points_and_voxel_transform_agree(family, omega0):
         assert getattr(r, f"median_{name}") < getattr(r, f"q90_{name}") < exact
     # The sides: the grid's share of the second labyrinth against the exact φ. Counting grid
     # points (spacing δ = 0.0125 a) quantises the volume near surfaces parallel to a grid
-    # plane by up to half a layer, δ/c here ~2 %; measured 0.3 % at these members.
+    # plane by up to half a layer, δ/c here ~2 %; measured 0.005 (ss 0.3) and 0.003 (ht 0.6).
     assert abs(r.phi_grid - compute_member(family, omega0).phi) < 0.01
 
 
@@ -60,3 +60,14 @@ def test_shipped_distance_table(family):
 
     with pytest.raises(OutOfRangeError):
         t("max_first", 0.995)
+
+
+@pytest.mark.parametrize("family, omega0", [("ss", 0.3), ("ss", 0.8), ("ht", 0.6), ("ht", 0.15)])
+def test_distance_table_between_the_nodes(family, omega0):
+    # Interpolation (PCHIP in logit ω0) against a fresh computation between the nodes.
+    # Measured ≤ 2e-4 a over every 5th interval of both tables (provenance: "~3e-4 a");
+    # tolerance 1e-3 a leaves room for kinks where the farthest point changes place.
+    t = load_distance_table(family)
+    r = labyrinth_distances(family, omega0)
+    for name in ("max_first", "max_second"):
+        assert abs(float(t(name, omega0)) - getattr(r, name)) < 1e-3, name

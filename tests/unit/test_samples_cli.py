@@ -86,6 +86,31 @@ def test_unknown_unit_option(capsys, tmp_path):
     assert code == 2 and "unknown unit 'inch'" in err
 
 
+def test_far_too_large_c_over_a_is_judged_not_crashed(capsys, tmp_path):
+    # Regression: c/a = 7.5 (an Å/nm mix-up, say) put every starting walker on the edge of
+    # the prior of a and emcee refused the degenerate ensemble with a traceback.
+    path = write(tmp_path, f"{HEADER}\nX,unknown,10,0.05,75,0.05,0.4,0.02\n")
+    code, out, err, _ = assess(capsys, tmp_path, path, "--json")
+    assert code == 0 and "Traceback" not in err
+    verdicts = [r["verdict"] for r in json.loads(out)["samples"][0]["results"]]
+    assert verdicts == ["inconsistent", "inconsistent"]
+
+
+@pytest.mark.parametrize("row, fragment", [
+    ("E,tetragonal,10,0.05,7.5,0.05,0.45,5", "below 0.5"),
+    ("E,tetragonal,10,50,7.5,0.05,0.45,0.02", "smaller than a"),
+])
+def test_meaningless_errors_are_rejected(capsys, tmp_path, row, fragment):
+    code, _, err, _ = assess(capsys, tmp_path, write(tmp_path, f"{HEADER}\n{row}\n"))
+    assert code == 2 and fragment in err
+
+
+def test_other_tetragonal_space_group_is_not_applicable(capsys, tmp_path):
+    path = write(tmp_path, f"{HEADER}\nI1,I4/mmm,10,0.05,7.5,0.05,0.45,0.02\n")
+    code, out, _, _ = assess(capsys, tmp_path, path, "--json")
+    assert code == 0 and json.loads(out)["samples"][0]["verdict"] == "not applicable"
+
+
 def test_keep_going_assesses_the_good_rows(capsys, tmp_path):
     path = write(tmp_path, f"{HEADER}\n{GOOD}\nB2,tetragonal,10,-1,7.5,0.05,0.45,0.02\n")
     code, out, err, report = assess(capsys, tmp_path, path, "--keep-going", "--json")

@@ -27,6 +27,16 @@ def test_export_round_trip(tmp_path, capsys, ext):
     assert abs(loaded.area / mesh_area(expected) - 1) < 1e-6
     if ext != "stl":
         assert len(loaded.vertices) == len(expected.vertices)
+        # Same vertices and the same winding: the orientation (normals into the second
+        # labyrinth) survives the file.
+        np.testing.assert_allclose(loaded.vertices, expected.vertices, rtol=1e-7, atol=1e-7)
+        np.testing.assert_array_equal(loaded.faces, expected.faces)
+    else:
+        normals = np.cross(loaded.triangles[:, 1] - loaded.triangles[:, 0],
+                           loaded.triangles[:, 2] - loaded.triangles[:, 0])
+        ref = np.cross(*(expected.vertices[expected.faces][:, i] - expected.vertices[expected.faces][:, 0]
+                         for i in (1, 2)))
+        assert np.mean(np.einsum("ij,ij->i", normals, ref) > 0) > 0.999
 
 
 def test_piece_option_and_units_of_a(tmp_path, capsys):
@@ -48,10 +58,13 @@ def test_piece_option_and_units_of_a(tmp_path, capsys):
     (["--unit", "furlong", "--a", "2"], "unknown unit"),
     (["--piece", "--cells", "2", "1", "1"], "exclude"),
     (["--omega0", "1.2"], "(0, 1)"),
+    (["--cells", "1000", "1000", "1000"], "triangles"),
+    (["--unit", "A"], "--unit needs --a"),
 ])
 def test_surface_bad_input(tmp_path, capsys, argv, fragment):
-    base = ["surface", "ss", "--omega0", "0.5", "--edge-length", "0.05",
-            "--out", str(tmp_path / "x.stl")]
+    base = ["surface", "ss", "--omega0", "0.5", "--out", str(tmp_path / "x.stl")]
+    if "--edge-length" not in argv and "--cells" not in argv:
+        base += ["--edge-length", "0.05"]
     code, _, err = run(capsys, *base, *argv)
     assert code == 2 and fragment in err and len(err.strip().splitlines()) == 1
     assert not (tmp_path / "x.stl").exists()
