@@ -7,7 +7,7 @@ load them.
 import numpy as np
 
 from .families import FAMILIES, get_family
-from .likelihood import MODES
+from .likelihood import MODES, Observation
 from .tables import load_table
 
 __all__ = ["plot_plane", "plot_omega0_modes", "plot_corner", "plot_trace"]
@@ -48,9 +48,8 @@ def plot_plane(assessment, fig=None):
                     label=f"{fam.name}, apolar = {name} (right branch)")
             ax.plot(x[peak], ratio[peak], "^", color=color, ms=5)
     s = assessment.sample
-    r = s.c / s.a
-    rel2 = (s.c_err / s.c) ** 2 + (s.a_err / s.a) ** 2 - 2 * s.ac_corr * s.a_err * s.c_err / (s.a * s.c)
-    r_err = r * np.sqrt(max(rel2, 0.0))
+    r, r_err = Observation(s.a, s.a_err, s.c, s.c_err, s.ac_corr, s.phi_apolar,
+                           s.phi_err).c_over_a
     for k, alpha in ((1, 0.35), (2, 0.15)):
         ax.add_patch(Ellipse((s.phi_apolar, r), 2 * k * s.phi_err, 2 * k * r_err,
                              color="k", alpha=alpha, lw=0))
