@@ -21,9 +21,9 @@ sys.path.insert(0, str(Path(__file__).resolve().parent))
 from _machine import describe  # noqa: E402
 
 from phasefit import compute_member  # noqa: E402
-from phasefit.assess import AssessOptions, assess_sample  # noqa: E402
-from phasefit.cli import main as cli_main  # noqa: E402
-from phasefit.samples import Sample  # noqa: E402
+from phasefit.inference.assess import AssessOptions, assess_sample  # noqa: E402
+from phasefit.cli.main import main as cli_main  # noqa: E402
+from phasefit.inference.samples import Sample  # noqa: E402
 
 
 def draw(rng, family=None):

@@ -18,8 +18,8 @@ sys.path.insert(0, str(Path(__file__).resolve().parent))
 from _machine import describe  # noqa: E402
 
 from phasefit import QUANTITIES, compute_member, get_family  # noqa: E402
-from phasefit.crosscheck import area_piece_2d  # noqa: E402
-from phasefit.tables import DEFAULT_NODES, build_table  # noqa: E402
+from phasefit.minimal.crosscheck import area_piece_2d  # noqa: E402
+from phasefit.minimal.tables import DEFAULT_NODES, build_table  # noqa: E402
 
 
 def _values(family, w, order=20):

@@ -15,8 +15,8 @@ sys.path.insert(0, str(Path(__file__).resolve().parent))
 from _machine import describe  # noqa: E402
 
 from phasefit import compute_member, get_family  # noqa: E402
-from phasefit.export import write_mesh  # noqa: E402
-from phasefit.mesh import DEFAULT_EDGE_LENGTH, cell_mesh, piece_mesh, piece_phi, piece_sigma  # noqa: E402
+from phasefit.mesh.export import write_mesh  # noqa: E402
+from phasefit.mesh.meshing import DEFAULT_EDGE_LENGTH, cell_mesh, piece_mesh, piece_phi, piece_sigma  # noqa: E402
 
 
 def main():

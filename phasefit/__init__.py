@@ -9,13 +9,13 @@ The public API:
 * :func:`get_family` - family metadata from any accepted name.
 """
 
-__version__ = "0.1.0"
+from ._version import __version__
 
 from .errors import DataFormatError, OutOfRangeError, PhasefitError, UnknownFamilyError
 from .families import FAMILIES, Family, get_family
-from .geometry import QUANTITIES, MemberGeometry, compute_member
-from .landmarks import Landmarks, landmarks, omega0_for_c_over_a
-from .tables import GeometryTable, build_table, load_table
+from .minimal.geometry import QUANTITIES, MemberGeometry, compute_member
+from .minimal.landmarks import Landmarks, landmarks, omega0_for_c_over_a
+from .minimal.tables import GeometryTable, build_table, load_table
 
 __all__ = [
     "__version__", "PhasefitError", "UnknownFamilyError", "OutOfRangeError", "DataFormatError",

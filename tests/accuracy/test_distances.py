@@ -4,7 +4,7 @@ import numpy as np
 import pytest
 
 from phasefit import compute_member
-from phasefit.distances import (DISTANCE_COLUMNS, SurfaceDistance, labyrinth_distances,
+from phasefit.mesh.distances import (DISTANCE_COLUMNS, SurfaceDistance, labyrinth_distances,
                                 load_distance_table)
 
 

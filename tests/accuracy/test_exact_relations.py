@@ -8,7 +8,7 @@ import numpy as np
 import pytest
 
 from phasefit import compute_member, landmarks
-from phasefit.geometry import _Boundary, _prism
+from phasefit.minimal.geometry import _Boundary, _prism
 
 OMEGAS = [1e-4, 0.01, 0.1, 0.3, 0.5, 0.7, 0.9, 0.99, 0.9999]
 

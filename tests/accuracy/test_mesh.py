@@ -9,7 +9,7 @@ import numpy as np
 import pytest
 
 from phasefit import compute_member
-from phasefit.mesh import (DEFAULT_EDGE_LENGTH, cell_mesh, euler_characteristic, piece_mesh,
+from phasefit.mesh.meshing import (DEFAULT_EDGE_LENGTH, cell_mesh, euler_characteristic, piece_mesh,
                            piece_phi, piece_sigma)
 
 MEMBERS = [("ss", 0.01), ("ss", 0.5), ("ss", 0.99), ("ht", 0.01), ("ht", 0.5), ("ht", 0.99)]

@@ -1,6 +1,6 @@
 """The parametrized surface is minimal: mean curvature from finite differences of positions.
 
-Interior points are computed by integrating Φ along rays from A (phasefit.geometry.surface_points);
+Interior points are computed by integrating Φ along rays from A (phasefit.minimal.geometry.surface_points);
 the fundamental forms are then estimated by central differences (step 1e-3 in ω) of those
 positions, independently of the Weierstrass formulas for the normal and the metric.
 
@@ -13,7 +13,7 @@ the quadrature in the interior.
 import numpy as np
 import pytest
 
-from phasefit.geometry import surface_points
+from phasefit.minimal.geometry import surface_points
 
 
 @pytest.mark.parametrize("family, n", [("ss", 4), ("ht", 6)])

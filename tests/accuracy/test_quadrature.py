@@ -4,8 +4,8 @@ import numpy as np
 import pytest
 
 from phasefit import QUANTITIES, compute_member
-from phasefit.crosscheck import area_piece_2d, phi_2d, v1_eq_2_13
-from phasefit.geometry import _Boundary
+from phasefit.minimal.crosscheck import area_piece_2d, phi_2d, v1_eq_2_13
+from phasefit.minimal.geometry import _Boundary
 
 from ..reference_mpmath import reference_member
 
@@ -46,7 +46,7 @@ def test_against_40_digit_mpmath(n, family, omega0):
 @pytest.mark.parametrize("omega0", [0.01, 0.2, 0.5, 0.8, 0.99])
 def test_boundary_area_equals_2d_area_of_eq_2_9(family, omega0):
     # Area by the boundary formula (docs/DESIGN.md §6.3) against the 2-D integral of eq. 2.9 with
-    # Cardano roots summed over the three sheets (phasefit.crosscheck). Measured agreement
+    # Cardano roots summed over the three sheets (phasefit.minimal.crosscheck). Measured agreement
     # ~1e-15; 1e-11 allows for the 2-D rule's graded corner cells.
     assert abs(area_piece_2d(family, omega0) / compute_member(family, omega0).area_piece - 1) < 1e-11
 
@@ -64,6 +64,6 @@ def test_top_face_area_equals_the_paper_eq_2_13(family, n, omega0):
 @pytest.mark.parametrize("omega0", [0.01, 0.2, 0.5, 0.8, 0.99])
 def test_phi_equals_the_2d_volume_route(family, omega0):
     # φ from V1 (eq. 2.13) + V2 as the 2-D integral of eq. 2.15 with z integrated along rays
-    # (phasefit.crosscheck.phi_2d), against the boundary route. Measured ~1e-13 (3.5e-12 at
+    # (phasefit.minimal.crosscheck.phi_2d), against the boundary route. Measured ~1e-13 (3.5e-12 at
     # ω0 = 0.01, the 2-D rule's graded corner cells); tolerance 1e-10, the accuracy target.
     assert abs(phi_2d(family, omega0) / compute_member(family, omega0).phi - 1) < 1e-10

@@ -4,7 +4,7 @@ import numpy as np
 import pytest
 
 from phasefit import OutOfRangeError, QUANTITIES, compute_member, get_family, load_table
-from phasefit.tables import INTERPOLATION_TARGET, build_table, read_table, write_table
+from phasefit.minimal.tables import INTERPOLATION_TARGET, build_table, read_table, write_table
 
 
 @pytest.mark.parametrize("family", ["ss", "ht"])

@@ -7,10 +7,10 @@ import pytest
 from scipy import integrate
 
 from phasefit import compute_member
-from phasefit.assess import AssessOptions, assess_family, assess_sample
-from phasefit.cli import main
-from phasefit.likelihood import FamilyModel, Observation
-from phasefit.samples import Sample
+from phasefit.inference.assess import AssessOptions, assess_family, assess_sample
+from phasefit.cli.main import main
+from phasefit.inference.likelihood import FamilyModel, Observation
+from phasefit.inference.samples import Sample
 
 
 def synthetic(family, omega0, apolar, a=10.0, a_err=0.03, c_err=0.03, phi_err=0.01,

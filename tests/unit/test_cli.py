@@ -5,7 +5,7 @@ import json
 import pytest
 
 from phasefit import QUANTITIES, compute_member
-from phasefit.cli import main
+from phasefit.cli.main import main
 
 
 def run(capsys, *argv):

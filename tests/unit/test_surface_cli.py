@@ -3,8 +3,8 @@
 import numpy as np
 import pytest
 
-from phasefit.cli import main
-from phasefit.mesh import cell_mesh, mesh_area, piece_mesh
+from phasefit.cli.main import main
+from phasefit.mesh.meshing import cell_mesh, mesh_area, piece_mesh
 
 
 def run(capsys, *argv):
@@ -97,7 +97,7 @@ def test_render_colours_both_sides():
     import matplotlib
 
     matplotlib.use("Agg")
-    from phasefit.render import SIDE_COLORS, render_member
+    from phasefit.mesh.render import SIDE_COLORS, render_member
 
     fig = render_member("ss", 0.6)
     colls = fig.axes[0].collections

@@ -3,8 +3,8 @@
 import numpy as np
 import pytest
 
-from phasefit.geometry import boundary_nodes
-from phasefit.weierstrass import all_sheets_R, gamma, sheet_R
+from phasefit.minimal.geometry import boundary_nodes
+from phasefit.minimal.weierstrass import all_sheets_R, gamma, sheet_R
 
 RNG = np.random.default_rng(1234)
 

@@ -33,8 +33,8 @@ import math
 from dataclasses import dataclass
 from pathlib import Path
 
-from .errors import DataFormatError, UnknownFamilyError
-from .families import get_family
+from ..errors import DataFormatError, UnknownFamilyError
+from ..families import get_family
 
 __all__ = ["Sample", "RowError", "read_samples", "tanford_chain", "COLUMNS", "LENGTH_UNITS"]
 

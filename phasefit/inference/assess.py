@@ -2,17 +2,17 @@
 
 For each sample and each family with the sample's symmetry:
 
-1. the exact grid posterior of (ω0, k) with a integrated out (:mod:`phasefit.likelihood`);
+1. the exact grid posterior of (ω0, k) with a integrated out (:mod:`phasefit.inference.likelihood`);
 2. the goodness of fit: minimum χ² over ω0, a and k (1 degree of freedom: a, c and φ are
    measured, ω0 and a fitted), p-value from the χ² distribution; **consistent** when
    p >= threshold (default 0.05), otherwise **inconsistent**, with the reason in words;
 3. emcee sampling of (±ω0, a), walkers started in equal numbers in every mode (branch ×
    assignment) holding more than 1e-3 of the grid posterior, with stretch moves and
-   mode-jump moves (:class:`phasefit.likelihood.ModeProposal`), run to 50 autocorrelation times;
+   mode-jump moves (:class:`phasefit.inference.likelihood.ModeProposal`), run to 50 autocorrelation times;
    the MCMC mode probabilities and ω0 distribution are compared with the grid's;
 4. the packing dimensions of every posterior sample, summarised by 16/50/84 % quantiles,
    including the largest distance from the surface inside the apolar labyrinth (shipped
-   distance tables, :mod:`phasefit.distances`), compared with the chain length.
+   distance tables, :mod:`phasefit.mesh.distances`), compared with the chain length.
 
 Lengths are in nm throughout.
 """
@@ -22,7 +22,7 @@ from dataclasses import dataclass, field
 import numpy as np
 from scipy.stats import truncnorm
 
-from .families import get_family
+from ..families import get_family
 from .likelihood import MODES, FamilyModel, ModeProposal, Observation
 from .sampler import run_ensemble
 
@@ -165,7 +165,7 @@ def _initial_walkers(model, grid, modes, walkers, rng):
 def _largest_distance(family, omega0, k):
     """Largest distance to the surface inside the apolar labyrinth, in units of a (NaN where
     ω0 is outside the shipped distance table)."""
-    from .distances import load_distance_table
+    from ..mesh.distances import load_distance_table
 
     table = load_distance_table(family)
     inside = (omega0 >= table.omega0_min) & (omega0 <= table.omega0_max)
@@ -256,7 +256,7 @@ def assess_family(sample, family, options=AssessOptions(), seed=None):
 
     Parameters
     ----------
-    sample : phasefit.samples.Sample
+    sample : phasefit.inference.samples.Sample
         Validated sample (lengths in nm).
     family : str
         Family key.

@@ -12,10 +12,10 @@ from pathlib import Path
 
 import numpy as np
 
-from . import __version__
-from .errors import PhasefitError
-from .families import FAMILIES, FAMILY_NAMES, get_family
-from .geometry import QUANTITIES, compute_member
+from .._version import __version__
+from ..errors import PhasefitError
+from ..families import FAMILIES, FAMILY_NAMES, get_family
+from ..minimal.geometry import QUANTITIES, compute_member
 
 __all__ = ["main"]
 
@@ -52,7 +52,7 @@ def _cmd_family(args):
 
 
 def _cmd_table(args):
-    from .tables import load_table
+    from ..minimal.tables import load_table
 
     fam = get_family(args.family)
     frame = load_table(fam).to_frame()
@@ -65,7 +65,7 @@ def _cmd_table(args):
 
 
 def _cmd_landmarks(args):
-    from .landmarks import landmarks
+    from ..minimal.landmarks import landmarks
 
     fam = get_family(args.family)
     lm = landmarks(fam)
@@ -81,7 +81,7 @@ def _cmd_landmarks(args):
 
 
 def _cmd_omega0(args):
-    from .landmarks import omega0_for_c_over_a
+    from ..minimal.landmarks import omega0_for_c_over_a
 
     fam = get_family(args.family)
     sol = omega0_for_c_over_a(fam, args.c_over_a)
@@ -96,12 +96,12 @@ def _cmd_omega0(args):
     return 0
 
 
-def _rebuild(args, filename, nodes, label, build, write):
+def _rebuild(args, data_package, filename, nodes, label, build, write):
     """Shared body of the table-rebuilding commands: refuse to overwrite, show progress,
     write each file atomically (never a half-written table)."""
     from tqdm import tqdm
 
-    out = Path(args.out) if args.out else _package_data_dir()
+    out = Path(args.out) if args.out else _package_data_dir(data_package)
     out.mkdir(parents=True, exist_ok=True)
     targets = [(key, out / filename(key)) for key in FAMILIES]
     existing = [str(p) for _, p in targets if p.exists()]
@@ -118,9 +118,9 @@ def _rebuild(args, filename, nodes, label, build, write):
 
 
 def _cmd_tables_build(args):
-    from .tables import DEFAULT_NODES, build_table, table_filename, write_table
+    from ..minimal.tables import DEFAULT_NODES, build_table, table_filename, write_table
 
-    for path, table in _rebuild(args, table_filename, DEFAULT_NODES, "table", build_table,
+    for path, table in _rebuild(args, "phasefit.minimal.data", table_filename, DEFAULT_NODES, "table", build_table,
                                 write_table):
         print(f"wrote {path} ({DEFAULT_NODES} members, estimated max relative error "
               f"{table.provenance['max_relative_error_estimate']:.1e})")
@@ -128,23 +128,23 @@ def _cmd_tables_build(args):
 
 
 def _cmd_tables_distances(args):
-    from .distances import (DISTANCE_TABLE_NODES, build_distance_table,
+    from ..mesh.distances import (DISTANCE_TABLE_NODES, build_distance_table,
                             distance_table_filename, write_distance_table)
 
-    for path, _ in _rebuild(args, distance_table_filename, DISTANCE_TABLE_NODES, "distances",
+    for path, _ in _rebuild(args, "phasefit.mesh.data", distance_table_filename, DISTANCE_TABLE_NODES, "distances",
                             build_distance_table, lambda res, p: write_distance_table(*res, p)):
         print(f"wrote {path} ({DISTANCE_TABLE_NODES} members; lengths in units of a)")
     return 0
 
 
-def _package_data_dir():
+def _package_data_dir(package):
     from importlib import resources
 
-    return Path(str(resources.files("phasefit.data")))
+    return Path(str(resources.files(package)))
 
 
 def _cmd_tables_check(args):
-    from .tables import check_tables
+    from ..minimal.tables import check_tables
 
     report = check_tables(samples=args.samples, seed=args.seed)
     ok = True
@@ -162,7 +162,7 @@ def _cmd_figures(args):
     import matplotlib
 
     matplotlib.use("Agg")
-    from .figures import write_paper_figures
+    from ..report.figures import write_paper_figures
 
     for path in write_paper_figures(args.out, overwrite=args.force):
         print(f"wrote {path}")
@@ -172,9 +172,9 @@ def _cmd_figures(args):
 def _cmd_assess(args):
     from tqdm import tqdm
 
-    from .assess import AssessOptions, assess_sample
-    from .report import assessment_json, check_output_folder, format_sample, write_report
-    from .samples import read_samples
+    from ..inference.assess import AssessOptions, assess_sample
+    from ..report.summary import assessment_json, check_output_folder, format_sample, write_report
+    from ..inference.samples import read_samples
 
     options = AssessOptions(threshold=args.threshold, walkers=args.walkers,
                             max_steps=args.max_steps, seed=args.seed)
@@ -221,9 +221,9 @@ def _cmd_assess(args):
 
 
 def _cmd_surface(args):
-    from .export import write_mesh
-    from .mesh import MAX_TRIANGLES, cell_mesh, estimated_triangles, piece_mesh
-    from .samples import LENGTH_UNITS
+    from ..mesh.export import write_mesh
+    from ..mesh.meshing import MAX_TRIANGLES, cell_mesh, estimated_triangles, piece_mesh
+    from ..inference.samples import LENGTH_UNITS
 
     fam = get_family(args.family)
     if args.unit.strip().lower() not in LENGTH_UNITS:
@@ -264,7 +264,7 @@ def _cmd_render(args):
     matplotlib.use("Agg")
     import matplotlib.pyplot as plt
 
-    from .render import render_member
+    from ..mesh.render import render_member
 
     out = Path(args.out)
     if out.suffix.lower() != ".png":

@@ -17,7 +17,7 @@ from dataclasses import dataclass
 import emcee
 import numpy as np
 
-from .errors import PhasefitError
+from ..errors import PhasefitError
 
 __all__ = ["SamplerResult", "run_ensemble"]
 

@@ -8,8 +8,8 @@ faces the viewer shows its second-labyrinth side.
 
 import numpy as np
 
-from .families import get_family
-from .mesh import cell_mesh, piece_mesh
+from ..families import get_family
+from .meshing import cell_mesh, piece_mesh
 
 __all__ = ["render_member", "SIDE_COLORS"]
 

@@ -9,7 +9,7 @@ Lengths are in the mesh's unit (units of a unless scaled).
 
 from pathlib import Path
 
-from .errors import PhasefitError
+from ..errors import PhasefitError
 
 __all__ = ["write_mesh", "MESH_FORMATS"]
 
@@ -17,7 +17,7 @@ MESH_FORMATS = ("stl", "obj", "ply")
 
 
 def write_mesh(mesh, path, overwrite=False):
-    """Write ``mesh`` (a :class:`phasefit.mesh.SurfaceMesh`) to ``path``.
+    """Write ``mesh`` (a :class:`phasefit.mesh.meshing.SurfaceMesh`) to ``path``.
 
     The format follows the extension (.stl, .obj or .ply).
 

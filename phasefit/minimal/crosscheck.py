@@ -1,7 +1,7 @@
 """Independent second routes for the hard quantities (validation, not used by the tables).
 
 * :func:`phi_2d` - the volume fraction φ with both of its parts computed differently from
-  :mod:`phasefit.geometry`: V1 by the paper's closed double integral (eqs. 2.13-2.14, over
+  :mod:`phasefit.minimal.geometry`: V1 by the paper's closed double integral (eqs. 2.13-2.14, over
   the real function f(θ) along DE) and V2 by the 2-D integral of eq. 2.15 over the Gauss-map
   region, with z at every node integrated along the ray from A. It shares only the cell
   lengths a, c (themselves checked against the mpmath reference) with the boundary route.
@@ -9,7 +9,7 @@
   ``S_p = 3 ∫_0^{π/n} dθ ∫_0^1 dr r (1 + r²)² (|s₊|² + |s₋|²)``, with the three roots from
   Cardano's formula (not the trigonometric form used everywhere else) and the sum over the
   three sheets, so it shares neither the root formula nor the sheet choice with
-  :mod:`phasefit.geometry`.
+  :mod:`phasefit.minimal.geometry`.
 
 The integrand has a 1/|ω − ω0| singularity at ω0 on the edge θ = 0 (two sheets meet there)
 and, for n = 4, |ω|^(−4/3) at the origin. Both are integrable; a tensor product of
@@ -20,7 +20,7 @@ in the number of grading levels (the hp-quadrature argument); with the defaults 
 
 import numpy as np
 
-from .families import get_family
+from ..families import get_family
 from .geometry import cell_lengths, check_omega0
 from .quadrature import gauss_legendre
 from .weierstrass import gamma, sheet_R

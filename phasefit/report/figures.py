@@ -1,7 +1,7 @@
 """Figures 4-7 of Fogden (1996): c/a, vertex ordinates, σ and φ against ω0 for both families.
 
 Each figure function takes an optional matplotlib ``fig`` and returns the Figure; curves come
-from the shipped tables, landmarks from :func:`phasefit.landmarks.landmarks` (exact).
+from the shipped tables, landmarks from :func:`phasefit.minimal.landmarks.landmarks` (exact).
 matplotlib is imported only here.
 """
 
@@ -9,10 +9,10 @@ from pathlib import Path
 
 import numpy as np
 
-from .errors import PhasefitError
-from .families import FAMILIES
-from .landmarks import landmarks
-from .tables import load_table
+from ..errors import PhasefitError
+from ..families import FAMILIES
+from ..minimal.landmarks import landmarks
+from ..minimal.tables import load_table
 
 __all__ = ["figure_c_over_a", "figure_vertices", "figure_sigma", "figure_phi",
            "write_paper_figures", "PAPER_OMEGA0_RANGE", "HYDE_SIGMA_GENUS4"]

@@ -33,10 +33,10 @@ from dataclasses import dataclass, field, replace
 
 import numpy as np
 
-from .families import get_family
-from .geometry import _Boundary, check_omega0, ARCS, DEFAULT_ORDER
-from .quadrature import gauss_legendre
-from .weierstrass import sheet_R, weierstrass_vector
+from ..families import get_family
+from ..minimal.geometry import _Boundary, check_omega0, ARCS, DEFAULT_ORDER
+from ..minimal.quadrature import gauss_legendre
+from ..minimal.weierstrass import sheet_R, weierstrass_vector
 
 __all__ = ["SurfaceMesh", "piece_mesh", "cell_mesh", "lattice_vectors", "euler_characteristic",
            "mesh_area", "piece_phi", "piece_sigma", "estimated_triangles", "DEFAULT_EDGE_LENGTH",
@@ -80,7 +80,7 @@ class SurfaceMesh:
     cells : tuple of int
         Number of unit cells along the lattice directions (for blocks).
     boundary_arc : (V,) int ndarray or None
-        For pieces: index into :data:`phasefit.geometry.ARCS` of the mirror arc a boundary
+        For pieces: index into :data:`phasefit.minimal.geometry.ARCS` of the mirror arc a boundary
         vertex lies on (-1 for interior vertices; corners carry one of their two arcs).
     """
 
@@ -509,7 +509,7 @@ def estimated_triangles(family, omega0, edge_length=None, cells=1):
     Twice the piece's area over that of an equilateral triangle of the edge length (the
     measured ratio is 1.7-2 at the default resolution), times 4n pieces per cell.
     """
-    from .geometry import compute_member
+    from ..minimal.geometry import compute_member
 
     fam = get_family(family)
     h = DEFAULT_EDGE_LENGTH if edge_length is None else edge_length

@@ -34,7 +34,7 @@ Converges to ~1e-14 relative with the default order (see ``benchmarks/geometry.p
 ``tests/accuracy``): order doubling, closure of the boundary loop, the exact relations
 Z_A = 1/3 and X_B = Y_C + Y_D (n = 4) or 2 (Y_C + Y_D) − 1 (n = 6), V1 + V2 against the
 divergence-theorem volume, and the boundary area against the 2-D integral of eq. 2.9
-(:mod:`phasefit.crosscheck`). The paper's printed values (c/a maxima, σ extrema, φ = 1/2
+(:mod:`phasefit.minimal.crosscheck`). The paper's printed values (c/a maxima, σ extrema, φ = 1/2
 crossings) are reproduced to their printed precision.
 
 References
@@ -46,8 +46,8 @@ from dataclasses import dataclass, asdict
 
 import numpy as np
 
-from .errors import OutOfRangeError
-from .families import get_family
+from ..errors import OutOfRangeError
+from ..families import get_family
 from .quadrature import gauss_legendre
 from .weierstrass import sheet_R, weierstrass_vector
 
@@ -404,7 +404,7 @@ def cell_lengths(family, omega0, order=DEFAULT_ORDER):
     """Cell lengths a and c in the scale fixed by eq. 2.4 (R normalised by its cubic).
 
     The surface is defined up to dilation; quantities that are computed in this natural scale
-    (such as the 2-D integrals of :mod:`phasefit.crosscheck`) divide by these to become
+    (such as the 2-D integrals of :mod:`phasefit.minimal.crosscheck`) divide by these to become
     dimensionless.
 
     Returns

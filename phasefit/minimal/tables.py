@@ -1,6 +1,6 @@
 """Precomputed family tables, their provenance, and spline interpolants over them.
 
-A table holds the exact quantities of :func:`phasefit.geometry.compute_member` on a grid that
+A table holds the exact quantities of :func:`phasefit.minimal.geometry.compute_member` on a grid that
 is uniform in ``u = log(ω0 / (1 − ω0))``. In that variable the steep ends (c/a, σ and the
 vertex ordinates behave like powers of ω0 and of 1 − ω0) become smooth, and quintic
 B-splines through 601 nodes interpolate every column to ~1e-13 relative over [0.01, 0.99]
@@ -8,9 +8,9 @@ B-splines through 601 nodes interpolate every column to ~1e-13 relative over [0.
 and ``tests/accuracy/test_tables.py`` measure it against the exact computation between
 the nodes.
 
-The shipped tables live in ``phasefit/data/<family>.csv``: a ``#``-prefixed JSON provenance
+The shipped tables live in ``phasefit/minimal/data/<family>.csv``: a ``#``-prefixed JSON provenance
 line (grid, quadrature rule and order, accuracy estimate, phasefit version, date) followed by
-the columns ``omega0`` and :data:`phasefit.geometry.QUANTITIES`.
+the columns ``omega0`` and :data:`phasefit.minimal.geometry.QUANTITIES`.
 """
 
 import datetime
@@ -23,8 +23,8 @@ from pathlib import Path
 import numpy as np
 from scipy.interpolate import make_interp_spline
 
-from .errors import DataFormatError, OutOfRangeError
-from .families import get_family
+from ..errors import DataFormatError, OutOfRangeError
+from ..families import get_family
 from .geometry import DEFAULT_ORDER, QUANTITIES, compute_member
 
 __all__ = ["GeometryTable", "FamilySpline", "build_table", "load_table", "read_table", "check_tables",
@@ -130,7 +130,7 @@ class GeometryTable:
     family : str
         ``"ss"`` or ``"ht"``.
     columns : dict of str -> (N,) ndarray
-        ``omega0`` and every name in :data:`phasefit.geometry.QUANTITIES`.
+        ``omega0`` and every name in :data:`phasefit.minimal.geometry.QUANTITIES`.
     provenance : dict
         How the table was made (grid, rule, order, accuracy, version, date).
     """
@@ -187,7 +187,7 @@ def build_table(family, nodes=DEFAULT_NODES, omega0_range=None, order=DEFAULT_OR
         ``order`` and ``2 * order`` over all rows and quantities, i.e. an estimate of the error
         at the lower order and so a conservative bound for the stored values.
     """
-    from . import __version__
+    from .._version import __version__
 
     fam = get_family(family)
     lo, hi = omega0_range or (fam.omega0_min, fam.omega0_max)
@@ -289,8 +289,8 @@ def load_table(family) -> GeometryTable:
     0.333333333333
     """
     key = get_family(family).key
-    res = resources.files("phasefit.data") / table_filename(key)
-    return _parse_table(res.read_text(encoding="utf-8"), f"phasefit/data/{table_filename(key)}")
+    res = resources.files("phasefit.minimal.data") / table_filename(key)
+    return _parse_table(res.read_text(encoding="utf-8"), f"phasefit/minimal/data/{table_filename(key)}")
 
 
 #: Interpolation accuracy target of the shipped tables (relative), over [0.01, 0.99].
@@ -317,7 +317,7 @@ def check_tables(samples=200, seed=0, omega0_range=TARGET_RANGE):
         Per family key: ``worst_relative_error``, ``worst_column``, ``worst_omega0``,
         ``omega0_min``, ``omega0_max`` and ``target``.
     """
-    from .families import FAMILIES
+    from ..families import FAMILIES
 
     rng = np.random.default_rng(seed)
     report = {}

@@ -1,7 +1,7 @@
 """Family landmarks and the inverse map c/a -> ω0, from the exact computation.
 
 Every landmark is located by root finding on the exact quantities of
-:func:`phasefit.geometry.compute_member` (never read off a table): extrema as roots of a
+:func:`phasefit.minimal.geometry.compute_member` (never read off a table): extrema as roots of a
 fourth-order central difference of the exact function (step 1e-3, truncation ~1e-13,
 rounding ~1e-12), bracketed by a scan of 121 exact members. Known exact relation used as a
 test (docs/DESIGN.md §6.4): σ is stationary exactly where c/a is, so the σ minimum sits at the c/a
@@ -14,8 +14,8 @@ from functools import lru_cache
 import numpy as np
 from scipy.optimize import brentq
 
-from .errors import OutOfRangeError
-from .families import get_family
+from ..errors import OutOfRangeError
+from ..families import get_family
 from .geometry import compute_member
 
 __all__ = ["Extremum", "Landmarks", "landmarks", "omega0_for_c_over_a"]

@@ -16,10 +16,10 @@ from pathlib import Path
 
 import numpy as np
 
-from . import __version__
-from .errors import PhasefitError
-from .families import FAMILIES, get_family
-from .tables import table_filename
+from .._version import __version__
+from ..errors import PhasefitError
+from ..families import FAMILIES, get_family
+from ..minimal.tables import table_filename
 
 __all__ = ["format_sample", "assessment_json", "write_report", "check_output_folder",
            "provenance"]
@@ -113,9 +113,9 @@ def provenance(options, input_path=None):
     """Version, tables (file and hash), options and date of a run."""
     tables = {}
     for key in FAMILIES:
-        text = (resources.files("phasefit.data") / table_filename(key)).read_text(encoding="utf-8")
+        text = (resources.files("phasefit.minimal.data") / table_filename(key)).read_text(encoding="utf-8")
         meta = json.loads(text.splitlines()[0][2:])
-        tables[key] = {"file": f"phasefit/data/{table_filename(key)}", "sha256": _sha256(text),
+        tables[key] = {"file": f"phasefit/minimal/data/{table_filename(key)}", "sha256": _sha256(text),
                        "created": meta.get("created")}
     return {"phasefit_version": __version__, "input": str(input_path) if input_path else None,
             "tables": tables, "seed": options.seed, "threshold": options.threshold,
@@ -223,7 +223,7 @@ def _write_plots(assessments, folder):
     import matplotlib.pyplot as plt
 
     from .plots import plot_corner, plot_omega0_modes, plot_plane, plot_trace
-    from .render import render_member
+    from ..mesh.render import render_member
 
     folder.mkdir(exist_ok=True)
     written = []

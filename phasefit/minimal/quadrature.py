@@ -1,6 +1,6 @@
 """Gauss-Legendre rules with cumulative-integration matrices.
 
-The boundary integrals of :mod:`phasefit.geometry` need both whole-arc integrals and running
+The boundary integrals of :mod:`phasefit.minimal.geometry` need both whole-arc integrals and running
 integrals (surface coordinates at every node). On a panel with ``q`` Gauss-Legendre nodes the
 running integral at the nodes is ``C @ f``, with ``C[i, j] = ∫_{-1}^{x_i} l_j(x) dx`` and
 ``l_j`` the Lagrange polynomials of the nodes: exact for polynomials of degree < q, and as

@@ -4,7 +4,7 @@ For every point of a labyrinth, the distance to the (whole, periodic) surface; i
 value is the radius of the largest sphere that fits in the labyrinth, the reach a surfactant
 chain anchored at the interface needs to fill it. All lengths in units of a.
 
-Two methods (issue #4), on the exact mesh of :mod:`phasefit.mesh`:
+Two methods (issue #4), on the exact mesh of :mod:`phasefit.mesh.meshing`:
 
 * **nearest points** - for points on a grid in the basic prism (the surface's symmetry makes
   the prism representative), the closest point on the mesh among the 12 triangles with the
@@ -25,8 +25,8 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from .families import get_family
-from .mesh import cell_mesh, lattice_vectors, piece_mesh
+from ..families import get_family
+from .meshing import cell_mesh, lattice_vectors, piece_mesh
 
 __all__ = ["LabyrinthDistances", "labyrinth_distances", "SurfaceDistance", "DistanceTable",
            "build_distance_table", "load_distance_table", "write_distance_table",
@@ -246,7 +246,7 @@ def build_distance_table(family, nodes=DISTANCE_TABLE_NODES, omega0_range=DISTAN
     """Distance statistics on a grid uniform in logit(ω0); returns (columns dict, provenance)."""
     import datetime
 
-    from . import __version__
+    from .._version import __version__
 
     fam = get_family(family)
     lo, hi = omega0_range
@@ -300,7 +300,7 @@ class DistanceTable:
 
         from scipy.interpolate import PchipInterpolator
 
-        from .errors import DataFormatError
+        from ..errors import DataFormatError
 
         lines = text.splitlines()
         try:
@@ -319,7 +319,7 @@ class DistanceTable:
 
     def __call__(self, name, omega0):
         """Interpolated column ``name`` at ``omega0``; raises outside the table range."""
-        from .errors import OutOfRangeError
+        from ..errors import OutOfRangeError
 
         omega0 = np.asarray(omega0, dtype=float)
         if np.any(~((omega0 >= self.omega0_min) & (omega0 <= self.omega0_max))):
@@ -339,7 +339,7 @@ def load_distance_table(family):
     key = get_family(family).key
     if key not in _DISTANCE_TABLES:
         name = distance_table_filename(key)
-        res = resources.files("phasefit.data") / name
+        res = resources.files("phasefit.mesh.data") / name
         _DISTANCE_TABLES[key] = DistanceTable(res.read_text(encoding="utf-8"),
-                                              f"phasefit/data/{name}")
+                                              f"phasefit/mesh/data/{name}")
     return _DISTANCE_TABLES[key]

@@ -1,0 +1,5 @@
+"""The ``phasefit`` command: a thin layer over the library."""
+
+from .main import main
+
+__all__ = ["main"]
