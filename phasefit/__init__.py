@@ -7,15 +7,18 @@ The public API:
 * :func:`load_table` - the shipped family tables with spline interpolants;
 * :func:`landmarks`, :func:`omega0_for_c_over_a` - the family landmarks and the inverse map;
 * :func:`get_family` - family metadata from any accepted name.
+
+The subsystems are subpackages, each entered through its ``__init__`` names, with imports
+pointing one way down (docs/ARCHITECTURE.md): :mod:`phasefit.cli` -> :mod:`phasefit.report`
+-> :mod:`phasefit.inference` -> :mod:`phasefit.mesh` -> :mod:`phasefit.minimal` -> the basics
+(:mod:`phasefit.families`, :mod:`phasefit.errors`).
 """
 
 from ._version import __version__
-
 from .errors import DataFormatError, OutOfRangeError, PhasefitError, UnknownFamilyError
 from .families import FAMILIES, Family, get_family
-from .minimal.geometry import QUANTITIES, MemberGeometry, compute_member
-from .minimal.landmarks import Landmarks, landmarks, omega0_for_c_over_a
-from .minimal.tables import GeometryTable, build_table, load_table
+from .minimal import (QUANTITIES, GeometryTable, Landmarks, MemberGeometry, build_table,
+                      compute_member, landmarks, load_table, omega0_for_c_over_a)
 
 __all__ = [
     "__version__", "PhasefitError", "UnknownFamilyError", "OutOfRangeError", "DataFormatError",

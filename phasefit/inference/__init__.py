@@ -1,2 +1,31 @@
-"""Judging measured samples: reading and validating the samples CSV, the likelihood and exact
-grid posterior, the emcee sampler, and the per-sample assessment."""
+"""Judging measured samples against the families.
+
+Reading and validating the samples CSV (:mod:`.samples`), the statistical model with its exact
+grid posterior (:mod:`.likelihood`), the emcee ensemble sampler (:mod:`.sampler`), and the
+assessment of one sample: verdict, modes, packing (:mod:`.assess`).
+"""
+
+from .assess import (
+    VERDICTS,
+    AssessOptions,
+    FamilyResult,
+    SampleAssessment,
+    assess_family,
+    assess_sample,
+)
+from .likelihood import MODES, FamilyModel, GridPosterior, ModeProposal, Observation
+from .samples import (
+    COLUMNS,
+    LENGTH_UNITS,
+    RowError,
+    Sample,
+    SampleFile,
+    read_samples,
+    tanford_chain,
+)
+
+__all__ = [
+    "VERDICTS", "AssessOptions", "FamilyResult", "SampleAssessment", "assess_family",
+    "assess_sample", "MODES", "FamilyModel", "GridPosterior", "ModeProposal", "Observation",
+    "COLUMNS", "LENGTH_UNITS", "RowError", "Sample", "SampleFile", "read_samples", "tanford_chain",
+]

@@ -165,7 +165,7 @@ def _initial_walkers(model, grid, modes, walkers, rng):
 def _largest_distance(family, omega0, k):
     """Largest distance to the surface inside the apolar labyrinth, in units of a (NaN where
     ω0 is outside the shipped distance table)."""
-    from ..mesh.distances import load_distance_table
+    from ..mesh import load_distance_table
 
     table = load_distance_table(family)
     inside = (omega0 >= table.omega0_min) & (omega0 <= table.omega0_max)

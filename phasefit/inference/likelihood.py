@@ -31,8 +31,7 @@ import numpy as np
 from scipy.special import logsumexp, ndtr
 from scipy.stats import chi2
 
-from ..minimal.landmarks import landmarks
-from ..minimal.tables import load_table
+from ..minimal import landmarks, load_table
 
 __all__ = ["Observation", "FamilyModel", "GridPosterior", "ModeProposal", "MODES"]
 

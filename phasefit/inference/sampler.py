@@ -14,7 +14,6 @@ walkers' shares of the modes reach the posterior mode probabilities.
 
 from dataclasses import dataclass
 
-import emcee
 import numpy as np
 
 from ..errors import PhasefitError
@@ -23,6 +22,8 @@ __all__ = ["SamplerResult", "run_ensemble"]
 
 
 def _independence_move(proposal):
+    import emcee  # imported here: the CLI's fast commands never load it
+
     def get_proposal(coords, random):
         new = proposal.sample(len(coords), random)
         old_lp, new_lp = proposal.logpdf(coords), proposal.logpdf(new)
@@ -99,6 +100,8 @@ def run_ensemble(log_probability, initial, seed, proposal=None, tau_multiple=50,
     SamplerResult
         ``converged`` is False when ``max_steps`` was reached first; the caller reports it.
     """
+    import emcee
+
     initial = np.asarray(initial, dtype=float)
     lp0 = log_probability(initial)
     if not np.all(np.isfinite(lp0)):

@@ -34,9 +34,16 @@ from dataclasses import dataclass, field, replace
 import numpy as np
 
 from ..families import get_family
-from ..minimal.geometry import _Boundary, check_omega0, ARCS, DEFAULT_ORDER
-from ..minimal.quadrature import gauss_legendre
-from ..minimal.weierstrass import sheet_R, weierstrass_vector
+from ..minimal import (
+    ARCS,
+    DEFAULT_ORDER,
+    MemberBoundary,
+    check_omega0,
+    compute_member,
+    gauss_legendre,
+    sheet_R,
+    weierstrass_vector,
+)
 
 __all__ = ["SurfaceMesh", "piece_mesh", "cell_mesh", "lattice_vectors", "euler_characteristic",
            "mesh_area", "piece_phi", "piece_sigma", "estimated_triangles", "DEFAULT_EDGE_LENGTH",
@@ -185,7 +192,7 @@ def _boundary_polygon(n, omega0, spacing_natural):
     its distance to the nearest singular point, as :func:`_triangulate` does for triangles
     (boundary segments are never split by Triangle).
     """
-    b = _Boundary(n, omega0, DEFAULT_ORDER)
+    b = MemberBoundary(n, omega0, DEFAULT_ORDER)
     zmap = _Zeta(n, omega0)
     s1 = np.sqrt(1 - omega0)
     tc, te = 2 * np.pi / n, 3 * np.pi / n
@@ -335,7 +342,7 @@ def piece_mesh(family, omega0, edge_length=None):
     edge_length = DEFAULT_EDGE_LENGTH if edge_length is None else edge_length
     if not 0 < edge_length <= 0.5:
         raise ValueError(f"edge_length must be in (0, 0.5] (units of a), got {edge_length!r}")
-    b0 = _Boundary(fam.n, omega0, DEFAULT_ORDER)
+    b0 = MemberBoundary(fam.n, omega0, DEFAULT_ORDER)
     spacing = edge_length * b0.a
     zb, labels, b, zmap = _boundary_polygon(fam.n, omega0, spacing)
     zeta, faces = _triangulate(zb, zmap, spacing)
@@ -509,7 +516,6 @@ def estimated_triangles(family, omega0, edge_length=None, cells=1):
     Twice the piece's area over that of an equilateral triangle of the edge length (the
     measured ratio is 1.7-2 at the default resolution), times 4n pieces per cell.
     """
-    from ..minimal.geometry import compute_member
 
     fam = get_family(family)
     h = DEFAULT_EDGE_LENGTH if edge_length is None else edge_length

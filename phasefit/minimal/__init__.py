@@ -1,3 +1,41 @@
-"""The exact S'-S'' and H'-T minimal-surface families: Weierstrass kernels, quadrature,
-one member's geometry, independent cross-checks, landmarks, the inverse map and the shipped
-tables (package data in ``minimal/data/``)."""
+"""The exact S'-S'' and H'-T minimal-surface families.
+
+Weierstrass kernels (:mod:`.weierstrass`), quadrature (:mod:`.quadrature`), one member's
+geometry from boundary integrals (:mod:`.geometry`), independent cross-check routes
+(:mod:`.crosscheck`), landmarks and the inverse map c/a -> ω0 (:mod:`.landmarks`), and the
+shipped spline tables (:mod:`.tables`, package data in ``minimal/data/``).
+"""
+
+from .geometry import (
+                       ARCS,
+                       DEFAULT_ORDER,
+                       QUANTITIES,
+                       MemberBoundary,
+                       MemberGeometry,
+                       cell_lengths,
+                       check_omega0,
+                       compute_member,
+                       surface_points,
+)
+from .landmarks import Extremum, Landmarks, landmarks, omega0_for_c_over_a
+from .quadrature import gauss_legendre
+from .tables import (
+                       DEFAULT_NODES,
+                       INTERPOLATION_TARGET,
+                       GeometryTable,
+                       build_table,
+                       check_tables,
+                       load_table,
+                       read_table,
+                       table_filename,
+                       write_table,
+)
+from .weierstrass import sheet_R, weierstrass_vector
+
+__all__ = [
+    "ARCS", "DEFAULT_ORDER", "QUANTITIES", "MemberBoundary", "MemberGeometry", "cell_lengths",
+    "check_omega0", "compute_member", "surface_points", "Extremum", "Landmarks", "landmarks",
+    "omega0_for_c_over_a", "gauss_legendre", "DEFAULT_NODES", "INTERPOLATION_TARGET",
+    "GeometryTable", "build_table", "check_tables", "load_table", "read_table", "table_filename",
+    "write_table", "sheet_R", "weierstrass_vector",
+]

@@ -42,7 +42,7 @@ References
 A. Fogden, Phil. Trans. R. Soc. Lond. A 354 (1996) 2159-2172.
 """
 
-from dataclasses import dataclass, asdict
+from dataclasses import asdict, dataclass
 
 import numpy as np
 
@@ -265,7 +265,7 @@ def _area_2d(p, dp, closing):
     return curve + lines
 
 
-class _Boundary:
+class MemberBoundary:
     """Running integrals along the boundary; the pieces every quantity is assembled from."""
 
     def __init__(self, n, omega0, order):
@@ -397,7 +397,7 @@ def compute_member(family, omega0, order=DEFAULT_ORDER):
     """
     fam = get_family(family)
     omega0 = check_omega0(fam, omega0)
-    return _member_from_boundary(_Boundary(fam.n, omega0, order), fam.key, omega0)
+    return _member_from_boundary(MemberBoundary(fam.n, omega0, order), fam.key, omega0)
 
 
 def cell_lengths(family, omega0, order=DEFAULT_ORDER):
@@ -412,7 +412,7 @@ def cell_lengths(family, omega0, order=DEFAULT_ORDER):
     a, c : float
     """
     fam = get_family(family)
-    b = _Boundary(fam.n, check_omega0(fam, omega0), order)
+    b = MemberBoundary(fam.n, check_omega0(fam, omega0), order)
     return float(b.a), float(b.c)
 
 
@@ -452,7 +452,7 @@ def surface_points(family, omega0, omega, order=DEFAULT_ORDER):
     """
     fam = get_family(family)
     omega0 = check_omega0(fam, omega0)
-    b = _Boundary(fam.n, omega0, order)
+    b = MemberBoundary(fam.n, omega0, order)
     omega = np.asarray(omega, dtype=complex)
     ray = 2.0 * np.pi / fam.n
     arg = np.angle(omega)

@@ -12,13 +12,20 @@ from dataclasses import dataclass
 from functools import lru_cache
 
 import numpy as np
-from scipy.optimize import brentq
 
 from ..errors import OutOfRangeError
 from ..families import get_family
 from .geometry import compute_member
 
 __all__ = ["Extremum", "Landmarks", "landmarks", "omega0_for_c_over_a"]
+
+
+def _brentq(*args, **kwargs):
+    # scipy.optimize is imported on first use: it was most of `phasefit family`'s start-up.
+    from scipy.optimize import brentq
+
+    return brentq(*args, **kwargs)
+
 
 _FD_STEP = 1e-3
 _SCAN = 121
@@ -75,7 +82,7 @@ def _derivative(f, w, h=_FD_STEP):
 
 
 def _stationary(f, lo, hi):
-    w = brentq(lambda x: _derivative(f, x), lo, hi, xtol=_XTOL)
+    w = _brentq(lambda x: _derivative(f, x), lo, hi, xtol=_XTOL)
     return Extremum(omega0=float(w), value=f(w))
 
 
@@ -130,7 +137,7 @@ def _landmarks(key):
 
     j = int(np.nonzero(np.diff(np.sign(phi - 0.5)))[0][0])
     f_phi = _exact(fam, "phi")
-    phi_half = brentq(lambda w: f_phi(w) - 0.5, grid[j], grid[j + 1], xtol=_XTOL)
+    phi_half = _brentq(lambda w: f_phi(w) - 0.5, grid[j], grid[j + 1], xtol=_XTOL)
     return Landmarks(family=fam.key, c_over_a_max=ca_max, sigma_min=s_min, sigma_max=s_max,
                      phi_half_omega0=float(phi_half))
 
@@ -185,7 +192,7 @@ def omega0_for_c_over_a(family, c_over_a):
         elif f_lo * f_hi > 0:
             out[side] = None
         else:
-            out[side] = float(brentq(lambda w: f(w) - r, lo, hi, xtol=_XTOL))
+            out[side] = float(_brentq(lambda w: f(w) - r, lo, hi, xtol=_XTOL))
     if out["left"] is None and out["right"] is None:
         raise OutOfRangeError(
             f"c/a = {r:g} is below the {fam.name} range covered accurately "

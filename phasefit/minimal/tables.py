@@ -21,7 +21,6 @@ from importlib import resources
 from pathlib import Path
 
 import numpy as np
-from scipy.interpolate import make_interp_spline
 
 from ..errors import DataFormatError, OutOfRangeError
 from ..families import get_family
@@ -66,6 +65,8 @@ class FamilySpline:
     """
 
     def __init__(self, omega0, values, name, family):
+        from scipy.interpolate import make_interp_spline  # on first use: start-up time
+
         self.name = name
         self.family = family
         self.omega0_min = float(omega0[0])

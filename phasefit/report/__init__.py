@@ -1,2 +1,19 @@
-"""What a person reads: terminal text, JSON and the report folder, the report's plots, and the
-paper's figures."""
+"""What a person reads: terminal text, JSON and the report folder (:mod:`.summary`), the
+report's plots (:mod:`.plots`), and the paper's figures 4-7 (:mod:`.figures`). matplotlib and
+corner are imported only inside the plotting functions.
+"""
+
+from .figures import write_paper_figures
+from .plots import plot_corner, plot_omega0_modes, plot_plane, plot_trace
+from .summary import (
+    UNIT,
+    assessment_json,
+    check_output_folder,
+    format_sample,
+    write_report,
+)
+
+__all__ = [
+    "write_paper_figures", "plot_corner", "plot_omega0_modes", "plot_plane", "plot_trace", "UNIT",
+    "assessment_json", "check_output_folder", "format_sample", "write_report",
+]

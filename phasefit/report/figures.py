@@ -11,8 +11,7 @@ import numpy as np
 
 from ..errors import PhasefitError
 from ..families import FAMILIES
-from ..minimal.landmarks import landmarks
-from ..minimal.tables import load_table
+from ..minimal import landmarks, load_table
 
 __all__ = ["figure_c_over_a", "figure_vertices", "figure_sigma", "figure_phi",
            "write_paper_figures", "PAPER_OMEGA0_RANGE", "HYDE_SIGMA_GENUS4"]

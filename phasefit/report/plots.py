@@ -7,8 +7,8 @@ load them.
 import numpy as np
 
 from ..families import FAMILIES, get_family
-from ..inference.likelihood import MODES, Observation
-from ..minimal.tables import load_table
+from ..inference import MODES, Observation
+from ..minimal import load_table
 
 __all__ = ["plot_plane", "plot_omega0_modes", "plot_corner", "plot_trace"]
 

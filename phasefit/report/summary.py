@@ -19,7 +19,7 @@ import numpy as np
 from .._version import __version__
 from ..errors import PhasefitError
 from ..families import FAMILIES, get_family
-from ..minimal.tables import table_filename
+from ..minimal import table_filename
 
 __all__ = ["format_sample", "assessment_json", "write_report", "check_output_folder",
            "provenance"]
@@ -222,8 +222,8 @@ def write_report(assessments, out, options, input_path=None, plots=True, force=F
 def _write_plots(assessments, folder):
     import matplotlib.pyplot as plt
 
+    from ..mesh import render_member
     from .plots import plot_corner, plot_omega0_modes, plot_plane, plot_trace
-    from ..mesh.render import render_member
 
     folder.mkdir(exist_ok=True)
     written = []

@@ -8,7 +8,7 @@ import numpy as np
 import pytest
 
 from phasefit import compute_member, landmarks
-from phasefit.minimal.geometry import _Boundary, _prism
+from phasefit.minimal.geometry import MemberBoundary, _prism
 
 OMEGAS = [1e-4, 0.01, 0.1, 0.3, 0.5, 0.7, 0.9, 0.99, 0.9999]
 
@@ -50,7 +50,7 @@ def test_volume_two_routes(family, omega0):
 @pytest.mark.parametrize("n", [4, 6])
 @pytest.mark.parametrize("omega0", [0.01, 0.5, 0.99])
 def test_boundary_closes_and_arcs_lie_in_their_mirrors(n, omega0):
-    b = _Boundary(n, omega0, 20)
+    b = MemberBoundary(n, omega0, 20)
     a, c = b.a, b.c
     # The loop integral of Φ vanishes (Φ is analytic in the region): the surface and its
     # conjugate both close.

@@ -5,7 +5,7 @@ import pytest
 
 from phasefit import QUANTITIES, compute_member
 from phasefit.minimal.crosscheck import area_piece_2d, phi_2d, v1_eq_2_13
-from phasefit.minimal.geometry import _Boundary
+from phasefit.minimal.geometry import MemberBoundary
 
 from ..reference_mpmath import reference_member
 
@@ -57,7 +57,7 @@ def test_top_face_area_equals_the_paper_eq_2_13(family, n, omega0):
     # V1/(c/2) two ways: the boundary route's polygon-and-curve area of the top face against
     # the paper's closed double integral over f(θ) (eqs. 2.13-2.14, as read in docs/DESIGN.md §5).
     # Measured agreement ~1e-15; tolerance 1e-12.
-    assert abs(v1_eq_2_13(family, omega0) / _Boundary(n, omega0, 20).top_area() - 1) < 1e-12
+    assert abs(v1_eq_2_13(family, omega0) / MemberBoundary(n, omega0, 20).top_area() - 1) < 1e-12
 
 
 @pytest.mark.parametrize("family", ["ss", "ht"])

@@ -1,0 +1,70 @@
+"""Argument types and output helpers shared by the command modules."""
+
+import argparse
+import json
+import math
+
+__all__ = ["finite_float", "positive_int", "probability", "seed_value", "edge_length", "walkers",
+           "json_float", "print_json", "UNITS_NOTE"]
+
+UNITS_NOTE = "all quantities dimensionless; lengths in units of the lattice constant a"
+
+
+def json_float(x):
+    return None if x is None or (isinstance(x, float) and math.isnan(x)) else float(x)
+
+
+def print_json(obj):
+    print(json.dumps(obj, indent=2))
+
+
+def finite_float(text):
+    try:
+        value = float(text)
+    except ValueError:
+        raise argparse.ArgumentTypeError(f"not a number: {text!r}") from None
+    if not math.isfinite(value):
+        raise argparse.ArgumentTypeError(f"not a finite number: {text!r}")
+    return value
+
+
+def positive_int(text):
+    try:
+        value = int(text)
+    except ValueError:
+        raise argparse.ArgumentTypeError(f"expected a whole number, got {text!r}") from None
+    if value < 1:
+        raise argparse.ArgumentTypeError(f"expected a whole number >= 1, got {text!r}")
+    return value
+
+
+def probability(text):
+    value = finite_float(text)
+    if not 0 < value < 1:
+        raise argparse.ArgumentTypeError(f"expected a probability in (0, 1), got {text!r}")
+    return value
+
+
+def seed_value(text):
+    try:
+        value = int(text)
+    except ValueError:
+        raise argparse.ArgumentTypeError(f"expected a whole number >= 0, got {text!r}") from None
+    if value < 0:
+        raise argparse.ArgumentTypeError(f"expected a whole number >= 0, got {text!r}")
+    return value
+
+
+def edge_length(text):
+    value = finite_float(text)
+    if not 0 < value <= 0.5:
+        raise argparse.ArgumentTypeError(f"expected an edge length in (0, 0.5] (units of a), "
+                                         f"got {text!r}")
+    return value
+
+
+def walkers(text):
+    value = positive_int(text)
+    if value < 8 or value % 2:
+        raise argparse.ArgumentTypeError(f"expected an even number of walkers >= 8, got {text!r}")
+    return value

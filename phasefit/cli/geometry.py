@@ -1,0 +1,207 @@
+"""Geometry commands: ``family``, ``table``, ``landmarks``, ``omega0``, ``tables`` and ``figures``."""
+
+import sys
+from pathlib import Path
+
+from ..errors import PhasefitError
+from ..families import FAMILIES, get_family
+from ..minimal import QUANTITIES, compute_member
+from .arguments import (
+    UNITS_NOTE,
+    finite_float,
+    json_float,
+    positive_int,
+    print_json,
+    seed_value,
+)
+
+_LABELS = {
+    "omega0": "omega0", "c_over_a": "c/a", "z_a": "Z_A", "x_b": "X_B", "y_c": "Y_C",
+    "y_d": "Y_D", "y_e": "Y_E", "area_piece": "S_p (a = 1)", "sigma": "sigma = S/V^(2/3)",
+    "phi": "phi (second labyrinth)",
+}
+
+def _cmd_family(args):
+    fam = get_family(args.family)
+    member = compute_member(fam, args.omega0)
+    d = {k: (float(v) if k != "family" else v) for k, v in member.as_dict().items()}
+    if args.json:
+        print_json(d)
+        return 0
+    print(f"{fam.name} ({fam.lattice}, {fam.space_group}, No. {fam.space_group_number}); "
+          f"phi = volume fraction of the {fam.labyrinths[1]} labyrinth")
+    for k in ("omega0",) + QUANTITIES:
+        print(f"  {_LABELS[k]:<24} {d[k]:.12g}")
+    print(f"  ({UNITS_NOTE})")
+    return 0
+
+
+def _cmd_table(args):
+    from ..minimal import load_table
+
+    fam = get_family(args.family)
+    frame = load_table(fam).to_frame()
+    if args.csv:
+        frame.to_csv(sys.stdout, index=False, float_format="%.17g")
+    else:
+        print(f"{fam.name} table ({len(frame)} members; {UNITS_NOTE})")
+        print(frame.to_string(index=False, float_format=lambda v: f"{v:.8f}"))
+    return 0
+
+
+def _cmd_landmarks(args):
+    from ..minimal import landmarks
+
+    fam = get_family(args.family)
+    lm = landmarks(fam)
+    if args.json:
+        print_json(lm.as_dict())
+        return 0
+    print(f"{fam.name} landmarks ({UNITS_NOTE})")
+    for name, ext in (("c/a maximum", lm.c_over_a_max), ("sigma local minimum", lm.sigma_min),
+                      ("sigma local maximum", lm.sigma_max)):
+        print(f"  {name:<22} {ext.value:.10f} at omega0 = {ext.omega0:.10f}")
+    print(f"  {'phi = 1/2':<22} at omega0 = {lm.phi_half_omega0:.10f}")
+    return 0
+
+
+def _cmd_omega0(args):
+    from ..minimal import omega0_for_c_over_a
+
+    fam = get_family(args.family)
+    sol = omega0_for_c_over_a(fam, args.c_over_a)
+    if args.json:
+        print_json({k: json_float(v) for k, v in sol.items()})
+        return 0
+    print(f"{fam.name} members with c/a = {args.c_over_a:g}:")
+    for side in ("left", "right"):
+        w = sol[side]
+        text = f"{w:.12g}" if w is not None else "none inside the accurate omega0 range"
+        print(f"  {side:<6} branch  omega0 = {text}")
+    return 0
+
+
+def _rebuild(args, data_package, filename, nodes, label, build, write):
+    """Shared body of the table-rebuilding commands: refuse to overwrite, show progress,
+    write each file atomically (never a half-written table)."""
+    from tqdm import tqdm
+
+    out = Path(args.out) if args.out else _package_data_dir(data_package)
+    out.mkdir(parents=True, exist_ok=True)
+    targets = [(key, out / filename(key)) for key in FAMILIES]
+    existing = [str(p) for _, p in targets if p.exists()]
+    if existing and not args.force:
+        raise PhasefitError(f"{', '.join(existing)} already exist(s); pass --force to overwrite")
+    for key, path in targets:
+        with tqdm(total=nodes, desc=f"{FAMILIES[key].name} {label}", unit="member",
+                  file=sys.stderr, disable=args.quiet) as bar:
+            result = build(key, progress=lambda _w: bar.update())
+        tmp = path.with_name(path.name + ".tmp")
+        write(result, tmp)
+        tmp.replace(path)
+        yield path, result
+
+
+def _cmd_tables_build(args):
+    from ..minimal import DEFAULT_NODES, build_table, table_filename, write_table
+
+    for path, table in _rebuild(args, "phasefit.minimal.data", table_filename, DEFAULT_NODES,
+                                "table", build_table, write_table):
+        print(f"wrote {path} ({DEFAULT_NODES} members, estimated max relative error "
+              f"{table.provenance['max_relative_error_estimate']:.1e})")
+    return 0
+
+
+def _cmd_tables_distances(args):
+    from ..mesh import (
+        DISTANCE_TABLE_NODES,
+        build_distance_table,
+        distance_table_filename,
+        write_distance_table,
+    )
+
+    for path, _ in _rebuild(args, "phasefit.mesh.data", distance_table_filename,
+                            DISTANCE_TABLE_NODES, "distances", build_distance_table,
+                            lambda res, p: write_distance_table(*res, p)):
+        print(f"wrote {path} ({DISTANCE_TABLE_NODES} members; lengths in units of a)")
+    return 0
+
+
+def _package_data_dir(package):
+    from importlib import resources
+
+    return Path(str(resources.files(package)))
+
+
+def _cmd_tables_check(args):
+    from ..minimal import check_tables
+
+    report = check_tables(samples=args.samples, seed=args.seed)
+    ok = True
+    for key, res in report.items():
+        print(f"{FAMILIES[key].name}: {args.samples} random members, omega0 in "
+              f"[{res['omega0_min']:g}, {res['omega0_max']:g}]; worst relative interpolation "
+              f"error {res['worst_relative_error']:.2e} ({res['worst_column']} at omega0 = "
+              f"{res['worst_omega0']:.6f}); target {res['target']:.0e}")
+        ok &= res["worst_relative_error"] <= res["target"]
+    print("OK" if ok else "FAILED: interpolation error above target")
+    return 0 if ok else 1
+
+
+def _cmd_figures(args):
+    import matplotlib
+
+    matplotlib.use("Agg")
+    from ..report import write_paper_figures
+
+    for path in write_paper_figures(args.out, overwrite=args.force):
+        print(f"wrote {path}")
+    return 0
+
+
+def register(sub, parser_class, family_help):
+    """Add this module's commands to the subparsers ``sub``."""
+    s = sub.add_parser("family", help="exact geometry of one family member")
+    s.add_argument("family", help=family_help)
+    s.add_argument("--omega0", type=finite_float, required=True, help="family parameter in (0, 1)")
+    s.add_argument("--json", action="store_true", help="print one JSON object")
+    s.set_defaults(func=_cmd_family)
+
+    s = sub.add_parser("table", help="print the shipped family table")
+    s.add_argument("family", help=family_help)
+    s.add_argument("--csv", action="store_true", help="CSV with full precision")
+    s.set_defaults(func=_cmd_table)
+
+    s = sub.add_parser("landmarks", help="c/a maximum, sigma extrema, phi = 1/2")
+    s.add_argument("family", help=family_help)
+    s.add_argument("--json", action="store_true", help="print one JSON object")
+    s.set_defaults(func=_cmd_landmarks)
+
+    s = sub.add_parser("omega0", help="the two omega0 for a given c/a")
+    s.add_argument("family", help=family_help)
+    s.add_argument("--c-over-a", type=finite_float, required=True, dest="c_over_a",
+                   help="cell ratio c/a")
+    s.add_argument("--json", action="store_true", help="print one JSON object")
+    s.set_defaults(func=_cmd_omega0)
+
+    s = sub.add_parser("tables", help="rebuild or check the shipped tables")
+    tsub = s.add_subparsers(dest="tables_command", required=True, parser_class=parser_class)
+    b = tsub.add_parser("build", help="recompute both tables from scratch")
+    b.add_argument("--out", help="write into this folder instead of the package")
+    b.add_argument("--force", action="store_true", help="overwrite existing table files")
+    b.add_argument("--quiet", action="store_true", help="no progress bar")
+    b.set_defaults(func=_cmd_tables_build)
+    d = tsub.add_parser("distances", help="recompute the labyrinth distance tables (minutes)")
+    d.add_argument("--out", help="write into this folder instead of the package")
+    d.add_argument("--force", action="store_true", help="overwrite existing table files")
+    d.add_argument("--quiet", action="store_true", help="no progress bar")
+    d.set_defaults(func=_cmd_tables_distances)
+    c = tsub.add_parser("check", help="compare the splines with exact members")
+    c.add_argument("--samples", type=positive_int, default=200, help="random members per family")
+    c.add_argument("--seed", type=seed_value, default=0, help="random seed, >= 0")
+    c.set_defaults(func=_cmd_tables_check)
+
+    s = sub.add_parser("figures", help="redraw figures 4-7 of Fogden (1996) as PNG")
+    s.add_argument("--out", required=True, help="output folder")
+    s.add_argument("--force", action="store_true", help="overwrite existing files")
+    s.set_defaults(func=_cmd_figures)

@@ -1,0 +1,98 @@
+"""Surface commands: ``surface`` (mesh files) and ``render`` (pictures)."""
+
+from pathlib import Path
+
+import numpy as np
+
+from ..errors import PhasefitError
+from ..families import get_family
+from .arguments import edge_length, finite_float, positive_int
+
+
+def _cmd_surface(args):
+    from ..inference import LENGTH_UNITS
+    from ..mesh import (
+        MAX_TRIANGLES,
+        cell_mesh,
+        estimated_triangles,
+        piece_mesh,
+        write_mesh,
+    )
+
+    fam = get_family(args.family)
+    if args.unit.strip().lower() not in LENGTH_UNITS:
+        raise PhasefitError(f"unknown unit {args.unit!r}; expected nm or A (angstrom)")
+    if args.a is not None and not args.a > 0:
+        raise PhasefitError(f"--a must be a positive length, got {args.a:g}")
+    if args.a is None and args.unit != "nm":
+        raise PhasefitError("--unit needs --a (without --a the lengths are in units of a)")
+    if args.piece and args.cells != [1, 1, 1]:
+        raise PhasefitError("--piece and --cells exclude each other")
+    out = Path(args.out)
+    if out.exists() and not args.force:
+        raise PhasefitError(f"{out} already exists; pass --force to overwrite")
+    cells = 1 if args.piece else int(np.prod(args.cells))
+    estimate = estimated_triangles(fam, args.omega0, args.edge_length, cells)
+    if estimate > MAX_TRIANGLES:
+        raise PhasefitError(f"that mesh would have about {estimate:.2g} triangles (limit "
+                            f"{MAX_TRIANGLES:.0e}); use fewer --cells or a larger --edge-length")
+    mesh = piece_mesh(fam, args.omega0, args.edge_length)
+    if not args.piece:
+        mesh = cell_mesh(mesh, tuple(args.cells))
+    unit = "a"
+    if args.a is not None:
+        mesh = mesh.scaled(args.a, args.unit)
+        unit = args.unit
+    write_mesh(mesh, out, overwrite=args.force)
+    what = "basic piece" if args.piece else f"{' x '.join(map(str, args.cells))} unit cell(s)"
+    print(f"wrote {out}: {fam.name} omega0 = {mesh.omega0:g}, {what}, {len(mesh.vertices)} "
+          f"vertices, {len(mesh.faces)} triangles; lengths in {'units of a' if unit == 'a' else unit}"
+          f" (a = {mesh.a:g}, c = {mesh.c:.6g}); face normals point into the "
+          f"{fam.labyrinths[1]} labyrinth")
+    return 0
+
+
+def _cmd_render(args):
+    import matplotlib
+
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+
+    from ..mesh import render_member
+
+    out = Path(args.out)
+    if out.suffix.lower() != ".png":
+        raise PhasefitError(f"{out}: the picture is written as PNG; use a .png file name")
+    if out.exists() and not args.force:
+        raise PhasefitError(f"{out} already exists; pass --force to overwrite")
+    fam = get_family(args.family)
+    fig = render_member(fam, args.omega0)
+    fig.savefig(out, dpi=120, metadata={"Software": None})
+    plt.close(fig)
+    print(f"wrote {out}: {fam.name} omega0 = {args.omega0:g}, the piece in its prism and "
+          f"2 x 2 x 1 unit cells seen along c; lengths in units of a")
+    return 0
+
+
+def register(sub, parser_class, family_help):
+    """Add this module's commands to the subparsers ``sub``."""
+    s = sub.add_parser("surface", help="exact triangle mesh of a member (STL, OBJ or PLY)")
+    s.add_argument("family", help=family_help)
+    s.add_argument("--omega0", type=finite_float, required=True, help="family parameter in (0, 1)")
+    s.add_argument("--a", type=finite_float, help="cell length a (default: lengths in units of a)")
+    s.add_argument("--unit", default="nm", help="unit of --a: nm (default) or A")
+    s.add_argument("--cells", type=positive_int, nargs=3, default=[1, 1, 1],
+                   metavar=("NX", "NY", "NZ"), help="block of unit cells (default 1 1 1)")
+    s.add_argument("--piece", action="store_true", help="only the basic piece in its prism")
+    s.add_argument("--edge-length", type=edge_length, default=None, dest="edge_length",
+                   help="target triangle edge length in units of a (default 0.004)")
+    s.add_argument("--out", required=True, help="output file: .stl, .obj or .ply")
+    s.add_argument("--force", action="store_true", help="overwrite an existing file")
+    s.set_defaults(func=_cmd_surface)
+
+    s = sub.add_parser("render", help="picture of the piece in its prism and of a block of cells")
+    s.add_argument("family", help=family_help)
+    s.add_argument("--omega0", type=finite_float, required=True, help="family parameter in (0, 1)")
+    s.add_argument("--out", required=True, help="output PNG file")
+    s.add_argument("--force", action="store_true", help="overwrite an existing file")
+    s.set_defaults(func=_cmd_render)
