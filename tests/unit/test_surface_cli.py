@@ -106,3 +106,29 @@ def test_render_colours_both_sides():
     ref = {k: v / v.max() for k, v in SIDE_COLORS.items()}
     near = {k: np.mean(np.linalg.norm(hue - r, axis=1) < 0.05) for k, r in ref.items()}
     assert near["first"] > 0.05 and near["second"] > 0.05
+
+
+@pytest.mark.parametrize("ext", ["stl", "obj", "ply"])
+def test_exports_carry_their_provenance(tmp_path, capsys, ext):
+    import re
+
+    from phasefit import __version__, compute_member
+
+    path = tmp_path / f"block.{ext}"
+    code, _, _ = run(capsys, "surface", "ss", "--omega0", "0.6", "--edge-length", "0.1",
+                     "--cells", "2", "1", "1", "--a", "9.5", "--unit", "nm", "--out", str(path))
+    assert code == 0
+    head = path.read_bytes()[:600]
+    if ext == "stl":
+        # A binary STL header that began with "solid" would be read as ASCII STL.
+        assert not head.startswith(b"solid")
+        head = head[:80]
+    text = head.decode("ascii", errors="replace")
+    found = re.search(r"phasefit (\S+) (\w+) omega0=(\S+) c/a=(\S+) unit=(\w+)", text)
+    assert found, text
+    version, family, omega0, c_over_a, unit = found.groups()
+    assert (version, family, float(omega0), unit) == (__version__, "ss", 0.6, "nm")
+    # c/a of the mesh against the exact member (8 significant digits are written).
+    assert abs(float(c_over_a) / compute_member("ss", 0.6).c_over_a - 1) < 1e-8
+    if ext != "stl":
+        assert "block of 2x1x1 cells, open periodic patch" in text and "lengths in nm" in text
