@@ -1,0 +1,457 @@
+"""Indexing a peak list against the candidate lattices, refinement and the verdict.
+
+For every candidate lattice the search tries the cells that put two of the first observed
+peaks (one for one-parameter lattices) on two low-index lines, assigns every peak to its
+nearest calculated line, refits, and keeps the best cell; that cell is refined by weighted
+least squares in q (``scipy.optimize.least_squares``) with the covariance of the lengths from
+the Jacobian, ``cov = (J^T J)^-1`` of the residuals ``(q - q_calc)/q_err`` — not rescaled by
+χ²/dof, since the peak errors are taken as known (χ² and dof are reported to check that).
+
+Ranking criterion
+-----------------
+A cell is scored by the Bayesian information criterion of a model of the whole peak list
+(lower is better)::
+
+    BIC = -2 ln L + k ln n,   k = (number of lengths) + 2,   n = number of observed peaks
+
+    -2 ln L = sum over indexed peaks of [r_i^2 + ln(2 pi q_err_i^2)]     (Gaussian positions)
+              + 2 n_u ln W                    (n_u unindexed peaks, uniform on (0, W], W = q range)
+              - 2 [n_i ln(pi) + (N - n_i) ln(1 - pi)],  pi = n_i / N      (line detection)
+              - 2 [n_u ln(eta) + n_i ln(1 - eta)],      eta = n_u / n     (spurious fraction)
+
+where N is the number of distinct calculated lines up to the last observed peak and n_i the
+number of peaks indexed. The detection term is what makes calculated lines that are not
+observed count against a cell (as in de Wolff's M20 and Smith–Snyder's F_N): a cell with
+more lines, such as one with more free parameters or a needlessly large cell, indexes a peak
+by chance more easily and pays about 2 ln(N / n_i) per indexed peak for it; the k ln n term
+charges the free lengths. The reference ("none") model takes every peak as unrelated:
+BIC = 2 n ln W, k = 0. de Wolff's M_N (N = min(20, n_i)) is reported as ``figure_of_merit``
+but not used for ranking.
+
+Verdict: decided when the best cell beats the "none" model and every competing candidate by
+ΔBIC >= 6 ("strong" evidence on the scale of Kass & Raftery 1995). A competitor that only
+adds parameters to the best cell's fit — more lengths, the same peaks indexed, and a χ² lower
+by less than the 95 % quantile of χ² with the extra degrees of freedom (e.g. tetragonal-I
+with c = a on an Im3m pattern) — is the same explanation, not a rival, and does not make the
+verdict undecided; every other competitor within 6 does, and the verdict names it.
+
+References
+----------
+P. M. de Wolff, J. Appl. Cryst. 1, 108 (1968) (M20); G. S. Smith & R. L. Snyder, J. Appl.
+Cryst. 12, 60 (1979) (F_N); R. E. Kass & A. E. Raftery, J. Am. Stat. Assoc. 90, 773 (1995).
+"""
+
+from dataclasses import dataclass, field
+
+import numpy as np
+
+from ..errors import PhasefitError
+from .lattices import LATTICES, TABLE_INDEX, lines, q_of
+
+__all__ = ["Solution", "Indexing", "index_peaks", "DECISION_DELTA", "MAX_INDEX", "refine"]
+
+#: ΔBIC needed to call a candidate better than another ("strong", Kass & Raftery 1995).
+DECISION_DELTA = 6.0
+#: Largest Miller index searched, per dimension (1D, 2D, 3D): cells whose observed range needs
+#: higher indices are not tried (they predict so many lines that they cannot win anyway).
+MAX_INDEX = {1: 30, 2: 12, 3: 10}
+#: A peak is indexed by a line when |q - q_calc| < ASSIGN_SIGMA * q_err.
+ASSIGN_SIGMA = 4.0
+_TWO_PI = 2 * np.pi
+
+
+@dataclass
+class Solution:
+    """The refined best cell of one lattice for one peak list; lengths in nm, q in 1/nm.
+
+    Attributes
+    ----------
+    lattice : Lattice
+    lengths : (k,) array
+        a (and c; for rect2d the second length b), nm.
+    cov : (k, k) array
+        Covariance of ``lengths`` (nm^2).
+    chi2 : float
+        Sum of squared normalised residuals of the indexed peaks.
+    dof : int
+        Indexed peaks minus lengths.
+    hkl : (n, 3) int array
+        Assigned reflection of each observed peak (zeros where unindexed).
+    indexed : (n,) bool array
+    q_calc : (n,) array
+        Calculated q of the assigned line (nan where unindexed).
+    n_lines : int
+        Distinct calculated lines up to the last observed peak.
+    figure_of_merit : float
+        de Wolff M_N, N = min(20, indexed peaks).
+    bic : float
+        Ranking criterion (module docstring).
+    """
+
+    lattice: object
+    lengths: np.ndarray
+    cov: np.ndarray
+    chi2: float
+    dof: int
+    hkl: np.ndarray
+    indexed: np.ndarray
+    q_calc: np.ndarray
+    n_lines: int
+    figure_of_merit: float
+    bic: float
+
+    @property
+    def a(self):
+        return float(self.lengths[0])
+
+    @property
+    def a_err(self):
+        return float(np.sqrt(self.cov[0, 0]))
+
+    @property
+    def c(self):
+        return float(self.lengths[1]) if len(self.lengths) > 1 else None
+
+    @property
+    def c_err(self):
+        return float(np.sqrt(self.cov[1, 1])) if len(self.lengths) > 1 else None
+
+    @property
+    def ac_corr(self):
+        if len(self.lengths) < 2:
+            return None
+        return float(self.cov[0, 1] / np.sqrt(self.cov[0, 0] * self.cov[1, 1]))
+
+    def calculated_lines(self, q_max):
+        """(hkl (m, 3), q (m,)) of the allowed lines up to ``q_max`` (1/nm)."""
+        p = 1 / self.lengths ** 2
+        hmax = min(TABLE_INDEX[self.lattice.dim],
+                   int(np.ceil(q_max / _TWO_PI * self.lengths.max() * 1.2)) + 1)
+        hkl, X = lines(self.lattice, hmax)
+        q = q_of(X, p)
+        keep = q <= q_max
+        order = np.argsort(q[keep])
+        return hkl[keep][order], q[keep][order]
+
+
+@dataclass
+class Indexing:
+    """The indexing of one sample's peak list.
+
+    Attributes
+    ----------
+    sample : str
+    q, q_err : (n,) arrays
+        Observed peaks (1/nm), ascending.
+    solutions : list of Solution
+        One per candidate that indexes enough peaks to fix its lengths, best (lowest BIC) first.
+    bic_none : float
+        BIC of the reference model (every peak unrelated).
+    decided : bool
+    verdict : str
+        One sentence: the winner and by how much, or which candidates cannot be separated.
+    """
+
+    sample: str
+    q: np.ndarray
+    q_err: np.ndarray
+    solutions: list = field(default_factory=list)
+    bic_none: float = np.nan
+    decided: bool = False
+    verdict: str = ""
+    competitors: list = field(default_factory=list)
+
+    @property
+    def best(self):
+        return self.solutions[0] if self.solutions else None
+
+
+def _xlogx(n, p):
+    """n ln p with 0 ln 0 = 0."""
+    return 0.0 if n == 0 else n * np.log(p)
+
+
+def _bic(r, q_err_idx, n, n_lines, width, n_par):
+    n_i = len(r)
+    n_u = n - n_i
+    m2ll = float(np.sum(r ** 2) + np.sum(np.log(_TWO_PI * q_err_idx ** 2)))
+    m2ll += 2 * n_u * np.log(width)
+    n_lines = max(n_lines, n_i)
+    pi = n_i / n_lines
+    m2ll -= 2 * (_xlogx(n_i, pi) + _xlogx(n_lines - n_i, 1 - pi))
+    eta = n_u / n
+    m2ll -= 2 * (_xlogx(n_u, eta) + _xlogx(n_i, 1 - eta))
+    return m2ll + (n_par + 2) * np.log(n)
+
+
+def _trials(lat, Q):
+    """Trial p = (1/a^2[, 1/c^2]) putting the first peaks on low-index lines, (T, k)."""
+    hkl, X = lines(lat, 3)
+    small = (hkl ** 2).sum(1) <= (9 if lat.dim == 3 else 16)
+    X = X[small]
+    nseed = min(len(Q), 4 if lat.n_params == 2 else 3)
+    if lat.n_params == 1:
+        return (Q[:nseed, None] / X[None, :8, 0]).reshape(-1, 1)
+    i, j = np.triu_indices(nseed, 1)
+    u, v = np.nonzero(~np.eye(len(X), dtype=bool))
+    A = np.stack([X[u], X[v]], axis=1)                       # (S, 2, 2)
+    det = np.linalg.det(A)
+    ok = np.abs(det) > 1e-9
+    A = A[ok]
+    rhs = np.stack([Q[i], Q[j]], axis=1)                     # (P, 2)
+    p = np.einsum("sab,pb->psa", np.linalg.inv(A), rhs).reshape(-1, 2)
+    p = p[np.all(p > 0, axis=1)]
+    return np.unique(np.round(p, 12), axis=0)
+
+
+def _fit_linear(Xa, Q, wQ):
+    """Weighted linear least squares of Q = X p for a batch: Xa (T, n, k), wQ (T, n)."""
+    A = np.einsum("tn,tna,tnb->tab", wQ, Xa, Xa)
+    b = np.einsum("tn,tna,n->ta", wQ, Xa, Q)
+    k = A.shape[-1]
+    ok = np.abs(np.linalg.det(A)) > 1e-12 * np.maximum(np.einsum("taa->t", A), 1e-300) ** k
+    p = np.full(b.shape, np.nan)
+    if ok.any():
+        p[ok] = np.linalg.solve(A[ok], b[ok][..., None])[..., 0]
+    return p
+
+
+def _assign(Qc, Q, sQ, tol):
+    """Nearest line per peak: Qc (T, M) -> index (T, n) and the mask |r| < tol."""
+    d = np.abs(Q[None, :, None] - Qc[:, None, :])
+    j = np.argmin(d, axis=2)
+    r = np.take_along_axis(d, j[..., None], axis=2)[..., 0] / sQ
+    return j, r < tol
+
+
+def _search(lat, q, q_err, Q, sQ, width):
+    """Best refined Solution of one lattice, or None."""
+    n = len(q)
+    p = _trials(lat, Q)
+    if len(p) == 0:
+        return None
+    Qmax = Q[-1] + 3 * sQ[-1]
+    need = np.ceil(np.sqrt(Qmax / p.min(axis=1) / (4 / 3 if lat.metric == "hexagonal" else 1)))
+    cap = MAX_INDEX[lat.dim]
+    p = p[need <= cap]
+    if len(p) == 0:
+        return None
+    hkl, X = lines(lat, int(need[need <= cap].max()))
+    best = []
+    for start in range(0, len(p), 400):           # bounded memory: (400, n, M)
+        pt = p[start:start + 400]
+        for tol in (3 * ASSIGN_SIGMA, ASSIGN_SIGMA):
+            Qc = pt @ X.T
+            Qc[Qc > Qmax] = np.inf
+            j, ok = _assign(Qc, Q, sQ, tol)
+            Xa = X[j] * ok[..., None]
+            pt = _fit_linear(Xa, Q, ok / sQ ** 2)
+            good = np.all(np.isfinite(pt), axis=1) & np.all(pt > 0, axis=1)
+            pt = pt[good]
+            if len(pt) == 0:
+                break
+        if len(pt) == 0:
+            continue
+        Qc = pt @ X.T
+        n_lines = (Qc <= Qmax).sum(1)
+        Qc[Qc > Qmax] = np.inf
+        j, ok = _assign(Qc, Q, sQ, ASSIGN_SIGMA)
+        r = (Q - np.take_along_axis(Qc, j, axis=1)) / sQ
+        for t in range(len(pt)):
+            if ok[t].sum() < lat.n_params:
+                continue
+            s = _bic(r[t][ok[t]], q_err[ok[t]], n, n_lines[t], width, lat.n_params)
+            best.append((s, tuple(pt[t])))
+    if not best:
+        return None
+    best.sort()
+    seen, out = [], None
+    for s, pt in best[:30]:
+        if any(np.allclose(pt, o, rtol=1e-4) for o in seen):
+            continue
+        seen.append(pt)
+        if len(seen) > 5:
+            break
+        sol = refine(lat, q, q_err, 1 / np.sqrt(np.array(pt)), width)
+        if sol is not None and (out is None or sol.bic < out.bic):
+            out = sol
+    return out
+
+
+def _unique_assignment(q, q_err, q_line, tol):
+    """Each peak to its nearest line within tol*q_err; a line takes at most its nearest peak."""
+    j = np.argmin(np.abs(q[:, None] - q_line[None, :]), axis=1)
+    r = np.abs(q - q_line[j]) / q_err
+    ok = r < tol
+    for line in np.unique(j[ok]):
+        claim = np.nonzero(ok & (j == line))[0]
+        if len(claim) > 1:
+            ok[claim[claim != claim[np.argmin(r[claim])]]] = False
+    return j, ok
+
+
+def _distinct(q_line, resolution):
+    """Number of lines after merging lines closer than ``resolution``."""
+    if len(q_line) == 0:
+        return 0
+    s = np.sort(q_line)
+    return int(1 + np.sum(np.diff(s) > resolution))
+
+
+def refine(lat, q, q_err, lengths, width=None, max_iter=8):
+    """Refine a cell of ``lat`` against a peak list, starting from ``lengths`` (nm).
+
+    Alternates assigning peaks to the nearest allowed lines (each line at most one peak,
+    |q - q_calc| < 4 q_err) and a weighted least-squares fit of the lengths, until the
+    assignment repeats.
+
+    Parameters
+    ----------
+    lat : Lattice
+    q, q_err : (n,) arrays
+        Observed peaks and their 1-sigma errors (1/nm), ascending.
+    lengths : sequence of float
+        Starting a (, c) in nm.
+    width : float, optional
+        q range of the data (1/nm) for the BIC; default the last peak plus 3 errors.
+
+    Returns
+    -------
+    Solution or None
+        None when fewer peaks are indexed than the lattice has lengths, or the fit does not
+        fix every length.
+    """
+    from scipy.optimize import least_squares
+
+    q, q_err = np.asarray(q, float), np.asarray(q_err, float)
+    n = len(q)
+    q_max = q[-1] + 3 * q_err[-1]
+    width = q_max if width is None else width
+    theta = np.asarray(lengths, float)
+    prev = None
+    for _ in range(max_iter):
+        hmax = int(np.ceil(q_max / _TWO_PI * theta.max() * 1.2)) + 1
+        if hmax > MAX_INDEX[lat.dim] + 2:
+            return None
+        hkl, X = lines(lat, hmax)
+        q_line = q_of(X, 1 / theta ** 2)
+        inside = q_line <= q_max
+        hkl, X, q_line = hkl[inside], X[inside], q_line[inside]
+        if len(q_line) == 0:
+            return None
+        j, ok = _unique_assignment(q, q_err, q_line, ASSIGN_SIGMA)
+        key = tuple(np.where(ok, j, -1))
+        if ok.sum() < lat.n_params:
+            return None
+        Xi, qi, si = X[j[ok]], q[ok], q_err[ok]
+
+        def resid(th, Xi=Xi, qi=qi, si=si):
+            return (qi - q_of(Xi, 1 / th ** 2)) / si
+
+        def jac(th, Xi=Xi, si=si):
+            qc = q_of(Xi, 1 / th ** 2)
+            # dq/dtheta_j = (2 pi)^2 / (2 q) * X_j * (-2 / theta_j^3)
+            return (_TWO_PI ** 2 / qc)[:, None] * Xi * (2 / th ** 3)[None, :] / si[:, None]
+
+        fit = least_squares(resid, theta, jac=jac, x_scale=theta, method="lm")
+        theta = np.abs(fit.x)
+        if key == prev:
+            break
+        prev = key
+    J = jac(theta)
+    JTJ = J.T @ J
+    if np.linalg.cond(JTJ) > 1e12:
+        return None                       # a length that no indexed peak fixes
+    cov = np.linalg.inv(JTJ)
+    r = resid(theta)
+    q_calc = np.full(n, np.nan)
+    q_calc[ok] = q_of(Xi, 1 / theta ** 2)
+    labels = np.zeros((n, 3), int)
+    labels[ok] = hkl[j[ok]]
+    n_lines = _distinct(q_line, 0.5 * np.median(q_err))
+    sol = Solution(lat, theta, cov, float(r @ r), int(ok.sum() - lat.n_params), labels, ok,
+                   q_calc, n_lines, _de_wolff(q, q_calc, ok, q_line),
+                   _bic(r, si, n, n_lines, width, lat.n_params))
+    return sol
+
+
+def _de_wolff(q, q_calc, ok, q_line):
+    """de Wolff's M_N = Q_N / (2 <|dQ|> N_calc(Q_N)), Q = 1/d^2, N = min(20, indexed)."""
+    idx = np.nonzero(ok)[0][:20]
+    if len(idx) == 0:
+        return float("nan")
+    Qo, Qc = (q[idx] / _TWO_PI) ** 2, (q_calc[idx] / _TWO_PI) ** 2
+    eps = max(np.mean(np.abs(Qo - Qc)), 1e-12 * Qo[-1])
+    n_calc = max(int(np.sum(q_line <= q[idx[-1]] * (1 + 1e-9))), len(idx))
+    return float(Qo[-1] / (2 * eps * n_calc))
+
+
+def index_peaks(q, q_err, lattices=LATTICES, sample="", width=None):
+    """Index one peak list against candidate lattices and judge which one fits.
+
+    Parameters
+    ----------
+    q, q_err : (n,) array_like
+        Peak positions and 1-sigma errors (1/nm). Any order; sorted here.
+    lattices : sequence of Lattice
+        Candidates (default all).
+    sample : str
+    width : float, optional
+        q range of the data (1/nm), the support of the unrelated-peak density in the
+        criterion; default the last peak plus three errors.
+
+    Returns
+    -------
+    Indexing
+    """
+    q, q_err = np.asarray(q, float), np.asarray(q_err, float)
+    if q.ndim != 1 or q.shape != q_err.shape or len(q) == 0:
+        raise PhasefitError(f"sample {sample!r}: need matching, non-empty q and q_err lists")
+    if not (np.all(np.isfinite(q)) and np.all(q > 0) and np.all(q_err > 0)):
+        raise PhasefitError(f"sample {sample!r}: q and q_err must be positive and finite")
+    order = np.argsort(q)
+    q, q_err = q[order], q_err[order]
+    Q, sQ = (q / _TWO_PI) ** 2, 2 * q * q_err / _TWO_PI ** 2
+    width = float(q[-1] + 3 * q_err[-1]) if width is None else float(width)
+    sols = [s for s in (_search(lat, q, q_err, Q, sQ, width) for lat in lattices) if s]
+    sols.sort(key=lambda s: s.bic)
+    res = Indexing(sample, q, q_err, sols, bic_none=2 * len(q) * np.log(width))
+    _judge(res)
+    return res
+
+
+def _nested(best, other):
+    """Whether ``other`` only adds lengths to ``best``'s explanation of the same peaks."""
+    from scipy.stats import chi2
+
+    extra = other.lattice.n_params - best.lattice.n_params
+    if extra <= 0 or not np.array_equal(best.indexed, other.indexed):
+        return False
+    return best.chi2 - other.chi2 < chi2.ppf(0.95, extra)
+
+
+def _judge(res):
+    if not res.solutions:
+        res.decided, res.verdict = False, "undecided: no candidate indexes the peaks"
+        return
+    best = res.best
+    gap_none = res.bic_none - best.bic
+    rivals = [(s.bic - best.bic, s) for s in res.solutions[1:]
+              if s.bic - best.bic < DECISION_DELTA and not _nested(best, s)]
+    res.competitors = [s.lattice.name for _, s in rivals]
+    if gap_none < DECISION_DELTA:
+        res.decided = False
+        res.verdict = (f"undecided: the best candidate, {best.lattice.name}, explains the peaks "
+                       f"no better than unrelated peaks (ΔBIC = {gap_none:.1f} < "
+                       f"{DECISION_DELTA:g})")
+    elif rivals:
+        res.decided = False
+        res.verdict = ("undecided between " + best.lattice.name + " and "
+                       + ", ".join(f"{s.lattice.name} (ΔBIC = {d:.1f})" for d, s in rivals)
+                       + f"; {DECISION_DELTA:g} needed")
+    else:
+        nxt = [s for s in res.solutions[1:] if not _nested(best, s)]
+        margin = (f"ΔBIC = {nxt[0].bic - best.bic:.1f} to {nxt[0].lattice.name}" if nxt
+                  else f"ΔBIC = {gap_none:.1f} to unrelated peaks")
+        res.decided = True
+        res.verdict = f"{best.lattice.name} ({best.lattice.symbol}), {margin}"

@@ -1,0 +1,100 @@
+"""Synthetic peak lists and 1D profiles from known cells (for tests, benchmarks, examples).
+
+Pure functions with an explicit random generator; nothing here is used by the analysis.
+"""
+
+import numpy as np
+
+from .lattices import lines, q_of
+
+__all__ = ["synthetic_peaks", "synthetic_profile"]
+
+
+def synthetic_peaks(lat, lengths, n_peaks=10, q_err=0.002, rng=None, missing=0, spurious=0,
+                    min_separation=0.0):
+    """Peaks of a known cell: its first lines, some dropped, some added, positions noisy.
+
+    Parameters
+    ----------
+    lat : Lattice
+    lengths : sequence of float
+        a (, c) in nm.
+    n_peaks : int
+        Number of lines (lowest q first) before dropping ``missing`` of them.
+    q_err : float
+        1-sigma error of each position (1/nm); the positions are drawn with it.
+    rng : numpy.random.Generator
+    missing : int
+        Lines dropped at random (never the first).
+    spurious : int
+        Unrelated peaks added, uniform between the first and the last line.
+    min_separation : float
+        Lines closer than this (1/nm) to a kept line are merged (dropped), as in a measurement.
+
+    Returns
+    -------
+    q, q_err : (m,) arrays (1/nm), ascending
+    hkl : (m, 3) int array
+        The true reflections (zeros for spurious peaks).
+    q_true : (m,) array
+        Exact positions (nan for spurious peaks).
+    """
+    rng = np.random.default_rng(rng)
+    lengths = np.asarray(lengths, float)
+    hkl, X = lines(lat, 10)
+    qt = q_of(X, 1 / lengths ** 2)
+    order = np.argsort(qt)
+    hkl, qt = hkl[order], qt[order]
+    keep = [0]
+    for i in range(1, len(qt)):
+        if qt[i] - qt[keep[-1]] > max(min_separation, 1e-9):
+            keep.append(i)
+    hkl, qt = hkl[keep][:n_peaks], qt[keep][:n_peaks]
+    if missing:
+        drop = rng.choice(np.arange(1, len(qt)), size=missing, replace=False)
+        mask = np.ones(len(qt), bool)
+        mask[drop] = False
+        hkl, qt = hkl[mask], qt[mask]
+    if spurious:
+        qs = rng.uniform(qt[0], qt[-1], spurious)
+        hkl = np.concatenate([hkl, np.zeros((spurious, 3), int)])
+        qt = np.concatenate([qt, np.full(spurious, np.nan)])
+        qobs_s = qs
+    else:
+        qobs_s = np.zeros(0)
+    qobs = np.concatenate([qt[:len(qt) - spurious] + rng.normal(0, q_err, len(qt) - spurious),
+                           qobs_s])
+    order = np.argsort(qobs)
+    return qobs[order], np.full(len(qobs), q_err), hkl[order], qt[order]
+
+
+def synthetic_profile(q, centers, heights, widths, eta=0.5, background=(1.0, 0.0),
+                      noise=0.01, rng=None):
+    """A 1D profile: pseudo-Voigt peaks on a power-law background, Gaussian noise.
+
+    Parameters
+    ----------
+    q : (m,) array
+        Grid (1/nm).
+    centers, heights, widths : (p,) arrays
+        Peak centres (1/nm), heights and full widths at half maximum (1/nm).
+    eta : float
+        Lorentzian fraction of every peak.
+    background : (float, float)
+        B0 and the exponent s of B0 * q^-s ... scaled to B0 at q = 1/nm.
+    noise : float
+        Standard deviation of the noise (intensity units); also returned as sigma.
+
+    Returns
+    -------
+    I, sigma : (m,) arrays
+    """
+    from .peaks import pseudo_voigt
+
+    rng = np.random.default_rng(rng)
+    q = np.asarray(q, float)
+    model = background[0] * q ** (-background[1])
+    for c, h, w in zip(centers, heights, widths):
+        model = model + h * pseudo_voigt(q, c, w, eta)
+    sigma = np.full(len(q), float(noise))
+    return model + rng.normal(0, noise, len(q)), sigma
