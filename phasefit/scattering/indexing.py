@@ -224,13 +224,14 @@ def _assign(Qc, Q, sQ, tol):
     return j, r < tol
 
 
-def _search(lat, q, q_err, Q, sQ, width):
+def _search(lat, q, q_err, Q, sQ, width, q_lo=0.0):
     """Best refined Solution of one lattice, or None."""
     n = len(q)
     p = _trials(lat, Q)
     if len(p) == 0:
         return None
     Qmax = Q[-1] + 3 * sQ[-1]
+    Qlo = (q_lo / _TWO_PI) ** 2
     need = np.ceil(np.sqrt(Qmax / p.min(axis=1) / (4 / 3 if lat.metric == "hexagonal" else 1)))
     cap = MAX_INDEX[lat.dim]
     p = p[need <= cap]
@@ -253,7 +254,7 @@ def _search(lat, q, q_err, Q, sQ, width):
         if len(pt) == 0:
             continue
         Qc = pt @ X.T
-        n_lines = (Qc <= Qmax).sum(1)
+        n_lines = ((Qc <= Qmax) & (Qc >= Qlo)).sum(1)
         Qc[Qc > Qmax] = np.inf
         j, ok = _assign(Qc, Q, sQ, ASSIGN_SIGMA)
         r = (Q - np.take_along_axis(Qc, j, axis=1)) / sQ
@@ -272,7 +273,7 @@ def _search(lat, q, q_err, Q, sQ, width):
         seen.append(pt)
         if len(seen) > 5:
             break
-        sol = refine(lat, q, q_err, 1 / np.sqrt(np.array(pt)), width)
+        sol = refine(lat, q, q_err, 1 / np.sqrt(np.array(pt)), width, q_lo)
         if sol is not None and (out is None or sol.bic < out.bic):
             out = sol
     return out
@@ -298,7 +299,7 @@ def _distinct(q_line, resolution):
     return int(1 + np.sum(np.diff(s) > resolution))
 
 
-def refine(lat, q, q_err, lengths, width=None, max_iter=8):
+def refine(lat, q, q_err, lengths, width=None, q_lo=0.0, max_iter=8):
     """Refine a cell of ``lat`` against a peak list, starting from ``lengths`` (nm).
 
     Alternates assigning peaks to the nearest allowed lines (each line at most one peak,
@@ -314,6 +315,8 @@ def refine(lat, q, q_err, lengths, width=None, max_iter=8):
         Starting a (, c) in nm.
     width : float, optional
         q range of the data (1/nm) for the BIC; default the last peak plus 3 errors.
+    q_lo : float
+        Start of the data (1/nm): lines below it are not counted as unobserved.
 
     Returns
     -------
@@ -368,7 +371,7 @@ def refine(lat, q, q_err, lengths, width=None, max_iter=8):
     q_calc[ok] = q_of(Xi, 1 / theta ** 2)
     labels = np.zeros((n, 3), int)
     labels[ok] = hkl[j[ok]]
-    n_lines = _distinct(q_line, 0.5 * np.median(q_err))
+    n_lines = _distinct(q_line[q_line >= q_lo], 0.5 * np.median(q_err))
     sol = Solution(lat, theta, cov, float(r @ r), int(ok.sum() - lat.n_params), labels, ok,
                    q_calc, n_lines, _de_wolff(q, q_calc, ok, q_line),
                    _bic(r, si, n, n_lines, width, lat.n_params))
@@ -386,7 +389,7 @@ def _de_wolff(q, q_calc, ok, q_line):
     return float(Qo[-1] / (2 * eps * n_calc))
 
 
-def index_peaks(q, q_err, lattices=LATTICES, sample="", width=None):
+def index_peaks(q, q_err, lattices=LATTICES, sample="", q_range=None):
     """Index one peak list against candidate lattices and judge which one fits.
 
     Parameters
@@ -396,24 +399,29 @@ def index_peaks(q, q_err, lattices=LATTICES, sample="", width=None):
     lattices : sequence of Lattice
         Candidates (default all).
     sample : str
-    width : float, optional
-        q range of the data (1/nm), the support of the unrelated-peak density in the
-        criterion; default the last peak plus three errors.
+    q_range : (float, float), optional
+        q range of the data (1/nm): the support of the unrelated-peak density, and lines
+        below its start are not counted as unobserved. Default (0, last peak + 3 errors).
 
     Returns
     -------
     Indexing
     """
     q, q_err = np.asarray(q, float), np.asarray(q_err, float)
-    if q.ndim != 1 or q.shape != q_err.shape or len(q) == 0:
-        raise PhasefitError(f"sample {sample!r}: need matching, non-empty q and q_err lists")
+    if q.ndim != 1 or q.shape != q_err.shape:
+        raise PhasefitError(f"sample {sample!r}: need matching 1D q and q_err lists")
+    if len(q) == 0:
+        return Indexing(sample, q, q_err, [], np.nan, False, "undecided: no peaks")
     if not (np.all(np.isfinite(q)) and np.all(q > 0) and np.all(q_err > 0)):
         raise PhasefitError(f"sample {sample!r}: q and q_err must be positive and finite")
     order = np.argsort(q)
     q, q_err = q[order], q_err[order]
     Q, sQ = (q / _TWO_PI) ** 2, 2 * q * q_err / _TWO_PI ** 2
-    width = float(q[-1] + 3 * q_err[-1]) if width is None else float(width)
-    sols = [s for s in (_search(lat, q, q_err, Q, sQ, width) for lat in lattices) if s]
+    if q_range is None:
+        q_range = (0.0, float(q[-1] + 3 * q_err[-1]))
+    q_lo, q_hi = float(q_range[0]), float(max(q_range[1], q[-1]))
+    width = q_hi - q_lo
+    sols = [s for s in (_search(lat, q, q_err, Q, sQ, width, q_lo) for lat in lattices) if s]
     sols.sort(key=lambda s: s.bic)
     res = Indexing(sample, q, q_err, sols, bic_none=2 * len(q) * np.log(width))
     _judge(res)

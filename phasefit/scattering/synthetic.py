@@ -68,7 +68,7 @@ def synthetic_peaks(lat, lengths, n_peaks=10, q_err=0.002, rng=None, missing=0, 
     return qobs[order], np.full(len(qobs), q_err), hkl[order], qt[order]
 
 
-def synthetic_profile(q, centers, heights, widths, eta=0.5, background=(1.0, 0.0),
+def synthetic_profile(q, centers, areas, widths, eta=0.5, background=(1.0, 0.0),
                       noise=0.01, rng=None):
     """A 1D profile: pseudo-Voigt peaks on a power-law background, Gaussian noise.
 
@@ -76,12 +76,12 @@ def synthetic_profile(q, centers, heights, widths, eta=0.5, background=(1.0, 0.0
     ----------
     q : (m,) array
         Grid (1/nm).
-    centers, heights, widths : (p,) arrays
-        Peak centres (1/nm), heights and full widths at half maximum (1/nm).
+    centers, areas, widths : (p,) arrays
+        Peak centres (1/nm), integrated intensities (I x 1/nm) and FWHMs (1/nm).
     eta : float
         Lorentzian fraction of every peak.
     background : (float, float)
-        B0 and the exponent s of B0 * q^-s ... scaled to B0 at q = 1/nm.
+        (B0, s): background B0 * q^-s (B0 at q = 1/nm).
     noise : float
         Standard deviation of the noise (intensity units); also returned as sigma.
 
@@ -94,7 +94,7 @@ def synthetic_profile(q, centers, heights, widths, eta=0.5, background=(1.0, 0.0
     rng = np.random.default_rng(rng)
     q = np.asarray(q, float)
     model = background[0] * q ** (-background[1])
-    for c, h, w in zip(centers, heights, widths):
+    for c, h, w in zip(centers, areas, widths):
         model = model + h * pseudo_voigt(q, c, w, eta)
     sigma = np.full(len(q), float(noise))
     return model + rng.normal(0, noise, len(q)), sigma

@@ -1,0 +1,154 @@
+"""The ``index`` command: peak lists or 1D profiles -> lattice, constants and verdict."""
+
+import json
+import re
+from pathlib import Path
+
+from ..errors import PhasefitError
+from .arguments import finite_float, positive_int
+
+
+def _tasks(inputs, q_unit):
+    from ..scattering import Task, expand_inputs, is_peak_list, read_peak_list, read_profile
+
+    tasks = []
+    for path in expand_inputs(inputs):
+        if is_peak_list(path):
+            for pl in read_peak_list(path):
+                tasks.append(Task(pl.sample, pl.q, pl.q_err, hkl_user=pl.hkl, source=str(path)))
+        else:
+            pr = read_profile(path, q_unit)
+            tasks.append(Task(pr.sample, pr.q, I=pr.I, sigma=pr.sigma, source=str(path)))
+    seen = {}
+    for t in tasks:
+        if t.sample in seen:
+            raise PhasefitError(f"sample {t.sample!r} appears twice ({seen[t.sample]} and "
+                                f"{t.source}); sample names must be unique")
+        seen[t.sample] = t.source
+    return tasks
+
+
+def _series_axis(results):
+    """x values of a series: the number in every sample name if each has one, else the order."""
+    nums = []
+    for r in results:
+        found = re.findall(r"[-+]?\d+(?:\.\d+)?", r.indexing.sample)
+        if not found:
+            return None, "file order"
+        nums.append(float(found[-1]))
+    if len(set(nums)) != len(nums):
+        return None, "file order"
+    return nums, "number in the sample name"
+
+
+def _write_report(out, results, payload):
+    import csv
+
+    import matplotlib
+
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+
+    from ..scattering import plot_indexing, plot_profile, plot_series
+
+    out.mkdir(parents=True, exist_ok=True)
+    (out / "index.json").write_text(json.dumps(payload, indent=2), encoding="utf-8")
+    with open(out / "peaks.csv", "w", newline="", encoding="utf-8") as fh:
+        w = csv.writer(fh)
+        w.writerow(["sample", "lattice", "q_nm^-1", "q_err_nm^-1", "h", "k", "l",
+                    "q_calc_nm^-1", "residual_sigma"])
+        for r in results:
+            ix = r.indexing
+            s = ix.best
+            for i in range(len(ix.q)):
+                if s is not None and s.indexed[i]:
+                    h = list(s.hkl[i])
+                    w.writerow([ix.sample, s.lattice.name, f"{ix.q[i]:.6g}", f"{ix.q_err[i]:.3g}",
+                                *h, f"{s.q_calc[i]:.6g}",
+                                f"{(ix.q[i] - s.q_calc[i]) / ix.q_err[i]:.2f}"])
+                else:
+                    w.writerow([ix.sample, "", f"{ix.q[i]:.6g}", f"{ix.q_err[i]:.3g}", "", "", "",
+                                "", ""])
+    meta = {"Software": None}
+    many = len(results) > 20          # a long series: the series figure, not one per sample
+    for r in ([] if many else results):
+        stem = re.sub(r"[^A-Za-z0-9_.-]+", "_", r.indexing.sample)
+        fig = plot_indexing(r)
+        fig.savefig(out / f"{stem}_indexing.png", dpi=110, metadata=meta)
+        plt.close(fig)
+        if r.task.is_profile:
+            fig = plot_profile(r)
+            fig.savefig(out / f"{stem}_profile.png", dpi=110, metadata=meta)
+            plt.close(fig)
+    if len(results) > 1:
+        x, label = _series_axis(results)
+        fig = plot_series(results, x, label)
+        fig.savefig(out / "series.png", dpi=110, metadata=meta)
+        plt.close(fig)
+
+
+def _cmd_index(args):
+    from ..scattering import (
+        CRITERION,
+        analyse_all,
+        assess_row,
+        parse_lattices,
+        sample_record,
+        summary_text,
+        write_assess_rows,
+    )
+
+    lattices = parse_lattices(args.lattice)
+    out = Path(args.out) if args.out else None
+    if out is not None and out.exists() and not args.force:
+        raise PhasefitError(f"{out} already exists; pass --force to overwrite")
+    to_assess = Path(args.to_assess) if args.to_assess else None
+    if to_assess is not None and to_assess.exists() and not args.force:
+        raise PhasefitError(f"{to_assess} already exists; pass --force to overwrite")
+    tasks = _tasks(args.inputs, args.q_unit)          # every input read before any output
+    results = analyse_all(tasks, [lat.name for lat in lattices], args.min_snr, args.jobs,
+                          progress=not args.json)
+    payload = {"unit": "nm", "q_unit": "1/nm", "criterion": CRITERION,
+               "lattices": [lat.name for lat in lattices],
+               "samples": [sample_record(r) for r in results]}
+    if args.json:
+        print(json.dumps(payload, indent=2))
+    else:
+        for r in results:
+            print(summary_text(r))
+        print("lengths in nm, q in 1/nm; " + CRITERION)
+    if to_assess is not None:
+        rows = [row for row in (assess_row(r.indexing) for r in results) if row]
+        write_assess_rows(to_assess, rows, overwrite=args.force)
+        if not args.json:
+            print(f"wrote {to_assess}: {len(rows)} tetragonal/hexagonal sample(s) for assess "
+                  f"(fill in phi_apolar or phi_polar and phi_err)")
+    if out is not None:
+        _write_report(out, results, payload)
+        if not args.json:
+            print(f"wrote report {out}/ (index.json, peaks.csv, figures)")
+    return 0
+
+
+def register(sub, parser_class, family_help):
+    """Add the ``index`` command to the subparsers ``sub``."""
+    s = sub.add_parser("index", help="index scattering peaks (peak lists or 1D profiles) "
+                       "against candidate lattices")
+    s.add_argument("inputs", nargs="+", metavar="INPUT",
+                   help="peak-list CSV (sample, q or d, q_err or d_err, unit), 1D profile "
+                        "files (q, I, sigma) or folders of profiles")
+    s.add_argument("--lattice", default="all",
+                   help="candidates: comma-separated names or all (default): tetragonal, "
+                        "hexagonal, lamellar, hex2d, rect2d, cubic-Ia3d, cubic-Pn3m, "
+                        "cubic-Im3m, cubic-Pm3n, cubic-Fd3m, rhombohedral, tetragonal-I")
+    s.add_argument("--json", action="store_true", help="print the results as JSON")
+    s.add_argument("--out", help="write a report folder (index.json, peaks.csv, figures)")
+    s.add_argument("--jobs", type=positive_int, default=1, help="worker processes (default 1)")
+    s.add_argument("--to-assess", metavar="FILE",
+                   help="write assess input rows for samples indexed tetragonal or hexagonal")
+    s.add_argument("--q-unit", help="q unit of profiles whose header does not name it: "
+                   "nm^-1 or A^-1")
+    s.add_argument("--min-snr", type=finite_float, default=5.0,
+                   help="peak detection threshold in profiles: prominence / sigma (default 5)")
+    s.add_argument("--force", action="store_true", help="overwrite existing output")
+    s.set_defaults(func=_cmd_index)

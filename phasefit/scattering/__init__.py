@@ -1,0 +1,33 @@
+"""From scattering data to the lattice: peak lists and profiles, candidate lattices, indexing.
+
+Modules: :mod:`.lattices` (candidates, reflection conditions, lines), :mod:`.peaks` (finding
+and fitting profile peaks), :mod:`.indexing` (search, refinement, ranking, verdict),
+:mod:`.io` (reading peak lists and profiles, writing ``assess`` rows), :mod:`.series`
+(batches on several processes), :mod:`.results` (JSON records, text), :mod:`.plots`
+(figures), :mod:`.synthetic` (known-cell test data). Lengths in nm, q in 1/nm.
+"""
+
+from .indexing import DECISION_DELTA, Indexing, Solution, index_peaks, refine
+from .io import (
+    PeakList,
+    Profile,
+    expand_inputs,
+    is_peak_list,
+    read_peak_list,
+    read_profile,
+    write_assess_rows,
+)
+from .lattices import LATTICE_NAMES, LATTICES, Lattice, absent, get_lattice, lines, parse_lattices
+from .peaks import FittedPeaks, fit_peaks, pseudo_voigt
+from .plots import plot_indexing, plot_profile, plot_series
+from .results import CRITERION, assess_row, sample_record, summary_text
+from .series import Result, Task, analyse, analyse_all
+from .synthetic import synthetic_peaks, synthetic_profile
+
+__all__ = ["DECISION_DELTA", "Indexing", "Solution", "index_peaks", "refine", "PeakList",
+           "Profile", "expand_inputs", "is_peak_list", "read_peak_list", "read_profile",
+           "write_assess_rows", "LATTICE_NAMES", "LATTICES", "Lattice", "absent", "get_lattice",
+           "lines", "parse_lattices", "FittedPeaks", "fit_peaks", "pseudo_voigt",
+           "plot_indexing", "plot_profile", "plot_series", "CRITERION", "assess_row",
+           "sample_record", "summary_text", "Result", "Task", "analyse", "analyse_all",
+           "synthetic_peaks", "synthetic_profile"]

@@ -1,0 +1,97 @@
+"""Indexing results as plain data: JSON records, ``assess`` rows and terminal text.
+
+Lengths in nm, q in 1/nm throughout.
+"""
+
+import math
+
+import numpy as np
+
+from .indexing import DECISION_DELTA
+
+__all__ = ["solution_record", "sample_record", "assess_row", "summary_text", "CRITERION",
+           "ASSESS_LATTICES"]
+
+CRITERION = (f"ranked by BIC (peak positions, unrelated peaks and unobserved calculated "
+             f"lines; lower is better); decided when the best beats every rival and the "
+             f"no-lattice model by >= {DECISION_DELTA:g}; figure_of_merit is de Wolff's M_N, "
+             f"N = min(20, indexed peaks)")
+
+#: Lattices whose best solutions become ``assess`` rows, with the lattice word ``assess`` reads.
+ASSESS_LATTICES = {"tetragonal": "tetragonal", "hexagonal": "hexagonal"}
+
+
+def _f(x):
+    return None if x is None or (isinstance(x, float) and not math.isfinite(x)) else float(x)
+
+
+def solution_record(sol, best_bic, q, hkl_user=None):
+    """One solution as the JSON record of the ``index`` command."""
+    peaks = []
+    for i in np.nonzero(sol.indexed)[0]:
+        rec = {"q": float(q[i]), "hkl": [int(v) for v in sol.hkl[i]],
+               "q_calc": float(sol.q_calc[i])}
+        if hkl_user is not None and hkl_user[i] is not None:
+            rec["hkl_user"] = list(hkl_user[i])
+        peaks.append(rec)
+    return {"lattice": sol.lattice.name, "symbol": sol.lattice.symbol,
+            "a": sol.a, "a_err": sol.a_err, "c": sol.c, "c_err": sol.c_err,
+            "ac_corr": sol.ac_corr, "chi2": float(sol.chi2), "dof": int(sol.dof),
+            "figure_of_merit": _f(sol.figure_of_merit), "bic": float(sol.bic),
+            "delta_bic": float(sol.bic - best_bic), "n_calculated_lines": int(sol.n_lines),
+            "peaks": peaks,
+            "unindexed": [float(v) for v in q[~sol.indexed]]}
+
+
+def sample_record(result):
+    """One sample (a :class:`~.series.Result`) as the JSON record of the ``index`` command."""
+    ix = result.indexing
+    best_bic = ix.best.bic if ix.best else float("nan")
+    rec = {"sample": ix.sample, "source": result.task.source, "decided": bool(ix.decided),
+           "verdict": ix.verdict, "competitors": list(ix.competitors),
+           "bic_no_lattice": _f(ix.bic_none),
+           "solutions": [solution_record(s, best_bic, ix.q, result.task.hkl_user)
+                         for s in ix.solutions]}
+    f = result.fitted
+    if f is not None:
+        rec["fitted_peaks"] = [
+            {"q": float(f.q[i]), "q_err": float(f.q_err[i]), "fwhm": float(f.fwhm[i]),
+             "fwhm_err": float(f.fwhm_err[i]), "area": float(f.area[i]),
+             "area_err": float(f.area_err[i]), "eta": float(f.eta[i]), "flags": f.flags[i]}
+            for i in range(len(f))]
+    return rec
+
+
+def assess_row(indexing):
+    """The ``assess`` input row of a sample whose best solution is tetragonal or hexagonal.
+
+    Returns
+    -------
+    dict or None
+        sample, lattice, a, a_err, c, c_err, ac_corr, unit (nm) and a note; the
+        volume-fraction columns are left empty. None for other best lattices.
+    """
+    best = indexing.best
+    if best is None or best.lattice.name not in ASSESS_LATTICES:
+        return None
+    return {"sample": indexing.sample, "lattice": ASSESS_LATTICES[best.lattice.name],
+            "a": f"{best.a:.6g}", "a_err": f"{best.a_err:.3g}", "c": f"{best.c:.6g}",
+            "c_err": f"{best.c_err:.3g}", "ac_corr": f"{best.ac_corr:.4f}", "unit": "nm",
+            "phi_apolar": None, "phi_err": None,
+            "notes": ("indexed: " if indexing.decided else "indexed, UNDECIDED: ")
+            + indexing.verdict.replace(",", ";")}
+
+
+def summary_text(result, top=3):
+    """A few lines for the terminal: the verdict and the best solutions (lengths in nm)."""
+    ix = result.indexing
+    lines = [f"{ix.sample}: {len(ix.q)} peaks; {ix.verdict}"]
+    best_bic = ix.best.bic if ix.best else 0.0
+    for s in ix.solutions[:top]:
+        c = "" if s.c is None else f", {'b' if s.lattice.name == 'rect2d' else 'c'} = " \
+            f"{s.c:.4f} ± {s.c_err:.4f} nm (corr {s.ac_corr:+.2f})"
+        lines.append(f"  {s.lattice.name:13s} a = {s.a:.4f} ± {s.a_err:.4f} nm{c}; "
+                     f"χ² = {s.chi2:.1f}/{s.dof}; indexed {int(s.indexed.sum())}/{len(ix.q)} "
+                     f"of {s.n_lines} lines; M = {s.figure_of_merit:.3g}; "
+                     f"ΔBIC = {s.bic - best_bic:.1f}")
+    return "\n".join(lines)

@@ -1,0 +1,101 @@
+"""Indexing many samples: one task per peak list or profile, optionally on several processes.
+
+Each task is self-contained (the data, the candidate names, the detection threshold) and its
+result is plain data, so a series of thousands of profiles spreads over processes with
+:class:`concurrent.futures.ProcessPoolExecutor`; results come back in input order.
+"""
+
+from dataclasses import dataclass
+
+import numpy as np
+
+from .indexing import index_peaks
+from .lattices import get_lattice
+from .peaks import fit_peaks
+
+__all__ = ["Task", "Result", "analyse", "analyse_all"]
+
+
+@dataclass
+class Task:
+    """One sample to index: a peak list (q, q_err) or a profile (q, I, sigma), q in 1/nm."""
+
+    sample: str
+    q: np.ndarray
+    q_err: np.ndarray = None
+    I: np.ndarray = None
+    sigma: np.ndarray = None
+    hkl_user: list = None
+    source: str = ""
+
+    @property
+    def is_profile(self):
+        return self.I is not None
+
+
+@dataclass
+class Result:
+    """The outcome of one task: the indexing and, for a profile, the fitted peaks."""
+
+    task: Task
+    indexing: object
+    fitted: object = None
+
+
+def analyse(task, lattice_names, min_snr=5.0):
+    """Fit the peaks of a profile (if it is one) and index them against ``lattice_names``."""
+    lattices = tuple(get_lattice(n) for n in lattice_names)
+    if not task.is_profile:
+        return Result(task, index_peaks(task.q, task.q_err, lattices, task.sample))
+    fitted = fit_peaks(task.q, task.I, task.sigma, min_snr=min_snr)
+    use = np.array(["edge" not in f for f in fitted.flags], bool)
+    q_range = (float(task.q[0]), float(task.q[-1]))
+    ix = index_peaks(fitted.q[use], fitted.q_err[use], lattices, task.sample, q_range=q_range)
+    return Result(task, ix, fitted)
+
+
+def _run(args):
+    return analyse(*args)
+
+
+def analyse_all(tasks, lattice_names, min_snr=5.0, jobs=1, progress=True):
+    """Analyse ``tasks`` (in order) on ``jobs`` processes with a tqdm progress bar.
+
+    Parameters
+    ----------
+    tasks : list of Task
+    lattice_names : sequence of str
+    min_snr : float
+    jobs : int
+        Worker processes (1: in this process).
+    progress : bool
+        Show a progress bar on stderr (only for more than one task).
+
+    Returns
+    -------
+    list of Result
+    """
+    from tqdm import tqdm
+
+    names = tuple(lattice_names)
+    # disable=None: the bar only on a terminal, so logs and pipes stay clean.
+    bar = tqdm(total=len(tasks), unit="sample", disable=True if not progress or len(tasks) < 2 else None,
+               desc="indexing")
+    args = [(t, names, min_snr) for t in tasks]
+    out = []
+    try:
+        if jobs <= 1 or len(tasks) < 2:
+            for a in args:
+                out.append(_run(a))
+                bar.update()
+        else:
+            from concurrent.futures import ProcessPoolExecutor
+
+            chunk = max(1, min(32, len(args) // (4 * jobs)))
+            with ProcessPoolExecutor(max_workers=jobs) as pool:
+                for r in pool.map(_run, args, chunksize=chunk):
+                    out.append(r)
+                    bar.update()
+    finally:
+        bar.close()
+    return out
