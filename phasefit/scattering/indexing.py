@@ -9,24 +9,26 @@ the Jacobian, ``cov = (J^T J)^-1`` of the residuals ``(q - q_calc)/q_err`` — n
 
 Ranking criterion
 -----------------
-A cell is scored by the Bayesian information criterion of a model of the whole peak list
+A cell is scored by a Bayesian information criterion of a model of the whole peak list
 (lower is better)::
 
-    BIC = -2 ln L + k ln n,   k = (number of lengths) + 2,   n = number of observed peaks
+    BIC = -2 ln L + k ln n,   k = number of free lengths,   n = number of observed peaks
 
     -2 ln L = sum over indexed peaks of [r_i^2 + ln(2 pi q_err_i^2)]     (Gaussian positions)
-              + 2 n_u ln W                    (n_u unindexed peaks, uniform on (0, W], W = q range)
-              - 2 [n_i ln(pi) + (N - n_i) ln(1 - pi)],  pi = n_i / N      (line detection)
-              - 2 [n_u ln(eta) + n_i ln(1 - eta)],      eta = n_u / n     (spurious fraction)
+              + 2 n_u ln W              (n_u unindexed peaks, each uniform on the q range W)
+              + 2 ln(N + 1) + 2 ln C(N, n_i)      (n_i of the N calculated lines observed)
+              + 2 ln(n + 1) + 2 ln C(n, n_u)      (n_u of the n peaks unrelated)
 
-where N is the number of distinct calculated lines up to the last observed peak and n_i the
-number of peaks indexed. The detection term is what makes calculated lines that are not
-observed count against a cell (as in de Wolff's M20 and Smith–Snyder's F_N): a cell with
-more lines, such as one with more free parameters or a needlessly large cell, indexes a peak
-by chance more easily and pays about 2 ln(N / n_i) per indexed peak for it; the k ln n term
-charges the free lengths. The reference ("none") model takes every peak as unrelated:
-BIC = 2 n ln W, k = 0. de Wolff's M_N (N = min(20, n_i)) is reported as ``figure_of_merit``
-but not used for ranking.
+where N is the number of distinct calculated lines from the start of the data to the last
+observed peak and C the binomial coefficient. The last two terms are the probabilities of
+the detection pattern and of the number of unrelated peaks with their unknown rates
+marginalised under uniform priors (Beta(1, 1): P(n_i | N) = 1 / ((N + 1) C(N, n_i))).
+The detection term is what makes calculated lines that are not observed count against a
+cell (as in de Wolff's M20 and Smith–Snyder's F_N): a cell with more lines — more free
+parameters, lower symmetry or a needlessly large cell — indexes peaks by chance more easily
+and pays for every line it predicts but does not see; k ln n charges the free lengths. The
+reference ("none") model takes every peak as unrelated: BIC = 2 n ln W. de Wolff's M_N
+(N = min(20, n_i)) is reported as ``figure_of_merit`` but not used for ranking.
 
 Verdict: decided when the best cell beats the "none" model and every competing candidate by
 ΔBIC >= 6 ("strong" evidence on the scale of Kass & Raftery 1995). A competitor that only
@@ -166,22 +168,21 @@ class Indexing:
         return self.solutions[0] if self.solutions else None
 
 
-def _xlogx(n, p):
-    """n ln p with 0 ln 0 = 0."""
-    return 0.0 if n == 0 else n * np.log(p)
+def _log_binom(n, k):
+    from scipy.special import gammaln
+
+    return gammaln(n + 1) - gammaln(k + 1) - gammaln(n - k + 1)
 
 
 def _bic(r, q_err_idx, n, n_lines, width, n_par):
     n_i = len(r)
     n_u = n - n_i
+    n_lines = max(n_lines, n_i)
     m2ll = float(np.sum(r ** 2) + np.sum(np.log(_TWO_PI * q_err_idx ** 2)))
     m2ll += 2 * n_u * np.log(width)
-    n_lines = max(n_lines, n_i)
-    pi = n_i / n_lines
-    m2ll -= 2 * (_xlogx(n_i, pi) + _xlogx(n_lines - n_i, 1 - pi))
-    eta = n_u / n
-    m2ll -= 2 * (_xlogx(n_u, eta) + _xlogx(n_i, 1 - eta))
-    return m2ll + (n_par + 2) * np.log(n)
+    m2ll += 2 * (np.log(n_lines + 1) + _log_binom(n_lines, n_i))
+    m2ll += 2 * (np.log(n + 1) + _log_binom(n, n_u))
+    return float(m2ll + n_par * np.log(n))
 
 
 def _trials(lat, Q):
@@ -353,8 +354,9 @@ def refine(lat, q, q_err, lengths, width=None, q_lo=0.0, max_iter=8):
 
         def jac(th, Xi=Xi, si=si):
             qc = q_of(Xi, 1 / th ** 2)
-            # dq/dtheta_j = (2 pi)^2 / (2 q) * X_j * (-2 / theta_j^3)
-            return (_TWO_PI ** 2 / qc)[:, None] * Xi * (2 / th ** 3)[None, :] / si[:, None]
+            # q = 2 pi sqrt(X.p), p_j = theta_j^-2: dq/dtheta_j = -(2 pi)^2 X_j / (q theta_j^3);
+            # the residual (q_obs - q)/sigma has the opposite sign.
+            return (_TWO_PI ** 2 / qc)[:, None] * Xi / (th ** 3)[None, :] / si[:, None]
 
         fit = least_squares(resid, theta, jac=jac, x_scale=theta, method="lm")
         theta = np.abs(fit.x)
@@ -371,6 +373,9 @@ def refine(lat, q, q_err, lengths, width=None, q_lo=0.0, max_iter=8):
     q_calc[ok] = q_of(Xi, 1 / theta ** 2)
     labels = np.zeros((n, 3), int)
     labels[ok] = hkl[j[ok]]
+    if lat.metric == "rect" and theta[1] > theta[0]:
+        # cmm's two axes are interchangeable: report the setting with a >= b.
+        theta, cov, labels = theta[::-1].copy(), cov[::-1, ::-1].copy(), labels[:, [1, 0, 2]]
     n_lines = _distinct(q_line[q_line >= q_lo], 0.5 * np.median(q_err))
     sol = Solution(lat, theta, cov, float(r @ r), int(ok.sum() - lat.n_params), labels, ok,
                    q_calc, n_lines, _de_wolff(q, q_calc, ok, q_line),
@@ -423,7 +428,7 @@ def index_peaks(q, q_err, lattices=LATTICES, sample="", q_range=None):
     width = q_hi - q_lo
     sols = [s for s in (_search(lat, q, q_err, Q, sQ, width, q_lo) for lat in lattices) if s]
     sols.sort(key=lambda s: s.bic)
-    res = Indexing(sample, q, q_err, sols, bic_none=2 * len(q) * np.log(width))
+    res = Indexing(sample, q, q_err, sols, bic_none=float(2 * len(q) * np.log(width)))
     _judge(res)
     return res
 

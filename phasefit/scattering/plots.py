@@ -37,8 +37,8 @@ def plot_indexing(result, fig=None):
     for x in ix.q[~ok]:
         ax1.axhline(x, color="tab:red", lw=0.8, ls=":")
     ax1.set_ylabel("observed q (1/nm)")
-    c = "" if sol.c is None else f", c = {sol.c:.4f} ± {sol.c_err:.4f} nm"
-    ax1.set_title(f"{ix.sample}: {sol.lattice.name}, a = {sol.a:.4f} ± {sol.a_err:.4f} nm{c}"
+    c = "" if sol.c is None else f", c = {sol.c:.6g} ± {sol.c_err:.2g} nm"
+    ax1.set_title(f"{ix.sample}: {sol.lattice.name}, a = {sol.a:.6g} ± {sol.a_err:.2g} nm{c}"
                   f"\n{ix.verdict}", fontsize=8)
     ax2.axhline(0, color="0.7", lw=1)
     ax2.plot(qc, (qo - qc) / qe, "o", ms=4)
@@ -67,7 +67,8 @@ def plot_profile(result, fig=None, top=3):
         ax.plot(ql, np.full(len(ql), y), "|", ms=10, color=colours[k],
                 label=f"{sol.lattice.name} lines (ΔBIC {sol.bic - ix.best.bic:.1f})")
         if k == 0:
-            for h, x in zip(hkl, ql):
+            last = ix.q[-1] * 1.1 if len(ix.q) else t.q[-1]
+            for h, x in zip(hkl[ql <= last], ql[ql <= last]):
                 ax.annotate("".join(map(str, h)), (x, y), textcoords="offset points",
                             xytext=(0, 6), fontsize=6, ha="center", rotation=90)
     ax.set_ylim(lo / 2, hi * 1.5 ** (top + 3))

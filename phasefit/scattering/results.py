@@ -89,8 +89,8 @@ def summary_text(result, top=3):
     best_bic = ix.best.bic if ix.best else 0.0
     for s in ix.solutions[:top]:
         c = "" if s.c is None else f", {'b' if s.lattice.name == 'rect2d' else 'c'} = " \
-            f"{s.c:.4f} ± {s.c_err:.4f} nm (corr {s.ac_corr:+.2f})"
-        lines.append(f"  {s.lattice.name:13s} a = {s.a:.4f} ± {s.a_err:.4f} nm{c}; "
+            f"{s.c:.6g} ± {s.c_err:.2g} nm (corr {s.ac_corr:+.2f})"
+        lines.append(f"  {s.lattice.name:13s} a = {s.a:.6g} ± {s.a_err:.2g} nm{c}; "
                      f"χ² = {s.chi2:.1f}/{s.dof}; indexed {int(s.indexed.sum())}/{len(ix.q)} "
                      f"of {s.n_lines} lines; M = {s.figure_of_merit:.3g}; "
                      f"ΔBIC = {s.bic - best_bic:.1f}")
