@@ -9,29 +9,37 @@ the Jacobian, ``cov = (J^T J)^-1`` of the residuals ``(q - q_calc)/q_err`` — n
 
 Ranking criterion
 -----------------
-A cell is scored by a Bayesian information criterion of a model of the whole peak list
-(lower is better)::
+A cell is scored by minus twice the log evidence (marginal likelihood) of a model of the
+whole peak list, in the Laplace approximation (lower is better; differences are
+2 ln(Bayes factor), the scale of Kass & Raftery 1995)::
 
-    BIC = -2 ln L + k ln n,   k = number of free lengths,   n = number of observed peaks
+    score = -2 ln L_max + occam
 
-    -2 ln L = sum over indexed peaks of [r_i^2 + ln(2 pi q_err_i^2)]     (Gaussian positions)
+    occam = 2 k ln W - k ln(2 pi) - ln det(Sigma_u)   (k free lengths, u_j = 2 pi / length_j,
+                                                       uniform prior on (0, W], Sigma_u their
+                                                       covariance from the refinement)
+
+-2 ln L = sum over indexed peaks of [r_i^2 + ln(2 pi q_err_i^2)]     (Gaussian positions)
               + 2 n_u ln W              (n_u unindexed peaks, each uniform on the q range W)
               + 2 ln(N + 1) + 2 ln C(N, n_i)      (n_i of the N calculated lines observed)
               + 2 ln(n + 1) + 2 ln C(n, n_u)      (n_u of the n peaks unrelated)
 
 where N is the number of distinct calculated lines from the start of the data to the last
-observed peak and C the binomial coefficient. The last two terms are the probabilities of
-the detection pattern and of the number of unrelated peaks with their unknown rates
-marginalised under uniform priors (Beta(1, 1): P(n_i | N) = 1 / ((N + 1) C(N, n_i))).
-The detection term is what makes calculated lines that are not observed count against a
-cell (as in de Wolff's M20 and Smith–Snyder's F_N): a cell with more lines — more free
-parameters, lower symmetry or a needlessly large cell — indexes peaks by chance more easily
-and pays for every line it predicts but does not see; k ln n charges the free lengths. The
-reference ("none") model takes every peak as unrelated: BIC = 2 n ln W. de Wolff's M_N
-(N = min(20, n_i)) is reported as ``figure_of_merit`` but not used for ranking.
+observed peak, W the q range of the data and C the binomial coefficient. The last two terms
+are the probabilities of the detection pattern and of the number of unrelated peaks with
+their unknown rates marginalised under uniform priors (Beta(1, 1):
+P(n_i | N) = 1 / ((N + 1) C(N, n_i))). The detection term makes calculated lines that are
+not observed count against a cell (as in de Wolff's M20 and Smith–Snyder's F_N): a cell
+with more lines — lower symmetry or a needlessly large cell — indexes peaks by chance more
+easily and pays for every line it predicts but does not see. The Occam term charges each
+free length the ratio of its prior range to its posterior width (about 2 ln(W / q_err),
+some 10-15 here, rather than BIC's ln n): a length tuned to catch one stray peak pays for
+it. The reference ("none") model takes every peak as unrelated: score = 2 n ln W + the
+spurious-count term. de Wolff's M_N (N = min(20, n_i)) is reported as ``figure_of_merit``
+but not used for ranking.
 
 Verdict: decided when the best cell beats the "none" model and every competing candidate by
-ΔBIC >= 6 ("strong" evidence on the scale of Kass & Raftery 1995). A competitor that only
+Δscore >= 6 ("strong" evidence on the scale of Kass & Raftery 1995). A competitor that only
 adds parameters to the best cell's fit — more lengths, the same peaks indexed, and a χ² lower
 by less than the 95 % quantile of χ² with the extra degrees of freedom (e.g. tetragonal-I
 with c = a on an Im3m pattern) — is the same explanation, not a rival, and does not make the
@@ -52,7 +60,8 @@ from .lattices import LATTICES, TABLE_INDEX, lines, q_of
 
 __all__ = ["Solution", "Indexing", "index_peaks", "DECISION_DELTA", "MAX_INDEX", "refine"]
 
-#: ΔBIC needed to call a candidate better than another ("strong", Kass & Raftery 1995).
+#: Score difference (2 ln Bayes factor) needed to call a candidate better than another
+#: ("strong", Kass & Raftery 1995).
 DECISION_DELTA = 6.0
 #: Largest Miller index searched, per dimension (1D, 2D, 3D): cells whose observed range needs
 #: higher indices are not tried (they predict so many lines that they cannot win anyway).
@@ -86,8 +95,8 @@ class Solution:
         Distinct calculated lines up to the last observed peak.
     figure_of_merit : float
         de Wolff M_N, N = min(20, indexed peaks).
-    bic : float
-        Ranking criterion (module docstring).
+    score : float
+        Ranking score, -2 ln(evidence) (module docstring).
     """
 
     lattice: object
@@ -100,7 +109,7 @@ class Solution:
     q_calc: np.ndarray
     n_lines: int
     figure_of_merit: float
-    bic: float
+    score: float
 
     @property
     def a(self):
@@ -146,9 +155,9 @@ class Indexing:
     q, q_err : (n,) arrays
         Observed peaks (1/nm), ascending.
     solutions : list of Solution
-        One per candidate that indexes enough peaks to fix its lengths, best (lowest BIC) first.
-    bic_none : float
-        BIC of the reference model (every peak unrelated).
+        One per candidate that indexes enough peaks to fix its lengths, best (lowest score) first.
+    score_none : float
+        Score of the reference model (every peak unrelated).
     decided : bool
     verdict : str
         One sentence: the winner and by how much, or which candidates cannot be separated.
@@ -158,7 +167,7 @@ class Indexing:
     q: np.ndarray
     q_err: np.ndarray
     solutions: list = field(default_factory=list)
-    bic_none: float = np.nan
+    score_none: float = np.nan
     decided: bool = False
     verdict: str = ""
     competitors: list = field(default_factory=list)
@@ -182,7 +191,15 @@ def _bic(r, q_err_idx, n, n_lines, width, n_par):
     m2ll += 2 * n_u * np.log(width)
     m2ll += 2 * (np.log(n_lines + 1) + _log_binom(n_lines, n_i))
     m2ll += 2 * (np.log(n + 1) + _log_binom(n, n_u))
-    return float(m2ll + n_par * np.log(n))
+    return float(m2ll + n_par * np.log(n))    # BIC-like: ranks trials of one lattice only
+
+
+def _occam(lengths, cov, width):
+    """Laplace Occam term for the lengths: u = 2 pi / length uniform on (0, width]."""
+    D = np.diag(_TWO_PI / lengths ** 2)
+    sign, logdet = np.linalg.slogdet(D @ cov @ D)
+    k = len(lengths)
+    return float(2 * k * np.log(width) - k * np.log(_TWO_PI) - logdet)
 
 
 def _trials(lat, Q):
@@ -275,7 +292,7 @@ def _search(lat, q, q_err, Q, sQ, width, q_lo=0.0):
         if len(seen) > 5:
             break
         sol = refine(lat, q, q_err, 1 / np.sqrt(np.array(pt)), width, q_lo)
-        if sol is not None and (out is None or sol.bic < out.bic):
+        if sol is not None and (out is None or sol.score < out.score):
             out = sol
     return out
 
@@ -315,7 +332,7 @@ def refine(lat, q, q_err, lengths, width=None, q_lo=0.0, max_iter=8):
     lengths : sequence of float
         Starting a (, c) in nm.
     width : float, optional
-        q range of the data (1/nm) for the BIC; default the last peak plus 3 errors.
+        q range of the data (1/nm) for the score; default the last peak plus 3 errors.
     q_lo : float
         Start of the data (1/nm): lines below it are not counted as unobserved.
 
@@ -379,7 +396,7 @@ def refine(lat, q, q_err, lengths, width=None, q_lo=0.0, max_iter=8):
     n_lines = _distinct(q_line[q_line >= q_lo], 0.5 * np.median(q_err))
     sol = Solution(lat, theta, cov, float(r @ r), int(ok.sum() - lat.n_params), labels, ok,
                    q_calc, n_lines, _de_wolff(q, q_calc, ok, q_line),
-                   _bic(r, si, n, n_lines, width, lat.n_params))
+                   _bic(r, si, n, n_lines, width, 0) + _occam(theta, cov, width))
     return sol
 
 
@@ -427,8 +444,9 @@ def index_peaks(q, q_err, lattices=LATTICES, sample="", q_range=None):
     q_lo, q_hi = float(q_range[0]), float(max(q_range[1], q[-1]))
     width = q_hi - q_lo
     sols = [s for s in (_search(lat, q, q_err, Q, sQ, width, q_lo) for lat in lattices) if s]
-    sols.sort(key=lambda s: s.bic)
-    res = Indexing(sample, q, q_err, sols, bic_none=float(2 * len(q) * np.log(width)))
+    sols.sort(key=lambda s: s.score)
+    none = 2 * len(q) * np.log(width) + 2 * np.log(len(q) + 1)    # every peak unrelated
+    res = Indexing(sample, q, q_err, sols, score_none=float(none))
     _judge(res)
     return res
 
@@ -448,23 +466,23 @@ def _judge(res):
         res.decided, res.verdict = False, "undecided: no candidate indexes the peaks"
         return
     best = res.best
-    gap_none = res.bic_none - best.bic
-    rivals = [(s.bic - best.bic, s) for s in res.solutions[1:]
-              if s.bic - best.bic < DECISION_DELTA and not _nested(best, s)]
+    gap_none = res.score_none - best.score
+    rivals = [(s.score - best.score, s) for s in res.solutions[1:]
+              if s.score - best.score < DECISION_DELTA and not _nested(best, s)]
     res.competitors = [s.lattice.name for _, s in rivals]
     if gap_none < DECISION_DELTA:
         res.decided = False
         res.verdict = (f"undecided: the best candidate, {best.lattice.name}, explains the peaks "
-                       f"no better than unrelated peaks (ΔBIC = {gap_none:.1f} < "
+                       f"no better than unrelated peaks (Δscore = {gap_none:.1f} < "
                        f"{DECISION_DELTA:g})")
     elif rivals:
         res.decided = False
         res.verdict = ("undecided between " + best.lattice.name + " and "
-                       + ", ".join(f"{s.lattice.name} (ΔBIC = {d:.1f})" for d, s in rivals)
+                       + ", ".join(f"{s.lattice.name} (Δscore = {d:.1f})" for d, s in rivals)
                        + f"; {DECISION_DELTA:g} needed")
     else:
         nxt = [s for s in res.solutions[1:] if not _nested(best, s)]
-        margin = (f"ΔBIC = {nxt[0].bic - best.bic:.1f} to {nxt[0].lattice.name}" if nxt
-                  else f"ΔBIC = {gap_none:.1f} to unrelated peaks")
+        margin = (f"Δscore = {nxt[0].score - best.score:.1f} to {nxt[0].lattice.name}" if nxt
+                  else f"Δscore = {gap_none:.1f} to unrelated peaks")
         res.decided = True
         res.verdict = f"{best.lattice.name} ({best.lattice.symbol}), {margin}"

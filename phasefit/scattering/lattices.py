@@ -121,9 +121,15 @@ def parse_lattices(text):
 def _operations(lat):
     """Rotations (m, 3, 3) and translations (m, 3) of the lattice's group (with centrings)."""
     if lat.hall is not None:
+        import warnings
+
         import spglib
 
-        ops = spglib.get_symmetry_from_database(lat.hall)
+        with warnings.catch_warnings():
+            # spglib >= 2.5 warns about its legacy error reporting on every call; the
+            # database lookup of a valid Hall number cannot fail.
+            warnings.simplefilter("ignore", DeprecationWarning)
+            ops = spglib.get_symmetry_from_database(lat.hall)
         return np.asarray(ops["rotations"], float), np.asarray(ops["translations"], float)
     rot = np.eye(3)[None]
     if lat.metric == "rect":    # cmm: the centring translation (1/2, 1/2)

@@ -65,7 +65,7 @@ def plot_profile(result, fig=None, top=3):
         hkl, ql = sol.calculated_lines(t.q[-1])
         y = hi * 1.5 ** (k + 1)
         ax.plot(ql, np.full(len(ql), y), "|", ms=10, color=colours[k],
-                label=f"{sol.lattice.name} lines (ΔBIC {sol.bic - ix.best.bic:.1f})")
+                label=f"{sol.lattice.name} lines (Δscore {sol.score - ix.best.score:.1f})")
         if k == 0:
             last = ix.q[-1] * 1.1 if len(ix.q) else t.q[-1]
             for h, x in zip(hkl[ql <= last], ql[ql <= last]):

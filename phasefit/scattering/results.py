@@ -12,10 +12,11 @@ from .indexing import DECISION_DELTA
 __all__ = ["solution_record", "sample_record", "assess_row", "summary_text", "CRITERION",
            "ASSESS_LATTICES"]
 
-CRITERION = (f"ranked by BIC (peak positions, unrelated peaks and unobserved calculated "
-             f"lines; lower is better); decided when the best beats every rival and the "
-             f"no-lattice model by >= {DECISION_DELTA:g}; figure_of_merit is de Wolff's M_N, "
-             f"N = min(20, indexed peaks)")
+CRITERION = (f"ranked by score = -2 ln(evidence), Laplace approximation (peak positions, "
+             f"unrelated peaks, unobserved calculated lines, an Occam term per free length; "
+             f"lower is better); decided when the best beats every rival and the no-lattice "
+             f"model by >= {DECISION_DELTA:g} (2 ln Bayes factor, 'strong'); figure_of_merit "
+             f"is de Wolff's M_N, N = min(20, indexed peaks)")
 
 #: Lattices whose best solutions become ``assess`` rows, with the lattice word ``assess`` reads.
 ASSESS_LATTICES = {"tetragonal": "tetragonal", "hexagonal": "hexagonal"}
@@ -25,7 +26,7 @@ def _f(x):
     return None if x is None or (isinstance(x, float) and not math.isfinite(x)) else float(x)
 
 
-def solution_record(sol, best_bic, q, hkl_user=None):
+def solution_record(sol, best_score, q, hkl_user=None):
     """One solution as the JSON record of the ``index`` command."""
     peaks = []
     for i in np.nonzero(sol.indexed)[0]:
@@ -37,8 +38,8 @@ def solution_record(sol, best_bic, q, hkl_user=None):
     return {"lattice": sol.lattice.name, "symbol": sol.lattice.symbol,
             "a": sol.a, "a_err": sol.a_err, "c": sol.c, "c_err": sol.c_err,
             "ac_corr": sol.ac_corr, "chi2": float(sol.chi2), "dof": int(sol.dof),
-            "figure_of_merit": _f(sol.figure_of_merit), "bic": float(sol.bic),
-            "delta_bic": float(sol.bic - best_bic), "n_calculated_lines": int(sol.n_lines),
+            "figure_of_merit": _f(sol.figure_of_merit), "score": float(sol.score),
+            "delta_score": float(sol.score - best_score), "n_calculated_lines": int(sol.n_lines),
             "peaks": peaks,
             "unindexed": [float(v) for v in q[~sol.indexed]]}
 
@@ -46,11 +47,11 @@ def solution_record(sol, best_bic, q, hkl_user=None):
 def sample_record(result):
     """One sample (a :class:`~.series.Result`) as the JSON record of the ``index`` command."""
     ix = result.indexing
-    best_bic = ix.best.bic if ix.best else float("nan")
+    best_score = ix.best.score if ix.best else float("nan")
     rec = {"sample": ix.sample, "source": result.task.source, "decided": bool(ix.decided),
            "verdict": ix.verdict, "competitors": list(ix.competitors),
-           "bic_no_lattice": _f(ix.bic_none),
-           "solutions": [solution_record(s, best_bic, ix.q, result.task.hkl_user)
+           "score_no_lattice": _f(ix.score_none),
+           "solutions": [solution_record(s, best_score, ix.q, result.task.hkl_user)
                          for s in ix.solutions]}
     f = result.fitted
     if f is not None:
@@ -86,12 +87,12 @@ def summary_text(result, top=3):
     """A few lines for the terminal: the verdict and the best solutions (lengths in nm)."""
     ix = result.indexing
     lines = [f"{ix.sample}: {len(ix.q)} peaks; {ix.verdict}"]
-    best_bic = ix.best.bic if ix.best else 0.0
+    best_score = ix.best.score if ix.best else 0.0
     for s in ix.solutions[:top]:
         c = "" if s.c is None else f", {'b' if s.lattice.name == 'rect2d' else 'c'} = " \
             f"{s.c:.6g} ± {s.c_err:.2g} nm (corr {s.ac_corr:+.2f})"
         lines.append(f"  {s.lattice.name:13s} a = {s.a:.6g} ± {s.a_err:.2g} nm{c}; "
                      f"χ² = {s.chi2:.1f}/{s.dof}; indexed {int(s.indexed.sum())}/{len(ix.q)} "
                      f"of {s.n_lines} lines; M = {s.figure_of_merit:.3g}; "
-                     f"ΔBIC = {s.bic - best_bic:.1f}")
+                     f"Δscore = {s.score - best_score:.1f}")
     return "\n".join(lines)
