@@ -194,6 +194,20 @@ def _bic(r, q_err_idx, n, n_lines, width, n_par):
     return float(m2ll + n_par * np.log(n))    # BIC-like: ranks trials of one lattice only
 
 
+def _bic_batch(r, ok, q_err, n, n_lines, width, n_par):
+    """:func:`_bic` for a batch of trials: r, ok (T, n), n_lines (T,)."""
+    from scipy.special import gammaln
+
+    n_i = ok.sum(1)
+    n_u = n - n_i
+    N = np.maximum(n_lines, n_i)
+    m2ll = (np.where(ok, r ** 2, 0).sum(1) + (ok * np.log(_TWO_PI * q_err ** 2)).sum(1)
+            + 2 * n_u * np.log(width))
+    m2ll += 2 * (np.log(N + 1) + gammaln(N + 1) - gammaln(n_i + 1) - gammaln(N - n_i + 1))
+    m2ll += 2 * (np.log(n + 1) + gammaln(n + 1) - gammaln(n_u + 1) - gammaln(n_i + 1))
+    return m2ll + n_par * np.log(n)
+
+
 def _occam(lengths, cov, width):
     """Laplace Occam term for the lengths: u = 2 pi / length uniform on (0, width]."""
     D = np.diag(_TWO_PI / lengths ** 2)
@@ -256,6 +270,14 @@ def _search(lat, q, q_err, Q, sQ, width, q_lo=0.0):
     if len(p) == 0:
         return None
     hkl, X = lines(lat, int(need[need <= cap].max()))
+    # Search limit: cells predicting more than max(5 n, 30) lines up to the last peak are not
+    # tried (their detection term, about 2 ln C(N, n), is then tens of units above a cell
+    # that predicts what is seen); lines beyond the last peak for every trial are dropped.
+    Qc = p @ X.T
+    p = p[(Qc <= Qmax).sum(1) <= max(5 * n, 30)]
+    if len(p) == 0:
+        return None
+    X = X[(p @ X.T <= Qmax).any(0)]
     best = []
     for start in range(0, len(p), 400):           # bounded memory: (400, n, M)
         pt = p[start:start + 400]
@@ -276,11 +298,9 @@ def _search(lat, q, q_err, Q, sQ, width, q_lo=0.0):
         Qc[Qc > Qmax] = np.inf
         j, ok = _assign(Qc, Q, sQ, ASSIGN_SIGMA)
         r = (Q - np.take_along_axis(Qc, j, axis=1)) / sQ
-        for t in range(len(pt)):
-            if ok[t].sum() < lat.n_params:
-                continue
-            s = _bic(r[t][ok[t]], q_err[ok[t]], n, n_lines[t], width, lat.n_params)
-            best.append((s, tuple(pt[t])))
+        score = _bic_batch(r, ok, q_err, n, n_lines, width, lat.n_params)
+        keep = ok.sum(1) >= lat.n_params
+        best.extend(zip(score[keep], map(tuple, pt[keep])))
     if not best:
         return None
     best.sort()
