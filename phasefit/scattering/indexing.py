@@ -303,13 +303,13 @@ def _search(lat, q, q_err, Q, sQ, width, q_lo=0.0):
         best.extend(zip(score[keep], map(tuple, pt[keep])))
     if not best:
         return None
-    best.sort()
+    best.sort(key=lambda b: b[0])
     seen, out = [], None
-    for s, pt in best[:30]:
-        if any(np.allclose(pt, o, rtol=1e-4) for o in seen):
+    for s, pt in best[:30]:             # refine the 3 best distinct trial cells
+        if seen and np.any(np.all(np.abs(np.array(seen) / pt - 1) < 1e-4, axis=1)):
             continue
         seen.append(pt)
-        if len(seen) > 5:
+        if len(seen) > 3:
             break
         sol = refine(lat, q, q_err, 1 / np.sqrt(np.array(pt)), width, q_lo)
         if sol is not None and (out is None or sol.score < out.score):

@@ -1,0 +1,120 @@
+"""Indexing (issue #11): per-profile cost, a 1000-profile series on 2 processes, accuracy.
+
+Run:  python benchmarks/index.py [--profiles 20] [--series 1000] [--draws 10] [--skip-series]
+
+Targets (issue #11): peak fitting + indexing against all twelve candidates <= 0.2 s per
+profile on one core; a 1000-profile series with `phasefit index DIR --jobs 2` <= 2 min on
+2 cores. Also printed: for synthetic peak lists of every candidate (10 lines, one dropped,
+one unrelated peak, q_err = 0.002 1/nm) how often the true lattice ranks first, how often
+the verdict is decided, and how often the lengths lie within 3 reported errors; and for
+peak sets of 6 random positions (no lattice) how often a lattice is (wrongly) decided.
+All data are synthetic, made with phasefit.scattering.synthetic (seeded).
+"""
+
+import argparse
+import subprocess
+import sys
+import tempfile
+import time
+from pathlib import Path
+
+import numpy as np
+
+sys.path.insert(0, str(Path(__file__).resolve().parent))
+from _machine import describe  # noqa: E402
+
+from phasefit.scattering import (  # noqa: E402
+    LATTICE_NAMES, Task, analyse, get_lattice, index_peaks, lines, synthetic_peaks,
+    synthetic_profile,
+)
+from phasefit.scattering.lattices import q_of  # noqa: E402
+
+CELLS = {"tetragonal": (10.0, 13.0), "hexagonal": (10.0, 8.0), "lamellar": (5.0,),
+         "hex2d": (6.0,), "rect2d": (8.0, 5.0), "cubic-Ia3d": (12.0,), "cubic-Pn3m": (9.0,),
+         "cubic-Im3m": (11.0,), "cubic-Pm3n": (10.0,), "cubic-Fd3m": (15.0,),
+         "rhombohedral": (9.0, 20.0), "tetragonal-I": (9.0, 12.0)}
+Q = np.linspace(0.3, 2.2, 1000)
+
+
+def profile(rng, a):
+    lat = get_lattice("tetragonal")
+    L = np.array([a, 1.3 * a])
+    hkl, X = lines(lat, 6)
+    ql = np.sort(q_of(X, 1 / L ** 2))
+    ql = ql[(ql > 0.35) & (ql < 2.1)][:9]
+    return synthetic_profile(Q, ql, 2.0 * np.exp(-ql), np.full(len(ql), 0.012), 0.5,
+                             (0.5, 2.0), 0.02, rng)
+
+
+def per_profile(n):
+    rng = np.random.default_rng(1)
+    tasks = []
+    for i in range(n):
+        I, s = profile(rng, 10 + 0.01 * i)
+        tasks.append(Task(f"p{i}", Q, I=I, sigma=s))
+    analyse(tasks[0], LATTICE_NAMES)                      # warm the line tables
+    t0 = time.perf_counter()
+    right = sum(analyse(t, LATTICE_NAMES).indexing.best.lattice.name == "tetragonal"
+                for t in tasks)
+    dt = (time.perf_counter() - t0) / n
+    print(f"per profile (fit + index, 12 candidates, 1 core): {dt:.3f} s  [target <= 0.2 s]; "
+          f"tetragonal first in {right}/{n}")
+
+
+def series(n):
+    with tempfile.TemporaryDirectory() as tmp:
+        folder = Path(tmp) / "series"
+        folder.mkdir()
+        rng = np.random.default_rng(2)
+        for i in range(n):
+            I, s = profile(rng, 10 + 2.0 * i / n)
+            body = "\n".join(f"{x:.6f} {y:.6g} {z:.4g}" for x, y, z in zip(Q, I, s))
+            (folder / f"t{i:04d}.dat").write_text("# q_nm^-1 I sigma\n" + body + "\n")
+        t0 = time.perf_counter()
+        subprocess.run([sys.executable, "-m", "phasefit", "index", str(folder), "--jobs", "2",
+                        "--json"], check=True, stdout=subprocess.DEVNULL)
+        dt = time.perf_counter() - t0
+    print(f"series of {n} profiles, --jobs 2 (whole command): {dt:.1f} s  [target <= 120 s "
+          f"for 1000]")
+
+
+def accuracy(draws):
+    print(f"synthetic peak lists, {draws} draws per lattice:")
+    for name, L in CELLS.items():
+        first = decided = within = 0
+        for seed in range(draws):
+            q, e, _, _ = synthetic_peaks(get_lattice(name), L, 10, 0.002,
+                                         np.random.default_rng(1000 + seed), 1, 1, 0.01)
+            res = index_peaks(q, e)
+            ok = res.best.lattice.name == name
+            first += ok
+            decided += ok and res.decided
+            if ok:
+                err = np.sqrt(np.diag(res.best.cov))
+                within += bool(np.all(np.abs(res.best.lengths - L) < 3 * err))
+        print(f"  {name:13s} first {first}/{draws}, decided {decided}/{draws}, "
+              f"lengths within 3 errors {within}/{draws}")
+    wrong = 0
+    for seed in range(draws * 2):
+        rng = np.random.default_rng(5000 + seed)
+        res = index_peaks(np.sort(rng.uniform(0.5, 2.0, 6)), np.full(6, 0.002))
+        wrong += res.decided
+    print(f"  random 6-peak sets decided (false decisions): {wrong}/{draws * 2}")
+
+
+def main():
+    ap = argparse.ArgumentParser()
+    ap.add_argument("--profiles", type=int, default=20)
+    ap.add_argument("--series", type=int, default=1000)
+    ap.add_argument("--draws", type=int, default=10)
+    ap.add_argument("--skip-series", action="store_true")
+    args = ap.parse_args()
+    print(describe())
+    per_profile(args.profiles)
+    accuracy(args.draws)
+    if not args.skip_series:
+        series(args.series)
+
+
+if __name__ == "__main__":
+    main()
