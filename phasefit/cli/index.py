@@ -106,8 +106,8 @@ def _cmd_index(args):
     if to_assess is not None and to_assess.exists() and not args.force:
         raise PhasefitError(f"{to_assess} already exists; pass --force to overwrite")
     tasks = _tasks(args.inputs, args.q_unit)          # every input read before any output
-    results = analyse_all(tasks, [lat.name for lat in lattices], args.min_snr, args.jobs,
-                          progress=not args.json)
+    # The bar goes to stderr and only on a terminal, so it never mixes with --json output.
+    results = analyse_all(tasks, [lat.name for lat in lattices], args.min_snr, args.jobs)
     payload = {"unit": "nm", "q_unit": "1/nm", "criterion": CRITERION,
                "lattices": [lat.name for lat in lattices],
                "samples": [sample_record(r) for r in results]}

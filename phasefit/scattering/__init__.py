@@ -17,10 +17,18 @@ from .io import (
     read_profile,
     write_assess_rows,
 )
-from .lattices import LATTICE_NAMES, LATTICES, Lattice, absent, get_lattice, lines, parse_lattices
+from .lattices import (
+    LATTICE_NAMES,
+    LATTICES,
+    Lattice,
+    absent,
+    get_lattice,
+    lines,
+    parse_lattices,
+)
 from .peaks import FittedPeaks, fit_peaks, pseudo_voigt
 from .plots import plot_indexing, plot_profile, plot_series
-from .results import CRITERION, assess_row, sample_record, summary_text
+from .results import CRITERION, assess_row, family_cells, sample_record, summary_text
 from .series import Result, Task, analyse, analyse_all
 from .synthetic import synthetic_peaks, synthetic_profile
 
@@ -29,5 +37,5 @@ __all__ = ["DECISION_DELTA", "Indexing", "Solution", "index_peaks", "refine", "P
            "write_assess_rows", "LATTICE_NAMES", "LATTICES", "Lattice", "absent", "get_lattice",
            "lines", "parse_lattices", "FittedPeaks", "fit_peaks", "pseudo_voigt",
            "plot_indexing", "plot_profile", "plot_series", "CRITERION", "assess_row",
-           "sample_record", "summary_text", "Result", "Task", "analyse", "analyse_all",
+           "family_cells", "sample_record", "summary_text", "Result", "Task", "analyse", "analyse_all",
            "synthetic_peaks", "synthetic_profile"]

@@ -9,8 +9,8 @@ import numpy as np
 
 from .indexing import DECISION_DELTA
 
-__all__ = ["solution_record", "sample_record", "assess_row", "summary_text", "CRITERION",
-           "ASSESS_LATTICES"]
+__all__ = ["solution_record", "sample_record", "assess_row", "family_cells", "summary_text",
+           "CRITERION", "ASSESS_LATTICES"]
 
 CRITERION = (f"ranked by score = -2 ln(evidence), Laplace approximation (peak positions, "
              f"unrelated peaks, unobserved calculated lines, an Occam term per free length; "
@@ -81,6 +81,28 @@ def assess_row(indexing):
             "phi_apolar": None, "phi_err": None,
             "notes": ("indexed: " if indexing.decided else "indexed, UNDECIDED: ")
             + indexing.verdict.replace(",", ";")}
+
+
+def family_cells(indexing):
+    """Each family's own lattice as indexed: what ``assess --peaks`` would take per family.
+
+    Returns
+    -------
+    dict
+        ``{"tetragonal": cell, "hexagonal": cell}`` for the lattices among the solutions,
+        cell = dict(a, a_err, c, c_err, ac_corr (nm), delta_score (score above the best
+        solution of the sample; 0 for the best), decided). A lattice that indexes too few
+        peaks to fix a and c is absent.
+    """
+    best = indexing.best
+    out = {}
+    for sol in indexing.solutions:
+        if sol.lattice.name in ASSESS_LATTICES and sol.lattice.name not in out:
+            out[sol.lattice.name] = {"a": sol.a, "a_err": sol.a_err, "c": sol.c,
+                                     "c_err": sol.c_err, "ac_corr": sol.ac_corr,
+                                     "delta_score": float(sol.score - best.score),
+                                     "decided": bool(indexing.decided and sol is best)}
+    return out
 
 
 def summary_text(result, top=3):

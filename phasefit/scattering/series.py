@@ -79,8 +79,8 @@ def analyse_all(tasks, lattice_names, min_snr=5.0, jobs=1, progress=True):
 
     names = tuple(lattice_names)
     # disable=None: the bar only on a terminal, so logs and pipes stay clean.
-    bar = tqdm(total=len(tasks), unit="sample", disable=True if not progress or len(tasks) < 2 else None,
-               desc="indexing")
+    quiet = not progress or len(tasks) < 2
+    bar = tqdm(total=len(tasks), unit="sample", disable=True if quiet else None, desc="indexing")
     args = [(t, names, min_snr) for t in tasks]
     out = []
     try:

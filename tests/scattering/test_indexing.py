@@ -106,3 +106,17 @@ def test_bad_peak_lists():
     with pytest.raises(PhasefitError, match="matching"):
         index_peaks([1.0, 2.0], [0.01])
     assert not index_peaks([], []).decided
+
+
+def test_family_cells_for_assess():
+    """Both families' own cells with their covariance, the true one best (score 0)."""
+    from phasefit.scattering import family_cells
+
+    q, e, _, _ = synthetic_peaks(get_lattice("tetragonal"), CELLS["tetragonal"], 10, Q_ERR,
+                                 np.random.default_rng(5), min_separation=0.01)
+    cells = family_cells(index_peaks(q, e))
+    t = cells["tetragonal"]
+    assert t["delta_score"] == 0 and t["decided"]
+    assert abs(t["a"] - 10.0) < 3.5 * t["a_err"] and abs(t["c"] - 13.0) < 3.5 * t["c_err"]
+    if "hexagonal" in cells:
+        assert cells["hexagonal"]["delta_score"] >= 6 and not cells["hexagonal"]["decided"]

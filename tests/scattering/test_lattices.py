@@ -60,13 +60,15 @@ def test_closed_form_conditions(name, rule):
 
 def test_cmm_centring():
     hk0 = BOX[BOX[:, 2] == 0]
-    np.testing.assert_array_equal(absent(get_lattice("rect2d"), hk0), (hk0[:, 0] + hk0[:, 1]) % 2 != 0)
+    np.testing.assert_array_equal(absent(get_lattice("rect2d"), hk0),
+                                  (hk0[:, 0] + hk0[:, 1]) % 2 != 0)
 
 
 def test_pn3m_glide_and_fd3m_diamond_glide():
     """Pn-3m: 0kl with k+l odd absent; Fd-3m: h00 with h != 4n absent (International Tables)."""
     pn = get_lattice("cubic-Pn3m")
-    assert absent(pn, [[0, 1, 0], [0, 2, 1]]).all() and not absent(pn, [[0, 1, 1], [1, 1, 1]]).any()
+    assert absent(pn, [[0, 1, 0], [0, 2, 1]]).all()
+    assert not absent(pn, [[0, 1, 1], [1, 1, 1]]).any()
     fd = get_lattice("cubic-Fd3m")
     assert absent(fd, [[2, 0, 0], [6, 0, 0], [4, 2, 0]]).all()
     assert not absent(fd, [[4, 0, 0], [1, 1, 1], [2, 2, 0]]).any()
