@@ -12,6 +12,8 @@ All data are synthetic, made with phasefit.scattering.synthetic (seeded).
 """
 
 import argparse
+import os
+import resource
 import subprocess
 import sys
 import tempfile
@@ -70,12 +72,16 @@ def series(n):
             I, s = profile(rng, 10 + 2.0 * i / n)
             body = "\n".join(f"{x:.6f} {y:.6g} {z:.4g}" for x, y, z in zip(Q, I, s))
             (folder / f"t{i:04d}.dat").write_text("# q_nm^-1 I sigma\n" + body + "\n")
+        r0 = resource.getrusage(resource.RUSAGE_CHILDREN)
         t0 = time.perf_counter()
         subprocess.run([sys.executable, "-m", "phasefit", "index", str(folder), "--jobs", "2",
                         "--json"], check=True, stdout=subprocess.DEVNULL)
         dt = time.perf_counter() - t0
-    print(f"series of {n} profiles, --jobs 2 (whole command): {dt:.1f} s  [target <= 120 s "
-          f"for 1000]")
+        r1 = resource.getrusage(resource.RUSAGE_CHILDREN)
+    cpu = (r1.ru_utime - r0.ru_utime) + (r1.ru_stime - r0.ru_stime)
+    print(f"series of {n} profiles, --jobs 2 (whole command): {dt:.1f} s wall, {cpu:.1f} CPU s "
+          f"(all processes; on an idle 2-core machine the wall time is about CPU / 2); "
+          f"load average {os.getloadavg()[0]:.1f}  [target <= 120 s wall for 1000]")
 
 
 def accuracy(draws):
