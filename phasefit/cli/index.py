@@ -69,6 +69,18 @@ def _write_report(out, results, payload):
                 else:
                     w.writerow([ix.sample, "", f"{ix.q[i]:.6g}", f"{ix.q_err[i]:.3g}", "", "", "",
                                 "", ""])
+    fitted = [r for r in results if r.fitted is not None]
+    if fitted:
+        with open(out / "fitted_peaks.csv", "w", newline="", encoding="utf-8") as fh:
+            w = csv.writer(fh)
+            w.writerow(["sample", "q_nm^-1", "q_err_nm^-1", "fwhm_nm^-1", "fwhm_err_nm^-1",
+                        "area", "area_err", "eta", "flags"])
+            for r in fitted:
+                f = r.fitted
+                for i in range(len(f)):
+                    w.writerow([r.indexing.sample, f"{f.q[i]:.6g}", f"{f.q_err[i]:.3g}",
+                                f"{f.fwhm[i]:.4g}", f"{f.fwhm_err[i]:.3g}", f"{f.area[i]:.4g}",
+                                f"{f.area_err[i]:.3g}", f"{f.eta[i]:.3f}", f.flags[i]])
     meta = {"Software": None}
     many = len(results) > 20          # a long series: the series figure, not one per sample
     for r in ([] if many else results):
@@ -126,7 +138,8 @@ def _cmd_index(args):
     if out is not None:
         _write_report(out, results, payload)
         if not args.json:
-            print(f"wrote report {out}/ (index.json, peaks.csv, figures)")
+            print(f"wrote report {out}/ (index.json, peaks.csv, fitted_peaks.csv for profiles, "
+                  f"figures)")
     return 0
 
 

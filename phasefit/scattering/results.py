@@ -117,4 +117,9 @@ def summary_text(result, top=3):
                      f"χ² = {s.chi2:.1f}/{s.dof}; indexed {int(s.indexed.sum())}/{len(ix.q)} "
                      f"of {s.n_lines} lines; M = {s.figure_of_merit:.3g}; "
                      f"Δscore = {s.score - best_score:.1f}")
+    f = result.fitted
+    if f is not None and len(f):
+        flagged = [f"{f.q[i]:.4g} ({f.flags[i]})" for i in range(len(f)) if f.flags[i]]
+        lines.append(f"  fitted peaks: {len(f)}, FWHM {f.fwhm.min():.3g}-{f.fwhm.max():.3g} "
+                     f"1/nm" + (f"; flagged: {', '.join(flagged)}" if flagged else ""))
     return "\n".join(lines)

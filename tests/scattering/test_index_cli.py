@@ -132,7 +132,8 @@ def test_profiles_folder_report_and_jobs(capsys, tmp_path):
         assert best["lattice"] == "tetragonal"
         assert abs(best["a"] - a) < 3.5 * best["a_err"]
         assert s["fitted_peaks"] and "fwhm" in s["fitted_peaks"][0]
-    for f in ("index.json", "peaks.csv", "series.png", "run_0_indexing.png", "run_0_profile.png"):
+    for f in ("index.json", "peaks.csv", "fitted_peaks.csv", "series.png", "run_0_indexing.png",
+              "run_0_profile.png"):
         assert (out / f).stat().st_size > 0
     # Same answer on one process; an existing report is not overwritten without --force.
     code, text1, err = run(capsys, folder, "--json")

@@ -69,7 +69,7 @@ def write_profiles():
         ql = ql[(ql > 0.3) & (ql < 2.4)][:9]
         areas = 3.0 * np.exp(-1.5 * ql)
         I, s = synthetic_profile(q, ql, areas, np.full(len(ql), 0.012), eta=0.5,
-                                 background=(0.5, 2.0), noise=0.02, rng=rng)
+                                 background=(0.5, 2.0), noise=0.3, rng=rng)
         with open(folder / f"series_t{i:03d}.dat", "w") as fh:
             fh.write("# SYNTHETIC profile made by make_scattering.py (not a measurement)\n")
             fh.write(f"# tetragonal P4/mmm a = {a} nm, c = 13.0 nm; pseudo-Voigt peaks, "
