@@ -97,6 +97,8 @@ class Solution:
         de Wolff M_N, N = min(20, indexed peaks).
     score : float
         Ranking score, -2 ln(evidence) (module docstring).
+    m2ll : float
+        -2 ln L at the refined cell (the score without its Occam term).
     """
 
     lattice: object
@@ -110,6 +112,7 @@ class Solution:
     n_lines: int
     figure_of_merit: float
     score: float
+    m2ll: float = float("nan")
 
     @property
     def a(self):
@@ -414,9 +417,10 @@ def refine(lat, q, q_err, lengths, width=None, q_lo=0.0, max_iter=8):
         # cmm's two axes are interchangeable: report the setting with a >= b.
         theta, cov, labels = theta[::-1].copy(), cov[::-1, ::-1].copy(), labels[:, [1, 0, 2]]
     n_lines = _distinct(q_line[q_line >= q_lo], 0.5 * np.median(q_err))
+    m2ll = _bic(r, si, n, n_lines, width, 0)
     sol = Solution(lat, theta, cov, float(r @ r), int(ok.sum() - lat.n_params), labels, ok,
                    q_calc, n_lines, _de_wolff(q, q_calc, ok, q_line),
-                   _bic(r, si, n, n_lines, width, 0) + _occam(theta, cov, width))
+                   m2ll + _occam(theta, cov, width), m2ll)
     return sol
 
 

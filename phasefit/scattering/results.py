@@ -86,22 +86,34 @@ def assess_row(indexing):
 def family_cells(indexing):
     """Each family's own lattice as indexed: what ``assess --peaks`` would take per family.
 
+    Besides the cell, each entry carries ``log_peak_evidence``, the factor by which the peaks
+    enter a family's evidence when the family's own prior on (a, c) replaces the indexing's:
+    in the Laplace approximation the peak likelihood is
+    L(a, c) ~ L_max exp(-1/2 d^T Sigma^-1 d) = L_max 2 pi sqrt(det Sigma) N((a, c); cell, Sigma),
+    so ln p(peaks, phi | family) = ln L_max + ln(2 pi) + 1/2 ln det Sigma + ln Z_assess(family),
+    where Z_assess is the evidence ``assess`` computes with (a, c) measured as the cell with
+    covariance Sigma. Adding ``log_peak_evidence`` to each family's log evidence therefore
+    compares the families with the peak evidence included.
+
     Returns
     -------
     dict
         ``{"tetragonal": cell, "hexagonal": cell}`` for the lattices among the solutions,
-        cell = dict(a, a_err, c, c_err, ac_corr (nm), delta_score (score above the best
-        solution of the sample; 0 for the best), decided). A lattice that indexes too few
-        peaks to fix a and c is absent.
+        cell = dict(a, a_err, c, c_err, ac_corr (nm), log_peak_evidence, delta_score (score
+        above the best solution of the sample; 0 for the best), decided). A lattice that
+        indexes too few peaks to fix a and c is absent.
     """
     best = indexing.best
     out = {}
     for sol in indexing.solutions:
         if sol.lattice.name in ASSESS_LATTICES and sol.lattice.name not in out:
-            out[sol.lattice.name] = {"a": sol.a, "a_err": sol.a_err, "c": sol.c,
-                                     "c_err": sol.c_err, "ac_corr": sol.ac_corr,
-                                     "delta_score": float(sol.score - best.score),
-                                     "decided": bool(indexing.decided and sol is best)}
+            logdet = float(np.linalg.slogdet(sol.cov)[1])
+            out[sol.lattice.name] = {
+                "a": sol.a, "a_err": sol.a_err, "c": sol.c, "c_err": sol.c_err,
+                "ac_corr": sol.ac_corr,
+                "log_peak_evidence": float(-0.5 * sol.m2ll + np.log(2 * np.pi) + 0.5 * logdet),
+                "delta_score": float(sol.score - best.score),
+                "decided": bool(indexing.decided and sol is best)}
     return out
 
 

@@ -120,3 +120,33 @@ def test_family_cells_for_assess():
     assert abs(t["a"] - 10.0) < 3.5 * t["a_err"] and abs(t["c"] - 13.0) < 3.5 * t["c_err"]
     if "hexagonal" in cells:
         assert cells["hexagonal"]["delta_score"] >= 6 and not cells["hexagonal"]["decided"]
+
+
+def test_log_peak_evidence_against_direct_integration():
+    """ln of the integral of L(a, c) over (a, c), by a 2-D grid sum, against the Laplace form.
+
+    L(a, c) is the peak likelihood with the refined assignment held fixed (the unrelated-peak
+    and detection terms do not depend on a, c near the optimum). For Gaussian position errors
+    and errors small against the cell, L is close to Gaussian in (a, c): agreement to 0.01.
+    """
+    from phasefit.scattering import family_cells
+    from phasefit.scattering.lattices import q_of
+
+    lat = get_lattice("tetragonal")
+    q, e, _, _ = synthetic_peaks(lat, CELLS["tetragonal"], 10, Q_ERR,
+                                 np.random.default_rng(8), min_separation=0.01)
+    ix = index_peaks(q, e)
+    sol = ix.best
+    cell = family_cells(ix)["tetragonal"]
+    X = _design(lat.metric, sol.hkl[sol.indexed])
+    qi, si = q[sol.indexed], e[sol.indexed]
+    sa, sc = sol.a_err, sol.c_err
+    A, C = np.meshgrid(np.linspace(sol.a - 8 * sa, sol.a + 8 * sa, 321),
+                       np.linspace(sol.c - 8 * sc, sol.c + 8 * sc, 321), indexing="ij")
+    P = np.stack([1 / A.ravel() ** 2, 1 / C.ravel() ** 2], axis=1)
+    chi2 = (((qi[None, :] - q_of(X, P.T).T) / si) ** 2).sum(1)
+    # -2 ln L = chi2 + const, with const = sol.m2ll - sol.chi2 (the a, c independent terms).
+    log_l = -0.5 * (chi2 + sol.m2ll - sol.chi2)
+    cell_area = (A[1, 0] - A[0, 0]) * (C[0, 1] - C[0, 0])
+    log_int = np.log(np.sum(np.exp(log_l - log_l.max())) * cell_area) + log_l.max()
+    assert abs(log_int - cell["log_peak_evidence"]) < 0.01
