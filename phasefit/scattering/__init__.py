@@ -37,5 +37,5 @@ __all__ = ["DECISION_DELTA", "Indexing", "Solution", "index_peaks", "refine", "P
            "write_assess_rows", "LATTICE_NAMES", "LATTICES", "Lattice", "absent", "get_lattice",
            "lines", "parse_lattices", "FittedPeaks", "fit_peaks", "pseudo_voigt",
            "plot_indexing", "plot_profile", "plot_series", "CRITERION", "assess_row",
-           "family_cells", "sample_record", "summary_text", "Result", "Task", "analyse", "analyse_all",
-           "synthetic_peaks", "synthetic_profile"]
+           "family_cells", "sample_record", "summary_text", "Result", "Task", "analyse",
+           "analyse_all", "synthetic_peaks", "synthetic_profile"]

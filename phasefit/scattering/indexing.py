@@ -158,7 +158,8 @@ class Indexing:
     q, q_err : (n,) arrays
         Observed peaks (1/nm), ascending.
     solutions : list of Solution
-        One per candidate that indexes enough peaks to fix its lengths, best (lowest score) first.
+        One per candidate that indexes enough peaks to fix its lengths, best (lowest score)
+        first.
     score_none : float
         Score of the reference model (every peak unrelated).
     decided : bool
@@ -187,6 +188,7 @@ def _log_binom(n, k):
 
 
 def _bic(r, q_err_idx, n, n_lines, width, n_par):
+    """-2 ln L of the module docstring (+ n_par ln n, used only to rank trial cells)."""
     n_i = len(r)
     n_u = n - n_i
     n_lines = max(n_lines, n_i)
