@@ -1,0 +1,137 @@
+"""Indexing results as plain data: JSON records, ``assess`` rows and terminal text.
+
+Lengths in nm, q in 1/nm throughout.
+"""
+
+import math
+
+import numpy as np
+
+from .indexing import DECISION_DELTA
+
+__all__ = ["solution_record", "sample_record", "assess_row", "family_cells", "summary_text",
+           "CRITERION", "ASSESS_LATTICES"]
+
+CRITERION = (f"ranked by score = -2 ln(evidence), Laplace approximation (peak positions, "
+             f"unrelated peaks, unobserved calculated lines, an Occam term per free length; "
+             f"lower is better); decided when the best beats every rival and the no-lattice "
+             f"model by >= {DECISION_DELTA:g} (2 ln Bayes factor, 'strong'); figure_of_merit "
+             f"is de Wolff's M_N, N = min(20, indexed peaks)")
+
+#: Lattices whose best solutions become ``assess`` rows, with the lattice word ``assess`` reads.
+ASSESS_LATTICES = {"tetragonal": "tetragonal", "hexagonal": "hexagonal"}
+
+
+def _f(x):
+    return None if x is None or (isinstance(x, float) and not math.isfinite(x)) else float(x)
+
+
+def solution_record(sol, best_score, q, hkl_user=None):
+    """One solution as the JSON record of the ``index`` command."""
+    peaks = []
+    for i in np.nonzero(sol.indexed)[0]:
+        rec = {"q": float(q[i]), "hkl": [int(v) for v in sol.hkl[i]],
+               "q_calc": float(sol.q_calc[i])}
+        if hkl_user is not None and hkl_user[i] is not None:
+            rec["hkl_user"] = list(hkl_user[i])
+        peaks.append(rec)
+    return {"lattice": sol.lattice.name, "symbol": sol.lattice.symbol,
+            "a": sol.a, "a_err": sol.a_err, "c": sol.c, "c_err": sol.c_err,
+            "ac_corr": sol.ac_corr, "chi2": float(sol.chi2), "dof": int(sol.dof),
+            "figure_of_merit": _f(sol.figure_of_merit), "score": float(sol.score),
+            "delta_score": float(sol.score - best_score), "n_calculated_lines": int(sol.n_lines),
+            "peaks": peaks,
+            "unindexed": [float(v) for v in q[~sol.indexed]]}
+
+
+def sample_record(result):
+    """One sample (a :class:`~.series.Result`) as the JSON record of the ``index`` command."""
+    ix = result.indexing
+    best_score = ix.best.score if ix.best else float("nan")
+    rec = {"sample": ix.sample, "source": result.task.source, "decided": bool(ix.decided),
+           "verdict": ix.verdict, "competitors": list(ix.competitors),
+           "score_no_lattice": _f(ix.score_none),
+           "solutions": [solution_record(s, best_score, ix.q, result.task.hkl_user)
+                         for s in ix.solutions]}
+    f = result.fitted
+    if f is not None:
+        rec["fitted_peaks"] = [
+            {"q": float(f.q[i]), "q_err": float(f.q_err[i]), "fwhm": float(f.fwhm[i]),
+             "fwhm_err": float(f.fwhm_err[i]), "area": float(f.area[i]),
+             "area_err": float(f.area_err[i]), "eta": float(f.eta[i]), "flags": f.flags[i]}
+            for i in range(len(f))]
+    return rec
+
+
+def assess_row(indexing):
+    """The ``assess`` input row of a sample whose best solution is tetragonal or hexagonal.
+
+    Returns
+    -------
+    dict or None
+        sample, lattice, a, a_err, c, c_err, ac_corr, unit (nm) and a note; the
+        volume-fraction columns are left empty. None for other best lattices.
+    """
+    best = indexing.best
+    if best is None or best.lattice.name not in ASSESS_LATTICES:
+        return None
+    return {"sample": indexing.sample, "lattice": ASSESS_LATTICES[best.lattice.name],
+            "a": f"{best.a:.6g}", "a_err": f"{best.a_err:.3g}", "c": f"{best.c:.6g}",
+            "c_err": f"{best.c_err:.3g}", "ac_corr": f"{best.ac_corr:.4f}", "unit": "nm",
+            "phi_apolar": None, "phi_err": None,
+            "notes": ("indexed: " if indexing.decided else "indexed, UNDECIDED: ")
+            + indexing.verdict.replace(",", ";")}
+
+
+def family_cells(indexing):
+    """Each family's own lattice as indexed: what ``assess --peaks`` would take per family.
+
+    Besides the cell, each entry carries ``log_peak_evidence``, the factor by which the peaks
+    enter a family's evidence when the family's own prior on (a, c) replaces the indexing's:
+    in the Laplace approximation the peak likelihood is
+    L(a, c) ~ L_max exp(-1/2 d^T Sigma^-1 d) = L_max 2 pi sqrt(det Sigma) N((a, c); cell, Sigma),
+    so ln p(peaks, phi | family) = ln L_max + ln(2 pi) + 1/2 ln det Sigma + ln Z_assess(family),
+    where Z_assess is the evidence ``assess`` computes with (a, c) measured as the cell with
+    covariance Sigma. Adding ``log_peak_evidence`` to each family's log evidence therefore
+    compares the families with the peak evidence included.
+
+    Returns
+    -------
+    dict
+        ``{"tetragonal": cell, "hexagonal": cell}`` for the lattices among the solutions,
+        cell = dict(a, a_err, c, c_err, ac_corr (nm), log_peak_evidence, delta_score (score
+        above the best solution of the sample; 0 for the best), decided). A lattice that
+        indexes too few peaks to fix a and c is absent.
+    """
+    best = indexing.best
+    out = {}
+    for sol in indexing.solutions:
+        if sol.lattice.name in ASSESS_LATTICES and sol.lattice.name not in out:
+            logdet = float(np.linalg.slogdet(sol.cov)[1])
+            out[sol.lattice.name] = {
+                "a": sol.a, "a_err": sol.a_err, "c": sol.c, "c_err": sol.c_err,
+                "ac_corr": sol.ac_corr,
+                "log_peak_evidence": float(-0.5 * sol.m2ll + np.log(2 * np.pi) + 0.5 * logdet),
+                "delta_score": float(sol.score - best.score),
+                "decided": bool(indexing.decided and sol is best)}
+    return out
+
+
+def summary_text(result, top=3):
+    """A few lines for the terminal: the verdict and the best solutions (lengths in nm)."""
+    ix = result.indexing
+    lines = [f"{ix.sample}: {len(ix.q)} peaks; {ix.verdict}"]
+    best_score = ix.best.score if ix.best else 0.0
+    for s in ix.solutions[:top]:
+        c = "" if s.c is None else f", {'b' if s.lattice.name == 'rect2d' else 'c'} = " \
+            f"{s.c:.6g} ± {s.c_err:.2g} nm (corr {s.ac_corr:+.2f})"
+        lines.append(f"  {s.lattice.name:13s} a = {s.a:.6g} ± {s.a_err:.2g} nm{c}; "
+                     f"χ² = {s.chi2:.1f}/{s.dof}; indexed {int(s.indexed.sum())}/{len(ix.q)} "
+                     f"of {s.n_lines} lines; M = {s.figure_of_merit:.3g}; "
+                     f"Δscore = {s.score - best_score:.1f}")
+    f = result.fitted
+    if f is not None and len(f):
+        flagged = [f"{f.q[i]:.4g} ({f.flags[i]})" for i in range(len(f)) if f.flags[i]]
+        lines.append(f"  fitted peaks: {len(f)}, FWHM {f.fwhm.min():.3g}-{f.fwhm.max():.3g} "
+                     f"1/nm" + (f"; flagged: {', '.join(flagged)}" if flagged else ""))
+    return "\n".join(lines)
