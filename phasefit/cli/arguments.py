@@ -5,7 +5,7 @@ import json
 import math
 
 __all__ = ["finite_float", "positive_int", "probability", "seed_value", "edge_length", "walkers",
-           "json_float", "print_json", "UNITS_NOTE"]
+           "steps", "jobs_value", "json_float", "print_json", "UNITS_NOTE"]
 
 UNITS_NOTE = "all quantities dimensionless; lengths in units of the lattice constant a"
 
@@ -67,4 +67,23 @@ def walkers(text):
     value = positive_int(text)
     if value < 8 or value % 2:
         raise argparse.ArgumentTypeError(f"expected an even number of walkers >= 8, got {text!r}")
+    return value
+
+
+def steps(text):
+    value = positive_int(text)
+    if value < 20:
+        raise argparse.ArgumentTypeError(f"expected at least 20 steps (a shorter chain has no "
+                                         f"measurable autocorrelation time), got {text!r}")
+    return value
+
+
+def jobs_value(text):
+    value = positive_int(text)
+    import os
+
+    cores = os.cpu_count() or 1
+    if value > 4 * cores:
+        raise argparse.ArgumentTypeError(f"expected at most {4 * cores} jobs on this machine "
+                                         f"({cores} cores), got {text!r}")
     return value

@@ -4,31 +4,53 @@ import json
 import sys
 from pathlib import Path
 
-import numpy as np
-
 from .._version import __version__
 from ..errors import PhasefitError
-from .arguments import positive_int, probability, seed_value, walkers
+from .arguments import jobs_value, probability, seed_value, steps, walkers
 
 
 def _cmd_assess(args):
     from tqdm import tqdm
 
-    from ..inference import AssessOptions, assess_sample, read_samples
+    from ..inference import (
+        AssessOptions,
+        RowError,
+        SampleFailure,
+        assess_many,
+        check_options,
+        check_sample,
+        read_samples,
+    )
     from ..report import (
+        ReportFolder,
         assessment_json,
-        check_output_folder,
+        file_stems,
         format_sample,
-        write_report,
+        write_sample_files,
+        write_summary,
     )
 
     options = AssessOptions(threshold=args.threshold, walkers=args.walkers,
                             max_steps=args.max_steps, seed=args.seed)
+    check_options(options)
+    # Every check that can fail comes before any sampling: the file, the folder, the rows.
     parsed = read_samples(args.file, default_unit=args.unit)
+    out = Path("reports") / Path(args.file).stem if args.out is None else args.out
+    folder = ReportFolder(out, args.force).check()
     samples, errors = parsed
     if parsed.ignored_columns:
         print(f"phasefit: note: ignoring column(s) {', '.join(map(repr, parsed.ignored_columns))}"
               f" of {args.file}", file=sys.stderr)
+    valid = []
+    for sample in samples:
+        try:
+            check_sample(sample)
+            valid.append(sample)
+        except PhasefitError as exc:
+            errors.append(RowError(sample.line, sample.sample, f"{args.file}, line "
+                                   f"{sample.line} (sample {sample.sample!r}), {exc}"))
+    samples = valid
+    errors.sort(key=lambda e: e.line)
     for err in errors:
         print(f"phasefit: error: {err}", file=sys.stderr)
     if errors and not args.keep_going:
@@ -37,33 +59,64 @@ def _cmd_assess(args):
         return 2
     if not samples:
         raise PhasefitError(f"{args.file}: no valid sample to assess")
-    out = Path(args.out) if args.out else Path("reports") / Path(args.file).stem
-    check_output_folder(out, args.force)          # fail before the sampling, not after
-
-    seeds = np.random.SeedSequence(args.seed).spawn(len(samples))
-    assessments = []
-    for sample, seed in tqdm(list(zip(samples, seeds)), desc="assessing", unit="sample",
-                             file=sys.stderr, disable=None):
-        assessments.append(assess_sample(sample, options, seed=int(seed.generate_state(1)[0])))
-    if args.json:
-        print(json.dumps(assessment_json(assessments, options, args.file, errors), indent=2))
-    else:
-        print(f"phasefit {__version__} assessment of {args.file} (lengths in nm; seed "
-              f"{args.seed})\n")
-        for a in assessments:
-            print(format_sample(a, args.threshold) + "\n")
+    stems = file_stems([s.sample for s in samples])
     if not args.no_plots:
         import matplotlib
 
         matplotlib.use("Agg")
-    written = write_report(assessments, out, options, args.file, plots=not args.no_plots,
-                           force=True, skipped=errors)
-    print(f"report: {out}/ ({len(written)} files: summary.md, summary.json, chains/"
-          f"{', plots/' if not args.no_plots else ''})", file=sys.stderr)
-    if errors:
-        print(f"phasefit: {len(errors)} bad row(s) skipped (--keep-going)", file=sys.stderr)
+
+    # Samples are written as they finish (chains to disk, then dropped from memory); the
+    # text is printed in file order; the folder is renamed into place only at the end.
+    done, failed, files = {}, [], {}
+    next_to_print = 0
+    if not args.json:
+        print(f"phasefit {__version__} assessment of {args.file} (lengths in nm; seed "
+              f"{args.seed})\n", flush=True)
+    run_info = {"command": "assess", "input": str(args.file), "seed": args.seed,
+                "jobs": args.jobs, "scheduler": args.scheduler}
+    with folder.staging(run_info):
+        results = assess_many(samples, options, jobs=args.jobs, scheduler=args.scheduler)
+        for index, result in tqdm(results, total=len(samples), desc="assessing",
+                                  unit="sample", file=sys.stderr, disable=None):
+            sample = samples[index]
+            if isinstance(result, SampleFailure):
+                message = (f"{args.file}, line {sample.line} (sample {sample.sample!r}), "
+                           f"{result.message}")
+                if not args.keep_going:
+                    raise PhasefitError(message + "; nothing was written (pass --keep-going "
+                                        "to report such rows and assess the others)")
+                print(f"phasefit: error: {message}", file=sys.stderr)
+                failed.append(RowError(sample.line, sample.sample, message))
+                done[index] = None
+            else:
+                files[sample.sample] = write_sample_files(folder, result, stems[sample.sample],
+                                                          plots=not args.no_plots)
+                done[index] = _light(result)
+            while next_to_print in done:
+                if done[next_to_print] is not None and not args.json:
+                    print(format_sample(done[next_to_print], args.threshold) + "\n",
+                          flush=True)
+                next_to_print += 1
+        assessments = [done[i] for i in range(len(samples)) if done[i] is not None]
+        skipped = sorted(errors + failed, key=lambda e: e.line)
+        write_summary(folder, assessments, options, args.file, skipped, files)
+        n_files = len(folder.files()) + 1
+    if args.json:
+        print(json.dumps(assessment_json(assessments, options, args.file, skipped), indent=2))
+    print(f"report: {folder.out}/ ({n_files} files: summary.md, summary.json, chains/"
+          f"{', plots/' if not args.no_plots else ''}, manifest)", file=sys.stderr)
+    if skipped:
+        print(f"phasefit: {len(skipped)} bad row(s) skipped (--keep-going)", file=sys.stderr)
         return 1
     return 0
+
+
+def _light(assessment):
+    """The assessment without its chains, draws and grids (already on disk): what the
+    summary needs, a few kB per sample, so memory does not grow with the batch."""
+    for r in assessment.results:
+        r.chain = r.draws = r.grid = None
+    return assessment
 
 
 def register(sub, parser_class, family_help):
@@ -72,7 +125,7 @@ def register(sub, parser_class, family_help):
     s.add_argument("file", help="CSV file, one sample per row (see data/examples/template.csv)")
     s.add_argument("--json", action="store_true", help="print the results as JSON on stdout")
     s.add_argument("--out", help="report folder (default reports/<input stem>/)")
-    s.add_argument("--force", action="store_true", help="overwrite an existing report folder")
+    s.add_argument("--force", action="store_true", help="replace an existing report folder (only one phasefit wrote)")
     s.add_argument("--seed", type=seed_value, default=0, help="random seed, >= 0 (default 0)")
     s.add_argument("--no-plots", action="store_true", help="skip the figures (batch work)")
     s.add_argument("--keep-going", action="store_true",
@@ -83,6 +136,10 @@ def register(sub, parser_class, family_help):
                    help="p-value below which a family is judged inconsistent (default 0.05)")
     s.add_argument("--walkers", type=walkers, default=64, help="emcee walkers, even, >= 8 "
                    "(default 64)")
-    s.add_argument("--max-steps", type=positive_int, default=20000, dest="max_steps",
+    s.add_argument("--max-steps", type=steps, default=20000, dest="max_steps",
                    help="cap on the kept steps per run (default 20000)")
+    s.add_argument("--jobs", type=jobs_value, default=1, help="samples assessed at once on "
+                   "this many local processes (default 1); results do not depend on it")
+    s.add_argument("--scheduler", metavar="ADDRESS", help="run the samples on an existing "
+                   "Dask distributed cluster (e.g. tcp://host:8786; needs phasefit[dask])")
     s.set_defaults(func=_cmd_assess)

@@ -2,7 +2,8 @@
 
 Each command module (:mod:`.geometry`, :mod:`.assess`, :mod:`.surface`) registers its
 subcommands; each subcommand parses its options, calls the library and prints the result.
-:class:`~phasefit.errors.PhasefitError` becomes a one-line message on stderr and exit status 2.
+:class:`~phasefit.errors.PhasefitError` becomes a one-line message on stderr and exit status 2;
+Ctrl-C becomes "phasefit: interrupted" and exit status 130.
 Only the modules a command needs are imported, so ``phasefit --help`` stays fast.
 """
 
@@ -33,7 +34,7 @@ def build_parser():
     p = _Parser(prog="phasefit", description="Minimal-surface models of lyotropic "
                 "intermediate phases: the S'-S'' (P4/mmm) and H'-T (P6/mmm) families.")
     p.add_argument("--version", action="version", version=f"phasefit {__version__}")
-    sub = p.add_subparsers(dest="command", required=True, parser_class=_Parser)
+    sub = p.add_subparsers(dest="command", metavar="COMMAND", parser_class=_Parser)
     family_help = "family: " + ", ".join(FAMILY_NAMES)
     for module in (geometry, assess, surface):
         module.register(sub, _Parser, family_help)
@@ -43,8 +44,18 @@ def build_parser():
 def main(argv=None) -> int:
     """Run the ``phasefit`` command with ``argv`` (default: ``sys.argv[1:]``)."""
     try:
-        args = build_parser().parse_args(argv)
+        parser = build_parser()
+        args = parser.parse_args(argv)
+        if args.command is None:
+            # No command: the usage and the list of commands, as `git` does (exit status 2).
+            parser.print_help(sys.stderr)
+            return 2
         return args.func(args)
+    except KeyboardInterrupt:
+        # Ctrl-C: one line and the shell's status for SIGINT; any report being written was
+        # discarded (the previous one, if any, is untouched).
+        print("phasefit: interrupted", file=sys.stderr)
+        return 130
     except (PhasefitError, _UsageError) as exc:
         print(f"phasefit: error: {exc}", file=sys.stderr)
         return 2

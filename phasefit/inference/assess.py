@@ -22,15 +22,80 @@ from dataclasses import dataclass, field
 import numpy as np
 from scipy.stats import truncnorm
 
+from ..errors import OutOfRangeError
 from ..families import get_family
 from .likelihood import MODES, FamilyModel, ModeProposal, Observation
 from .sampler import run_ensemble
 
 __all__ = ["AssessOptions", "FamilyResult", "SampleAssessment", "assess_sample",
-           "assess_family", "VERDICTS"]
+           "assess_family", "VERDICTS", "check_sample", "check_options", "LIMITS"]
 
 VERDICTS = ("consistent", "inconsistent", "not applicable")
 _MODE_MIN_MASS = 1e-3
+
+
+#: The numbers the model represents faithfully (lengths in nm). Outside them the arithmetic
+#: overflows or underflows, or the shipped tables (interpolated to ~1e-8 relative) are no
+#: longer far more accurate than the measurement, so a verdict would be silently wrong.
+LIMITS = {
+    "length_nm": (1e-3, 1e6),          # a, c, chain_length: 1 pm to 1 mm
+    "c_over_a": (1e-3, 1e3),           # the families span c/a ~0.0014-0.82
+    "relative_error_min": 1e-6,        # a_err / a, c_err / c, and phi_err
+    "chain_volume_nm3": (1e-9, 1e18),
+    "chain_carbons_max": 40,           # Tanford's formulas are for ordinary surfactant chains
+    "max_steps_min": 20,               # shorter chains give no autocorrelation time
+}
+
+
+def check_options(options):
+    """Raise OutOfRangeError for settings the sampler cannot work with."""
+    if options.max_steps < LIMITS["max_steps_min"]:
+        raise OutOfRangeError(f"max_steps must be >= {LIMITS['max_steps_min']} (a shorter "
+                              f"chain has no measurable autocorrelation time), got "
+                              f"{options.max_steps}")
+    if options.walkers < 8 or options.walkers % 2:
+        raise OutOfRangeError(f"walkers must be even and >= 8, got {options.walkers}")
+    if not 0 < options.threshold < 1:
+        raise OutOfRangeError(f"threshold must be in (0, 1), got {options.threshold}")
+
+
+def check_sample(sample):
+    """Raise OutOfRangeError (naming the column) for numbers outside :data:`LIMITS`.
+
+    Called at the entry of :func:`assess_sample`, and by the CLI for every row before any
+    sampling, so that no row fails late or reaches a traceback.
+    """
+    lo, hi = LIMITS["length_nm"]
+    rel = LIMITS["relative_error_min"]
+    for col, value, err in (("a", sample.a, sample.a_err), ("c", sample.c, sample.c_err)):
+        if not lo <= value <= hi:
+            raise OutOfRangeError(f"column {col!r}: {col} = {value:.3g} nm is outside the "
+                                  f"lengths phasefit represents ({lo:g} to {hi:g} nm; "
+                                  f"lyotropic cells are ~3-100 nm): check the value and its "
+                                  f"unit")
+        if not err >= rel * value:
+            raise OutOfRangeError(f"column '{col}_err': an error of {err:.3g} nm is below "
+                                  f"{rel:g} of {col} = {value:.6g} nm; no lattice constant is "
+                                  f"known that precisely, and the model's tables (~1e-8) "
+                                  f"would then decide the verdict")
+    if not sample.phi_err >= rel:
+        raise OutOfRangeError(f"column 'phi_err': an error of {sample.phi_err:.3g} is below "
+                              f"{rel:g}, finer than any measured volume fraction and than the "
+                              f"model's tables")
+    ratio = sample.c / sample.a
+    lo_r, hi_r = LIMITS["c_over_a"]
+    if not lo_r <= ratio <= hi_r:
+        raise OutOfRangeError(f"c/a = {ratio:.3g} is outside the range phasefit represents "
+                              f"({lo_r:g} to {hi_r:g}; both families have c/a < 0.83): check "
+                              f"a and c")
+    if sample.chain_length is not None:
+        if not lo <= sample.chain_length <= hi:
+            raise OutOfRangeError(f"chain length {sample.chain_length:.3g} nm is outside "
+                                  f"{lo:g} to {hi:g} nm")
+        vlo, vhi = LIMITS["chain_volume_nm3"]
+        if not vlo <= sample.chain_volume <= vhi:
+            raise OutOfRangeError(f"chain volume {sample.chain_volume:.3g} nm^3 is outside "
+                                  f"{vlo:g} to {vhi:g} nm^3")
 
 
 @dataclass(frozen=True)
@@ -349,11 +414,13 @@ def assess_sample(sample, options=AssessOptions(), seed=None):
         symmetry; otherwise one :class:`FamilyResult` per family and, for ``unknown``
         lattices, the evidence of both (Bayes factor).
     """
+    check_options(options)
     if not sample.applicable:
         return SampleAssessment(
             sample=sample, results=[], verdict="not applicable",
             reason=(f"neither family has this symmetry (lattice "
                     f"{sample.lattice!r}; S'-S'' is tetragonal P4/mmm, H'-T hexagonal P6/mmm)"))
+    check_sample(sample)
     seed = options.seed if seed is None else seed
     children = np.random.SeedSequence(seed).spawn(len(sample.families))
     results, log_z = [], {}

@@ -5,15 +5,19 @@ corner are imported only inside the plotting functions.
 
 from .figures import write_paper_figures
 from .plots import plot_corner, plot_omega0_modes, plot_plane, plot_trace
-from .summary import (
-    UNIT,
-    assessment_json,
+from .folder import (
+    MANIFEST,
+    ReportFolder,
     check_output_folder,
-    format_sample,
+    file_stems,
     write_report,
+    write_sample_files,
+    write_summary,
 )
+from .summary import UNIT, assessment_json, format_sample
 
 __all__ = [
     "write_paper_figures", "plot_corner", "plot_omega0_modes", "plot_plane", "plot_trace", "UNIT",
-    "assessment_json", "check_output_folder", "format_sample", "write_report",
+    "assessment_json", "check_output_folder", "format_sample", "write_report", "MANIFEST",
+    "ReportFolder", "file_stems", "write_sample_files", "write_summary",
 ]

@@ -1,28 +1,22 @@
-"""Reports of an assessment: terminal text, JSON, and the report folder.
+"""Reports of an assessment: terminal text, JSON, and the content of the report folder
+(written by :mod:`.folder`).
 
 The folder holds, in this order of writing: ``summary.json`` and ``summary.md`` (numbers
 first), ``chains/<sample>_<family>.csv`` (every kept walker position after burn-in: step,
 walker, ω0, ``second_labyrinth_apolar`` = 1 when k = 1, a in nm; load with
 ``pandas.read_csv``), then the figures (``plots/``, including a picture of the best-fitting member's surface). Nothing is
-overwritten without ``force``.
+overwritten without ``force``; see :mod:`.folder` for how the folder is written.
 """
 
-import datetime
 import hashlib
 import json
-import re
 from importlib import resources
-from pathlib import Path
-
-import numpy as np
 
 from .._version import __version__
-from ..errors import PhasefitError
 from ..families import FAMILIES, get_family
 from ..minimal import table_filename
 
-__all__ = ["format_sample", "assessment_json", "write_report", "check_output_folder",
-           "provenance"]
+__all__ = ["format_sample", "assessment_json", "provenance"]
 
 UNIT = "nm"
 #: Largest MCMC-grid difference accepted without a warning (issue #3: mode probabilities
@@ -110,7 +104,10 @@ def _sha256(text):
 
 
 def provenance(options, input_path=None):
-    """Version, tables (file and hash), options and date of a run."""
+    """Version, tables (file and hash) and options of a run.
+
+    No date: the same input and seed give byte-identical results; the date of a report is in
+    its manifest (:data:`phasefit.report.folder.MANIFEST`)."""
     tables = {}
     for key in FAMILIES:
         text = (resources.files("phasefit.minimal.data") / table_filename(key)).read_text(encoding="utf-8")
@@ -120,8 +117,7 @@ def provenance(options, input_path=None):
     return {"phasefit_version": __version__, "input": str(input_path) if input_path else None,
             "tables": tables, "seed": options.seed, "threshold": options.threshold,
             "walkers": options.walkers, "tau_multiple": options.tau_multiple,
-            "max_steps": options.max_steps,
-            "date": datetime.datetime.now(datetime.timezone.utc).isoformat(timespec="seconds")}
+            "max_steps": options.max_steps}
 
 
 def assessment_json(assessments, options, input_path=None, skipped=()):
@@ -166,76 +162,24 @@ def _markdown(assessments, data, threshold):
     return "\n".join(lines)
 
 
-def _safe(name):
-    return re.sub(r"[^A-Za-z0-9._-]+", "_", name)
-
-
-def check_output_folder(out, force):
-    """Refuse an existing non-empty folder (unless ``force``) or a file in the way.
-
-    Creates nothing, so that a run that fails later leaves no empty folder behind.
-    """
-    out = Path(out)
-    if out.exists() and not out.is_dir():
-        raise PhasefitError(f"{out} exists and is not a folder")
-    if out.exists() and any(out.iterdir()) and not force:
-        raise PhasefitError(f"report folder {out} already exists and is not empty; pass "
-                            f"--force to overwrite it or --out to choose another")
-    return out
-
-
-def write_report(assessments, out, options, input_path=None, plots=True, force=False,
-                 skipped=()):
-    """Write the report folder; returns the list of files written."""
-    out = check_output_folder(out, force)
-    try:
-        out.mkdir(parents=True, exist_ok=True)
-    except OSError as exc:
-        raise PhasefitError(f"cannot create report folder {out}: {exc.strerror}") from None
-    data = assessment_json(assessments, options, input_path, skipped)
-    written = []
-
-    def _write_text(path, text):
-        path.write_text(text, encoding="utf-8")
-        written.append(path)
-
-    _write_text(out / "summary.json", json.dumps(data, indent=2) + "\n")
-    _write_text(out / "summary.md", _markdown(assessments, data, options.threshold))
-    chains = out / "chains"
-    chains.mkdir(exist_ok=True)
-    for a in assessments:
-        for r in a.results:
-            path = chains / f"{_safe(a.sample.sample)}_{r.family}.csv"
-            steps, walkers, _ = r.chain.shape
-            step, walker = np.meshgrid(np.arange(steps), np.arange(walkers), indexing="ij")
-            x = r.chain[..., 0].ravel()
-            table = np.column_stack([step.ravel(), walker.ravel(), np.abs(x), x > 0,
-                                     r.chain[..., 1].ravel()])
-            np.savetxt(path, table, fmt=["%d", "%d", "%.12g", "%d", "%.12g"], delimiter=",",
-                       header="step,walker,omega0,second_labyrinth_apolar,a_nm", comments="")
-            written.append(path)
-    if plots:
-        written += _write_plots(assessments, out / "plots")
-    return written
-
-
-def _write_plots(assessments, folder):
+def _write_plots(assessments, path_for, stems):
+    """Write each sample's figures to ``path_for("<name>.png")`` (the report folder's
+    ``plots/``), file names from ``stems`` (sample name -> safe unique stem)."""
     import matplotlib.pyplot as plt
 
     from ..mesh import render_member
     from .plots import plot_corner, plot_omega0_modes, plot_plane, plot_trace
 
-    folder.mkdir(exist_ok=True)
     written = []
 
     def save(fig, name):
-        path = folder / name
+        path = path_for(name)
         fig.savefig(path, dpi=110, metadata={"Software": None}, bbox_inches="tight")
         plt.close(fig)
         written.append(path)
 
     for a in assessments:
-        sid = _safe(a.sample.sample)
+        sid = stems[a.sample.sample]
         save(plot_plane(a), f"{sid}_plane.png")
         for r in a.results:
             save(plot_omega0_modes(r, a.sample.sample), f"{sid}_{r.family}_omega0.png")

@@ -75,9 +75,17 @@ def test_bad_input_one_line_error(capsys, argv, fragment):
 
 
 def test_missing_subcommand_and_option(capsys):
-    for argv in ([], ["family", "ss"]):
-        code, _, err = run(capsys, *argv)
-        assert code == 2 and err.startswith("phasefit: error:")
+    code, _, err = run(capsys, "family", "ss")
+    assert code == 2 and err.startswith("phasefit: error:")
+
+
+def test_no_command_prints_usage(capsys):
+    # issue #10: `phasefit` alone printed nothing useful; now the usage and every command.
+    code, out, err = run(capsys)
+    assert code == 2 and out == ""
+    assert err.startswith("usage: phasefit")
+    for command in ("family", "assess", "surface", "tables"):
+        assert command in err
 
 
 def test_tables_build_out_and_no_overwrite(tmp_path, capsys):

@@ -1,0 +1,134 @@
+"""Assessing many samples: each in isolation, in this process, on local processes, or on a
+Dask distributed cluster, with the same numbers whichever way.
+
+Every sample's seed comes from the run seed and the sample's name alone
+(:func:`sample_seed`), so a sample's result does not depend on its row, on the other rows,
+on ``jobs`` or on the scheduler. Each sample is assessed in isolation (:func:`assess_one`):
+a :class:`~phasefit.errors.PhasefitError`, or any numerical failure, becomes a
+:class:`SampleFailure` for that sample only. :func:`assess_many` yields results as they
+finish, keeping only a few samples in flight, so memory does not grow with the batch.
+"""
+
+import hashlib
+import signal
+from dataclasses import dataclass
+
+import numpy as np
+
+from ..errors import PhasefitError
+from .assess import AssessOptions, assess_sample
+
+__all__ = ["sample_seed", "assess_one", "assess_many", "SampleFailure"]
+
+
+@dataclass(frozen=True)
+class SampleFailure:
+    """A sample that could not be assessed (the others go on)."""
+
+    sample: object
+    message: str
+
+
+def sample_seed(run_seed, name):
+    """Seed of one sample: from the run seed and the sample's name (UTF-8), nothing else."""
+    digest = hashlib.sha256(name.encode("utf-8", "surrogatepass")).digest()
+    entropy = [int(run_seed), int.from_bytes(digest[:16], "big")]
+    return int(np.random.SeedSequence(entropy).generate_state(1)[0])
+
+
+def assess_one(sample, options=AssessOptions()):
+    """Assess one sample in isolation: its assessment, or a :class:`SampleFailure`."""
+    try:
+        with np.errstate(all="ignore"):
+            return assess_sample(sample, options, seed=sample_seed(options.seed, sample.sample))
+    except PhasefitError as exc:
+        return SampleFailure(sample, str(exc))
+    except (ArithmeticError, ValueError, IndexError, np.linalg.LinAlgError) as exc:
+        # Validation at the entry should leave nothing to get here; if something does, the
+        # row is reported and the batch goes on.
+        return SampleFailure(sample, f"numerical failure while assessing this sample "
+                                     f"({type(exc).__name__}: {exc}); the input passed the "
+                                     f"checks, so please report it with this row")
+
+
+def _ignore_sigint():
+    # Ctrl-C reaches the whole process group: the parent alone handles it (and ends the
+    # workers), so a worker never prints a traceback.
+    signal.signal(signal.SIGINT, signal.SIG_IGN)
+
+
+def _indexed(args):
+    index, sample, options = args
+    return index, assess_one(sample, options)
+
+
+def assess_many(samples, options=AssessOptions(), jobs=1, scheduler=None):
+    """Assess ``samples``, yielding ``(index, assessment or SampleFailure)`` as each finishes.
+
+    Parameters
+    ----------
+    samples : sequence of Sample
+        Validated samples.
+    options : AssessOptions
+        Settings (``options.seed`` is the run seed).
+    jobs : int
+        Local worker processes (1: in this process).
+    scheduler : str, optional
+        Address of a running Dask distributed scheduler (``tcp://host:8786``) to run the
+        samples on instead (needs the ``phasefit[dask]`` extra).
+
+    The order of the results is that of completion; the numbers do not depend on it.
+    """
+    if scheduler is not None:
+        yield from _on_dask(samples, options, scheduler, window=max(2, 2 * jobs))
+    elif jobs <= 1:
+        for index, sample in enumerate(samples):
+            yield index, assess_one(sample, options)
+    else:
+        import multiprocessing
+
+        # "spawn": a fresh interpreter per worker, never a fork of this (threaded) process.
+        pool = multiprocessing.get_context("spawn").Pool(jobs, initializer=_ignore_sigint)
+        try:
+            tasks = ((i, s, options) for i, s in enumerate(samples))
+            yield from pool.imap_unordered(_indexed, tasks)
+            pool.close()
+            pool.join()
+        finally:
+            pool.terminate()
+
+
+def _on_dask(samples, options, address, window):
+    try:
+        from distributed import Client, as_completed
+    except ImportError:
+        raise PhasefitError("--scheduler needs Dask distributed: pip install "
+                            "'phasefit[dask]'") from None
+    try:
+        client = Client(address, timeout=10)
+    except (OSError, TimeoutError) as exc:
+        raise PhasefitError(f"cannot reach the Dask scheduler at {address}: {exc}") from None
+    try:
+        pending = iter(enumerate(samples))
+        futures = as_completed()
+        index_of = {}
+
+        def submit_next():
+            for index, sample in pending:
+                future = client.submit(assess_one, sample, options, pure=False)
+                index_of[future.key] = index
+                futures.add(future)
+                return True
+            return False
+
+        for _ in range(window):
+            if not submit_next():
+                break
+        for future in futures:
+            result = future.result()
+            index = index_of.pop(future.key)
+            future.release()
+            submit_next()
+            yield index, result
+    finally:
+        client.close()

@@ -1,0 +1,354 @@
+"""The report folder as phasefit's own: staged, locked, replaced only when it is phasefit's.
+
+A report is written into a temporary sibling folder (``.<name>.tmp-XXXX`` beside ``--out``)
+and renamed into place only when every file is written, so a reader never sees a partial
+report and an interrupted or failed run leaves the previous report exactly as it was. The
+last file written is :data:`MANIFEST`, the list of the files phasefit wrote (with sizes) and
+the run's metadata (date, command options); it marks the folder as phasefit's. ``force``
+replaces a folder only if it holds a manifest and nothing but the files listed in it, and
+never ``.`` (or any folder holding the working directory), the home folder, the root, or a
+symlink. An exclusive lock (:mod:`filelock`, the file ``.<name>.lock`` beside the folder)
+keeps two runs off one folder; the lock file is left in place on purpose: deleting a lock
+file while another process waits on it is what makes lock files unsafe.
+
+Every check that can fail runs in :meth:`ReportFolder.check`, before any sampling.
+"""
+
+import datetime
+import hashlib
+import json
+import os
+import re
+import shutil
+import tempfile
+from pathlib import Path
+
+import numpy as np
+
+from .._version import __version__
+from ..errors import PhasefitError
+
+__all__ = ["ReportFolder", "MANIFEST", "file_stems", "MAX_STEM", "write_sample_files",
+           "write_summary", "write_report", "check_output_folder"]
+
+#: Name of the manifest that marks a folder as a phasefit report.
+MANIFEST = "phasefit-manifest.json"
+#: Longest file-name stem made from a sample name (characters, all ASCII): leaves room for
+#: ``_<family>_<plot>.png`` well inside the usual 255-byte limit of a file name.
+MAX_STEM = 80
+_UNSAFE = re.compile(r"[^A-Za-z0-9._-]+")
+
+
+def file_stems(names):
+    """Unique, safe file-name stems for sample names (a mapping name -> stem).
+
+    A name made only of ASCII letters, digits, ``.``, ``_`` and ``-`` (not starting with a
+    dot) is used as it is; any other name is sanitised, shortened to :data:`MAX_STEM`
+    characters and given a suffix from its own SHA-256 (``s/1`` -> ``s_1-3c9f1d2a``), so the
+    suffix depends on the name alone and is the same in every run. If two stems still meet
+    (also compared case-insensitively, for case-insensitive file systems), both get the
+    suffix, lengthened until they differ.
+    """
+    def digest(name):
+        return hashlib.sha256(name.encode("utf-8", "surrogatepass")).hexdigest()
+
+    def stem(name, n_hex):
+        base = _UNSAFE.sub("_", name).lstrip(".") or "_"
+        if n_hex == 0:
+            return base
+        return f"{base[:MAX_STEM - n_hex - 1]}-{digest(name)[:n_hex]}"
+
+    names = list(names)
+    n_hex = {}
+    for name in names:
+        plain = _UNSAFE.sub("_", name) == name and not name.startswith(".") and \
+            len(name) <= MAX_STEM
+        n_hex[name] = 0 if plain else 8
+    while True:
+        stems = {name: stem(name, n_hex[name]) for name in names}
+        seen = {}
+        for name in names:
+            seen.setdefault(stems[name].casefold(), []).append(name)
+        clashes = [group for group in seen.values() if len(group) > 1]
+        if not clashes:
+            return stems
+        for group in clashes:
+            for name in group:
+                n_hex[name] = min(64, max(8, 2 * n_hex[name]))
+        if all(n_hex[name] == 64 for group in clashes for name in group):
+            raise PhasefitError(f"cannot make distinct file names for samples "
+                                f"{clashes[0]!r}")  # a SHA-256 collision: never in practice
+
+
+def _refused_place(out):
+    """Why ``out`` can never be a report folder, or None."""
+    resolved = out.resolve()
+    cwd = Path.cwd().resolve()
+    if resolved == cwd or resolved in cwd.parents:
+        return ("it is the current folder or holds it; a report goes into a folder of its "
+                "own (e.g. --out reports/run1)")
+    if resolved == Path.home().resolve():
+        return "it is your home folder; a report goes into a folder of its own"
+    if resolved == Path(resolved.anchor):
+        return "it is the root of the file system"
+    return None
+
+
+class ReportFolder:
+    """A report folder being written: check, then stage, then commit (or abort).
+
+    Parameters
+    ----------
+    out : str or Path
+        The report folder.
+    force : bool
+        Replace an existing report folder (only one that phasefit wrote).
+
+    Use :meth:`check` before any expensive work; then ``with folder.staging(): ...`` writes
+    into :attr:`stage` (paths from :meth:`path`) and renames it into place on success, or
+    removes it (leaving any previous report untouched) on any error or interrupt.
+    """
+
+    def __init__(self, out, force=False):
+        if str(out) == "":
+            raise PhasefitError("--out: expected a folder name, got an empty string")
+        self.out = Path(out)
+        self.force = force
+        self.stage = None
+        self._files = []
+        self._lock = None
+
+    # -- checks -------------------------------------------------------------------------
+    def check(self):
+        """Every check that can fail, before any work: raises PhasefitError saying why."""
+        out = self.out
+        if out.is_symlink():
+            raise PhasefitError(f"report folder {out} is a symbolic link (to "
+                                f"{os.readlink(out)}); phasefit writes only into a real "
+                                f"folder of its own: choose another --out")
+        why = _refused_place(out)
+        if why:
+            raise PhasefitError(f"refusing to use {out} as the report folder: {why}")
+        parent = self.parent
+        if parent.exists() and not parent.is_dir():
+            raise PhasefitError(f"cannot create report folder {out}: {parent} is not a folder")
+        existing = parent
+        while not existing.exists():
+            existing = existing.parent
+        if not existing.is_dir():
+            raise PhasefitError(f"cannot create report folder {out}: {existing} is not a "
+                                f"folder")
+        if not os.access(existing, os.W_OK | os.X_OK):
+            raise PhasefitError(f"cannot create report folder {out}: {existing} is not "
+                                f"writable")
+        if len(out.name.encode("utf-8", "surrogatepass")) > 200:
+            raise PhasefitError(f"report folder name {out.name[:40]!r}... is too long "
+                                f"(at most 200 bytes)")
+        if out.exists() or os.path.lexists(out):
+            if not out.is_dir():
+                raise PhasefitError(f"{out} exists and is not a folder")
+            if any(out.iterdir()):
+                if not self.force:
+                    raise PhasefitError(f"report folder {out} already exists and is not "
+                                        f"empty; pass --force to replace it or --out to "
+                                        f"choose another")
+                self._check_replaceable()
+        return self
+
+    def _check_replaceable(self):
+        out = self.out
+        manifest = out / MANIFEST
+        if manifest.is_symlink() or not manifest.is_file():
+            raise PhasefitError(f"refusing to replace {out}: it has no {MANIFEST}, so it is "
+                                f"not a report folder phasefit wrote (it may hold your own "
+                                f"files); choose another --out")
+        try:
+            listed = set(json.loads(manifest.read_text(encoding="utf-8"))["files"])
+        except (OSError, ValueError, KeyError, TypeError):
+            raise PhasefitError(f"refusing to replace {out}: its {MANIFEST} is unreadable, "
+                                f"so phasefit cannot tell its files from yours") from None
+        foreign = []
+        for root, dirs, files in os.walk(out):
+            for name in dirs + files:
+                full = Path(root) / name
+                rel = full.relative_to(out).as_posix()
+                if full.is_symlink():
+                    foreign.append(f"{rel} (a symbolic link)")
+                elif name in files and rel != MANIFEST and rel not in listed:
+                    foreign.append(rel)
+        if foreign:
+            more = f" and {len(foreign) - 3} more" if len(foreign) > 3 else ""
+            raise PhasefitError(f"refusing to replace {out}: it holds files phasefit did not "
+                                f"write ({', '.join(foreign[:3])}{more}); move them or "
+                                f"choose another --out")
+
+    @property
+    def parent(self):
+        return self.out.absolute().parent
+
+    @property
+    def lock_path(self):
+        return self.parent / f".{self.out.name}.lock"
+
+    # -- writing ------------------------------------------------------------------------
+    def path(self, relative):
+        """Path of a new file inside the staged folder (its folder created), recorded in the
+        manifest."""
+        full = self.stage / relative
+        full.parent.mkdir(parents=True, exist_ok=True)
+        self._files.append(Path(relative).as_posix())
+        return full
+
+    def write_text(self, relative, text):
+        full = self.path(relative)
+        full.write_text(text, encoding="utf-8")
+        return full
+
+    def files(self):
+        """Relative paths written so far (in order)."""
+        return list(self._files)
+
+    def staging(self, run_info=None):
+        """Context manager: lock, stage, and commit on success (abort on any exception)."""
+        return _Staging(self, run_info or {})
+
+    def _begin(self):
+        from filelock import FileLock, Timeout
+
+        self.parent.mkdir(parents=True, exist_ok=True)
+        lock = FileLock(str(self.lock_path), timeout=0)
+        try:
+            lock.acquire()
+        except Timeout:
+            raise PhasefitError(f"another phasefit run is writing the report folder "
+                                f"{self.out} (lock {self.lock_path}); wait for it to finish "
+                                f"or choose another --out") from None
+        self._lock = lock
+        try:
+            self.check()         # again, now under the lock: the folder may have changed
+            self.stage = Path(tempfile.mkdtemp(prefix=f".{self.out.name}.tmp-",
+                                               dir=self.parent))
+            umask = os.umask(0)
+            os.umask(umask)
+            os.chmod(self.stage, 0o777 & ~umask)     # mkdtemp's 0700 is not a report's mode
+        except BaseException:
+            self._release()
+            raise
+
+    def _commit(self, run_info):
+        files = {rel: (self.stage / rel).stat().st_size for rel in self._files}
+        meta = {"phasefit_version": __version__, "files": files,
+                "date": datetime.datetime.now(datetime.timezone.utc).isoformat(
+                    timespec="seconds"), **run_info}
+        (self.stage / MANIFEST).write_text(json.dumps(meta, indent=2) + "\n",
+                                           encoding="utf-8")
+        old = None
+        if os.path.lexists(self.out):
+            # Two renames (the old folder aside, the new one in): a reader sees either report
+            # whole, or for an instant none; the old one is deleted only after.
+            old = Path(tempfile.mkdtemp(prefix=f".{self.out.name}.old-", dir=self.parent))
+            os.rename(self.out, old / "report")
+        os.rename(self.stage, self.out)
+        self.stage = None
+        if old is not None:
+            shutil.rmtree(old, ignore_errors=True)
+
+    def _abort(self):
+        if self.stage is not None:
+            shutil.rmtree(self.stage, ignore_errors=True)
+            self.stage = None
+
+    def _release(self):
+        if self._lock is not None:
+            self._lock.release()
+            self._lock = None
+
+
+class _Staging:
+    def __init__(self, folder, run_info):
+        self.folder, self.run_info = folder, run_info
+
+    def __enter__(self):
+        self.folder._begin()
+        return self.folder
+
+    def __exit__(self, exc_type, exc, tb):
+        try:
+            if exc_type is None:
+                try:
+                    self.folder._commit(self.run_info)
+                except BaseException:
+                    self.folder._abort()
+                    raise
+            else:
+                self.folder._abort()
+        finally:
+            self.folder._release()
+        return False
+
+
+# -- the files of a report ------------------------------------------------------------------
+def _write_chain(path, chain):
+    steps, walkers, _ = chain.shape
+    step, walker = np.meshgrid(np.arange(steps), np.arange(walkers), indexing="ij")
+    x = chain[..., 0].ravel()
+    table = np.column_stack([step.ravel(), walker.ravel(), np.abs(x), x > 0,
+                             chain[..., 1].ravel()])
+    np.savetxt(path, table, fmt=["%d", "%d", "%.12g", "%d", "%.12g"], delimiter=",",
+               header="step,walker,omega0,second_labyrinth_apolar,a_nm", comments="")
+
+
+def write_sample_files(folder, assessment, stem, plots=True):
+    """Write one sample's chains (and figures) into the staged ``folder``, as soon as the
+    sample is done; returns the relative paths written."""
+    from .summary import _write_plots
+
+    written = []
+    for r in assessment.results:
+        rel = f"chains/{stem}_{r.family}.csv"
+        _write_chain(folder.path(rel), r.chain)
+        written.append(rel)
+    if plots:
+        paths = _write_plots([assessment], lambda name: folder.path(f"plots/{name}"),
+                             {assessment.sample.sample: stem})
+        written += [p.relative_to(folder.stage).as_posix() for p in paths]
+    return written
+
+
+def write_summary(folder, assessments, options, input_path=None, skipped=(), files=None):
+    """Write ``summary.json`` and ``summary.md`` into the staged ``folder``.
+
+    ``files`` maps each sample name to the relative paths of its files (``"files"`` in
+    summary.json)."""
+    from .summary import _markdown, assessment_json
+
+    data = assessment_json(assessments, options, input_path, skipped)
+    if files is not None:
+        data["files"] = {name: list(paths) for name, paths in files.items()}
+    folder.write_text("summary.json", json.dumps(data, indent=2) + "\n")
+    folder.write_text("summary.md", _markdown(assessments, data, options.threshold))
+    return ["summary.json", "summary.md"]
+
+
+def check_output_folder(out, force=False):
+    """Check that ``out`` can take a report (see :meth:`ReportFolder.check`); creates
+    nothing."""
+    return ReportFolder(out, force).check()
+
+
+def write_report(assessments, out, options, input_path=None, plots=True, force=False,
+                 skipped=()):
+    """Write a whole report folder at once (the library's one-call form).
+
+    Returns the paths written (the manifest last). The folder is staged and renamed into
+    place, see :class:`ReportFolder`."""
+    folder = ReportFolder(out, force).check()
+    stems = file_stems([a.sample.sample for a in assessments])
+    files = {}
+    with folder.staging():
+        for a in assessments:
+            files[a.sample.sample] = write_sample_files(folder, a, stems[a.sample.sample],
+                                                        plots)
+        write_summary(folder, assessments, options, input_path, skipped, files)
+        written = folder.files()
+    return [folder.out / rel for rel in written] + [folder.out / MANIFEST]
