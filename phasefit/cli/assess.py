@@ -69,12 +69,12 @@ def _cmd_assess(args):
     # text is printed in file order; the folder is renamed into place only at the end.
     done, failed, files = {}, [], {}
     next_to_print = 0
-    if not args.json:
-        print(f"phasefit {__version__} assessment of {args.file} (lengths in nm; seed "
-              f"{args.seed})\n", flush=True)
     run_info = {"command": "assess", "input": str(args.file), "seed": args.seed,
                 "jobs": args.jobs, "scheduler": args.scheduler}
     with folder.staging(run_info):
+        if not args.json:
+            print(f"phasefit {__version__} assessment of {args.file} (lengths in nm; seed "
+                  f"{args.seed})\n", flush=True)
         results = assess_many(samples, options, jobs=args.jobs, scheduler=args.scheduler)
         for index, result in tqdm(results, total=len(samples), desc="assessing",
                                   unit="sample", file=sys.stderr, disable=None):

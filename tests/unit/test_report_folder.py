@@ -1,0 +1,227 @@
+"""The report folder is phasefit's own (issue #9, findings 1-5 and 10), through the CLI.
+
+Each test is one of the issue's reproductions; the assertion is the safe outcome: the user's
+files untouched, the previous report intact, one clear message.
+"""
+
+import json
+import os
+import signal
+import subprocess
+import sys
+import time
+
+import pytest
+
+from phasefit.cli.main import main
+from phasefit.report import MANIFEST, file_stems
+
+HEADER = "sample,lattice,a,a_err,c,c_err,phi_apolar,phi_err"
+FAST = ["--no-plots", "--max-steps", "20", "--walkers", "8"]
+
+
+def row(name, c="7.5"):
+    return f"{name},tetragonal,10.0,0.05,{c},0.05,0.45,0.02"
+
+
+def csv(tmp_path, names, file="in.csv"):
+    path = tmp_path / file
+    path.write_text(HEADER + "\n" + "\n".join(row(n) for n in names) + "\n", encoding="utf-8")
+    return path
+
+
+def run(capsys, *argv):
+    code = main(["assess", *map(str, argv)])
+    captured = capsys.readouterr()
+    return code, captured.out, captured.err
+
+
+def snapshot(folder):
+    return {p.relative_to(folder).as_posix(): p.read_bytes()
+            for p in sorted(folder.rglob("*")) if p.is_file()}
+
+
+def leftovers(parent):
+    return sorted(p.name for p in parent.iterdir() if ".tmp-" in p.name or ".old-" in p.name)
+
+
+def test_force_refuses_a_folder_of_user_files(capsys, tmp_path):
+    # Finding 1: `mkdir u; echo mine > u/summary.md; assess --out u --force` replaced it.
+    user = tmp_path / "u"
+    user.mkdir()
+    (user / "summary.md").write_text("mine")
+    code, out, err = run(capsys, csv(tmp_path, ["S1"]), "--out", user, "--force", *FAST)
+    assert code == 2 and out == ""
+    assert "no phasefit-manifest.json" in err and "not a report folder phasefit wrote" in err
+    assert (user / "summary.md").read_text() == "mine"
+    assert sorted(p.name for p in user.iterdir()) == ["summary.md"]
+
+
+def test_force_refuses_the_current_and_the_home_folder(capsys, tmp_path, monkeypatch):
+    # Finding 1: `--out . --force` replaced ./summary.md and ./summary.json.
+    monkeypatch.chdir(tmp_path)
+    (tmp_path / "summary.md").write_text("mine")
+    path = csv(tmp_path, ["S1"])
+    code, _, err = run(capsys, path, "--out", ".", "--force", *FAST)
+    assert code == 2 and "current folder" in err
+    home = tmp_path / "home"
+    home.mkdir()
+    monkeypatch.setenv("HOME", str(home))
+    code, _, err = run(capsys, path, "--out", home, "--force", *FAST)
+    assert code == 2 and "home folder" in err
+    assert (tmp_path / "summary.md").read_text() == "mine"
+    assert not (tmp_path / "summary.json").exists() and list(home.iterdir()) == []
+
+
+def test_symlinks_in_a_report_folder_are_refused_not_followed(capsys, tmp_path):
+    # Finding 2: rep/summary.md -> ../outside/precious.txt and rep/chains -> ../outside;
+    # even a manifest that lists those names does not make them replaceable.
+    outside = tmp_path / "outside"
+    outside.mkdir()
+    (outside / "precious.txt").write_text("precious")
+    rep = tmp_path / "rep"
+    rep.mkdir()
+    (rep / "summary.md").symlink_to("../outside/precious.txt")
+    (rep / "chains").symlink_to("../outside")
+    (rep / MANIFEST).write_text(json.dumps({"files": {"summary.md": 8, "chains/S1_ss.csv": 1}}))
+    code, _, err = run(capsys, csv(tmp_path, ["S1"]), "--out", rep, "--force", *FAST)
+    assert code == 2 and "symbolic link" in err
+    assert (outside / "precious.txt").read_text() == "precious"
+    assert sorted(p.name for p in outside.iterdir()) == ["precious.txt"]
+
+
+def test_symlinked_or_dangling_out_is_refused_before_sampling(capsys, tmp_path):
+    # Finding 10: a dangling-symlink --out failed only after the whole MCMC.
+    link = tmp_path / "dangling"
+    link.symlink_to(tmp_path / "nowhere")
+    code, out, err = run(capsys, csv(tmp_path, ["S1"]), "--out", link, *FAST)
+    assert code == 2 and out == ""          # out empty: no sample was assessed
+    assert "symbolic link" in err and not (tmp_path / "nowhere").exists()
+
+
+def test_empty_out_is_an_error(capsys, tmp_path):
+    code, out, err = run(capsys, csv(tmp_path, ["S1"]), "--out", "", *FAST)
+    assert code == 2 and out == "" and "--out" in err and "empty" in err
+
+
+def test_rerun_replaces_the_whole_report_and_is_byte_identical(capsys, tmp_path):
+    # Finding 4 (a smaller rerun left the old chains) and finding 11 (the date in
+    # summary.json): the same seed gives byte-identical results; a smaller rerun leaves only
+    # its own files.
+    rep = tmp_path / "rep"
+    big = csv(tmp_path, ["S1", "S2"], "big.csv")
+    assert run(capsys, big, "--out", rep, *FAST)[0] == 0
+    first = snapshot(rep)
+    assert run(capsys, big, "--out", rep, "--force", *FAST)[0] == 0
+    second = snapshot(rep)
+    assert set(first) == set(second)
+    for name in first:
+        if name != MANIFEST:                 # the manifest holds the run's date
+            assert first[name] == second[name], name
+    small = csv(tmp_path, ["S1"], "big.csv")
+    assert run(capsys, small, "--out", rep, "--force", *FAST)[0] == 0
+    assert sorted(p.name for p in (rep / "chains").iterdir()) == ["S1_ss.csv"]
+    assert (rep / "chains" / "S1_ss.csv").read_bytes() == first["chains/S1_ss.csv"]
+    manifest = json.loads((rep / MANIFEST).read_text())
+    assert set(manifest["files"]) == {"summary.json", "summary.md", "chains/S1_ss.csv"}
+    assert leftovers(tmp_path) == []
+
+
+def test_a_tampered_report_is_refused_and_left_intact(capsys, tmp_path):
+    # Finding 4: a `chains` regular file made the rewrite fail half-way. Now the run is
+    # refused before sampling (a file phasefit did not write), and the report is untouched.
+    rep = tmp_path / "rep"
+    assert run(capsys, csv(tmp_path, ["S1"]), "--out", rep, *FAST)[0] == 0
+    for chain in (rep / "chains").iterdir():
+        chain.unlink()
+    (rep / "chains").rmdir()
+    (rep / "chains").write_text("not a folder")
+    before = snapshot(rep)
+    code, out, err = run(capsys, csv(tmp_path, ["S1", "S2"]), "--out", rep, "--force", *FAST)
+    assert code == 2 and out == "" and "files phasefit did not write (chains)" in err
+    assert snapshot(rep) == before and leftovers(tmp_path) == []
+
+
+def _wait_for(predicate, timeout=60.0):
+    end = time.monotonic() + timeout
+    while time.monotonic() < end:
+        if predicate():
+            return True
+        time.sleep(0.05)
+    return False
+
+
+def _staged_chains(parent):
+    return [p for d in parent.glob(".rep.tmp-*") for p in d.glob("chains/*.csv")]
+
+
+def test_ctrl_c_one_line_exit_130_previous_report_intact(tmp_path):
+    # Findings 4 and 6: Ctrl-C left a new summary beside old chains and printed a traceback.
+    rep = tmp_path / "rep"
+    names = [f"S{i}" for i in range(40)]
+    path = csv(tmp_path, names)
+    cmd = [sys.executable, "-m", "phasefit", "assess", str(path), "--out", str(rep), *FAST]
+    assert subprocess.run(cmd, capture_output=True, cwd=tmp_path).returncode == 0
+    before = snapshot(rep)
+    proc = subprocess.Popen(cmd + ["--force", "--seed", "7"], stdout=subprocess.DEVNULL,
+                            stderr=subprocess.PIPE, text=True, cwd=tmp_path)
+    try:
+        assert _wait_for(lambda: _staged_chains(tmp_path)), "the second run never wrote"
+    finally:
+        proc.send_signal(signal.SIGINT)
+        _, err = proc.communicate(timeout=60)
+    assert proc.returncode == 130
+    assert err.strip().splitlines()[-1] == "phasefit: interrupted" and "Traceback" not in err
+    assert snapshot(rep) == before and leftovers(tmp_path) == []
+
+
+def test_second_run_on_the_same_folder_is_refused(capsys, tmp_path):
+    # Finding 3: two runs on one --out both exited 0 with interleaved chain files.
+    rep = tmp_path / "rep"
+    path = csv(tmp_path, [f"S{i}" for i in range(30)])
+    first = subprocess.Popen([sys.executable, "-m", "phasefit", "assess", str(path), "--out",
+                              str(rep), *FAST], stdout=subprocess.DEVNULL,
+                             stderr=subprocess.PIPE, text=True, cwd=tmp_path)
+    try:
+        assert _wait_for(lambda: _staged_chains(tmp_path)), "the first run never wrote"
+        code, out, err = run(capsys, path, "--out", rep, "--force", *FAST)
+        assert code == 2 and out == ""
+        assert "another phasefit run is writing" in err
+    finally:
+        _, first_err = first.communicate(timeout=120)
+    assert first.returncode == 0, first_err
+    chains = sorted((rep / "chains").iterdir())
+    assert len(chains) == 30
+    for chain in chains:                    # whole files, one header each
+        lines = chain.read_text().splitlines()
+        assert lines[0] == "step,walker,omega0,second_labyrinth_apolar,a_nm"
+        assert all(len(line.split(",")) == 5 for line in lines)
+        assert sum(line.startswith("step") for line in lines) == 1
+
+
+def test_colliding_and_long_names_get_distinct_files_listed_in_the_summary(capsys, tmp_path):
+    # Finding 5 (`s/1` and `s_1`, `Å1` and `Ø1` lost a chain) and finding 10 (a
+    # 250-character name failed after the MCMC).
+    long = "L" * 250
+    names = ["s/1", "s_1", "Å1", "Ø1", long]
+    rep = tmp_path / "rep"
+    code, _, err = run(capsys, csv(tmp_path, names), "--out", rep, *FAST)
+    assert code == 0, err
+    chains = sorted(p.name for p in (rep / "chains").iterdir())
+    assert len(chains) == 5 and "s_1_ss.csv" in chains
+    files = json.loads((rep / "summary.json").read_text())["files"]
+    assert set(files) == set(names)
+    listed = [f for name in names for f in files[name]]
+    assert len(set(listed)) == 5 and all((rep / f).is_file() for f in listed)
+
+
+def test_file_stems_are_stable_and_distinct():
+    stems = file_stems(["s/1", "s_1", "a", ".hidden", "x" * 300])
+    assert stems["s_1"] == "s_1" and stems["a"] == "a"
+    assert len(set(stems.values())) == 5
+    assert all(len(s) <= 80 and not s.startswith(".") for s in stems.values())
+    # s_1 and S_1 meet on a case-insensitive file system: both get their own suffix.
+    case = file_stems(["s_1", "S_1"])
+    assert case["s_1"].casefold() != case["S_1"].casefold()
+    # The suffix depends on the name alone: the same in another batch.
+    assert file_stems(["s/1"])["s/1"] == stems["s/1"]
