@@ -4,9 +4,11 @@ import argparse
 import json
 import math
 
-__all__ = ["finite_float", "positive_int", "probability", "seed_value", "edge_length", "walkers",
+__all__ = ["OMEGA0_HELP", "finite_float", "positive_int", "probability", "seed_value", "edge_length", "walkers",
            "steps", "jobs_value", "json_float", "print_json", "UNITS_NOTE"]
 
+#: The --omega0 help: the range actually served (the families' accurate range), not (0, 1).
+OMEGA0_HELP = "family parameter omega0, in [0.0001, 0.9999] (the accurate range)"
 UNITS_NOTE = "all quantities dimensionless; lengths in units of the lattice constant a"
 
 

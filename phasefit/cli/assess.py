@@ -94,12 +94,13 @@ def _cmd_assess(args):
                 done[index] = _light(result)
             while next_to_print in done:
                 if done[next_to_print] is not None and not args.json:
-                    print(format_sample(done[next_to_print], args.threshold) + "\n",
-                          flush=True)
+                    print(format_sample(done[next_to_print], args.threshold,
+                                        plots=not args.no_plots) + "\n", flush=True)
                 next_to_print += 1
         assessments = [done[i] for i in range(len(samples)) if done[i] is not None]
         skipped = sorted(errors + failed, key=lambda e: e.line)
-        write_summary(folder, assessments, options, args.file, skipped, files)
+        write_summary(folder, assessments, options, args.file, skipped, files,
+                      plots=not args.no_plots)
         n_files = len(folder.files()) + 1
     if args.json:
         print(json.dumps(assessment_json(assessments, options, args.file, skipped), indent=2))

@@ -7,6 +7,7 @@ from ..errors import PhasefitError
 from ..families import FAMILIES, get_family
 from ..minimal import QUANTITIES, compute_member
 from .arguments import (
+    OMEGA0_HELP,
     UNITS_NOTE,
     finite_float,
     json_float,
@@ -86,6 +87,15 @@ def _rebuild(args, data_package, filename, nodes, label, build, write):
     write each file atomically (never a half-written table)."""
     from tqdm import tqdm
 
+    if args.out is None and not args.into_package:
+        # Rewriting the installed package's data changes every later result: never by
+        # default, only when asked for by name.
+        raise PhasefitError(f"pass --out FOLDER to write new tables there, or --into-package "
+                            f"to replace the installed ones in {_package_data_dir(data_package)}")
+    if args.out is not None and args.into_package:
+        raise PhasefitError("--out and --into-package exclude each other")
+    if args.out == "":
+        raise PhasefitError("--out: expected a folder name, got an empty string")
     out = Path(args.out) if args.out else _package_data_dir(data_package)
     out.mkdir(parents=True, exist_ok=True)
     targets = [(key, out / filename(key)) for key in FAMILIES]
@@ -163,7 +173,7 @@ def register(sub, parser_class, family_help):
     """Add this module's commands to the subparsers ``sub``."""
     s = sub.add_parser("family", help="exact geometry of one family member")
     s.add_argument("family", help=family_help)
-    s.add_argument("--omega0", type=finite_float, required=True, help="family parameter in (0, 1)")
+    s.add_argument("--omega0", type=finite_float, required=True, help=OMEGA0_HELP)
     s.add_argument("--json", action="store_true", help="print one JSON object")
     s.set_defaults(func=_cmd_family)
 
@@ -187,12 +197,16 @@ def register(sub, parser_class, family_help):
     s = sub.add_parser("tables", help="rebuild or check the shipped tables")
     tsub = s.add_subparsers(dest="tables_command", required=True, parser_class=parser_class)
     b = tsub.add_parser("build", help="recompute both tables from scratch")
-    b.add_argument("--out", help="write into this folder instead of the package")
+    b.add_argument("--out", help="write the new tables into this folder")
+    b.add_argument("--into-package", action="store_true", dest="into_package",
+                   help="replace the tables installed with phasefit (instead of --out)")
     b.add_argument("--force", action="store_true", help="overwrite existing table files")
     b.add_argument("--quiet", action="store_true", help="no progress bar")
     b.set_defaults(func=_cmd_tables_build)
     d = tsub.add_parser("distances", help="recompute the labyrinth distance tables (minutes)")
-    d.add_argument("--out", help="write into this folder instead of the package")
+    d.add_argument("--out", help="write the new tables into this folder")
+    d.add_argument("--into-package", action="store_true", dest="into_package",
+                   help="replace the tables installed with phasefit (instead of --out)")
     d.add_argument("--force", action="store_true", help="overwrite existing table files")
     d.add_argument("--quiet", action="store_true", help="no progress bar")
     d.set_defaults(func=_cmd_tables_distances)

@@ -6,7 +6,7 @@ import numpy as np
 
 from ..errors import PhasefitError
 from ..families import get_family
-from .arguments import edge_length, finite_float, positive_int
+from .arguments import OMEGA0_HELP, edge_length, finite_float, positive_int
 
 
 def _cmd_surface(args):
@@ -78,7 +78,7 @@ def register(sub, parser_class, family_help):
     """Add this module's commands to the subparsers ``sub``."""
     s = sub.add_parser("surface", help="exact triangle mesh of a member (STL, OBJ or PLY)")
     s.add_argument("family", help=family_help)
-    s.add_argument("--omega0", type=finite_float, required=True, help="family parameter in (0, 1)")
+    s.add_argument("--omega0", type=finite_float, required=True, help=OMEGA0_HELP)
     s.add_argument("--a", type=finite_float, help="cell length a (default: lengths in units of a)")
     s.add_argument("--unit", default="nm", help="unit of --a: nm (default) or A")
     s.add_argument("--cells", type=positive_int, nargs=3, default=[1, 1, 1],
@@ -92,7 +92,7 @@ def register(sub, parser_class, family_help):
 
     s = sub.add_parser("render", help="picture of the piece in its prism and of a block of cells")
     s.add_argument("family", help=family_help)
-    s.add_argument("--omega0", type=finite_float, required=True, help="family parameter in (0, 1)")
+    s.add_argument("--omega0", type=finite_float, required=True, help=OMEGA0_HELP)
     s.add_argument("--out", required=True, help="output PNG file")
     s.add_argument("--force", action="store_true", help="overwrite an existing file")
     s.set_defaults(func=_cmd_render)

@@ -29,7 +29,10 @@ lengths converted to nm.
 
 import csv
 import difflib
+import io
 import math
+import re
+import unicodedata
 from dataclasses import dataclass
 from pathlib import Path
 
@@ -175,25 +178,42 @@ def read_samples(path, default_unit="nm"):
         raise DataFormatError(f"{path}: is a folder, not a CSV file") from None
     except OSError as exc:
         raise DataFormatError(f"{path}: cannot read ({exc.strerror})") from None
+    if raw.startswith((b"\xff\xfe", b"\xfe\xff")) or (b"\0" in raw and _looks_utf16(raw)):
+        raise DataFormatError(f"{path}: the file is UTF-16 text; save it as UTF-8 CSV "
+                              f"(e.g. 'CSV UTF-8' in a spreadsheet's Save As)")
     if b"\0" in raw:
         raise DataFormatError(f"{path}: not a text CSV file (contains binary data)")
     try:
         text = raw.decode("utf-8-sig")
-    except UnicodeDecodeError:
-        raise DataFormatError(f"{path}: not a UTF-8 text CSV file") from None
-    rows = [r for r in csv.reader(text.splitlines()) if any(cell.strip() for cell in r)]
+    except UnicodeDecodeError as exc:
+        line = raw[:exc.start].count(b"\n") + 1
+        raise DataFormatError(f"{path}, line {line}: not UTF-8 text (byte "
+                              f"0x{raw[exc.start]:02x}); save the file as UTF-8 CSV") from None
+    rows = _rows(text, path)
+    if rows and len(rows[0][1]) == 1 and rows[0][1][0].strip().lower().startswith("sep="):
+        # A spreadsheet's delimiter hint ("sep=," on the first line): not data.
+        sep = rows[0][1][0].strip()[4:]
+        if sep not in ("", ","):
+            raise DataFormatError(f"{path}, line 1: the file declares {sep!r} as its "
+                                  f"separator; phasefit reads comma-separated files")
+        rows = rows[1:]
     if not rows:
         raise DataFormatError(f"{path}: the file is empty; expected a header line with the "
                               f"columns {', '.join(_REQUIRED)} and phi_apolar or phi_polar")
-    header = [h.strip().lower() for h in rows[0]]
-    _check_header(path, header)
+    header_line, header_cells = rows[0]
+    header = [h.strip().lower() for h in header_cells]
+    # Spreadsheets often add empty header cells at the end: unnamed, empty columns.
+    while header and header[-1] == "":
+        header.pop()
+    _check_header(path, header, header_line)
     ignored = [h for h in header if h not in COLUMNS]
     if len(rows) == 1:
         raise DataFormatError(f"{path}: no samples below the header line")
 
     samples, errors, seen = [], [], {}
-    lines = _data_line_numbers(text)
-    for line, cells in zip(lines, rows[1:]):
+    for line, cells in rows[1:]:
+        if len(cells) > len(header) and not any(c.strip() for c in cells[len(header):]):
+            cells = cells[:len(header)]          # the empty cells under unnamed columns
         if len(cells) != len(header):
             errors.append(RowError(line, None, f"{path}, line {line}: expected {len(header)} "
                                    f"comma-separated values, found {len(cells)}"))
@@ -204,6 +224,11 @@ def read_samples(path, default_unit="nm"):
         try:
             if not sid:
                 raise ValueError("column 'sample': expected a non-empty id")
+            bad = [ch for ch in sid if unicodedata.category(ch) in _BAD_NAME_CATEGORIES]
+            if bad:
+                raise ValueError(f"column 'sample': the id contains the control or "
+                                 f"line-separator character U+{ord(bad[0]):04X}; use "
+                                 f"printable characters only")
             if sid in seen:
                 raise ValueError(f"column 'sample': duplicate id {sid!r} (first on line "
                                  f"{seen[sid]})")
@@ -212,6 +237,37 @@ def read_samples(path, default_unit="nm"):
         except ValueError as exc:
             errors.append(RowError(line, sid or None, f"{where}, {exc}"))
     return SampleFile(samples, errors, ignored)
+
+
+#: Unicode categories refused in a sample id: controls (newline, form feed, NEL, ...),
+#: line and paragraph separators (U+2028, U+2029), unassigned and surrogate code points.
+_BAD_NAME_CATEGORIES = ("Cc", "Cf", "Zl", "Zp", "Cs", "Co", "Cn")
+
+
+def _looks_utf16(raw):
+    # Every other byte zero over the start of the file: UTF-16 without a byte-order mark.
+    head = raw[:200]
+    return len(head) >= 4 and (head[1::2].count(0) > 0.9 * len(head[1::2])
+                               or head[0::2].count(0) > 0.9 * len(head[0::2]))
+
+
+def _rows(text, path):
+    """``(line, cells)`` for every non-blank CSV record of ``text``.
+
+    Records end only at ``\\n``, ``\\r`` or ``\\r\\n`` (not at U+2028, NEL or form feed,
+    which ``str.splitlines`` would split at), a quoted cell may span lines, and ``line`` is
+    the physical line where the record starts (the header is line 1).
+    """
+    reader = csv.reader(io.StringIO(text, newline=""))
+    out, last = [], 0
+    try:
+        for cells in reader:
+            start, last = last + 1, reader.line_num
+            if any(cell.strip() for cell in cells):
+                out.append((start, cells))
+    except csv.Error as exc:
+        raise DataFormatError(f"{path}, line {reader.line_num}: not valid CSV ({exc})") from None
+    return out
 
 
 class SampleFile(tuple):
@@ -223,35 +279,39 @@ class SampleFile(tuple):
         return self
 
 
-def _data_line_numbers(text):
-    # Physical line numbers of the non-blank rows after the header (csv rows may not span
-    # lines here: phasefit's columns never contain quoted newlines).
-    numbers = [i + 1 for i, line in enumerate(text.splitlines()) if line.strip(" ,\t")]
-    return numbers[1:]
-
-
-def _check_header(path, header):
+def _check_header(path, header, line=1):
     if len(header) == 1 and any(sep in header[0] for sep in ";\t"):
         sep = "semicolons" if ";" in header[0] else "tabs"
-        raise DataFormatError(f"{path}, line 1: the columns seem to be separated by {sep}; "
+        raise DataFormatError(f"{path}, line {line}: the columns seem to be separated by {sep}; "
                               f"phasefit reads comma-separated files")
     unknown = [h for h in header if h not in COLUMNS]
     misspelt = [(h, difflib.get_close_matches(h, COLUMNS, n=1, cutoff=0.75)) for h in unknown]
     misspelt = [(h, close[0]) for h, close in misspelt if close]
     if misspelt:
         parts = [f"{h!r} (did you mean {close!r}?)" for h, close in misspelt]
-        raise DataFormatError(f"{path}, line 1: unknown column {', '.join(parts)}; valid "
+        raise DataFormatError(f"{path}, line {line}: unknown column {', '.join(parts)}; valid "
                               f"columns: {', '.join(COLUMNS)}")
+    if "" in header:
+        raise DataFormatError(f"{path}, line {line}: column {header.index('') + 1} has no "
+                              f"name; name it (e.g. 'notes') or delete it")
     dup = sorted({h for h in header if header.count(h) > 1})
     if dup:
-        raise DataFormatError(f"{path}, line 1: column {', '.join(map(repr, dup))} appears twice")
+        raise DataFormatError(f"{path}, line {line}: column {', '.join(map(repr, dup))} appears twice")
     missing = [c for c in _REQUIRED if c not in header]
     if missing:
-        raise DataFormatError(f"{path}, line 1: missing column {', '.join(map(repr, missing))}")
+        raise DataFormatError(f"{path}, line {line}: missing column {', '.join(map(repr, missing))}")
     has = [c for c in ("phi_apolar", "phi_polar") if c in header]
     if len(has) != 1:
-        raise DataFormatError(f"{path}, line 1: give exactly one of the columns 'phi_apolar' "
+        raise DataFormatError(f"{path}, line {line}: give exactly one of the columns 'phi_apolar' "
                               f"and 'phi_polar' (found {len(has)})")
+
+
+#: A plain decimal number: ASCII digits only (float() would also take "1_2.0149" and
+#: full-width digits, which are typos or pasted text, not numbers).
+_NUMBER = re.compile(r"[+-]?(?:[0-9]+\.?[0-9]*|\.[0-9]+)(?:[eE][+-]?[0-9]+)?", re.ASCII)
+
+#: Largest chain_carbons accepted (Tanford's formulas are for ordinary surfactant chains).
+MAX_CHAIN_CARBONS = 40
 
 
 def _number(record, column, *, positive=False, open_unit=False, open_corr=False,
@@ -261,12 +321,15 @@ def _number(record, column, *, positive=False, open_unit=False, open_corr=False,
         if optional:
             return None
         raise ValueError(f"column {column!r}: missing value")
-    try:
-        value = float(text)
-    except ValueError:
-        raise ValueError(f"column {column!r}: expected a number, got {text!r}") from None
+    if not _NUMBER.fullmatch(text):
+        if text.lower().lstrip("+-") in ("nan", "inf", "infinity"):
+            raise ValueError(f"column {column!r}: expected a finite number, got {text!r}")
+        raise ValueError(f"column {column!r}: expected a number (digits 0-9, a point, an "
+                         f"optional exponent), got {text!r}")
+    value = float(text)
     if not math.isfinite(value):
-        raise ValueError(f"column {column!r}: expected a finite number, got {text!r}")
+        raise ValueError(f"column {column!r}: expected a finite number, got {text!r} "
+                         f"(too large for a floating-point number)")
     if positive and value <= 0:
         raise ValueError(f"column {column!r}: expected a number > 0, got {text!r}")
     if open_unit and not 0 < value < 1:
@@ -285,6 +348,9 @@ def _parse_row(record, line, default_unit):
         raise ValueError(f"column 'unit': unknown unit {unit_text!r}; expected nm or "
                          f"A / Å / angstrom")
     scale = LENGTH_UNITS[unit]
+    if not record["lattice"]:
+        raise ValueError("column 'lattice': missing value; expected tetragonal, P4/mmm, 123, "
+                         "hexagonal, P6/mmm, 191, unknown, or another lattice name")
     try:
         families = _lattice_families(record["lattice"])
     except ValueError as exc:
@@ -307,6 +373,11 @@ def _parse_row(record, line, default_unit):
     phi_apolar = phi if given == "phi_apolar" else 1.0 - phi
 
     n_c = _number(record, "chain_carbons", optional=True, integer=True)
+    if n_c is not None and n_c > MAX_CHAIN_CARBONS:
+        raise ValueError(f"column 'chain_carbons': expected at most {MAX_CHAIN_CARBONS} "
+                         f"carbons (Tanford's chain volume and length are for ordinary "
+                         f"surfactant chains), got {record['chain_carbons']}; give "
+                         f"chain_volume and chain_length instead")
     v = _number(record, "chain_volume", optional=True, positive=True)
     l_max = _number(record, "chain_length", optional=True, positive=True)
     if n_c is not None and (v is not None or l_max is not None):

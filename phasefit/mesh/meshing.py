@@ -510,14 +510,41 @@ def piece_sigma(mesh):
     return float(pieces * mesh_area(mesh) / (pieces * _prism_volume(mesh)) ** (2.0 / 3.0))
 
 
+def _piece_triangle_count(fam, omega0, edge_length):
+    """Triangles of the piece at ``edge_length``: the ζ-plane triangulation of
+    :func:`piece_mesh` alone, without the (costlier) vertex positions."""
+    b0 = MemberBoundary(fam.n, omega0, DEFAULT_ORDER)
+    spacing = edge_length * b0.a
+    zb, _, _, zmap = _boundary_polygon(fam.n, omega0, spacing)
+    return len(_triangulate(zb, zmap, spacing)[1])
+
+
+#: Above this many triangles per piece (from the area), the count is modelled rather than
+#: measured (measuring would cost about a second per 2e4 triangles).
+_MEASURE_LIMIT = 2e4
+
+
 def estimated_triangles(family, omega0, edge_length=None, cells=1):
-    """Rough triangle count of a mesh before building it (to refuse absurd requests).
+    """Triangle count of a mesh before building it (to refuse absurd requests).
 
-    Twice the piece's area over that of an equilateral triangle of the edge length (the
-    measured ratio is 1.7-2 at the default resolution), times 4n pieces per cell.
+    Up to :data:`_MEASURE_LIMIT` triangles per piece, the piece's triangulation is made at the
+    requested edge length and counted (exact; well under a second). Finer meshes are
+    modelled as the refinement near the singular points, which does not depend on the edge
+    length (counted at the coarsest edge length, 0.5 a), plus twice the piece's area over
+    that of an equilateral triangle of the edge length; at the default edge length this gives
+    1.0-1.2 times the real count over ω0 in [0.05, 0.95] for both families
+    (``tests/unit/test_surface_cli.py`` checks the factor 2 on real meshes). Times 4n pieces
+    per cell and the number of cells.
     """
-
     fam = get_family(family)
+    omega0 = check_omega0(fam, omega0)
     h = DEFAULT_EDGE_LENGTH if edge_length is None else edge_length
+    if not 0 < h <= 0.5:
+        raise ValueError(f"edge_length must be in (0, 0.5] (units of a), got {h!r}")
     area = compute_member(fam, omega0).area_piece
-    return 2.0 * area / (np.sqrt(3.0) / 4.0 * h * h) * 4 * fam.n * cells
+    from_area = 2.0 * area / (np.sqrt(3.0) / 4.0 * h * h)
+    if from_area <= _MEASURE_LIMIT:
+        per_piece = _piece_triangle_count(fam, omega0, h)
+    else:
+        per_piece = _piece_triangle_count(fam, omega0, 0.5) + from_area
+    return float(per_piece) * 4 * fam.n * cells

@@ -180,8 +180,12 @@ def omega0_for_c_over_a(family, c_over_a):
         raise OutOfRangeError(f"c/a must be a positive number, got {c_over_a!r}")
     peak = landmarks(fam).c_over_a_max
     if r > peak.value:
+        # Enough digits that the two numbers visibly differ (0.7826345 vs 0.7826338, not
+        # "0.782634 exceeds the maximum 0.782634").
+        digits = next((d for d in range(6, 18) if f"{r:.{d}g}" != f"{peak.value:.{d}g}"), 17)
         raise OutOfRangeError(
-            f"c/a = {r:g} exceeds the {fam.name} maximum {peak.value:.6f} (at omega0 = "
+            f"c/a = {r:.{digits}g} exceeds the {fam.name} maximum {peak.value:.{digits}g} "
+            f"(at omega0 = "
             f"{peak.omega0:.6f}): no {fam.name} minimal surface has this cell ratio")
     f = _exact(fam, "c_over_a")
     out = {}

@@ -315,7 +315,8 @@ def write_sample_files(folder, assessment, stem, plots=True):
     return written
 
 
-def write_summary(folder, assessments, options, input_path=None, skipped=(), files=None):
+def write_summary(folder, assessments, options, input_path=None, skipped=(), files=None,
+                  plots=True):
     """Write ``summary.json`` and ``summary.md`` into the staged ``folder``.
 
     ``files`` maps each sample name to the relative paths of its files (``"files"`` in
@@ -326,7 +327,7 @@ def write_summary(folder, assessments, options, input_path=None, skipped=(), fil
     if files is not None:
         data["files"] = {name: list(paths) for name, paths in files.items()}
     folder.write_text("summary.json", json.dumps(data, indent=2) + "\n")
-    folder.write_text("summary.md", _markdown(assessments, data, options.threshold))
+    folder.write_text("summary.md", _markdown(assessments, data, options.threshold, plots))
     return ["summary.json", "summary.md"]
 
 
@@ -349,6 +350,6 @@ def write_report(assessments, out, options, input_path=None, plots=True, force=F
         for a in assessments:
             files[a.sample.sample] = write_sample_files(folder, a, stems[a.sample.sample],
                                                         plots)
-        write_summary(folder, assessments, options, input_path, skipped, files)
+        write_summary(folder, assessments, options, input_path, skipped, files, plots)
         written = folder.files()
     return [folder.out / rel for rel in written] + [folder.out / MANIFEST]

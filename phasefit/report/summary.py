@@ -37,8 +37,9 @@ def _mode_line(m, fam):
             f"(grid {m['probability_grid']:.3f})  omega0 median {med}")
 
 
-def format_sample(assessment, threshold=0.05):
-    """Readable text block for one sample (lengths in nm)."""
+def format_sample(assessment, threshold=0.05, plots=True):
+    """Readable text block for one sample (lengths in nm); ``plots``: whether the report
+    has figures to point to."""
     s = assessment.sample
     lines = [f"sample {s.sample} (line {s.line}; lattice {s.lattice}): a = {s.a:.4g} +/- "
              f"{s.a_err:.2g} nm, c = {s.c:.4g} +/- {s.c_err:.2g} nm, c/a = {s.c / s.a:.4f}, "
@@ -90,7 +91,8 @@ def format_sample(assessment, threshold=0.05):
         if d["grid_max_abs_diff"] > GRID_TOLERANCE:
             lines.append(f"  WARNING: MCMC and exact grid posterior differ by "
                          f"{d['grid_max_abs_diff']:.3f} (more than {GRID_TOLERANCE}); prefer the "
-                         f"grid's mode probabilities and check the trace plot")
+                         f"grid's mode probabilities"
+                         f"{' and check the trace plot' if plots else ''}")
     lg = assessment.bayes_factor_log10
     if lg is not None:
         favoured = "S'-S''" if lg > 0 else "H'-T"
@@ -131,7 +133,7 @@ def assessment_json(assessments, options, input_path=None, skipped=()):
     return out
 
 
-def _markdown(assessments, data, threshold):
+def _markdown(assessments, data, threshold, plots=True):
     lines = ["# phasefit assessment", "",
              f"phasefit {__version__}; lengths in nm, volumes nm^3, areas nm^2; input "
              f"`{data['provenance']['input']}`; seed {data['provenance']['seed']}; "
@@ -157,7 +159,7 @@ def _markdown(assessments, data, threshold):
         lines += [f"- line {e['line']}: {e['error']}" for e in data["skipped_rows"]]
     lines += ["", "## Details", ""]
     for a in assessments:
-        lines += ["```", format_sample(a, threshold), "```", ""]
+        lines += ["```", format_sample(a, threshold, plots), "```", ""]
     lines += ["## Provenance", "", "```json", json.dumps(data["provenance"], indent=2), "```", ""]
     return "\n".join(lines)
 

@@ -106,3 +106,25 @@ def test_render_colours_both_sides():
     ref = {k: v / v.max() for k, v in SIDE_COLORS.items()}
     near = {k: np.mean(np.linalg.norm(hue - r, axis=1) < 0.05) for k, r in ref.items()}
     assert near["first"] > 0.05 and near["second"] > 0.05
+
+
+@pytest.mark.parametrize("family, omega0, edge", [
+    ("ss", 0.6, 0.5), ("ss", 0.6, 0.1), ("ht", 0.3, 0.03), ("ss", 0.95, 0.01),
+    ("ht", 0.3, 0.008), ("ht", 0.3, 0.0035),      # the last above the measured range: modelled
+])
+def test_size_estimate_within_factor_2_of_the_real_mesh(family, omega0, edge):
+    # Issue #9, finding 7: the old estimate said 42 triangles per cell where the real mesh had
+    # 8,896. The reference is the mesh itself (piece_mesh, then the 4n pieces of the cell).
+    from phasefit.mesh import cell_mesh, estimated_triangles, piece_mesh
+
+    real = len(cell_mesh(piece_mesh(family, omega0, edge)).faces)
+    estimate = estimated_triangles(family, omega0, edge, cells=1)
+    assert 0.5 <= estimate / real <= 2.0, (estimate, real)
+
+
+def test_size_guard_refuses_the_memory_killer(tmp_path, capsys):
+    # The issue's case: 50^3 cells at edge length 0.5 a (1.1e9 triangles, 23 GB before).
+    code = main(["surface", "ss", "--omega0", "0.6", "--cells", "50", "50", "50",
+                 "--edge-length", "0.5", "--out", str(tmp_path / "x.stl")])
+    err = capsys.readouterr().err
+    assert code == 2 and "1.1e+09 triangles" in err and not (tmp_path / "x.stl").exists()
