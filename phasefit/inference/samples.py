@@ -190,9 +190,12 @@ def read_samples(path, default_unit="nm"):
         raise DataFormatError(f"{path}, line {line}: not UTF-8 text (byte "
                               f"0x{raw[exc.start]:02x}); save the file as UTF-8 CSV") from None
     rows = _rows(text, path)
-    if rows and len(rows[0][1]) == 1 and rows[0][1][0].strip().lower().startswith("sep="):
-        # A spreadsheet's delimiter hint ("sep=," on the first line): not data.
-        sep = rows[0][1][0].strip()[4:]
+    first = rows[0][1] if rows else []
+    if first and first[0].strip().lower().startswith("sep=") and \
+            not any(c.strip() for c in first[2:]):
+        # A spreadsheet's delimiter hint ("sep=," on the first line; the comma splits it
+        # into "sep=" and ""): not data.
+        sep = ",".join(first)[4:].strip()
         if sep not in ("", ","):
             raise DataFormatError(f"{path}, line 1: the file declares {sep!r} as its "
                                   f"separator; phasefit reads comma-separated files")
