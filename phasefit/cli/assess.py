@@ -99,6 +99,7 @@ def _cmd_assess(args):
                 next_to_print += 1
         assessments = [done[i] for i in range(len(samples)) if done[i] is not None]
         skipped = sorted(errors + failed, key=lambda e: e.line)
+        files = {s.sample: files[s.sample] for s in samples if s.sample in files}  # file order
         write_summary(folder, assessments, options, args.file, skipped, files,
                       plots=not args.no_plots)
         n_files = len(folder.files()) + 1

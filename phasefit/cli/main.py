@@ -8,6 +8,7 @@ Only the modules a command needs are imported, so ``phasefit --help`` stays fast
 """
 
 import argparse
+import signal
 import sys
 
 from .._version import __version__
@@ -43,6 +44,7 @@ def build_parser():
 
 def main(argv=None) -> int:
     """Run the ``phasefit`` command with ``argv`` (default: ``sys.argv[1:]``)."""
+    previous = _on_sigterm()
     try:
         parser = build_parser()
         args = parser.parse_args(argv)
@@ -56,6 +58,9 @@ def main(argv=None) -> int:
         # discarded (the previous one, if any, is untouched).
         print("phasefit: interrupted", file=sys.stderr)
         return 130
+    except _Terminated:
+        print("phasefit: terminated", file=sys.stderr)
+        return 143
     except (PhasefitError, _UsageError) as exc:
         print(f"phasefit: error: {exc}", file=sys.stderr)
         return 2
@@ -69,3 +74,20 @@ def main(argv=None) -> int:
         where = f" {exc.filename}" if exc.filename else ""
         print(f"phasefit: error: cannot write or read{where}: {exc.strerror or exc}", file=sys.stderr)
         return 2
+    finally:
+        if previous is not None:
+            signal.signal(signal.SIGTERM, previous)
+
+
+class _Terminated(BaseException):
+    """SIGTERM as an exception, so that a report being written is discarded as on Ctrl-C."""
+
+
+def _on_sigterm():
+    def handler(signum, frame):
+        raise _Terminated()
+
+    try:
+        return signal.signal(signal.SIGTERM, handler)
+    except ValueError:           # not the main thread: leave the signal alone
+        return None
