@@ -1,6 +1,6 @@
 """The ``assess`` command: judge measured samples against both families."""
 
-import json
+import shutil
 import sys
 from pathlib import Path
 
@@ -23,7 +23,7 @@ def _cmd_assess(args):
     )
     from ..report import (
         ReportFolder,
-        assessment_json,
+        SpilledList,
         file_stems,
         format_sample,
         write_sample_files,
@@ -75,6 +75,8 @@ def _cmd_assess(args):
         if not args.json:
             print(f"phasefit {__version__} assessment of {args.file} (lengths in nm; seed "
                   f"{args.seed})\n", flush=True)
+        # Finished samples wait on disk, in file order, for the summary.
+        assessments = SpilledList(folder.stage / ".assessments.pickle")
         results = assess_many(samples, options, jobs=args.jobs, scheduler=args.scheduler)
         for index, result in tqdm(results, total=len(samples), desc="assessing",
                                   unit="sample", file=sys.stderr, disable=None):
@@ -93,18 +95,23 @@ def _cmd_assess(args):
                                                           plots=not args.no_plots)
                 done[index] = _light(result)
             while next_to_print in done:
-                if done[next_to_print] is not None and not args.json:
-                    print(format_sample(done[next_to_print], args.threshold,
-                                        plots=not args.no_plots) + "\n", flush=True)
+                finished = done.pop(next_to_print)
+                if finished is not None:
+                    assessments.append(finished)
+                    if not args.json:
+                        print(format_sample(finished, args.threshold,
+                                            plots=not args.no_plots) + "\n", flush=True)
                 next_to_print += 1
-        assessments = [done[i] for i in range(len(samples)) if done[i] is not None]
         skipped = sorted(errors + failed, key=lambda e: e.line)
         files = {s.sample: files[s.sample] for s in samples if s.sample in files}  # file order
         write_summary(folder, assessments, options, args.file, skipped, files,
                       plots=not args.no_plots)
+        if args.json:        # the summary's JSON, streamed from the file just written
+            with open(folder.stage / "summary.json", encoding="utf-8") as fh:
+                shutil.copyfileobj(fh, sys.stdout)
+            sys.stdout.flush()
+        assessments.delete()
         n_files = len(folder.files()) + 1
-    if args.json:
-        print(json.dumps(assessment_json(assessments, options, args.file, skipped), indent=2))
     print(f"report: {folder.out}/ ({n_files} files: summary.md, summary.json, chains/"
           f"{', plots/' if not args.no_plots else ''}, manifest)", file=sys.stderr)
     if skipped:

@@ -18,6 +18,7 @@ import datetime
 import hashlib
 import json
 import os
+import pickle
 import re
 import shutil
 import tempfile
@@ -28,7 +29,8 @@ import numpy as np
 from .._version import __version__
 from ..errors import PhasefitError
 
-__all__ = ["ReportFolder", "MANIFEST", "file_stems", "MAX_STEM", "write_sample_files",
+__all__ = ["ReportFolder", "MANIFEST", "file_stems", "MAX_STEM", "SpilledList",
+           "write_sample_files",
            "write_summary", "write_report", "check_output_folder"]
 
 #: Name of the manifest that marks a folder as a phasefit report.
@@ -315,18 +317,72 @@ def write_sample_files(folder, assessment, stem, plots=True):
     return written
 
 
+class SpilledList:
+    """An append-only sequence kept on disk (pickles in one file), iterable any number of
+    times: the finished samples of a batch, so memory does not grow with the rows."""
+
+    def __init__(self, path):
+        self.path = Path(path)
+        self._n = 0
+        self.path.write_bytes(b"")
+
+    def append(self, item):
+        # Opened per item: no file handle outlives an interrupted run.
+        with open(self.path, "ab") as fh:
+            pickle.dump(item, fh, protocol=pickle.HIGHEST_PROTOCOL)
+        self._n += 1
+
+    def __len__(self):
+        return self._n
+
+    def __iter__(self):
+        with open(self.path, "rb") as fh:
+            for _ in range(self._n):
+                yield pickle.load(fh)
+
+    def delete(self):
+        self.path.unlink(missing_ok=True)
+
+
+def _chunks(items, size):
+    chunk = []
+    for item in items:
+        chunk.append(item)
+        if len(chunk) == size:
+            yield chunk
+            chunk = []
+    if chunk:
+        yield chunk
+
+
 def write_summary(folder, assessments, options, input_path=None, skipped=(), files=None,
                   plots=True):
     """Write ``summary.json`` and ``summary.md`` into the staged ``folder``.
 
-    ``files`` maps each sample name to the relative paths of its files (``"files"`` in
-    summary.json)."""
+    ``assessments`` is any re-iterable sequence (a list, or a :class:`SpilledList`):
+    ``summary.json`` is streamed a hundred samples at a time, byte for byte what
+    ``json.dumps(assessment_json(...), indent=2)`` gives. ``files`` maps each sample name to
+    the relative paths of its files (``"files"`` in summary.json)."""
     from .summary import _markdown, assessment_json
 
-    data = assessment_json(assessments, options, input_path, skipped)
+    data = assessment_json([], options, input_path, skipped)
     if files is not None:
         data["files"] = {name: list(paths) for name, paths in files.items()}
-    folder.write_text("summary.json", json.dumps(data, indent=2) + "\n")
+    with open(folder.path("summary.json"), "w", encoding="utf-8") as fh:
+        if len(assessments) == 0:
+            fh.write(json.dumps(data, indent=2) + "\n")
+        else:
+            marker = "\0samples\0"
+            head, tail = json.dumps({**data, "samples": [marker]}, indent=2).split(
+                "    " + json.dumps(marker))
+            fh.write(head)
+            first = True
+            for chunk in _chunks(assessments, 100):
+                for item in assessment_json(chunk, options, input_path, skipped)["samples"]:
+                    fh.write(("" if first else ",\n") + "    "
+                             + json.dumps(item, indent=2).replace("\n", "\n    "))
+                    first = False
+            fh.write(tail + "\n")
     folder.write_text("summary.md", _markdown(assessments, data, options.threshold, plots))
     return ["summary.json", "summary.md"]
 

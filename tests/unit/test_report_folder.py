@@ -225,3 +225,37 @@ def test_file_stems_are_stable_and_distinct():
     assert case["s_1"].casefold() != case["S_1"].casefold()
     # The suffix depends on the name alone: the same in another batch.
     assert file_stems(["s/1"])["s/1"] == stems["s/1"]
+
+
+def test_streamed_summary_is_the_one_shot_json(tmp_path):
+    # summary.json is written a hundred samples at a time from a list kept on disk; the
+    # reference is json.dumps of the whole object, as before streaming.
+    import copy
+    import dataclasses
+
+    from phasefit.inference import AssessOptions, Sample, assess_one
+    from phasefit.report import ReportFolder, SpilledList, assessment_json, write_summary
+
+    options = AssessOptions(walkers=8, max_steps=20)
+    base = assess_one(Sample("S", 2, "tetragonal", ("ss",), 10, 0.05, 7.5, 0.05, 0.0, 0.45,
+                             0.02, "phi_apolar"), options)
+    for r in base.results:
+        r.chain = r.draws = r.grid = None
+    many = []
+    for i in range(230):                   # three chunks, the last one partial
+        a = copy.copy(base)
+        a.sample = dataclasses.replace(base.sample, sample=f"S{i}", line=i + 2)
+        many.append(a)
+    files = {a.sample.sample: [f"chains/S{i}_ss.csv"] for i, a in enumerate(many)}
+    folder = ReportFolder(tmp_path / "rep").check()
+    with folder.staging():
+        spilled = SpilledList(folder.stage / ".spill")
+        for a in many:
+            spilled.append(a)
+        write_summary(folder, spilled, options, "in.csv", (), files)
+        spilled.delete()
+    expected = assessment_json(many, options, "in.csv")
+    expected["files"] = files
+    assert (tmp_path / "rep" / "summary.json").read_text() == json.dumps(expected, indent=2) + "\n"
+    assert sorted(p.name for p in (tmp_path / "rep").iterdir()) == [MANIFEST, "summary.json",
+                                                                  "summary.md"]
