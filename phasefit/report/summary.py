@@ -1,11 +1,12 @@
 """Reports of an assessment: terminal text, JSON, and the content of the report folder
 (written by :mod:`.folder`).
 
-The folder holds, in this order of writing: ``summary.json`` and ``summary.md`` (numbers
-first), ``chains/<sample>_<family>.csv`` (every kept walker position after burn-in: step,
-walker, ω0, ``second_labyrinth_apolar`` = 1 when k = 1, a in nm; load with
-``pandas.read_csv``), then the figures (``plots/``, including a picture of the best-fitting member's surface). Nothing is
-overwritten without ``force``; see :mod:`.folder` for how the folder is written.
+The folder holds ``chains/<sample>_<family>.csv`` (every kept walker position after burn-in:
+step, walker, ω0, ``second_labyrinth_apolar`` = 1 when k = 1, a in nm; load with
+``pandas.read_csv``) and, unless ``--no-plots``, the figures (``plots/``, including a picture
+of the best-fitting member's surface), each written as its sample finishes; then
+``summary.json`` and ``summary.md``; last the manifest. Nothing is overwritten without
+``force``; see :mod:`.folder` for how the folder is written.
 """
 
 import hashlib
