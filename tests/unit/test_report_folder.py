@@ -155,23 +155,26 @@ def _staged_chains(parent):
     return [p for d in parent.glob(".rep.tmp-*") for p in d.glob("chains/*.csv")]
 
 
-def test_ctrl_c_one_line_exit_130_previous_report_intact(tmp_path):
+@pytest.mark.parametrize("jobs", ["1", "2"])
+def test_ctrl_c_one_line_exit_130_previous_report_intact(tmp_path, jobs):
     # Findings 4 and 6: Ctrl-C left a new summary beside old chains and printed a traceback.
+    # With --jobs 2 the worker processes must end too, without a word.
     rep = tmp_path / "rep"
-    names = [f"S{i}" for i in range(40)]
-    path = csv(tmp_path, names)
-    cmd = [sys.executable, "-m", "phasefit", "assess", str(path), "--out", str(rep), *FAST]
-    assert subprocess.run(cmd, capture_output=True, cwd=tmp_path).returncode == 0
+    cmd = [sys.executable, "-m", "phasefit", "assess", "--out", str(rep), *FAST]
+    assert subprocess.run(cmd + [str(csv(tmp_path, ["S1", "S2"], "old.csv"))],
+                          capture_output=True, cwd=tmp_path).returncode == 0
     before = snapshot(rep)
-    proc = subprocess.Popen(cmd + ["--force", "--seed", "7"], stdout=subprocess.DEVNULL,
-                            stderr=subprocess.PIPE, text=True, cwd=tmp_path)
+    path = csv(tmp_path, [f"S{i}" for i in range(40)])
+    proc = subprocess.Popen(cmd + [str(path), "--force", "--seed", "7", "--jobs", jobs],
+                            stdout=subprocess.DEVNULL, stderr=subprocess.PIPE, text=True,
+                            cwd=tmp_path)
     try:
         assert _wait_for(lambda: _staged_chains(tmp_path)), "the second run never wrote"
     finally:
         proc.send_signal(signal.SIGINT)
         _, err = proc.communicate(timeout=60)
     assert proc.returncode == 130
-    assert err.strip().splitlines()[-1] == "phasefit: interrupted" and "Traceback" not in err
+    assert err.strip().splitlines() == ["phasefit: interrupted"]
     assert snapshot(rep) == before and leftovers(tmp_path) == []
 
 
