@@ -1,8 +1,8 @@
 """The report folder as phasefit's own: staged, locked, replaced only when it is phasefit's.
 
 A report is written into a temporary sibling folder (``.<name>.tmp-XXXX`` beside ``--out``)
-and renamed into place only when every file is written, so a reader never sees a partial
-report and an interrupted or failed run leaves the previous report exactly as it was. The
+and renamed into place only when every file is written (on Linux one atomic exchange with
+the previous report), so a reader never sees a partial report and an interrupted or failed run leaves the previous report exactly as it was. The
 last file written is :data:`MANIFEST`, the list of the files phasefit wrote (with sizes) and
 the run's metadata (date, command options); it marks the folder as phasefit's. ``force``
 replaces a folder only if it holds a manifest and nothing but the files listed in it, and
@@ -15,6 +15,7 @@ Every check that can fail runs in :meth:`ReportFolder.check`, before any samplin
 """
 
 import datetime
+import errno
 import hashlib
 import json
 import os
@@ -244,16 +245,27 @@ class ReportFolder:
                     timespec="seconds"), **run_info}
         (self.stage / MANIFEST).write_text(json.dumps(meta, indent=2) + "\n",
                                            encoding="utf-8")
-        old = None
-        if os.path.lexists(self.out):
-            # Two renames (the old folder aside, the new one in): a reader sees either report
-            # whole, or for an instant none; the old one is deleted only after.
-            old = Path(tempfile.mkdtemp(prefix=f".{self.out.name}.old-", dir=self.parent))
-            os.rename(self.out, old / "report")
-        os.rename(self.stage, self.out)
-        self.stage = None
-        if old is not None:
+        if not os.path.lexists(self.out):
+            os.rename(self.stage, self.out)
+            self.stage = None
+            return
+        if _exchange(self.stage, self.out):
+            # One atomic swap: a reader sees the old report or the new one, never neither.
+            old, self.stage = self.stage, None
             shutil.rmtree(old, ignore_errors=True)
+            return
+        # Elsewhere two renames (the old folder aside, the new one in), undone if the second
+        # fails or is interrupted; the old report is deleted only after.
+        aside = Path(tempfile.mkdtemp(prefix=f".{self.out.name}.old-", dir=self.parent))
+        os.rename(self.out, aside / "report")
+        try:
+            os.rename(self.stage, self.out)
+        except BaseException:
+            os.rename(aside / "report", self.out)
+            aside.rmdir()
+            raise
+        self.stage = None
+        shutil.rmtree(aside, ignore_errors=True)
 
     def _abort(self):
         if self.stage is not None:
@@ -264,6 +276,28 @@ class ReportFolder:
         if self._lock is not None:
             self._lock.release()
             self._lock = None
+
+
+def _exchange(a, b):
+    """Swap two paths atomically (Linux ``renameat2(RENAME_EXCHANGE)``); False where the
+    system has no such call."""
+    import ctypes
+    import sys
+
+    if not sys.platform.startswith("linux"):
+        return False
+    try:
+        libc = ctypes.CDLL(None, use_errno=True)
+        renameat2 = libc.renameat2
+    except (OSError, AttributeError):
+        return False
+    at_fdcwd, rename_exchange = -100, 2
+    if renameat2(at_fdcwd, os.fsencode(a), at_fdcwd, os.fsencode(b), rename_exchange) == 0:
+        return True
+    err = ctypes.get_errno()
+    if err in (errno.ENOSYS, errno.EINVAL, errno.ENOTSUP):
+        return False            # the kernel or the file system cannot exchange: two renames
+    raise OSError(err, os.strerror(err), str(b))
 
 
 class _Staging:
