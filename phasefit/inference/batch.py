@@ -72,7 +72,7 @@ def assess_many(samples, options=AssessOptions(), jobs=1, scheduler=None):
     options : AssessOptions
         Settings (``options.seed`` is the run seed).
     jobs : int
-        Local worker processes (1: in this process).
+        Local worker processes (1: in this process); not used with ``scheduler``.
     scheduler : str, optional
         Address of a running Dask distributed scheduler (``tcp://host:8786``) to run the
         samples on instead (needs the ``phasefit[dask]`` extra).
@@ -80,7 +80,7 @@ def assess_many(samples, options=AssessOptions(), jobs=1, scheduler=None):
     The order of the results is that of completion; the numbers do not depend on it.
     """
     if scheduler is not None:
-        yield from _on_dask(samples, options, scheduler, window=max(2, 2 * jobs))
+        yield from _on_dask(samples, options, scheduler)
     elif jobs <= 1:
         for index, sample in enumerate(samples):
             yield index, assess_one(sample, options)
@@ -98,7 +98,7 @@ def assess_many(samples, options=AssessOptions(), jobs=1, scheduler=None):
             pool.terminate()
 
 
-def _on_dask(samples, options, address, window):
+def _on_dask(samples, options, address):
     try:
         from distributed import Client, as_completed
     except ImportError:
@@ -109,6 +109,9 @@ def _on_dask(samples, options, address, window):
     except (OSError, TimeoutError) as exc:
         raise PhasefitError(f"cannot reach the Dask scheduler at {address}: {exc}") from None
     try:
+        # Twice as many samples in flight as the cluster has threads (at least 2): every
+        # worker busy, and only a bounded number of results waiting here.
+        window = max(2, 2 * sum(client.nthreads().values()))
         pending = iter(enumerate(samples))
         futures = as_completed()
         index_of = {}
