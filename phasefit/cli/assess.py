@@ -23,10 +23,10 @@ def _cmd_assess(args):
     )
     from ..report import (
         ReportFolder,
+        SampleWriter,
         SpilledList,
         file_stems,
         format_sample,
-        write_sample_files,
         write_summary,
     )
 
@@ -77,13 +77,17 @@ def _cmd_assess(args):
                   f"{args.seed})\n", flush=True)
         # Finished samples wait on disk, in file order, for the summary.
         assessments = SpilledList(folder.stage / ".assessments.pickle")
-        results = assess_many(samples, options, jobs=args.jobs, scheduler=args.scheduler)
-        for index, result in tqdm(results, total=len(samples), desc="assessing",
-                                  unit="sample", file=sys.stderr, disable=None):
+        # Each sample's files are written by the process that assessed it (a worker with
+        # --jobs), which then drops its chains; the paths come back for the manifest.
+        writer = SampleWriter(str(folder.stage), stems, plots=not args.no_plots)
+        results = assess_many(samples, options, jobs=args.jobs, scheduler=args.scheduler,
+                              finish=writer)
+        for index, outcome in tqdm(results, total=len(samples), desc="assessing",
+                                   unit="sample", file=sys.stderr, disable=None):
             sample = samples[index]
-            if isinstance(result, SampleFailure):
+            if isinstance(outcome, SampleFailure):
                 message = (f"{args.file}, line {sample.line} (sample {sample.sample!r}), "
-                           f"{result.message}")
+                           f"{outcome.message}")
                 if not args.keep_going:
                     raise PhasefitError(message + "; nothing was written (pass --keep-going "
                                         "to report such rows and assess the others)")
@@ -91,9 +95,8 @@ def _cmd_assess(args):
                 failed.append(RowError(sample.line, sample.sample, message))
                 done[index] = None
             else:
-                files[sample.sample] = write_sample_files(folder, result, stems[sample.sample],
-                                                          plots=not args.no_plots)
-                done[index] = _light(result)
+                done[index], files[sample.sample] = outcome
+                folder.record(files[sample.sample])
             while next_to_print in done:
                 finished = done.pop(next_to_print)
                 if finished is not None:
@@ -118,14 +121,6 @@ def _cmd_assess(args):
         print(f"phasefit: {len(skipped)} bad row(s) skipped (--keep-going)", file=sys.stderr)
         return 1
     return 0
-
-
-def _light(assessment):
-    """The assessment without its chains, draws and grids (already on disk): what the
-    summary needs, a few kB per sample, so memory does not grow with the batch."""
-    for r in assessment.results:
-        r.chain = r.draws = r.grid = None
-    return assessment
 
 
 def register(sub, parser_class, family_help):

@@ -51,19 +51,35 @@ def assess_one(sample, options=AssessOptions()):
                                      f"checks, so please report it with this row")
 
 
-def _ignore_sigint():
+_FINISH = None     # a worker process's ``finish`` (set once, by the pool's initializer)
+
+
+def _init_worker(finish):
     # Ctrl-C reaches the whole process group: the parent alone handles it (and ends the
     # workers), so a worker never prints a traceback.
     signal.signal(signal.SIGINT, signal.SIG_IGN)
+    global _FINISH
+    _FINISH = finish
+
+
+def _finished(result, finish):
+    if finish is None or isinstance(result, SampleFailure):
+        return result
+    return finish(result)
 
 
 def _indexed(args):
     index, sample, options = args
-    return index, assess_one(sample, options)
+    return index, _finished(assess_one(sample, options), _FINISH)
 
 
-def assess_many(samples, options=AssessOptions(), jobs=1, scheduler=None):
-    """Assess ``samples``, yielding ``(index, assessment or SampleFailure)`` as each finishes.
+def assess_many(samples, options=AssessOptions(), jobs=1, scheduler=None, finish=None):
+    """Assess ``samples``, yielding ``(index, outcome)`` as each finishes.
+
+    ``outcome`` is a :class:`SampleFailure`, or ``finish(assessment)`` (the assessment itself
+    without ``finish``). ``finish`` (picklable) runs in the process that assessed the sample
+    on this machine (e.g. to write its files there, so the writing scales with ``jobs``),
+    and here for samples from a Dask cluster.
 
     Parameters
     ----------
@@ -80,15 +96,17 @@ def assess_many(samples, options=AssessOptions(), jobs=1, scheduler=None):
     The order of the results is that of completion; the numbers do not depend on it.
     """
     if scheduler is not None:
-        yield from _on_dask(samples, options, scheduler)
+        for index, result in _on_dask(samples, options, scheduler):
+            yield index, _finished(result, finish)
     elif jobs <= 1:
         for index, sample in enumerate(samples):
-            yield index, assess_one(sample, options)
+            yield index, _finished(assess_one(sample, options), finish)
     else:
         import multiprocessing
 
         # "spawn": a fresh interpreter per worker, never a fork of this (threaded) process.
-        pool = multiprocessing.get_context("spawn").Pool(jobs, initializer=_ignore_sigint)
+        pool = multiprocessing.get_context("spawn").Pool(jobs, initializer=_init_worker,
+                                                         initargs=(finish,))
         try:
             tasks = ((i, s, options) for i, s in enumerate(samples))
             yield from pool.imap_unordered(_indexed, tasks)

@@ -23,6 +23,7 @@ import pickle
 import re
 import shutil
 import tempfile
+from dataclasses import dataclass
 from pathlib import Path
 
 import numpy as np
@@ -30,7 +31,7 @@ import numpy as np
 from .._version import __version__
 from ..errors import PhasefitError
 
-__all__ = ["ReportFolder", "MANIFEST", "file_stems", "MAX_STEM", "SpilledList",
+__all__ = ["ReportFolder", "MANIFEST", "file_stems", "MAX_STEM", "SpilledList", "SampleWriter",
            "write_sample_files",
            "write_summary", "write_report", "check_output_folder"]
 
@@ -202,6 +203,11 @@ class ReportFolder:
         self._files.append(Path(relative).as_posix())
         return full
 
+    def record(self, relatives):
+        """Add files already written into the staged folder (e.g. by a worker process) to
+        the manifest."""
+        self._files.extend(Path(r).as_posix() for r in relatives)
+
     def write_text(self, relative, text):
         full = self.path(relative)
         full.write_text(text, encoding="utf-8")
@@ -334,21 +340,59 @@ def _write_chain(path, chain):
                header="step,walker,omega0,second_labyrinth_apolar,a_nm", comments="")
 
 
-def write_sample_files(folder, assessment, stem, plots=True):
-    """Write one sample's chains (and figures) into the staged ``folder``, as soon as the
-    sample is done; returns the relative paths written."""
+def _write_sample(stage, assessment, stem, plots):
+    """Write one sample's chains (and figures) into the folder ``stage``; the relative paths.
+    Usable in any process on this machine (it touches nothing but its own files)."""
     from .summary import _write_plots
+
+    def path(relative):
+        full = Path(stage) / relative
+        full.parent.mkdir(parents=True, exist_ok=True)
+        return full
 
     written = []
     for r in assessment.results:
         rel = f"chains/{stem}_{r.family}.csv"
-        _write_chain(folder.path(rel), r.chain)
+        _write_chain(path(rel), r.chain)
         written.append(rel)
     if plots:
-        paths = _write_plots([assessment], lambda name: folder.path(f"plots/{name}"),
+        import matplotlib
+
+        matplotlib.use("Agg")
+        paths = _write_plots([assessment], lambda name: path(f"plots/{name}"),
                              {assessment.sample.sample: stem})
-        written += [p.relative_to(folder.stage).as_posix() for p in paths]
+        written += [p.relative_to(stage).as_posix() for p in paths]
     return written
+
+
+def write_sample_files(folder, assessment, stem, plots=True):
+    """Write one sample's chains (and figures) into the staged ``folder``, as soon as the
+    sample is done; returns the relative paths written."""
+    written = _write_sample(folder.stage, assessment, stem, plots)
+    folder.record(written)
+    return written
+
+
+@dataclass(frozen=True)
+class SampleWriter:
+    """Writes a finished sample's files into a staged folder, then drops its chains, draws
+    and grids (on disk now): returns ``(light assessment, relative paths)``.
+
+    Picklable, so that worker processes on this machine write their own samples (the
+    writing then scales with ``--jobs`` too); the caller records the paths in the manifest
+    (:meth:`ReportFolder.record`).
+    """
+
+    stage: str
+    stems: dict
+    plots: bool = True
+
+    def __call__(self, assessment):
+        files = _write_sample(Path(self.stage), assessment, self.stems[assessment.sample.sample],
+                              self.plots)
+        for r in assessment.results:
+            r.chain = r.draws = r.grid = None
+        return assessment, files
 
 
 class SpilledList:
