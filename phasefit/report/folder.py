@@ -121,6 +121,7 @@ class ReportFolder:
         self.stage = None
         self._files = []
         self._lock = None
+        self._created = []
 
     # -- checks -------------------------------------------------------------------------
     def check(self):
@@ -224,7 +225,9 @@ class ReportFolder:
     def _begin(self):
         from filelock import FileLock, Timeout
 
+        missing = [p for p in [self.parent, *self.parent.parents] if not p.exists()]
         self.parent.mkdir(parents=True, exist_ok=True)
+        self._created = missing            # removed again if the run fails
         lock = FileLock(str(self.lock_path), timeout=0)
         try:
             lock.acquire()
@@ -278,6 +281,17 @@ class ReportFolder:
             shutil.rmtree(self.stage, ignore_errors=True)
             self.stage = None
 
+    def _remove_created(self):
+        # A failed run into a new folder tree leaves no empty folders (nor their lock file:
+        # no other run can have been waiting on a lock in a folder this run created).
+        if self._created:
+            self.lock_path.unlink(missing_ok=True)
+            for folder in self._created:
+                try:
+                    folder.rmdir()
+                except OSError:
+                    break
+
     def _release(self):
         if self._lock is not None:
             self._lock.release()
@@ -324,8 +338,14 @@ class _Staging:
                     raise
             else:
                 self.folder._abort()
-        finally:
+        except BaseException:
             self.folder._release()
+            self.folder._remove_created()
+            raise
+        else:
+            self.folder._release()
+            if exc_type is not None:
+                self.folder._remove_created()
         return False
 
 

@@ -262,3 +262,18 @@ def test_streamed_summary_is_the_one_shot_json(tmp_path):
     assert (tmp_path / "rep" / "summary.json").read_text() == json.dumps(expected, indent=2) + "\n"
     assert sorted(p.name for p in (tmp_path / "rep").iterdir()) == [MANIFEST, "summary.json",
                                                                   "summary.md"]
+
+
+def test_a_failed_run_into_a_new_tree_leaves_nothing(tmp_path):
+    from phasefit.report import ReportFolder
+
+    folder = ReportFolder(tmp_path / "new" / "deep" / "rep").check()
+    with pytest.raises(RuntimeError):
+        with folder.staging():
+            folder.write_text("summary.md", "half")
+            raise RuntimeError("the sampling failed")
+    assert list(tmp_path.iterdir()) == []
+    # The same run succeeding keeps its folders and its lock file beside the report.
+    with folder.staging():
+        folder.write_text("summary.md", "whole")
+    assert sorted(p.name for p in (tmp_path / "new" / "deep").iterdir()) == [".rep.lock", "rep"]
