@@ -2,14 +2,16 @@
 
 A report is written into a temporary sibling folder (``.<name>.tmp-XXXX`` beside ``--out``)
 and renamed into place only when every file is written (on Linux one atomic exchange with
-the previous report), so a reader never sees a partial report and an interrupted or failed run leaves the previous report exactly as it was. The
-last file written is :data:`MANIFEST`, the list of the files phasefit wrote (with sizes) and
-the run's metadata (date, command options); it marks the folder as phasefit's. ``force``
-replaces a folder only if it holds a manifest and nothing but the files listed in it, and
-never ``.`` (or any folder holding the working directory), the home folder, the root, or a
-symlink. An exclusive lock (:mod:`filelock`, the file ``.<name>.lock`` beside the folder)
-keeps two runs off one folder; the lock file is left in place on purpose: deleting a lock
-file while another process waits on it is what makes lock files unsafe.
+the previous report), so a reader never sees a partial report, and an interrupted or failed
+run leaves the previous report exactly as it was. The last file written is :data:`MANIFEST`,
+the list of the files phasefit wrote (with sizes) and the run's metadata (date, command
+options); it marks the folder as phasefit's. ``force`` replaces a folder only if it holds a
+manifest and nothing but the files listed in it, and never ``.`` (or any folder holding the
+working directory), the home folder, the root, or a symlink. An exclusive lock
+(:mod:`filelock`, the file ``.<name>.lock`` beside the folder) keeps two runs off one
+folder; the lock file is left in place on purpose (deleting a lock file while another
+process waits on it is what makes lock files unsafe), except when the failed run created
+its folder's parent itself.
 
 Every check that can fail runs in :meth:`ReportFolder.check`, before any sampling.
 """
@@ -32,8 +34,7 @@ from .._version import __version__
 from ..errors import PhasefitError
 
 __all__ = ["ReportFolder", "MANIFEST", "file_stems", "MAX_STEM", "SpilledList", "SampleWriter",
-           "write_sample_files",
-           "write_summary", "write_report", "check_output_folder"]
+           "write_sample_files", "write_summary", "write_report", "check_output_folder"]
 
 #: Name of the manifest that marks a folder as a phasefit report.
 MANIFEST = "phasefit-manifest.json"
@@ -91,7 +92,11 @@ def _refused_place(out):
     if resolved == cwd or resolved in cwd.parents:
         return ("it is the current folder or holds it; a report goes into a folder of its "
                 "own (e.g. --out reports/run1)")
-    if resolved == Path.home().resolve():
+    try:
+        home = Path.home().resolve()
+    except (RuntimeError, KeyError):         # no home folder known
+        home = None
+    if resolved == home:
         return "it is your home folder; a report goes into a folder of its own"
     if resolved == Path(resolved.anchor):
         return "it is the root of the file system"
