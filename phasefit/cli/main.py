@@ -2,11 +2,13 @@
 
 Each command module (:mod:`.geometry`, :mod:`.assess`, :mod:`.surface`) registers its
 subcommands; each subcommand parses its options, calls the library and prints the result.
-:class:`~phasefit.errors.PhasefitError` becomes a one-line message on stderr and exit status 2.
+:class:`~phasefit.errors.PhasefitError` becomes a one-line message on stderr and exit status 2;
+Ctrl-C becomes "phasefit: interrupted" and exit status 130.
 Only the modules a command needs are imported, so ``phasefit --help`` stays fast.
 """
 
 import argparse
+import signal
 import sys
 
 from .._version import __version__
@@ -33,7 +35,7 @@ def build_parser():
     p = _Parser(prog="phasefit", description="Minimal-surface models of lyotropic "
                 "intermediate phases: the S'-S'' (P4/mmm) and H'-T (P6/mmm) families.")
     p.add_argument("--version", action="version", version=f"phasefit {__version__}")
-    sub = p.add_subparsers(dest="command", required=True, parser_class=_Parser)
+    sub = p.add_subparsers(dest="command", metavar="COMMAND", parser_class=_Parser)
     family_help = "family: " + ", ".join(FAMILY_NAMES)
     for module in (geometry, assess, surface, index):
         module.register(sub, _Parser, family_help)
@@ -42,9 +44,23 @@ def build_parser():
 
 def main(argv=None) -> int:
     """Run the ``phasefit`` command with ``argv`` (default: ``sys.argv[1:]``)."""
+    previous = _on_sigterm()
     try:
-        args = build_parser().parse_args(argv)
+        parser = build_parser()
+        args = parser.parse_args(argv)
+        if args.command is None:
+            # No command: the usage and the list of commands, as `git` does (exit status 2).
+            parser.print_help(sys.stderr)
+            return 2
         return args.func(args)
+    except KeyboardInterrupt:
+        # Ctrl-C: one line and the shell's status for SIGINT; any report being written was
+        # discarded (the previous one, if any, is untouched).
+        print("phasefit: interrupted", file=sys.stderr)
+        return 130
+    except _Terminated:
+        print("phasefit: terminated", file=sys.stderr)
+        return 143
     except (PhasefitError, _UsageError) as exc:
         print(f"phasefit: error: {exc}", file=sys.stderr)
         return 2
@@ -58,3 +74,20 @@ def main(argv=None) -> int:
         where = f" {exc.filename}" if exc.filename else ""
         print(f"phasefit: error: cannot write or read{where}: {exc.strerror or exc}", file=sys.stderr)
         return 2
+    finally:
+        if previous is not None:
+            signal.signal(signal.SIGTERM, previous)
+
+
+class _Terminated(BaseException):
+    """SIGTERM as an exception, so that a report being written is discarded as on Ctrl-C."""
+
+
+def _on_sigterm():
+    def handler(signum, frame):
+        raise _Terminated()
+
+    try:
+        return signal.signal(signal.SIGTERM, handler)
+    except ValueError:           # not the main thread: leave the signal alone
+        return None
