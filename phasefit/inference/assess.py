@@ -3,16 +3,24 @@
 For each sample and each family with the sample's symmetry:
 
 1. the exact grid posterior of (ω0, k) with a integrated out (:mod:`phasefit.inference.likelihood`);
-2. the goodness of fit: minimum χ² over ω0, a and k (1 degree of freedom: a, c and φ are
-   measured, ω0 and a fitted), p-value from the χ² distribution; **consistent** when
-   p >= threshold (default 0.05), otherwise **inconsistent**, with the reason in words;
+2. the goodness of fit: minimum χ² over ω0, a and k, its p-value calibrated by a parametric
+   bootstrap from the best-fit member (:mod:`phasefit.inference.calibration`; the χ²₁ value
+   is kept beside it); **consistent** when p >= threshold (default 0.05), otherwise
+   **inconsistent**, with the reason in words;
 3. emcee sampling of (±ω0, a), walkers started in equal numbers in every mode (branch ×
    assignment) holding more than 1e-3 of the grid posterior, with stretch moves and
    mode-jump moves (:class:`phasefit.inference.likelihood.ModeProposal`), run to 50 autocorrelation times;
    the MCMC mode probabilities and ω0 distribution are compared with the grid's;
-4. the packing dimensions of every posterior sample, summarised by 16/50/84 % quantiles,
-   including the largest distance from the surface inside the apolar labyrinth (shipped
-   distance tables, :mod:`phasefit.mesh.distances`), compared with the chain length.
+4. per mode (branch × assignment) holding >= 1 % of the grid posterior: its probability
+   (exact grid; the MCMC's beside it), ω0 quantiles (grid), predicted c/a, φ_apolar, σ and
+   the packing dimensions, from draws of the grid posterior restricted to the mode,
+   summarised by 16/50/84 % quantiles, including the largest distance from the surface
+   inside the apolar labyrinth (shipped distance tables, :mod:`phasefit.mesh.distances`),
+   compared with the chain length. The pooled summaries (``omega0``, ``packing``, ...) are
+   labelled as a mixture when more than one mode is reported;
+5. the prior sensitivity: the mode probabilities (and, for two families, the Bayes factor)
+   under the other ω0 prior, flagged when a mode probability moves by more than 0.1 (or the
+   Bayes factor by more than a factor 2).
 
 Lengths are in nm throughout.
 """
@@ -23,14 +31,36 @@ import numpy as np
 from scipy.stats import truncnorm
 
 from ..families import get_family
-from .likelihood import MODES, FamilyModel, ModeProposal, Observation
+from .calibration import bootstrap_p_value
+from .likelihood import MODES, OMEGA0_PRIORS, FamilyModel, ModeProposal, Observation
 from .sampler import run_ensemble
 
 __all__ = ["AssessOptions", "FamilyResult", "SampleAssessment", "assess_sample",
-           "assess_family", "VERDICTS"]
+           "assess_family", "VERDICTS", "evidence_in_words", "REPORTED_MODE_MASS",
+           "PRIOR_SHIFT_FLAG", "BAYES_FACTOR_SHIFT_FLAG"]
 
 VERDICTS = ("consistent", "inconsistent", "not applicable")
 _MODE_MIN_MASS = 1e-3
+#: Grid probability from which a mode gets its own results.
+REPORTED_MODE_MASS = 0.01
+#: Prior sensitivity is flagged above these changes (issue #8).
+PRIOR_SHIFT_FLAG = 0.1
+BAYES_FACTOR_SHIFT_FLAG = 2.0
+#: Posterior draws per reported mode (from the exact grid) for its packing quantiles.
+_MODE_DRAWS = 4000
+
+
+def evidence_in_words(odds):
+    """Kass & Raftery (1995) scale for odds >= 1 (a Bayes factor or a ratio of mode
+    probabilities): < 3 not worth more than a bare mention, 3-20 positive, 20-150 strong,
+    > 150 very strong."""
+    if not np.isfinite(odds) or odds >= 150:
+        return "very strong"
+    if odds >= 20:
+        return "strong"
+    if odds >= 3:
+        return "positive"
+    return "not worth more than a bare mention"
 
 
 @dataclass(frozen=True)
@@ -42,6 +72,18 @@ class AssessOptions:
     tau_multiple: float = 50.0
     max_steps: int = 20000
     seed: int = 0
+    omega0_prior: str = "uniform"
+    model_error_c_over_a: float = 0.0
+    model_error_phi: float = 0.0
+    calibration_sims: int = 1000
+
+    def __post_init__(self):
+        if self.omega0_prior not in OMEGA0_PRIORS:
+            raise ValueError(f"omega0_prior must be one of {OMEGA0_PRIORS}")
+        if not (self.model_error_c_over_a >= 0 and self.model_error_phi >= 0):
+            raise ValueError("model errors must be >= 0")
+        if self.calibration_sims < 1:
+            raise ValueError("calibration_sims must be >= 1")
 
 
 @dataclass
@@ -65,6 +107,12 @@ class FamilyResult:
     packing: dict
     diagnostics: dict
     best_fit: dict
+    p_value_chi2: float = None
+    p_value_calibration: dict = None
+    omega0_prior: str = "uniform"
+    model_error: dict = None
+    prior_sensitivity: dict = None
+    pooled_summary: str = None
     draws: dict = field(repr=False, default=None)
     chain: np.ndarray = field(repr=False, default=None)
     grid: object = field(repr=False, default=None)
@@ -74,7 +122,19 @@ class FamilyResult:
                 "reason": self.reason, "omega0": self.omega0, "modes": self.modes,
                 "p_second_apolar": self.p_second_apolar, "c_over_a": self.c_over_a,
                 "phi_apolar": self.phi_apolar, "sigma": self.sigma, "packing": self.packing,
-                "diagnostics": self.diagnostics, "best_fit": self.best_fit}
+                "diagnostics": self.diagnostics, "best_fit": self.best_fit,
+                "p_value_chi2": self.p_value_chi2,
+                "p_value_calibration": self.p_value_calibration,
+                "omega0_prior": self.omega0_prior, "model_error": self.model_error,
+                "prior_sensitivity": self.prior_sensitivity,
+                "pooled_summary": self.pooled_summary,
+                "conditional_on_rejected_model": self.verdict == "inconsistent"}
+
+    @property
+    def reported_modes(self):
+        """The modes holding >= 1 % (grid), most probable first."""
+        return sorted((m for m in self.modes if m["reported"]),
+                      key=lambda m: -m["probability"])
 
 
 @dataclass
@@ -86,6 +146,8 @@ class SampleAssessment:
     verdict: str = None
     reason: str = None
     log_evidence: dict = None
+    log_evidence_other_prior: dict = None
+    omega0_prior: str = "uniform"
 
     @property
     def bayes_factor_log10(self):
@@ -93,6 +155,18 @@ class SampleAssessment:
         if not self.log_evidence or len(self.log_evidence) < 2:
             return None
         return float((self.log_evidence["ss"] - self.log_evidence["ht"]) / np.log(10))
+
+    @property
+    def bayes_factor_other_prior(self):
+        """The Bayes factor under the other ω0 prior, and whether it moved by > ×2."""
+        lg = self.bayes_factor_log10
+        other = self.log_evidence_other_prior
+        if lg is None or not other:
+            return None
+        lg_other = float((other["ss"] - other["ht"]) / np.log(10))
+        return {"prior": _other_prior(self.omega0_prior), "log10_bayes_factor_ss_ht": lg_other,
+                "ratio_to_chosen_prior": 10.0 ** (lg_other - lg),
+                "flagged": bool(abs(lg_other - lg) > np.log10(BAYES_FACTOR_SHIFT_FLAG))}
 
     def as_dict(self):
         s = self.sample
@@ -107,7 +181,16 @@ class SampleAssessment:
         if lg is not None:
             d["bayes_factor_ss_ht"] = 10.0 ** lg if abs(lg) < 300 else None
             d["log10_bayes_factor_ss_ht"] = lg
+            favoured = "S'-S''" if lg > 0 else "H'-T"
+            d["bayes_factor_evidence"] = (f"{evidence_in_words(10.0 ** min(abs(lg), 300))} "
+                                          f"for {favoured}")
+            d["bayes_factor_scale"] = "Kass & Raftery 1995"
+            d["bayes_factor_other_prior"] = self.bayes_factor_other_prior
         return d
+
+
+def _other_prior(prior):
+    return [p for p in OMEGA0_PRIORS if p != prior][0]
 
 
 def _quantiles(values, unit):
@@ -121,17 +204,29 @@ def _observation(sample):
                        phi_err=sample.phi_err)
 
 
-def _reason(model, fit, threshold, name):
+def _p_text(calib):
+    """The calibrated p in words (an upper bound when no simulation reached the χ²)."""
+    if calib["n_exceeding"] == 0:
+        return f"p < {1.0 / (calib['n_simulations'] + 1):.2g}"
+    return f"p = {calib['p_value']:.3g} +/- {calib['mc_error']:.1g}"
+
+
+def _reason(model, fit, threshold, name, calib):
     r, r_err = model.obs.c_over_a
-    p = fit["p_value"]
-    stats = f"best-fit chi2 = {fit['chi2']:.2f} (1 d.o.f.), p = {p:.3g}"
+    p = calib["p_value"]
+    stats = (f"best-fit chi2 = {fit['chi2']:.2f}, calibrated {_p_text(calib)} "
+             f"({calib['n_simulations']} bootstrap simulations; chi2_1 p = "
+             f"{fit['p_value']:.3g})")
     excess = (r - model.c_over_a_max) / r_err
     if p >= threshold:
         note = (f"; note: the measured c/a = {r:.4f} +/- {r_err:.4f} lies {excess:.1f} standard "
                 f"errors above the {name} maximum {model.c_over_a_max:.4f}, within what the "
                 f"threshold allows") if excess > 1 else ""
+        close = (f"; p is within 2 Monte Carlo errors of the threshold: more simulations "
+                 f"(--calibration-sims) would sharpen the verdict"
+                 if abs(p - threshold) < 2 * calib["mc_error"] else "")
         return (f"a {name} member fits a, c and phi_apolar together: {stats} >= "
-                f"{threshold:g}{note}")
+                f"{threshold:g}{note}{close}")
     if excess > 1:
         return (f"measured c/a = {r:.4f} +/- {r_err:.4f} exceeds the {name} maximum "
                 f"{model.c_over_a_max:.4f} by {excess:.1f} standard errors: no {name} minimal "
@@ -251,6 +346,40 @@ def _packing(family, omega0, a, k, model, sample):
     return out
 
 
+def _mode_draws(model, grid, mode, n, rng):
+    """ω0, a, k drawn from the exact grid posterior restricted to one mode (a from its
+    conditional Gaussian truncated to the prior)."""
+    omega0 = grid.sample(mode, n, rng)
+    mean, sd = model.conditional_a(omega0)
+    a = truncnorm.rvs((model.a_min - mean) / sd, (model.a_max - mean) / sd, loc=mean,
+                      scale=sd, random_state=rng)
+    return omega0, a, np.full(n, 1 if mode[1] == "second" else 0)
+
+
+def _prior_sensitivity(model, probs, prior):
+    other = _other_prior(prior)
+    grid_other = model.grid_posterior(prior=other)
+    probs_other = grid_other.mode_probabilities()
+    shift = max(abs(probs_other[m] - probs[m]) for m in MODES)
+    return grid_other, {
+        "prior": other,
+        "modes": [{"branch": b, "apolar_labyrinth": lab, "probability": probs_other[(b, lab)]}
+                  for b, lab in MODES],
+        "max_probability_shift": float(shift),
+        "flagged": bool(shift > PRIOR_SHIFT_FLAG)}
+
+
+def _grid_tolerance(run, modes, n_samples):
+    """MCMC-grid tolerance: 4 Monte Carlo standard errors of the MCMC mode probabilities
+    (effective sample size = walkers x kept steps / τ), and at least 0.02; the ω0 KS
+    distance is allowed 1.95 / sqrt(n_eff) (its 0.1 % point)."""
+    n_eff = max(1.0, run.chain.shape[0] * run.chain.shape[1] / float(np.max(run.tau)))
+    n_eff = min(n_eff, float(n_samples) * max(1.0, float(np.max(run.tau)) / 2.0))
+    se = max(np.sqrt(max(m["probability_mcmc"] * (1 - m["probability_mcmc"]), 0.0) / n_eff)
+             for m in modes)
+    return max(0.02, 4.0 * se, 1.95 / np.sqrt(n_eff)), float(se), n_eff
+
+
 def assess_family(sample, family, options=AssessOptions(), seed=None):
     """Judge one sample under one family.
 
@@ -261,7 +390,7 @@ def assess_family(sample, family, options=AssessOptions(), seed=None):
     family : str
         Family key.
     options : AssessOptions
-        Threshold, walkers, convergence settings.
+        Threshold, walkers, convergence, prior, model-error and calibration settings.
     seed : int, optional
         Seed of this run (default ``options.seed``).
 
@@ -272,12 +401,12 @@ def assess_family(sample, family, options=AssessOptions(), seed=None):
     fam = get_family(family)
     seed = options.seed if seed is None else seed
     rng = np.random.default_rng(seed)
-    model = FamilyModel(fam.key, _observation(sample))
+    model = FamilyModel(fam.key, _observation(sample), omega0_prior=options.omega0_prior,
+                        model_error_c_over_a=options.model_error_c_over_a,
+                        model_error_phi=options.model_error_phi)
     grid = model.grid_posterior()
     probs_grid = grid.mode_probabilities()
     fit = model.best_fit()
-    verdict = "consistent" if fit["p_value"] >= options.threshold else "inconsistent"
-    reason = _reason(model, fit, options.threshold, fam.name)
 
     peak = model.omega0_peak
     modes_used = _occupied_modes(probs_grid)
@@ -285,27 +414,48 @@ def assess_family(sample, family, options=AssessOptions(), seed=None):
     run = run_ensemble(model.log_probability, init, seed=int(rng.integers(2 ** 31)),
                        proposal=ModeProposal(model, grid, modes_used),
                        tau_multiple=options.tau_multiple, max_steps=options.max_steps)
+    # Separate streams for the calibration and the grid draws (the chain is unchanged).
+    calib_rng, draw_rng = [np.random.default_rng(s) for s in
+                           np.random.SeedSequence(int(rng.integers(2 ** 31))).spawn(2)]
+    calib = bootstrap_p_value(model, fit, options.calibration_sims, calib_rng)
+    p_value = calib["p_value"]
+    verdict = "consistent" if p_value >= options.threshold else "inconsistent"
+    reason = _reason(model, fit, options.threshold, fam.name, calib)
+
     thin = max(1, int(np.max(run.tau) / 2))
     flat = run.flat(thin)
     omega0, a = np.abs(flat[:, 0]), flat[:, 1]
     k = (flat[:, 0] > 0).astype(int)
     branch = np.where(omega0 >= peak, "right", "left")
 
-    modes, worst = [], 0.0
+    modes, worst, pooled = [], 0.0, []
     for br, lab in MODES:
         sel = (branch == br) & (k == (1 if lab == "second" else 0))
-        p_mcmc = float(np.mean(sel))
-        worst = max(worst, abs(p_mcmc - probs_grid[(br, lab)]))
-        modes.append({"branch": br, "apolar_labyrinth": lab, "probability": p_mcmc,
-                      "probability_grid": probs_grid[(br, lab)],
-                      "omega0_median": float(np.median(omega0[sel])) if sel.any() else None})
+        p_mcmc, p_grid = float(np.mean(sel)), probs_grid[(br, lab)]
+        worst = max(worst, abs(p_mcmc - p_grid))
+        entry = {"branch": br, "apolar_labyrinth": lab,
+                 "labyrinth": fam.labyrinths[1 if lab == "second" else 0],
+                 "probability": p_grid, "probability_grid": p_grid, "probability_mcmc": p_mcmc,
+                 "reported": bool(p_grid >= REPORTED_MODE_MASS), "omega0_median": None}
+        if entry["reported"]:
+            q16, q50, q84 = grid.mode_quantiles((br, lab))
+            w_m, a_m, k_m = _mode_draws(model, grid, (br, lab), _MODE_DRAWS, draw_rng)
+            pooled.append((p_grid, w_m, a_m, k_m))
+            entry.update({
+                "omega0_median": float(q50),
+                "omega0": {"median": float(q50), "q16": float(q16), "q84": float(q84),
+                           "unit": "1", "source": "exact grid"},
+                "omega0_median_mcmc": float(np.median(omega0[sel])) if sel.any() else None,
+                "c_over_a": _quantiles(model.c_over_a(w_m), "1"),
+                "phi_apolar": _quantiles(model.phi_apolar(w_m, k_m), "1"),
+                "sigma": _quantiles(model.sigma(w_m), "1"),
+                "packing": _packing(fam.key, w_m, a_m, k_m, model, sample)})
+        modes.append(entry)
     sorted_w = np.sort(omega0)
     ecdf = np.arange(1, len(sorted_w) + 1) / len(sorted_w)
     ks = float(np.max(np.abs(ecdf - grid.omega0_cdf(sorted_w))))
-    worst = max(worst, ks)
+    tolerance, se, n_eff = _grid_tolerance(run, modes, len(flat))
 
-    ratio = model.c_over_a(omega0)
-    phi_pred = model.phi_apolar(omega0, k)
     diagnostics = {
         "tau": {"x_signed_omega0": float(run.tau[0]), "a": float(run.tau[1])},
         "acceptance": run.acceptance,
@@ -316,26 +466,49 @@ def assess_family(sample, family, options=AssessOptions(), seed=None):
         "thin": thin,
         "converged": run.converged,
         "tau_multiple": run.tau_multiple,
-        "grid_max_abs_diff": worst,
-        "grid_agreement": "ok" if worst <= 0.02 else "poor: prefer the grid's mode probabilities",
+        "grid_max_abs_diff": max(worst, ks),
+        "grid_mode_max_abs_diff": worst,
+        "grid_tolerance": tolerance,
+        "mcmc_mode_standard_error": se,
+        "n_effective": n_eff,
+        "grid_agreement": ("ok" if max(worst, ks) <= tolerance else
+                           "poor: the grid values are the results; the MCMC check disagrees"),
         "grid_ks_omega0": ks,
         "seed": seed,
     }
-    dominant = max(modes, key=lambda m: m["probability"])
-    sel = (branch == dominant["branch"]) & (k == (1 if dominant["apolar_labyrinth"] == "second" else 0))
-    omega0_summary = _quantiles(omega0, "1")
-    omega0_summary["dominant_mode"] = {**_quantiles(omega0[sel], "1"),
-                                       "branch": dominant["branch"],
+    # Pooled summaries: exact where the grid gives them (ω0), else from the mode draws mixed
+    # in proportion to the mode probabilities.
+    total = sum(p for p, *_ in pooled)
+    counts = [int(round(_MODE_DRAWS * p / total)) for p, *_ in pooled]
+    mix = [np.concatenate([d[i][:n] for d, n in zip(pooled, counts)]) for i in (1, 2, 3)]
+    reported = [m for m in modes if m["reported"]]
+    pooled_summary = ("single mode" if len(reported) == 1 else
+                      f"mixture of {len(reported)} modes (pooled numbers span modes; read the "
+                      f"per-mode results)")
+    q = np.interp([0.16, 0.5, 0.84], grid.omega0_cdf(grid.omega0), grid.omega0)
+    omega0_summary = {"median": float(q[1]), "q16": float(q[0]), "q84": float(q[2]), "unit": "1",
+                      "source": "exact grid", "pooled_over_modes": len(reported) > 1}
+    dominant = max(reported, key=lambda m: m["probability"])
+    omega0_summary["dominant_mode"] = {**dominant["omega0"], "branch": dominant["branch"],
                                        "apolar_labyrinth": dominant["apolar_labyrinth"],
                                        "probability": dominant["probability"]}
+    grid_other, sensitivity = _prior_sensitivity(model, probs_grid, options.omega0_prior)
+    sensitivity["log_evidence"] = float(grid_other.log_evidence)
+    p_second = probs_grid[("left", "second")] + probs_grid[("right", "second")]
     return FamilyResult(
-        family=fam.key, verdict=verdict, p_value=fit["p_value"], reason=reason,
-        omega0=omega0_summary, modes=modes,
-        p_second_apolar=float(np.mean(k == 1)),
-        c_over_a=float(np.median(ratio)), phi_apolar=float(np.median(phi_pred)),
-        sigma=float(np.median(model.sigma(omega0))),
-        packing=_packing(fam.key, omega0, a, k, model, sample), diagnostics=diagnostics,
-        best_fit=fit, draws={"omega0": omega0, "a": a, "k": k, "branch": branch},
+        family=fam.key, verdict=verdict, p_value=p_value, reason=reason,
+        omega0=omega0_summary, modes=modes, p_second_apolar=float(p_second),
+        c_over_a=float(np.median(model.c_over_a(mix[0]))),
+        phi_apolar=float(np.median(model.phi_apolar(mix[0], mix[2]))),
+        sigma=float(np.median(model.sigma(mix[0]))),
+        packing={**_packing(fam.key, mix[0], mix[1], mix[2], model, sample),
+                 "pooled_over_modes": len(reported) > 1},
+        diagnostics=diagnostics, best_fit={**fit, "p_value_chi2": fit["p_value"],
+                                           "p_value": p_value},
+        p_value_chi2=fit["p_value"], p_value_calibration=calib,
+        omega0_prior=options.omega0_prior, model_error=dict(model.model_error),
+        prior_sensitivity=sensitivity, pooled_summary=pooled_summary,
+        draws={"omega0": omega0, "a": a, "k": k, "branch": branch},
         chain=run.chain, grid=grid)
 
 
@@ -356,10 +529,14 @@ def assess_sample(sample, options=AssessOptions(), seed=None):
                     f"{sample.lattice!r}; S'-S'' is tetragonal P4/mmm, H'-T hexagonal P6/mmm)"))
     seed = options.seed if seed is None else seed
     children = np.random.SeedSequence(seed).spawn(len(sample.families))
-    results, log_z = [], {}
+    results, log_z, log_z_other = [], {}, {}
     for family, child in zip(sample.families, children):
         res = assess_family(sample, family, options, seed=int(child.generate_state(1)[0]))
         results.append(res)
         log_z[family] = res.grid.log_evidence
+        log_z_other[family] = res.prior_sensitivity["log_evidence"]
+    two = len(results) == 2
     return SampleAssessment(sample=sample, results=results,
-                            log_evidence=log_z if len(results) == 2 else None)
+                            log_evidence=log_z if two else None,
+                            log_evidence_other_prior=log_z_other if two else None,
+                            omega0_prior=options.omega0_prior)

@@ -6,14 +6,24 @@ Parameters: the family parameter ω0, the true lattice constant a, and the labyr
 assignment k (k = 1: the apolar region is the second-listed labyrinth, S'' resp. T, so
 φ_apolar = φ(ω0); k = 0: it is the first-listed one, φ_apolar = 1 − φ(ω0)).
 
-Priors: ω0 uniform over the shipped table's range [1e-4, 0.9999]; k = 0, 1 with probability
-½ each; a uniform on [a_obs/2, 2 a_obs] (a generous range around the measurement, the same
+Priors: ω0 uniform over the shipped table's range [1e-4, 0.9999] (``omega0_prior="uniform"``,
+the default) or uniform in logit(ω0) over the same range (``"logit"``, density
+1 / (ω0 (1 − ω0) Δu) with Δu = logit(0.9999) − logit(1e-4)); k = 0, 1 with probability ½ each; a uniform on [a_obs/2, 2 a_obs] (a generous range around the measurement, the same
 for both families, so it cancels in their Bayes factor).
 
 Predictions: c = a · (c/a)(ω0), φ_apolar as above (spline-interpolated tables).
 
 Likelihood: (a_obs, c_obs) bivariate normal about (a, c) with the given errors and
 correlation; φ_obs normal about φ_apolar with its error. Independent of each other.
+
+Model error (optional, default 0): a real interface has a finite thickness and a non-zero
+mean curvature, so the phase's c/a and φ_apolar deviate from the exact minimal surface's by a
+systematic amount. Absolute errors ``model_error_c_over_a`` on c/a and ``model_error_phi`` on
+φ_apolar are added in quadrature: φ_err² + E_φ², and c_err² + (a_obs E_c/a)² (the c/a term
+enters through c = a·c/a; taking a = a_obs in the added variance keeps a Gaussian in a, and
+to first order it adds E_c/a² to the variance of the measured c/a, with the (a, c)
+covariance unchanged). :attr:`FamilyModel.obs` is that inflated observation,
+:attr:`FamilyModel.measured` the one given.
 
 Because c is linear in a, the likelihood is Gaussian in a and a can be integrated out in
 closed form (with the truncation of its prior): that gives the exact posterior of (ω0, k) on a
@@ -33,9 +43,13 @@ from scipy.stats import chi2
 
 from ..minimal import landmarks, load_table
 
-__all__ = ["Observation", "FamilyModel", "GridPosterior", "ModeProposal", "MODES"]
+__all__ = ["Observation", "FamilyModel", "GridPosterior", "ModeProposal", "MODES",
+           "OMEGA0_PRIORS", "with_model_error"]
 
 _LOG_2PI = np.log(2.0 * np.pi)
+
+#: The ω0 priors on offer (the first is the default).
+OMEGA0_PRIORS = ("uniform", "logit")
 
 #: The four posterior modes: (branch, apolar labyrinth).
 MODES = (("left", "first"), ("left", "second"), ("right", "first"), ("right", "second"))
@@ -68,6 +82,34 @@ class Observation:
         return r, r * np.sqrt(max(rel2, 0.0))
 
 
+def with_model_error(observation, c_over_a=0.0, phi=0.0):
+    """The observation with absolute model errors on c/a and φ added in quadrature.
+
+    Parameters
+    ----------
+    observation : Observation
+    c_over_a : float
+        Model error of c/a (dimensionless, >= 0).
+    phi : float
+        Model error of φ_apolar (dimensionless, >= 0).
+
+    Returns
+    -------
+    Observation
+        ``c_err`` and ``phi_err`` inflated; ``ac_corr`` rescaled so that the (a, c)
+        covariance is unchanged.
+    """
+    if c_over_a < 0 or phi < 0 or not (np.isfinite(c_over_a) and np.isfinite(phi)):
+        raise ValueError(f"model errors must be finite and >= 0, got {c_over_a}, {phi}")
+    if c_over_a == 0 and phi == 0:
+        return observation
+    c_err = float(np.hypot(observation.c_err, observation.a * c_over_a))
+    return Observation(a=observation.a, a_err=observation.a_err, c=observation.c, c_err=c_err,
+                       ac_corr=observation.ac_corr * observation.c_err / c_err,
+                       phi_apolar=observation.phi_apolar,
+                       phi_err=float(np.hypot(observation.phi_err, phi)))
+
+
 @dataclass(frozen=True)
 class GridPosterior:
     """Exact posterior of (ω0, k) on a grid, a integrated out.
@@ -82,12 +124,15 @@ class GridPosterior:
         log of the marginal likelihood (densities in the length unit of the observation).
     omega0_peak : float
         ω0 of the c/a maximum (separates the left and right branches).
+    prior : str
+        The ω0 prior (one of :data:`OMEGA0_PRIORS`).
     """
 
     omega0: np.ndarray
     density: np.ndarray
     log_evidence: float
     omega0_peak: float
+    prior: str = "uniform"
 
     def mode_probabilities(self):
         """Probability of each of :data:`MODES`."""
@@ -105,6 +150,20 @@ class GridPosterior:
         w = self.omega0
         cdf = np.concatenate([[0.0], np.cumsum(0.5 * (dens[1:] + dens[:-1]) * np.diff(w))])
         return np.interp(points, w, cdf / cdf[-1])
+
+    def mode_quantiles(self, mode, levels=(0.16, 0.5, 0.84)):
+        """Quantiles of ω0 within one mode (its conditional distribution); None if empty."""
+        branch, lab = mode
+        k = 1 if lab == "second" else 0
+        w = self.omega0
+        sel = w < self.omega0_peak if branch == "left" else w >= self.omega0_peak
+        dens = self.density[k] * sel
+        cdf = np.concatenate([[0.0], np.cumsum(0.5 * (dens[1:] + dens[:-1]) * np.diff(w))])
+        if cdf[-1] <= 0:
+            return None
+        # Interpolate on the strictly increasing part only (flat stretches have no density).
+        keep = np.concatenate([[True], np.diff(cdf) > 0])
+        return np.interp(np.asarray(levels) * cdf[-1], cdf[keep], w[keep])
 
     def sample(self, mode, size, rng):
         """Draw ω0 from the grid posterior restricted to one mode."""
@@ -130,11 +189,23 @@ class FamilyModel:
         Family key.
     observation : Observation
         The measurement.
+    omega0_prior : {"uniform", "logit"}
+        Prior of ω0 over the table range (see the module notes).
+    model_error_c_over_a, model_error_phi : float
+        Absolute model errors added in quadrature (dimensionless; default 0).
     """
 
-    def __init__(self, family, observation):
+    def __init__(self, family, observation, omega0_prior="uniform", model_error_c_over_a=0.0,
+                 model_error_phi=0.0):
+        if omega0_prior not in OMEGA0_PRIORS:
+            raise ValueError(f"omega0_prior must be one of {OMEGA0_PRIORS}, got {omega0_prior!r}")
         table = load_table(family)
         self.family = table.family
+        self.omega0_prior = omega0_prior
+        self.model_error = {"c_over_a": float(model_error_c_over_a),
+                            "phi": float(model_error_phi)}
+        self.measured = observation
+        observation = with_model_error(observation, model_error_c_over_a, model_error_phi)
         self.obs = observation
         self.c_over_a = table.spline("c_over_a")
         self.phi_second = table.spline("phi")
@@ -148,8 +219,18 @@ class FamilyModel:
         self._icov = np.linalg.inv(cov)
         self._log_norm = -_LOG_2PI - 0.5 * np.log(np.linalg.det(cov)) \
             - 0.5 * _LOG_2PI - np.log(observation.phi_err)
-        self._log_prior = -np.log(2.0 * (self.omega0_max - self.omega0_min)) \
-            - np.log(self.a_max - self.a_min)
+        # Prior of k (½) and a; the ω0 part is :meth:`log_prior_omega0`.
+        self._log_prior = -np.log(2.0) - np.log(self.a_max - self.a_min)
+
+    def log_prior_omega0(self, omega0, prior=None):
+        """Log prior density of ω0 (inside the table range), for ``prior`` (default: the
+        model's)."""
+        prior = self.omega0_prior if prior is None else prior
+        lo, hi = self.omega0_min, self.omega0_max
+        if prior == "uniform":
+            return np.full(np.shape(omega0), -np.log(hi - lo))
+        span = np.log(hi / (1 - hi)) - np.log(lo / (1 - lo))
+        return -np.log(omega0 * (1.0 - omega0)) - np.log(span)
 
     # -- predictions ----------------------------------------------------------------------
     def phi_apolar(self, omega0, k):
@@ -185,7 +266,9 @@ class FamilyModel:
         q = self._icov[0, 0] * d_a ** 2 + 2 * self._icov[0, 1] * d_a * d_c \
             + self._icov[1, 1] * d_c ** 2
         d_phi = (self.obs.phi_apolar - self.phi_apolar(omega0, k)) / self.obs.phi_err
-        out = np.where(inside, self._log_norm + self._log_prior - 0.5 * (q + d_phi ** 2), -np.inf)
+        with np.errstate(divide="ignore", invalid="ignore"):
+            log_prior = self._log_prior + self.log_prior_omega0(omega0)
+        out = np.where(inside, self._log_norm + log_prior - 0.5 * (q + d_phi ** 2), -np.inf)
         if np.any(inside & ~np.isfinite(out)):
             bad = theta[inside & ~np.isfinite(out)][0]
             raise FloatingPointError(f"log-probability is not finite at x, a = {bad}")
@@ -216,7 +299,7 @@ class FamilyModel:
         chi2_phi = ((self.obs.phi_apolar - self.phi_apolar(omega0, k)) / self.obs.phi_err) ** 2
         return chi2_lattice, chi2_phi
 
-    def _log_marginal(self, omega0, k):
+    def _log_marginal(self, omega0, k, prior=None):
         mean, prec, chi2_lattice = self._a_gaussian(self.c_over_a(omega0))
         sd = 1.0 / np.sqrt(prec)
         hi = (self.a_max - mean) / sd
@@ -224,30 +307,32 @@ class FamilyModel:
         # Prior mass of the truncated Gaussian in a (~1 unless the fit wants a far from a_obs).
         log_mass = np.log(np.maximum(ndtr(hi) - ndtr(lo), 1e-300))
         chi2_phi = ((self.obs.phi_apolar - self.phi_apolar(omega0, k)) / self.obs.phi_err) ** 2
-        return (self._log_norm + self._log_prior + 0.5 * _LOG_2PI + np.log(sd) + log_mass
-                - 0.5 * (chi2_lattice + chi2_phi))
+        return (self._log_norm + self._log_prior + self.log_prior_omega0(omega0, prior)
+                + 0.5 * _LOG_2PI + np.log(sd) + log_mass - 0.5 * (chi2_lattice + chi2_phi))
 
-    def grid_posterior(self, points=20001):
+    def grid_posterior(self, points=20001, prior=None):
         """Exact posterior of (ω0, k) with a integrated out, on an adaptive uniform grid.
 
         A first grid over the whole table range locates the posterior mass; up to two further
         grids of the same size span only where the density exceeds 1e-14 of its peak.
+        ``prior`` overrides the model's ω0 prior (for the prior-sensitivity statement).
         """
+        prior = self.omega0_prior if prior is None else prior
         w = np.linspace(self.omega0_min, self.omega0_max, points)
-        logp = np.array([self._log_marginal(w, k) for k in (0, 1)])
+        logp = np.array([self._log_marginal(w, k, prior) for k in (0, 1)])
         for _ in range(2):
             keep = np.nonzero((logp > logp.max() + np.log(1e-14)).any(axis=0))[0]
             lo, hi = w[max(keep[0] - 1, 0)], w[min(keep[-1] + 1, len(w) - 1)]
             if (hi - lo) > 0.5 * (w[-1] - w[0]):
                 break
             w = np.linspace(lo, hi, points)
-            logp = np.array([self._log_marginal(w, k) for k in (0, 1)])
+            logp = np.array([self._log_marginal(w, k, prior) for k in (0, 1)])
         trapezoid = np.full(len(w), w[1] - w[0])
         trapezoid[[0, -1]] *= 0.5
         log_z = logsumexp(logp + np.log(trapezoid))
         density = np.exp(logp - log_z)
         return GridPosterior(omega0=w, density=density, log_evidence=float(log_z),
-                             omega0_peak=self.omega0_peak)
+                             omega0_peak=self.omega0_peak, prior=prior)
 
     def best_fit(self):
         """Minimum χ² over ω0, a and k, refined around the best grid point of each mode.
@@ -255,8 +340,10 @@ class FamilyModel:
         Returns
         -------
         dict
-            ``chi2``, ``chi2_lattice``, ``chi2_phi``, ``omega0``, ``k``, ``dof`` (= 1: three
-            measured numbers, two fitted continuous parameters) and ``p_value``.
+            ``chi2``, ``chi2_lattice``, ``chi2_phi``, ``omega0``, ``k``, ``a`` (nm, the best
+            a at that ω0), ``dof`` (= 1: three measured numbers, two fitted continuous
+            parameters) and ``p_value`` (from χ²₁; see :mod:`.calibration` for the calibrated
+            one).
         """
         from scipy.optimize import minimize_scalar
 
@@ -275,8 +362,9 @@ class FamilyModel:
                 if best is None or value < best[0]:
                     best = (value, where, k)
         chi2_lattice, chi2_phi = self.profile_chi2(best[1], best[2])
+        a_best, _ = self.conditional_a(best[1])
         return {"chi2": best[0], "chi2_lattice": float(chi2_lattice), "chi2_phi": float(chi2_phi),
-                "omega0": best[1], "k": best[2], "dof": 1,
+                "omega0": best[1], "k": best[2], "a": float(a_best), "dof": 1,
                 "p_value": float(chi2.sf(best[0], df=1))}
 
 
