@@ -1,5 +1,6 @@
 """The ``assess`` command: judge measured samples against both families."""
 
+import argparse
 import json
 import sys
 from pathlib import Path
@@ -8,7 +9,16 @@ import numpy as np
 
 from .._version import __version__
 from ..errors import PhasefitError
-from .arguments import positive_int, probability, seed_value, walkers
+from .arguments import finite_float, positive_int, probability, seed_value, walkers
+
+
+def _model_error(text):
+    """An absolute model error: a finite number in [0, 1) (dimensionless)."""
+    value = finite_float(text)
+    if not 0 <= value < 1:
+        raise argparse.ArgumentTypeError(f"expected a model error in [0, 1) (dimensionless, "
+                                         f"absolute), got {text!r}")
+    return value
 
 
 def _cmd_assess(args):
@@ -23,7 +33,11 @@ def _cmd_assess(args):
     )
 
     options = AssessOptions(threshold=args.threshold, walkers=args.walkers,
-                            max_steps=args.max_steps, seed=args.seed)
+                            max_steps=args.max_steps, seed=args.seed,
+                            omega0_prior=args.omega0_prior,
+                            model_error_c_over_a=args.model_error_c_over_a,
+                            model_error_phi=args.model_error_phi,
+                            calibration_sims=args.calibration_sims)
     parsed = read_samples(args.file, default_unit=args.unit)
     samples, errors = parsed
     if parsed.ignored_columns:
@@ -85,4 +99,20 @@ def register(sub, parser_class, family_help):
                    "(default 64)")
     s.add_argument("--max-steps", type=positive_int, default=20000, dest="max_steps",
                    help="cap on the kept steps per run (default 20000)")
+    s.add_argument("--omega0-prior", choices=("uniform", "logit"), default="uniform",
+                   dest="omega0_prior",
+                   help="prior of omega0 on [1e-4, 0.9999]: uniform (default) or uniform in "
+                   "logit(omega0); every report also shows the other prior's mode "
+                   "probabilities and Bayes factor")
+    s.add_argument("--model-error-c-over-a", type=_model_error, default=0.0, metavar="E",
+                   dest="model_error_c_over_a",
+                   help="absolute model error of c/a, added in quadrature (a real interface "
+                   "has finite thickness and non-zero mean curvature; default 0)")
+    s.add_argument("--model-error-phi", type=_model_error, default=0.0, metavar="E",
+                   dest="model_error_phi",
+                   help="absolute model error of phi_apolar, added in quadrature (default 0)")
+    s.add_argument("--calibration-sims", type=positive_int, default=1000, metavar="N",
+                   dest="calibration_sims",
+                   help="bootstrap simulations per sample and family for the calibrated "
+                   "p-value (default 1000: Monte Carlo error 0.007 at p = 0.05)")
     s.set_defaults(func=_cmd_assess)

@@ -1,7 +1,7 @@
 """Judging measured samples against the families.
 
 Reading and validating the samples CSV (:mod:`.samples`), the statistical model with its exact
-grid posterior (:mod:`.likelihood`), the emcee ensemble sampler (:mod:`.sampler`), and the
+grid posterior (:mod:`.likelihood`), the emcee ensemble sampler (:mod:`.sampler`), the calibrated p-value (:mod:`.calibration`), and the
 assessment of one sample: verdict, modes, packing (:mod:`.assess`).
 """
 
@@ -12,8 +12,18 @@ from .assess import (
     SampleAssessment,
     assess_family,
     assess_sample,
+    evidence_in_words,
 )
-from .likelihood import MODES, FamilyModel, GridPosterior, ModeProposal, Observation
+from .calibration import bootstrap_p_value
+from .likelihood import (
+    MODES,
+    OMEGA0_PRIORS,
+    FamilyModel,
+    GridPosterior,
+    ModeProposal,
+    Observation,
+    with_model_error,
+)
 from .samples import (
     COLUMNS,
     LENGTH_UNITS,
@@ -26,6 +36,6 @@ from .samples import (
 
 __all__ = [
     "VERDICTS", "AssessOptions", "FamilyResult", "SampleAssessment", "assess_family",
-    "assess_sample", "MODES", "FamilyModel", "GridPosterior", "ModeProposal", "Observation",
+    "assess_sample", "evidence_in_words", "bootstrap_p_value", "MODES", "FamilyModel", "GridPosterior", "ModeProposal", "Observation", "OMEGA0_PRIORS", "with_model_error",
     "COLUMNS", "LENGTH_UNITS", "RowError", "Sample", "SampleFile", "read_samples", "tanford_chain",
 ]

@@ -3,8 +3,12 @@
 * :func:`phi_2d` - the volume fraction φ with both of its parts computed differently from
   :mod:`phasefit.minimal.geometry`: V1 by the paper's closed double integral (eqs. 2.13-2.14, over
   the real function f(θ) along DE) and V2 by the 2-D integral of eq. 2.15 over the Gauss-map
-  region, with z at every node integrated along the ray from A. It shares only the cell
-  lengths a, c (themselves checked against the mpmath reference) with the boundary route.
+  region, with z at every node integrated along the ray from A. It is *not* fully
+  independent: it shares the cell lengths a, c (themselves checked against the mpmath
+  reference) and the root of the cubic with its sheet choice (:func:`sheet_R`, the
+  trigonometric form) with the boundary route, so an error in ``sheet_R`` would reach both.
+  What it checks independently is the integration (2-D quadrature and the closed V1 formula
+  instead of Green's theorem on the boundary).
 * :func:`area_piece_2d` - the piece's area by the 2-D integral of eq. 2.9,
   ``S_p = 3 ∫_0^{π/n} dθ ∫_0^1 dr r (1 + r²)² (|s₊|² + |s₋|²)``, with the three roots from
   Cardano's formula (not the trigonometric form used everywhere else) and the sum over the

@@ -22,7 +22,7 @@ from ..families import FAMILIES, get_family
 from ..minimal import table_filename
 
 __all__ = ["format_sample", "assessment_json", "write_report", "check_output_folder",
-           "provenance"]
+           "provenance", "plot_files"]
 
 UNIT = "nm"
 #: Largest MCMC-grid difference accepted without a warning (issue #3: mode probabilities
@@ -36,15 +36,130 @@ def _fmt(q, digits=4):
     return f"{q['median']:.{digits}g} (+{q['q84'] - q['median']:.2g} / -{q['median'] - q['q16']:.2g})"
 
 
+def _mode_name(m, fam):
+    """Short name of a mode: branch / apolar labyrinth, e.g. ``right/S''``."""
+    return f"{m['branch']}/{fam.labyrinths[1 if m['apolar_labyrinth'] == 'second' else 0]}"
+
+
 def _mode_line(m, fam):
     lab = fam.labyrinths[1 if m["apolar_labyrinth"] == "second" else 0]
     med = "-" if m["omega0_median"] is None else f"{m['omega0_median']:.4f}"
     return (f"    {m['branch']:<5} branch, apolar = {lab:<4}  P = {m['probability']:.3f} "
-            f"(grid {m['probability_grid']:.3f})  omega0 median {med}")
+            f"(MCMC {m['probability_mcmc']:.3f})  omega0 median {med}")
+
+
+def _packing_lines(pk, indent):
+    pad = " " * indent
+    lines = [
+        f"{pad}cell volume V           {_fmt(pk['cell_volume'])} nm^3",
+        f"{pad}interface area S/cell   {_fmt(pk['interface_area_per_cell'])} nm^2",
+        f"{pad}apolar volume           {_fmt(pk['apolar_volume'])} nm^3",
+        f"{pad}apolar thickness t      {_fmt(pk['apolar_thickness'])} nm",
+    ]
+    if "max_distance_apolar" in pk:
+        lines.append(f"{pad}largest distance to the surface in the apolar labyrinth "
+                     f"{_fmt(pk['max_distance_apolar'])} nm")
+    if "area_per_molecule" in pk:
+        lines += [
+            f"{pad}area per molecule       {_fmt(pk['area_per_molecule'])} nm^2 "
+            f"({pk['chain_volume']['source']})",
+            f"{pad}t / l_max               {_fmt(pk['thickness_over_chain_length'])}",
+            f"{pad}chains fill the apolar labyrinth? "
+            f"{pk['chains_fill_apolar_labyrinth']['statement']}",
+        ]
+    return lines
+
+
+#: The scale used for Bayes factors and mode odds in every output.
+KASS_RAFTERY = ("Kass & Raftery scale: < 3 not worth more than a bare mention, 3-20 positive, "
+                "20-150 strong, > 150 very strong")
+
+
+def _odds_text(odds):
+    from ..inference import evidence_in_words
+
+    if not np.isfinite(odds):
+        return "> 1e300 : 1, very strong"
+    return f"{odds:.3g} : 1, {evidence_in_words(odds)}"
+
+
+def _p_value_text(r):
+    cal = r.p_value_calibration
+    if cal["n_exceeding"] == 0:
+        p = f"p < {1.0 / (cal['n_simulations'] + 1):.2g}"
+    else:
+        p = f"p = {r.p_value:.3g} +/- {cal['mc_error']:.1g}"
+    return f"calibrated {p}"
+
+
+def _settings_line(r):
+    me = r.model_error
+    prior = "uniform in omega0" if r.omega0_prior == "uniform" else "uniform in logit(omega0)"
+    err = ("none (exact minimal surface)" if not any(me.values()) else
+           f"c/a +/- {me['c_over_a']:g}, phi_apolar +/- {me['phi']:g} (added in quadrature)")
+    return f"    prior: {prior} on [1e-4, 0.9999]; model error: {err}"
+
+
+def _family_block(r):
+    fam = get_family(r.family)
+    d = r.diagnostics
+    lines = []
+    if r.verdict == "inconsistent":
+        lines.append(f"  CONDITIONAL ON A REJECTED MODEL: the data reject {fam.name}; the numbers "
+                     f"below describe its least-bad members, not the sample.")
+    reported = r.reported_modes
+    lines.append("  modes (exact grid posterior; MCMC check in brackets):")
+    lines += [_mode_line(m, fam) for m in r.modes]
+    if len(reported) > 1:
+        first, second = reported[0], reported[1]
+        lines.append(f"    odds {_mode_name(first, fam)} : {_mode_name(second, fam)} = "
+                     f"{_odds_text(first['probability'] / second['probability'])} "
+                     f"(Kass & Raftery)")
+    sens = r.prior_sensitivity
+    other = "uniform in logit(omega0)" if sens["prior"] == "logit" else "uniform in omega0"
+    probs = ", ".join(f"{_mode_name(m, fam)} {m['probability']:.3f}"
+                      for m in sens["modes"] if m["probability"] >= 0.005)
+    flag = ("FLAGGED: a mode probability moves by more than 0.1, the prior matters"
+            if sens["flagged"] else "not flagged (< 0.1)")
+    lines.append(f"    prior sensitivity, omega0 {other}: {probs}; largest shift "
+                 f"{sens['max_probability_shift']:.3f}, {flag}")
+    for i, m in enumerate(reported, 1):
+        lines += [
+            f"  mode {i} of {len(reported)}: {m['branch']} branch, apolar = "
+            f"{m['labyrinth']} (P = {m['probability']:.3f})",
+            f"    omega0 = {_fmt(m['omega0'])}; predicted c/a = {_fmt(m['c_over_a'])}, "
+            f"phi_apolar = {_fmt(m['phi_apolar'])}, sigma = S/V^(2/3) = {_fmt(m['sigma'])}",
+            "    packing (median, 16-84 % range):",
+            *_packing_lines(m["packing"], 6),
+        ]
+    if len(reported) > 1:
+        lines.append(f"  pooled over the {len(reported)} modes (a MIXTURE, for orientation "
+                     f"only): omega0 {_fmt(r.omega0)}; P(apolar = {fam.labyrinths[1]}) = "
+                     f"{r.p_second_apolar:.3f}")
+    conv = "converged" if d["converged"] else "NOT CONVERGED - treat with caution"
+    lines.append(f"  sampler check: {d['n_walkers']} walkers x {d['n_steps']} steps (burn-in "
+                 f"{d['burn_in']}), tau = {max(d['tau'].values()):.1f}, acceptance "
+                 f"{d['acceptance']:.2f}, {conv}; largest MCMC-grid difference "
+                 f"{d['grid_max_abs_diff']:.3f} (tolerance {d['grid_tolerance']:.3f} = "
+                 f"max(0.02, 4 Monte Carlo errors))")
+    if not d["converged"]:
+        lines.append(f"  WARNING: chain shorter than {d['tau_multiple']:g} autocorrelation "
+                     f"times; raise --max-steps")
+    if d["grid_max_abs_diff"] > d["grid_tolerance"]:
+        lines.append(f"  WARNING: the MCMC check differs from the exact grid posterior by "
+                     f"{d['grid_max_abs_diff']:.3f} (more than {d['grid_tolerance']:.3f}); the "
+                     f"reported values are the grid's; the sampler did not mix well")
+    return lines
 
 
 def format_sample(assessment, threshold=0.05):
-    """Readable text block for one sample (lengths in nm)."""
+    """Readable text block for one sample (lengths in nm).
+
+    Per family: the verdict and its reason first; then the modes (exact grid) with their
+    odds and prior sensitivity, and every mode holding >= 1 % with its own ω0, predictions
+    and packing; pooled numbers only as a labelled mixture. A rejected family's numbers are
+    headed as conditional on the rejected model.
+    """
     s = assessment.sample
     lines = [f"sample {s.sample} (line {s.line}; lattice {s.lattice}): a = {s.a:.4g} +/- "
              f"{s.a_err:.2g} nm, c = {s.c:.4g} +/- {s.c_err:.2g} nm, c/a = {s.c / s.a:.4f}, "
@@ -54,55 +169,34 @@ def format_sample(assessment, threshold=0.05):
         return "\n".join(lines)
     for r in assessment.results:
         fam = get_family(r.family)
-        d = r.diagnostics
-        pk = r.packing
         lines += [
-            f"  {fam.name} ({fam.space_group}): {r.verdict.upper()} (p = {r.p_value:.3g}, "
+            f"  {fam.name} ({fam.space_group}): {r.verdict.upper()} ({_p_value_text(r)}; "
             f"threshold {threshold:g})",
             f"    {r.reason}",
-            f"    omega0 = {_fmt(r.omega0['dominant_mode'])} in the most probable mode "
-            f"(P = {r.omega0['dominant_mode']['probability']:.3f}); all modes pooled "
-            f"{_fmt(r.omega0)}; P(apolar = {fam.labyrinths[1]}) = "
-            f"{r.p_second_apolar:.3f}",
-            "  modes (MCMC, exact grid in brackets):",
-            *[_mode_line(m, fam) for m in r.modes],
-            f"    predicted (medians): c/a = {r.c_over_a:.4f}, phi_apolar = {r.phi_apolar:.4f}, "
-            f"sigma = S/V^(2/3) = {r.sigma:.4f}",
-            "  packing (median, 16-84 % range):",
-            f"    cell volume V           {_fmt(pk['cell_volume'])} nm^3",
-            f"    interface area S/cell   {_fmt(pk['interface_area_per_cell'])} nm^2",
-            f"    apolar volume           {_fmt(pk['apolar_volume'])} nm^3",
-            f"    apolar thickness t      {_fmt(pk['apolar_thickness'])} nm",
+            _settings_line(r),
+            *_family_block(r),
         ]
-        if "max_distance_apolar" in pk:
-            lines.append(f"    largest distance to the surface in the apolar labyrinth "
-                         f"{_fmt(pk['max_distance_apolar'])} nm")
-        if "area_per_molecule" in pk:
-            lines += [
-                f"    area per molecule       {_fmt(pk['area_per_molecule'])} nm^2 "
-                f"({pk['chain_volume']['source']})",
-                f"    t / l_max               {_fmt(pk['thickness_over_chain_length'])}",
-                f"    chains fill the apolar labyrinth? "
-                f"{pk['chains_fill_apolar_labyrinth']['statement']}",
-            ]
-        conv = "converged" if d["converged"] else "NOT CONVERGED - treat with caution"
-        lines.append(f"  sampler: {d['n_walkers']} walkers x {d['n_steps']} steps (burn-in "
-                     f"{d['burn_in']}), tau = {max(d['tau'].values()):.1f}, acceptance "
-                     f"{d['acceptance']:.2f}, {conv}; largest MCMC-grid difference "
-                     f"{d['grid_max_abs_diff']:.3f}")
-        if not d["converged"]:
-            lines.append(f"  WARNING: chain shorter than {d['tau_multiple']:g} autocorrelation "
-                         f"times; raise --max-steps")
-        if d["grid_max_abs_diff"] > GRID_TOLERANCE:
-            lines.append(f"  WARNING: MCMC and exact grid posterior differ by "
-                         f"{d['grid_max_abs_diff']:.3f} (more than {GRID_TOLERANCE}); prefer the "
-                         f"grid's mode probabilities and check the trace plot")
-    lg = assessment.bayes_factor_log10
-    if lg is not None:
-        favoured = "S'-S''" if lg > 0 else "H'-T"
-        lines.append(f"  Bayes factor S'-S'' : H'-T = 10^{lg:.2f} (favours {favoured}; exact "
-                     f"grid evidence)")
+    lines += _bayes_lines(assessment)
+    if any(len(r.reported_modes) > 1 for r in assessment.results) or len(assessment.results) > 1:
+        lines.append(f"  ({KASS_RAFTERY})")
     return "\n".join(lines)
+
+
+def _bayes_lines(assessment):
+    from ..inference import evidence_in_words
+
+    lg = assessment.bayes_factor_log10
+    if lg is None:
+        return []
+    favoured = "S'-S''" if lg > 0 else "H'-T"
+    odds = 10.0 ** min(abs(lg), 300)
+    other = assessment.bayes_factor_other_prior
+    flag = ("FLAGGED: it changes by more than a factor 2" if other["flagged"]
+            else "within a factor 2")
+    return [f"  Bayes factor S'-S'' : H'-T = 10^{lg:.2f}, i.e. {odds:.3g} : 1 for {favoured}: "
+            f"{evidence_in_words(odds)} evidence (exact grid evidence, Kass & Raftery)",
+            f"    with the {other['prior']} omega0 prior: 10^"
+            f"{other['log10_bayes_factor_ss_ht']:.2f}, {flag}"]
 
 
 def _sha256(text):
@@ -120,7 +214,10 @@ def provenance(options, input_path=None):
     return {"phasefit_version": __version__, "input": str(input_path) if input_path else None,
             "tables": tables, "seed": options.seed, "threshold": options.threshold,
             "walkers": options.walkers, "tau_multiple": options.tau_multiple,
-            "max_steps": options.max_steps,
+            "max_steps": options.max_steps, "omega0_prior": options.omega0_prior,
+            "model_error_c_over_a": options.model_error_c_over_a,
+            "model_error_phi": options.model_error_phi,
+            "calibration_sims": options.calibration_sims,
             "date": datetime.datetime.now(datetime.timezone.utc).isoformat(timespec="seconds")}
 
 
@@ -135,35 +232,158 @@ def assessment_json(assessments, options, input_path=None, skipped=()):
     return out
 
 
-def _markdown(assessments, data, threshold):
+def plot_files(assessment):
+    """The report's figures for one sample: ``(caption, path relative to the report folder)``.
+
+    The single list that both the figure writer and ``summary.md`` use, so that every
+    embedded image exists.
+    """
+    sid = _safe(assessment.sample.sample)
+    if assessment.verdict is not None:          # not applicable: no family plot at all
+        return []
+    out = [("measurement against the family curves", f"plots/{sid}_plane.png")]
+    for r in assessment.results:
+        name = get_family(r.family).name
+        for i, m in enumerate(r.reported_modes, 1):
+            out.append((f"{name} mode {i}: {m['branch']}/{m['labyrinth']} surface at its "
+                        f"median omega0", f"plots/{sid}_{r.family}_surface_{m['branch']}_"
+                        f"{m['apolar_labyrinth']}.png"))
+        out += [(f"{name}: omega0 posterior per mode", f"plots/{sid}_{r.family}_omega0.png"),
+                (f"{name}: corner plot (MCMC)", f"plots/{sid}_{r.family}_corner.png"),
+                (f"{name}: trace plot (MCMC)", f"plots/{sid}_{r.family}_trace.png")]
+    return out
+
+
+def _md_q(q, digits=4):
+    if q is None:
+        return "-"
+    return (f"{q['median']:.{digits}g} ({q['q16']:.{digits}g} to {q['q84']:.{digits}g})")
+
+
+_MD_PACKING = (("cell volume V (nm³)", "cell_volume"),
+               ("interface area S per cell (nm²)", "interface_area_per_cell"),
+               ("apolar volume (nm³)", "apolar_volume"),
+               ("mean apolar thickness t (nm)", "apolar_thickness"),
+               ("largest distance to the surface, apolar labyrinth (nm)", "max_distance_apolar"),
+               ("area per molecule (nm²)", "area_per_molecule"),
+               ("t / l_max", "thickness_over_chain_length"))
+
+
+def _md_family(r, threshold):
+    fam = get_family(r.family)
+    reported = r.reported_modes
+    rejected = r.verdict == "inconsistent"
+    lines = [f"### {fam.name} ({fam.space_group}): **{r.verdict.upper()}**", "",
+             f"{r.reason}.", "",
+             f"Calibrated p = {r.p_value:.3g} (± {r.p_value_calibration['mc_error']:.1g} Monte "
+             f"Carlo, {r.p_value_calibration['n_simulations']} bootstrap simulations from the "
+             f"best-fit member; χ²₁ p = {r.p_value_chi2:.3g}); threshold {threshold:g}. "
+             + _settings_line(r).strip() + ".", ""]
+    if rejected:
+        lines += [f"> **Conditional on a rejected model.** The data reject {fam.name}; the "
+                  f"numbers below describe its least-bad members, not the sample.", ""]
+    sens = r.prior_sensitivity
+    other = {(m["branch"], m["apolar_labyrinth"]): m["probability"] for m in sens["modes"]}
+    lines += [f"| mode (branch/apolar) | P (exact grid) | P (MCMC check) | P ({sens['prior']} "
+              f"prior) | ω0 (median, 16-84 %) | c/a | φ_apolar | σ = S/V^(2/3) |",
+              "|---|---|---|---|---|---|---|---|"]
+    for m in reported:
+        lines.append(f"| {m['branch']}/{m['labyrinth']} | {m['probability']:.3f} | "
+                     f"{m['probability_mcmc']:.3f} | "
+                     f"{other[(m['branch'], m['apolar_labyrinth'])]:.3f} | "
+                     f"{_md_q(m['omega0'])} | {_md_q(m['c_over_a'])} | "
+                     f"{_md_q(m['phi_apolar'])} | {_md_q(m['sigma'])} |")
+    lines.append("")
+    if len(reported) > 1:
+        odds = reported[0]["probability"] / reported[1]["probability"]
+        lines += [f"Mode odds {reported[0]['branch']}/{reported[0]['labyrinth']} : "
+                  f"{reported[1]['branch']}/{reported[1]['labyrinth']} = {_odds_text(odds)} "
+                  f"(Kass & Raftery). Modes below 1 % are not listed.", ""]
+    lines.append(f"Prior sensitivity: largest mode-probability shift under the {sens['prior']} "
+                 f"ω0 prior {sens['max_probability_shift']:.3f} — "
+                 + ("**flagged (> 0.1): the prior matters**." if sens["flagged"]
+                    else "not flagged (≤ 0.1)."))
+    lines += ["", "Packing per mode (median, 16-84 %):", "",
+              "| quantity | " + " | ".join(f"{m['branch']}/{m['labyrinth']}" for m in reported)
+              + " |", "|---|" + "---|" * len(reported)]
+    for label, key in _MD_PACKING:
+        if any(key in m["packing"] for m in reported):
+            lines.append(f"| {label} | " + " | ".join(_md_q(m["packing"].get(key))
+                                                     for m in reported) + " |")
+    if any("chains_fill_apolar_labyrinth" in m["packing"] for m in reported):
+        lines.append("| chains fill the apolar labyrinth? | " + " | ".join(
+            m["packing"].get("chains_fill_apolar_labyrinth", {}).get("verdict", "-")
+            for m in reported) + " |")
+    d = r.diagnostics
+    lines += ["", f"Sampler check: {'converged' if d['converged'] else '**NOT CONVERGED**'}, "
+              f"largest MCMC-grid difference {d['grid_max_abs_diff']:.3f} (tolerance "
+              f"{d['grid_tolerance']:.3f}).", ""]
+    return lines
+
+
+def _markdown(assessments, data, threshold, plots=True):
+    prov = data["provenance"]
     lines = ["# phasefit assessment", "",
-             f"phasefit {__version__}; lengths in nm, volumes nm^3, areas nm^2; input "
-             f"`{data['provenance']['input']}`; seed {data['provenance']['seed']}; "
-             f"p-value threshold {threshold:g}.", "",
-             "| sample | family | verdict | p | omega0, most probable mode (median, 16-84 %) | "
-             "P(mode) | P(second apolar) | c/a | phi_apolar | sigma | t (nm) |",
-             "|---|---|---|---|---|---|---|---|---|---|---|"]
+             f"phasefit {__version__}; lengths in nm, volumes nm³, areas nm²; input "
+             f"`{prov['input']}`; seed {prov['seed']}; p-value threshold {threshold:g} "
+             f"(calibrated by {prov['calibration_sims']} bootstrap simulations); ω0 prior "
+             f"{prov['omega0_prior']}; model error c/a {prov['model_error_c_over_a']:g}, "
+             f"φ_apolar {prov['model_error_phi']:g}.", "",
+             f"Labyrinths: S'-S'' has S' (first) and S'' (second), H'-T has H' (first) and T "
+             f"(second); a mode is a branch of the family (left or right of its c/a maximum) "
+             f"and the labyrinth holding the apolar chains. {KASS_RAFTERY}.", "",
+             "| sample | family | verdict | calibrated p | most probable mode (P) | ω0 "
+             "(median, 16-84 %) | other modes | t (nm) |",
+             "|---|---|---|---|---|---|---|---|"]
     for a in assessments:
+        link = f"[{a.sample.sample}](#sample-{_anchor(a.sample.sample)})"
         if a.verdict is not None:
-            lines.append(f"| {a.sample.sample} | - | {a.verdict} | - | - | - | - | - | - | - | - |")
+            lines.append(f"| {link} | - | {a.verdict} | - | - | - | - | - |")
             continue
         for r in a.results:
-            o, t = r.omega0["dominant_mode"], r.packing["apolar_thickness"]
+            top, *rest = r.reported_modes
+            verdict = (f"**inconsistent** (numbers conditional on the rejected model)"
+                       if r.verdict == "inconsistent" else r.verdict)
             lines.append(
-                f"| {a.sample.sample} | {get_family(r.family).name} | {r.verdict} | "
-                f"{r.p_value:.3g} | {o['median']:.4f} ({o['q16']:.4f}-{o['q84']:.4f}), "
-                f"{o['branch']} branch, apolar {o['apolar_labyrinth']} | {o['probability']:.3f} | "
-                f"{r.p_second_apolar:.3f} | {r.c_over_a:.4f} | {r.phi_apolar:.4f} | "
-                f"{r.sigma:.4f} | {t['median']:.3f} |")
+                f"| {link} | {get_family(r.family).name} | {verdict} | {r.p_value:.3g} | "
+                f"{top['branch']}/{top['labyrinth']} ({top['probability']:.3f}) | "
+                f"{_md_q(top['omega0'])} | "
+                + (", ".join(f"{m['branch']}/{m['labyrinth']} ({m['probability']:.3f})"
+                             for m in rest) or "-")
+                + f" | {_md_q(top['packing']['apolar_thickness'], 3)} |")
     if data.get("skipped_rows"):
         lines += ["", f"**{len(data['skipped_rows'])} row(s) of the input were not assessed "
                       f"(--keep-going):**", ""]
-        lines += [f"- line {e['line']}: {e['error']}" for e in data["skipped_rows"]]
-    lines += ["", "## Details", ""]
+        lines += [f"- {e['error']}" for e in data["skipped_rows"]]
     for a in assessments:
-        lines += ["```", format_sample(a, threshold), "```", ""]
-    lines += ["## Provenance", "", "```json", json.dumps(data["provenance"], indent=2), "```", ""]
+        s = a.sample
+        lines += ["", f"## Sample {s.sample}", "",
+                  f"Input line {s.line}, lattice {s.lattice}: a = {s.a:.4g} ± {s.a_err:.2g} nm, "
+                  f"c = {s.c:.4g} ± {s.c_err:.2g} nm, c/a = {s.c / s.a:.4f}, φ_apolar = "
+                  f"{s.phi_apolar:.4f} ± {s.phi_err:.2g}.", ""]
+        if a.verdict is not None:
+            lines += [f"**{a.verdict.upper()}**: {a.reason}.", ""]
+            continue
+        for r in a.results:
+            lines += _md_family(r, threshold)
+        lg = a.bayes_factor_log10
+        if lg is not None:
+            lines += [line.strip() for line in _bayes_lines(a)] + [""]
+        hint = getattr(a, "next_measurement", None)
+        if hint:
+            lines += [f"**What to measure next:** {hint['statement']}", ""]
+        if plots:
+            for caption, path in plot_files(a):
+                lines += [f"![{s.sample}: {caption}]({path})", ""]
+        lines += ["<details><summary>terminal text</summary>", "", "```",
+                  format_sample(a, threshold), "```", "", "</details>"]
+    lines += ["", "## Provenance", "", "```json", json.dumps(prov, indent=2), "```", ""]
     return "\n".join(lines)
+
+
+def _anchor(name):
+    """GitHub's heading anchor for '## Sample <name>'."""
+    return re.sub(r"[^a-z0-9 _-]", "", name.lower()).replace(" ", "-")
 
 
 def _safe(name):
@@ -200,7 +420,7 @@ def write_report(assessments, out, options, input_path=None, plots=True, force=F
         written.append(path)
 
     _write_text(out / "summary.json", json.dumps(data, indent=2) + "\n")
-    _write_text(out / "summary.md", _markdown(assessments, data, options.threshold))
+    _write_text(out / "summary.md", _markdown(assessments, data, options.threshold, plots))
     chains = out / "chains"
     chains.mkdir(exist_ok=True)
     for a in assessments:
@@ -219,11 +439,36 @@ def write_report(assessments, out, options, input_path=None, plots=True, force=F
     return written
 
 
-def _write_plots(assessments, folder):
-    import matplotlib.pyplot as plt
+def sample_figures(assessment):
+    """Yield ``(figure, file name)`` for every figure of one sample (see :func:`plot_files`).
 
+    Not-applicable samples get none; each reported mode gets a picture of its median member,
+    titled with the mode, its probability and ω0.
+    """
     from ..mesh import render_member
     from .plots import plot_corner, plot_omega0_modes, plot_plane, plot_trace
+
+    names = iter(Path(path).name for _, path in plot_files(assessment))
+    if assessment.verdict is not None:
+        return
+    yield plot_plane(assessment), next(names)
+    for r in assessment.results:
+        fam = get_family(r.family)
+        for i, m in enumerate(r.reported_modes, 1):
+            fig = render_member(r.family, m["omega0"]["median"])
+            rejected = " - CONDITIONAL ON A REJECTED MODEL" if r.verdict == "inconsistent" else ""
+            fig.suptitle(f"sample {assessment.sample.sample}, {fam.name} mode {i} of "
+                         f"{len(r.reported_modes)}: {m['branch']} branch, apolar = "
+                         f"{m['labyrinth']}, P = {m['probability']:.3f}, median omega0 = "
+                         f"{m['omega0']['median']:.4f}{rejected}", fontsize=11, y=1.02)
+            yield fig, next(names)
+        yield plot_omega0_modes(r, assessment.sample.sample), next(names)
+        yield plot_corner(r, assessment.sample.sample), next(names)
+        yield plot_trace(r, assessment.sample.sample), next(names)
+
+
+def _write_plots(assessments, folder):
+    import matplotlib.pyplot as plt
 
     folder.mkdir(exist_ok=True)
     written = []
@@ -235,12 +480,6 @@ def _write_plots(assessments, folder):
         written.append(path)
 
     for a in assessments:
-        sid = _safe(a.sample.sample)
-        save(plot_plane(a), f"{sid}_plane.png")
-        for r in a.results:
-            save(plot_omega0_modes(r, a.sample.sample), f"{sid}_{r.family}_omega0.png")
-            save(plot_corner(r, a.sample.sample), f"{sid}_{r.family}_corner.png")
-            save(plot_trace(r, a.sample.sample), f"{sid}_{r.family}_trace.png")
-            # The best-fitting member itself (minimum chi2), piece and block of cells.
-            save(render_member(r.family, r.best_fit["omega0"]), f"{sid}_{r.family}_surface.png")
+        for fig, name in sample_figures(a):
+            save(fig, name)
     return written
