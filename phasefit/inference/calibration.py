@@ -70,7 +70,6 @@ def candidate_members(model, centre, radius):
     out_w, out_k = [], []
     for k in (0, 1):
         phi = phi_second if k == 1 else 1.0 - phi_second
-        x, y = ratio / sd_r, phi / obs.phi_err
         dist = np.hypot((ratio - r0) / sd_r, (phi - p0) / obs.phi_err)
         keep = dist <= radius
         if not keep.any():
@@ -79,7 +78,10 @@ def candidate_members(model, centre, radius):
         edges = np.diff(np.concatenate([[0], keep.astype(int), [0]]))
         for start, stop in zip(np.nonzero(edges == 1)[0], np.nonzero(edges == -1)[0]):
             seg = slice(start, stop)
-            arc = np.concatenate([[0.0], np.cumsum(np.hypot(np.diff(x[seg]), np.diff(y[seg])))])
+            # Arc length in standard errors (σ of c/a taken at each step's midpoint).
+            sd_mid = 0.5 * (sd_r[seg][1:] + sd_r[seg][:-1])
+            step = np.hypot(np.diff(ratio[seg]) / sd_mid, np.diff(phi[seg]) / obs.phi_err)
+            arc = np.concatenate([[0.0], np.cumsum(step)])
             n = max(3, int(np.ceil(arc[-1] / _STEP)) + 1)
             out_w.append(np.interp(np.linspace(0.0, arc[-1], n), arc, w[seg]))
             out_k.append(np.full(n, k))

@@ -180,6 +180,18 @@ def _trapezoid(y, x):
     return float(np.sum(0.5 * (y[1:] + y[:-1]) * np.diff(x)))
 
 
+_SEARCH_GRIDS = {}
+
+
+def _search_grid(family, lo, hi, ratio, phi):
+    """The best-fit search grid (20001 ω0 nodes) with c/a and φ there, per family (the
+    nodes do not depend on the data, so they are evaluated once)."""
+    if family not in _SEARCH_GRIDS:
+        w = np.linspace(lo, hi, 20001)
+        _SEARCH_GRIDS[family] = (w, ratio(w), phi(w))
+    return _SEARCH_GRIDS[family]
+
+
 class FamilyModel:
     """Posterior of one observation under one family.
 
@@ -347,10 +359,13 @@ class FamilyModel:
         """
         from scipy.optimize import minimize_scalar
 
-        w = np.linspace(self.omega0_min, self.omega0_max, 20001)
+        w, ratio, phi_second = _search_grid(self.family, self.omega0_min, self.omega0_max,
+                                            self.c_over_a, self.phi_second)
+        _, _, chi2_lattice = self._a_gaussian(ratio)
         best = None
         for k in (0, 1):
-            total = sum(self.profile_chi2(w, k))
+            phi = phi_second if k == 1 else 1.0 - phi_second
+            total = chi2_lattice + ((self.obs.phi_apolar - phi) / self.obs.phi_err) ** 2
             for sel in (w < self.omega0_peak, w >= self.omega0_peak):
                 idx = np.nonzero(sel)[0]
                 i = idx[np.argmin(total[idx])]

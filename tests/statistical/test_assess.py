@@ -83,7 +83,11 @@ def test_c_over_a_above_the_maximum_is_inconsistent_with_reason():
     s = Sample(**{**s.__dict__, "c": s.a * 0.85})
     res = assess_family(s, "ss", AssessOptions(seed=1))
     assert res.verdict == "inconsistent"
-    assert "exceeds the S'-S'' maximum" in res.reason and res.p_value < 1e-6
+    assert "exceeds the S'-S'' maximum" in res.reason and res.p_value_chi2 < 1e-6
+    # No bootstrap simulation reaches the observed chi2: the calibrated p is its floor.
+    cal = res.p_value_calibration
+    assert cal["n_exceeding"] == 0 and res.p_value == 1 / (cal["n_simulations"] + 1)
+    assert res.as_dict()["conditional_on_rejected_model"] is True
 
 
 def test_c_over_a_slightly_above_maximum_within_error_is_consistent():
@@ -166,8 +170,21 @@ def test_example_file_end_to_end_json_contract(tmp_path, capsys):
                           "diagnostics"}
         assert set(r["omega0"]) >= {"median", "q16", "q84"}
         assert set(r["diagnostics"]) >= {"tau", "acceptance", "n_samples", "grid_max_abs_diff"}
+        assert r["p_value_calibration"]["n_simulations"] == 1000
+        assert r["conditional_on_rejected_model"] is False
         for m in r["modes"]:
-            assert set(m) >= {"branch", "apolar_labyrinth", "probability", "omega0_median"}
+            assert set(m) >= {"branch", "apolar_labyrinth", "probability", "omega0_median",
+                              "probability_mcmc", "probability_grid"}
+            # The grid value is the result; the MCMC is the check beside it.
+            assert m["probability"] == m["probability_grid"]
+            assert abs(m["probability_mcmc"] - m["probability"]) <= r["diagnostics"]["grid_tolerance"]
+            if m["probability"] >= 0.01:
+                assert m["reported"] and set(m["packing"]) >= {"cell_volume", "apolar_thickness"}
+                assert m["omega0"]["q16"] <= m["omega0"]["median"] <= m["omega0"]["q84"]
+            else:
+                assert not m["reported"] and "packing" not in m
+    s3 = by_id["S3"]["results"][0]
+    assert s3["conditional_on_rejected_model"] is True and s3["p_value"] < 0.05
     # The truth behind the synthetic samples (data/examples/synthetic_truth.csv).
     truth = {"S1": (0.80, "right", "second"), "S2": (0.95, "right", "first"),
              "S6": (0.35, "left", "first")}

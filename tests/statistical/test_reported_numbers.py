@@ -1,0 +1,234 @@
+"""Every number `assess` reports, against an independent reference stated in each test."""
+
+import functools
+import json
+
+import numpy as np
+import pytest
+from scipy.special import logsumexp
+from scipy.stats import norm
+
+from phasefit import compute_member
+from phasefit.cli.main import main
+from phasefit.inference import evidence_in_words
+from phasefit.inference.assess import AssessOptions, _packing, assess_family, assess_sample
+from phasefit.inference.likelihood import FamilyModel, Observation
+from phasefit.inference.samples import Sample
+from phasefit.mesh import load_distance_table
+
+
+def _sample(family, a, c, phi, a_err=0.1, c_err=0.1, phi_err=0.02, lattice=None, **kw):
+    fams = ("ss", "ht") if lattice == "unknown" else (family,)
+    return Sample(sample="t", line=2, lattice=lattice or family, families=fams, a=a,
+                  a_err=a_err, c=c, c_err=c_err, ac_corr=0.0, phi_apolar=phi, phi_err=phi_err,
+                  phi_given="phi_apolar", **kw)
+
+
+# -- packing by hand ------------------------------------------------------------------------
+@pytest.mark.parametrize("family, omega0, k", [("ss", 0.3, 1), ("ht", 0.7, 0)])
+def test_packing_by_hand_at_fixed_omega0_and_a(family, omega0, k):
+    # Reference: the exact member (compute_member, boundary quadrature, not the spline tables
+    # the code evaluates) and the definitions written out here: V = a^2 c (tetragonal) or
+    # (sqrt 3 / 2) a^2 c (hexagonal), S = sigma V^(2/3), t = phi_apolar V / S, area per
+    # molecule = v / t. Tolerance 1e-9: the tables' interpolation error (~1e-13) times the
+    # condition of these products.
+    a = 10.0
+    m = compute_member(family, omega0)
+    c = a * m.c_over_a
+    volume = a * a * c * (1.0 if family == "ss" else np.sqrt(3) / 2)
+    area = m.sigma * volume ** (2 / 3)
+    phi_ap = m.phi if k == 1 else 1 - m.phi
+    t = phi_ap * volume / area
+    v_chain = 0.35
+    reach = a * load_distance_table(family)("max_second" if k == 1 else "max_first", omega0)
+    assert t < reach                     # so that the three chain lengths below are ordered
+    model = FamilyModel(family, Observation(a, 0.1, c, 0.1, 0, phi_ap, 0.02))
+    n = 5
+    w, aa, kk = np.full(n, omega0), np.full(n, a), np.full(n, k)
+    expected_verdicts = {1.1 * reach: "yes", 0.5 * (t + reach): "only on average", 0.9 * t: "no"}
+    for l_max, verdict in expected_verdicts.items():
+        s = _sample(family, a, c, phi_ap, chain_volume=v_chain, chain_length=l_max,
+                    chain_source="test")
+        pk = _packing(family, w, aa, kk, model, s)
+        for key, value in (("cell_volume", volume), ("interface_area_per_cell", area),
+                           ("apolar_thickness", t), ("apolar_volume", phi_ap * volume),
+                           ("area_per_molecule", v_chain / t),
+                           ("thickness_over_chain_length", t / l_max),
+                           ("max_distance_apolar", reach), ("c", c)):
+            assert pk[key]["median"] == pytest.approx(value, rel=1e-9), key
+            assert pk[key]["q16"] == pytest.approx(value, rel=1e-9), key
+        statement = pk["chains_fill_apolar_labyrinth"]
+        assert statement["verdict"] == verdict, l_max
+        assert statement["max_distance_over_l_max"] == pytest.approx(reach / l_max, rel=1e-9)
+
+
+# -- Bayes factor against an independent 2-D quadrature ---------------------------------------
+@functools.lru_cache(maxsize=None)
+def _exact_members(family):
+    x, _ = np.polynomial.legendre.leggauss(16)
+    edges = np.linspace(1e-4, 0.9999, 201)
+    half = 0.5 * np.diff(edges)[:, None]
+    members = [compute_member(family, v) for v in (edges[:-1, None] + half * (x + 1)).ravel()]
+    return np.array([m.c_over_a for m in members]), np.array([m.phi for m in members])
+
+
+def _log_evidence_2d(family, s, prior):
+    """log Z by tensor Gauss-Legendre quadrature over (ω0, a), written independently of
+    likelihood.py: exact members (compute_member) at the ω0 nodes, the bivariate normal of
+    (a, c) and the normal of φ written out, the prior densities written out, k summed with
+    weight 1/2. ω0: 200 panels of 16 nodes over [1e-4, 0.9999] (panel 0.005, against a
+    posterior width >= 0.02 at these errors); a: 40 panels of 16 nodes over a_obs ± 40 a_err
+    (the likelihood is below e^-400 of its peak outside, where the prior is still flat)."""
+    x, wx = np.polynomial.legendre.leggauss(16)
+
+    def nodes(lo, hi, panels):
+        edges = np.linspace(lo, hi, panels + 1)
+        half = 0.5 * np.diff(edges)[:, None]
+        return ((edges[:-1, None] + half * (x + 1)).ravel(), (half * wx).ravel())
+
+    lo, hi = 1e-4, 0.9999
+    w, ww = nodes(lo, hi, 200)
+    a, wa = nodes(s.a - 40 * s.a_err, s.a + 40 * s.a_err, 40)
+    ratio, phi2 = _exact_members(family)
+    if prior == "uniform":
+        log_p_w = np.full(len(w), -np.log(hi - lo))
+    else:
+        log_p_w = -np.log(w * (1 - w)) - np.log(np.log(hi / (1 - hi)) - np.log(lo / (1 - lo)))
+    log_p_a = -np.log(1.5 * s.a)
+    lat = (norm.logpdf(s.a, a[None, :], s.a_err)
+           + norm.logpdf(s.c, a[None, :] * ratio[:, None], s.c_err))
+    log_lat = logsumexp(lat, b=wa[None, :], axis=1)                          # (N,)
+    total = []
+    for phi in (1 - phi2, phi2):
+        f = log_p_w + log_p_a + np.log(0.5) + log_lat + norm.logpdf(s.phi_apolar, phi, s.phi_err)
+        total.append(logsumexp(f, b=ww))
+    return float(np.logaddexp(*total))
+
+
+@pytest.mark.parametrize("prior", ["uniform", "logit"])
+def test_bayes_factor_matches_independent_quadrature(prior):
+    # A sample both families fit (c/a 0.78, below both maxima): the Bayes factor is of order 1
+    # and depends on the shape of each posterior, not only on a misfit. Requirement (issue
+    # #8): the log Bayes factor within 0.01 (1 %) of the independent evidence; the grid
+    # (20001 nodes, trapezoid) and the quadrature each reach ~1e-6 here.
+    s = _sample("ss", 10.9, 8.55, 0.47, lattice="unknown")
+    res = assess_sample(s, AssessOptions(seed=0, omega0_prior=prior, calibration_sims=50))
+    ln_b = res.bayes_factor_log10 * np.log(10)
+    ref = _log_evidence_2d("ss", s, prior) - _log_evidence_2d("ht", s, prior)
+    assert abs(ln_b - ref) < 0.01
+    # The other prior's Bayes factor, reported beside it, is checked by the same route.
+    other = "logit" if prior == "uniform" else "uniform"
+    ref_other = _log_evidence_2d("ss", s, other) - _log_evidence_2d("ht", s, other)
+    got_other = res.bayes_factor_other_prior["log10_bayes_factor_ss_ht"] * np.log(10)
+    assert abs(got_other - ref_other) < 0.01
+
+
+# -- options round-trip ------------------------------------------------------------------------
+def test_omega0_prior_option_round_trip(tmp_path, capsys):
+    # The CLI's --omega0-prior reaches the model: the logit run's mode probabilities are the
+    # uniform run's "other prior" probabilities and vice versa (two runs, one reference each).
+    csv = tmp_path / "s.csv"
+    csv.write_text("sample,lattice,a,a_err,c,c_err,phi_apolar,phi_err\n"
+                   "P,hexagonal,10,0.1,7.9,0.1,0.48,0.02\n")
+    runs = {}
+    for prior in ("uniform", "logit"):
+        code = main(["assess", str(csv), "--json", "--no-plots", "--out", str(tmp_path / prior),
+                     "--omega0-prior", prior, "--calibration-sims", "100"])
+        assert code == 0
+        data = json.loads(capsys.readouterr().out)
+        assert data["provenance"]["omega0_prior"] == prior
+        runs[prior] = data["samples"][0]["results"][0]
+        assert runs[prior]["omega0_prior"] == prior
+    for a, b in (("uniform", "logit"), ("logit", "uniform")):
+        assert runs[a]["prior_sensitivity"]["prior"] == b
+        got = [m["probability"] for m in runs[a]["prior_sensitivity"]["modes"]]
+        assert got == pytest.approx([m["probability"] for m in runs[b]["modes"]], abs=1e-12)
+    # And the priors do differ here (else the test could not fail).
+    assert runs["uniform"]["prior_sensitivity"]["max_probability_shift"] > 1e-3
+
+
+def test_model_error_options_round_trip_and_effect(tmp_path, capsys):
+    # Precise data 0.03 off the S'-S'' curve in phi: rejected as an exact minimal surface,
+    # accepted with a model error of 0.03 on phi. Reference for the chi2 with model error: a
+    # model built by hand with phi_err = hypot(0.005, 0.03) and c_err = hypot(0.02, a 0.01).
+    m = compute_member("ss", 0.3)
+    a, c, phi = 10.0, 10.0 * m.c_over_a, 1 - m.phi + 0.03
+    csv = tmp_path / "s.csv"
+    csv.write_text("sample,lattice,a,a_err,c,c_err,phi_apolar,phi_err\n"
+                   f"M,tetragonal,{a},0.02,{c},0.02,{phi},0.005\n")
+    results = {}
+    for flags in ([], ["--model-error-c-over-a", "0.01", "--model-error-phi", "0.03"]):
+        code = main(["assess", str(csv), "--json", "--no-plots", "--out",
+                     str(tmp_path / str(len(flags))), "--calibration-sims", "200", *flags])
+        assert code == 0
+        data = json.loads(capsys.readouterr().out)
+        results[len(flags)] = data["samples"][0]["results"][0]
+        assert data["provenance"]["model_error_phi"] == (0.03 if flags else 0.0)
+    exact, with_error = results[0], results[4]
+    assert exact["verdict"] == "inconsistent" and with_error["verdict"] == "consistent"
+    assert with_error["model_error"] == {"c_over_a": 0.01, "phi": 0.03}
+    by_hand = FamilyModel("ss", Observation(a, 0.02, c, np.hypot(0.02, a * 0.01), 0.0, phi,
+                                            np.hypot(0.005, 0.03))).best_fit()
+    assert with_error["best_fit"]["chi2"] == pytest.approx(by_hand["chi2"], rel=1e-9)
+
+
+def test_model_error_must_be_non_negative(tmp_path, capsys):
+    csv = tmp_path / "s.csv"
+    csv.write_text("sample,lattice,a,a_err,c,c_err,phi_apolar,phi_err\nM,tetragonal,10,0.1,7,0.1,0.5,0.02\n")
+    assert main(["assess", str(csv), "--model-error-phi", "-0.1"]) == 2
+    assert "model error" in capsys.readouterr().err
+
+
+# -- per-mode results do not depend on the seed ---------------------------------------------------
+def test_per_mode_results_are_stable_across_seeds():
+    # The issue's example: a = 10.0 ± 0.1, c = 7.0 ± 0.1, phi = 0.45 ± 0.02, tetragonal; the
+    # pooled omega0 q16 once jumped between 0.34 and 0.72 over seeds. Per mode, omega0 comes
+    # from the exact grid (identical for every seed) and the packing from 4000 grid draws per
+    # mode: its quantiles move by ~2 % of their 16-84 % spread between seeds (binomial error of
+    # a quantile of 4000 draws); allowed 10 %.
+    s = _sample("ss", 10.0, 7.0, 0.45)
+    runs = [assess_family(s, "ss", AssessOptions(seed=seed, calibration_sims=50))
+            for seed in (0, 1, 2)]
+    modes = [[(m["branch"], m["apolar_labyrinth"]) for m in r.reported_modes] for r in runs]
+    assert modes[0] == modes[1] == modes[2] and len(modes[0]) >= 2
+    for i in range(len(modes[0])):
+        ref = runs[0].reported_modes[i]
+        spread = ref["packing"]["max_distance_apolar"]["q84"] - ref["packing"]["max_distance_apolar"]["q16"]
+        for r in runs[1:]:
+            m = r.reported_modes[i]
+            assert m["omega0"] == ref["omega0"]
+            for q in ("q16", "median", "q84"):
+                assert abs(m["packing"]["max_distance_apolar"][q]
+                           - ref["packing"]["max_distance_apolar"][q]) < 0.1 * spread
+    assert runs[0].pooled_summary.startswith("mixture")
+
+
+def test_mode_probabilities_are_the_grid_values():
+    # Reference: the mode masses integrated here from the model's own log density by the
+    # trapezoid rule on an independent grid uniform in logit(omega0) (a is integrated in
+    # closed form by _log_marginal; the test of that integral is in test_assess.py).
+    s = _sample("ht", 10.0, 7.9, 0.48)
+    res = assess_family(s, "ht", AssessOptions(seed=0, calibration_sims=50))
+    model = FamilyModel("ht", Observation(10.0, 0.1, 7.9, 0.1, 0, 0.48, 0.02))
+    u = np.linspace(np.log(1e-4 / (1 - 1e-4)), np.log(0.9999 / 0.0001), 400001)
+    w = np.clip(1 / (1 + np.exp(-u)), 1e-4, 0.9999)        # rounding at the ends
+    jac = w * (1 - w)
+    mass = {}
+    for k, lab in ((0, "first"), (1, "second")):
+        f = np.exp(model._log_marginal(w, k)) * jac
+        for branch, sel in (("left", w < model.omega0_peak), ("right", w >= model.omega0_peak)):
+            g = f * sel
+            mass[(branch, lab)] = float(np.sum(0.5 * (g[1:] + g[:-1]) * np.diff(u)))
+    total = sum(mass.values())
+    for m in res.modes:
+        assert m["probability"] == pytest.approx(mass[(m["branch"], m["apolar_labyrinth"])] / total,
+                                                 abs=2e-4)
+
+
+def test_evidence_words_follow_kass_raftery():
+    # Kass & Raftery (1995), table of 2 ln B: boundaries at B = 3, 20, 150.
+    assert evidence_in_words(2.9) == "not worth more than a bare mention"
+    assert evidence_in_words(3.1) == "positive"
+    assert evidence_in_words(19) == "positive"
+    assert evidence_in_words(21) == "strong"
+    assert evidence_in_words(151) == "very strong"
