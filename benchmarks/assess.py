@@ -1,10 +1,14 @@
 """Benchmark of `phasefit assess` (issue #3): speed, and calibration of the MCMC intervals.
 
-Run:  python benchmarks/assess.py [--calibration N]
+Run:  python benchmarks/assess.py [--calibration N] [--p-values N]
 
-Targets (2-core machine): per sample, with --no-plots and converged, <= 2 s; a batch of
-100 samples <= 2 min. Calibration: over draws from the prior, the 68 % and 95 % MCMC
-intervals of ω0 cover the truth at their nominal rates within sampling error.
+Targets (2-core machine): per sample and family, with --no-plots, converged and including the
+p-value calibration (1000 bootstrap simulations), <= 2 s; a batch of 100 samples <= 2 min.
+Calibration: over draws from the prior, the 68 % and 95 % MCMC intervals of ω0 cover the
+truth at their nominal rates within sampling error. p-values (issue #8): under data simulated
+from the model (300 per family, ω0 uniform in [0.02, 0.98] and, separately, c/a within 0.01
+of the maximum; errors 0.1 nm and 0.02) the calibrated p falls below 0.05 / 0.2 / 0.5 at
+those rates (binomial 3 sigma at N = 300: 0.038 / 0.069 / 0.087); the chi2_1 p beside it.
 """
 
 import argparse
@@ -45,11 +49,15 @@ def main():
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument("--calibration", type=int, default=0, metavar="N",
                         help="also run N prior draws through the MCMC and report coverage")
+    parser.add_argument("--p-values", type=int, default=0, metavar="N", dest="p_values",
+                        help="also check the calibrated p-value on N null draws per family "
+                             "and case (1000 bootstrap simulations each)")
     args = parser.parse_args()
     print(describe())
     rng = np.random.default_rng(1)
 
-    print("\n1. per-sample time (API, one family, converged, no plots)")
+    print("\n1. per-sample time (API, one family, converged, no plots, p-value calibration "
+          "with 1000 simulations included)")
     times, conv = [], 0
     for i in range(20):
         sample, _ = draw(rng)
@@ -92,6 +100,45 @@ def main():
         print(f"   68 % interval coverage {hit68 / n:.3f} (nominal 0.68 +/- {se68:.3f})")
         print(f"   95 % interval coverage {hit95 / n:.3f} (nominal 0.95 +/- {se95:.3f})")
         print(f"   largest MCMC-grid difference over the draws: {worst:.3f}")
+
+    if args.p_values:
+        n = args.p_values
+        print(f"\n4. calibrated p-values under the null, {n} draws per family and case "
+              f"(rates of p < 0.05 / 0.2 / 0.5; binomial 3 sigma "
+              f"{3 * np.sqrt(0.05 * 0.95 / n):.3f} / {3 * np.sqrt(0.16 / n):.3f} / "
+              f"{3 * np.sqrt(0.25 / n):.3f})")
+        p_value_rates(n, rng)
+
+
+def p_value_rates(n, rng):
+    """Rejection rates of the calibrated and the chi2_1 p-values under the null."""
+    from phasefit.inference import bootstrap_p_value
+    from phasefit.inference.likelihood import FamilyModel, Observation
+    from phasefit.minimal import landmarks, load_table
+
+    levels = (0.05, 0.2, 0.5)
+    for family in ("ss", "ht"):
+        table = load_table(family)
+        ratio, phi = table.spline("c_over_a"), table.spline("phi")
+        grid = np.linspace(1e-4, 0.9999, 100001)
+        near = grid[ratio(grid) >= landmarks(family).c_over_a_max.value - 0.01]
+        for case in ("prior", "c/a max - 0.01"):
+            cal, asy = [], []
+            t0 = time.perf_counter()
+            for _ in range(n):
+                w = rng.uniform(0.02, 0.98) if case == "prior" else rng.choice(near)
+                ph = phi(w) if rng.integers(2) else 1 - phi(w)
+                obs = Observation(10 + 0.1 * rng.standard_normal(), 0.1,
+                                  10 * ratio(w) + 0.1 * rng.standard_normal(), 0.1, 0.0,
+                                  ph + 0.02 * rng.standard_normal(), 0.02)
+                model = FamilyModel(family, obs)
+                fit = model.best_fit()
+                cal.append(bootstrap_p_value(model, fit, 1000, rng)["p_value"])
+                asy.append(fit["p_value"])
+            dt = (time.perf_counter() - t0) / n
+            rates = lambda p: " / ".join(f"{np.mean(np.array(p) < x):.3f}" for x in levels)  # noqa: E731
+            print(f"   {family} {case:>15}: calibrated {rates(cal)}   chi2_1 {rates(asy)}   "
+                  f"(nominal 0.050 / 0.200 / 0.500; {dt * 1e3:.0f} ms per fit + calibration)")
 
 
 if __name__ == "__main__":

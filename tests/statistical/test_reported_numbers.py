@@ -206,7 +206,9 @@ def test_per_mode_results_are_stable_across_seeds():
 def test_mode_probabilities_are_the_grid_values():
     # Reference: the mode masses integrated here from the model's own log density by the
     # trapezoid rule on an independent grid uniform in logit(omega0) (a is integrated in
-    # closed form by _log_marginal; the test of that integral is in test_assess.py).
+    # closed form by _log_marginal; the test of that integral is in test_assess.py). The two
+    # grids split the cell straddling the c/a maximum differently: an error of about density
+    # x spacing, measured 1.2e-6; allowed 1e-5.
     s = _sample("ht", 10.0, 7.9, 0.48)
     res = assess_family(s, "ht", AssessOptions(seed=0, calibration_sims=50))
     model = FamilyModel("ht", Observation(10.0, 0.1, 7.9, 0.1, 0, 0.48, 0.02))
@@ -222,7 +224,7 @@ def test_mode_probabilities_are_the_grid_values():
     total = sum(mass.values())
     for m in res.modes:
         assert m["probability"] == pytest.approx(mass[(m["branch"], m["apolar_labyrinth"])] / total,
-                                                 abs=2e-4)
+                                                 abs=1e-5)
 
 
 def test_evidence_words_follow_kass_raftery():
