@@ -20,7 +20,9 @@ For each sample and each family with the sample's symmetry:
    labelled as a mixture when more than one mode is reported;
 5. the prior sensitivity: the mode probabilities (and, for two families, the Bayes factor)
    under the other ω0 prior, flagged when a mode probability moves by more than 0.1 (or the
-   Bayes factor by more than a factor 2).
+   Bayes factor by more than a factor 2);
+6. what to measure next when the two leading candidates are not decided
+   (:mod:`phasefit.inference.decision`).
 
 Lengths are in nm throughout.
 """
@@ -32,6 +34,7 @@ from scipy.stats import truncnorm
 
 from ..families import get_family
 from .calibration import bootstrap_p_value
+from .decision import next_measurement
 from .likelihood import MODES, OMEGA0_PRIORS, FamilyModel, ModeProposal, Observation
 from .sampler import run_ensemble
 
@@ -148,6 +151,7 @@ class SampleAssessment:
     log_evidence: dict = None
     log_evidence_other_prior: dict = None
     omega0_prior: str = "uniform"
+    next_measurement: dict = None
 
     @property
     def bayes_factor_log10(self):
@@ -186,6 +190,8 @@ class SampleAssessment:
                                           f"for {favoured}")
             d["bayes_factor_scale"] = "Kass & Raftery 1995"
             d["bayes_factor_other_prior"] = self.bayes_factor_other_prior
+        if self.results:
+            d["next_measurement"] = self.next_measurement
         return d
 
 
@@ -539,4 +545,5 @@ def assess_sample(sample, options=AssessOptions(), seed=None):
     return SampleAssessment(sample=sample, results=results,
                             log_evidence=log_z if two else None,
                             log_evidence_other_prior=log_z_other if two else None,
-                            omega0_prior=options.omega0_prior)
+                            omega0_prior=options.omega0_prior,
+                            next_measurement=next_measurement(sample, results, log_z, options))

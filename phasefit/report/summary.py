@@ -177,6 +177,9 @@ def format_sample(assessment, threshold=0.05):
             *_family_block(r),
         ]
     lines += _bayes_lines(assessment)
+    hint = assessment.next_measurement
+    if hint is not None:
+        lines.append(f"  what to measure next: {hint['statement']}")
     if any(len(r.reported_modes) > 1 for r in assessment.results) or len(assessment.results) > 1:
         lines.append(f"  ({KASS_RAFTERY})")
     return "\n".join(lines)
@@ -369,7 +372,7 @@ def _markdown(assessments, data, threshold, plots=True):
         lg = a.bayes_factor_log10
         if lg is not None:
             lines += [line.strip() for line in _bayes_lines(a)] + [""]
-        hint = getattr(a, "next_measurement", None)
+        hint = a.next_measurement
         if hint:
             lines += [f"**What to measure next:** {hint['statement']}", ""]
         if plots:

@@ -234,3 +234,32 @@ def test_evidence_words_follow_kass_raftery():
     assert evidence_in_words(19) == "positive"
     assert evidence_in_words(21) == "strong"
     assert evidence_in_words(151) == "very strong"
+
+
+# -- what to measure next ----------------------------------------------------------------------
+def test_next_measurement_decides_at_the_suggested_error_and_not_at_twice_it():
+    # Example S7 (two S'-S'' modes at 2 : 1). Requirement (issue #10): simulate the suggested
+    # error: a sample measured exactly at the leading mode's prediction with that phi error,
+    # run through the whole assessment, gives the two modes odds >= 20 : 1; with twice the
+    # error it does not.
+    s = _sample("ss", 9.9647, 6.4374, 0.5775, a_err=0.03, c_err=0.03, phi_err=0.02)
+    res = assess_sample(s, AssessOptions(seed=0, calibration_sims=50))
+    hint = res.as_dict()["next_measurement"]
+    assert not hint["decided"] and hint["odds_now"] < 20
+    assert hint["phi_err"] is not None and hint["phi_err"] < s.phi_err
+    assert "phi_apolar error of +/-" in hint["statement"]
+    first, second = hint["candidates"]
+    lead = next(m for m in res.results[0].reported_modes
+                if (m["branch"], m["apolar_labyrinth"]) == (first["branch"], first["apolar_labyrinth"]))
+    at = dict(a=s.a, c=s.a * lead["c_over_a"]["median"], phi=lead["phi_apolar"]["median"],
+              a_err=s.a_err, c_err=s.c_err)
+
+    def odds(phi_err):
+        r = assess_family(_sample("ss", phi_err=phi_err, **at), "ss",
+                          AssessOptions(seed=0, calibration_sims=50))
+        p = {(m["branch"], m["apolar_labyrinth"]): m["probability"] for m in r.modes}
+        return (p[(first["branch"], first["apolar_labyrinth"])]
+                / p[(second["branch"], second["apolar_labyrinth"])])
+
+    assert odds(hint["phi_err"]) >= 20
+    assert odds(2 * hint["phi_err"]) < 20
