@@ -13,8 +13,9 @@ at which a measurement that lands exactly on the leading candidate's prediction 
 c/a and φ_apolar, a as measured: the "expected" data set) would give the two candidates odds
 of at least 20 : 1, computed with the same exact grid posterior as the assessment. The
 search is a bisection in log(error) to 1 %, returning the larger error that still reaches
-the odds (the one to aim for); an error found below 1e-4 of the present one is reported as
-"not decidable by this measurement alone".
+the odds (the one to aim for). The search stops at 1/50 of the present error: below that
+the measurement is out of practical reach (and the narrowest posterior modes approach the
+spacing of the exact grid), so the hint says "not decidable by this measurement alone".
 """
 
 import numpy as np
@@ -26,7 +27,7 @@ __all__ = ["next_measurement", "candidate_odds", "TARGET_ODDS"]
 
 #: Odds that count as decided ("strong" on the Kass & Raftery scale).
 TARGET_ODDS = 20.0
-_FLOOR = 1e-4
+_FLOOR = 0.02
 _RTOL = 0.01
 
 

@@ -21,46 +21,103 @@ def _figure(fig, **kwargs):
     return fig if fig is not None else plt.figure(**kwargs)
 
 
-def plot_plane(assessment, fig=None):
-    """The (φ_apolar, c/a) plane: both families, both assignments, both branches, and the
-    measurement with its 1σ and 2σ error ellipses."""
-    from matplotlib.patches import Ellipse
-
-    fig = _figure(fig, figsize=(7, 5.5))
-    ax = fig.add_subplot(1, 1, 1)
-    colors = {("ss", "second"): "C0", ("ss", "first"): "C9", ("ht", "second"): "C3",
-              ("ht", "first"): "C1"}
-    for key in FAMILIES:
+def _curves(keys):
+    """Every family curve in the (φ_apolar, c/a) plane: (family, branch, labyrinth, x, y)."""
+    out = []
+    for key in keys:
         fam = get_family(key)
         table = load_table(key)
         # The whole range the model uses (the table's), dense in logit ω0 toward both ends.
         u = np.linspace(np.log(table.omega0[0] / (1 - table.omega0[0])),
-                        np.log(table.omega0[-1] / (1 - table.omega0[-1])), 1500)
+                        np.log(table.omega0[-1] / (1 - table.omega0[-1])), 3000)
         w = np.clip(1 / (1 + np.exp(-u)), table.omega0[0], table.omega0[-1])
         ratio, phi = table.spline("c_over_a")(w), table.spline("phi")(w)
-        peak = np.argmax(ratio)
+        peak = int(np.argmax(ratio))
         for lab, x in (("second", phi), ("first", 1 - phi)):
             name = fam.labyrinths[1 if lab == "second" else 0]
-            color = colors[(key, lab)]
-            ax.plot(x[:peak + 1], ratio[:peak + 1], color=color, ls="-",
-                    label=f"{fam.name}, apolar = {name} (left branch)")
-            ax.plot(x[peak:], ratio[peak:], color=color, ls="--",
-                    label=f"{fam.name}, apolar = {name} (right branch)")
-            ax.plot(x[peak], ratio[peak], "^", color=color, ms=5)
+            out.append((key, "left", lab, name, x[:peak + 1], ratio[:peak + 1]))
+            out.append((key, "right", lab, name, x[peak:], ratio[peak:]))
+    return out
+
+
+_COLORS = {("ss", "second"): "C0", ("ss", "first"): "C9", ("ht", "second"): "C3",
+           ("ht", "first"): "C1"}
+
+
+def plot_plane(assessment, fig=None):
+    """The (φ_apolar, c/a) plane around the measurement.
+
+    Main panel: zoomed on the measurement (±4σ, or out to the nearest curve when none comes
+    that close), with its 1σ and 2σ ellipses and only the curves of the sample's families
+    that enter the panel, each labelled on the curve (family, branch, apolar labyrinth).
+    Side panel: the whole plane with every curve and the zoom window.
+    """
+    from matplotlib.patches import Ellipse, Rectangle
+
     s = assessment.sample
     r, r_err = Observation(s.a, s.a_err, s.c, s.c_err, s.ac_corr, s.phi_apolar,
                            s.phi_err).c_over_a
-    for k, alpha in ((1, 0.35), (2, 0.15)):
-        ax.add_patch(Ellipse((s.phi_apolar, r), 2 * k * s.phi_err, 2 * k * r_err,
-                             color="k", alpha=alpha, lw=0))
-    ax.plot(s.phi_apolar, r, "k+", ms=12, label=f"{s.sample}: measured (1σ, 2σ ellipses)")
+    x0, y0, sx, sy = s.phi_apolar, r, s.phi_err, r_err
+    curves = _curves(s.families)
+    dmin = [float(np.min(np.hypot((x - x0) / sx, (y - y0) / sy))) for *_, x, y in curves]
+    half = max(4.0, 1.2 * min(dmin))                     # half-width in standard errors
+    xlim, ylim = (x0 - half * sx, x0 + half * sx), (y0 - half * sy, y0 + half * sy)
+
+    fig = _figure(fig, figsize=(10, 6))
+    ax, inset = fig.subplots(1, 2, gridspec_kw={"width_ratios": [3, 1.2]})
+    for k, alpha in ((2, 0.15), (1, 0.35)):
+        ax.add_patch(Ellipse((x0, y0), 2 * k * sx, 2 * k * sy, color="k", alpha=alpha, lw=0))
+    ax.plot(x0, y0, "k+", ms=14, mew=1.5)
+    ax.annotate(f"{s.sample} measured\n(1σ, 2σ)", (x0, y0), xytext=(6, -18),
+                textcoords="offset points", fontsize=8)
+    shown = 0
+    for (key, branch, lab, name, x, y), d in zip(curves, dmin):
+        if d > half * np.sqrt(2):
+            continue
+        inside = (x >= xlim[0]) & (x <= xlim[1]) & (y >= ylim[0]) & (y <= ylim[1])
+        if not inside.any():
+            continue
+        shown += 1
+        color, ls = _COLORS[(key, lab)], "-" if branch == "left" else "--"
+        ax.plot(x, y, color=color, ls=ls, lw=1.6)
+        # Label on the curve, at an inside point 60 % of the way along the visible stretch
+        # (curves crossing the panel at the same place then get different label positions).
+        idx = np.nonzero(inside)[0]
+        i = idx[int((0.25 + 0.35 * (shown % 2)) * (len(idx) - 1))]
+        j = min(i + 1, len(x) - 1)
+        dx, dy = (x[j] - x[i]) / (xlim[1] - xlim[0]), (y[j] - y[i]) / (ylim[1] - ylim[0])
+        angle = np.degrees(np.arctan2(dy, dx)) if (dx or dy) else 0.0
+        angle = angle - 180 if angle > 90 else angle + 180 if angle < -90 else angle
+        ax.text(x[i], y[i], f"{get_family(key).name} {branch}, apolar {name}", color=color,
+                fontsize=8, rotation=angle, rotation_mode="anchor", ha="center", va="bottom",
+                transform_rotates_text=True,
+                bbox=dict(boxstyle="round,pad=0.1", fc="white", ec="none", alpha=0.7))
+    if shown == 0:
+        ax.text(0.5, 0.9, "no family curve within reach", transform=ax.transAxes,
+                ha="center", fontsize=9)
+    ax.set_xlim(*xlim)
+    ax.set_ylim(*ylim)
     ax.set_xlabel(r"$\phi_\mathrm{apolar}$ (dimensionless)")
     ax.set_ylabel("c/a (dimensionless)")
-    ax.set_xlim(0, 1)
-    ax.set_ylim(0, max(1.0, r + 3 * r_err))
-    ax.set_title(f"sample {s.sample}: measurement against both families (▲ = c/a maximum)")
-    ax.legend(fontsize=7, loc="upper right", ncol=1)
+    ax.set_title(f"sample {s.sample}: the measurement and the family curves near it\n"
+                 f"(solid: left branch, dashed: right branch; panel ±{half:.0f} standard errors)",
+                 fontsize=10)
     ax.grid(alpha=0.3)
+
+    for key, branch, lab, name, x, y in _curves(FAMILIES):
+        color = _COLORS[(key, lab)] if key in s.families else "0.8"
+        inset.plot(x, y, color=color, lw=0.7, ls="-" if branch == "left" else "--")
+    inset.add_patch(Rectangle((xlim[0], ylim[0]), xlim[1] - xlim[0], ylim[1] - ylim[0],
+                              fill=False, ec="k", lw=0.8))
+    inset.plot(x0, y0, "k+", ms=6)
+    inset.set_xlim(0, 1)
+    inset.set_ylim(0, max(1.0, y0 + 3 * sy))
+    inset.set_aspect("equal")
+    inset.tick_params(labelsize=7)
+    inset.set_xlabel(r"$\phi_\mathrm{apolar}$", fontsize=8)
+    inset.set_ylabel("c/a", fontsize=8)
+    inset.set_title("whole plane (box: left panel;\ngrey: families without this symmetry)",
+                    fontsize=8)
     fig.tight_layout()
     return fig
 

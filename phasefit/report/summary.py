@@ -272,16 +272,24 @@ _MD_PACKING = (("cell volume V (nm³)", "cell_volume"),
                ("t / l_max", "thickness_over_chain_length"))
 
 
+def _md_p(r):
+    """The calibrated p for Markdown: a bound when no simulation reached the χ²."""
+    cal = r.p_value_calibration
+    if cal["n_exceeding"] == 0:
+        return f"p < {1.0 / (cal['n_simulations'] + 1):.2g}"
+    return f"p = {r.p_value:.3g} ± {cal['mc_error']:.1g}"
+
+
 def _md_family(r, threshold):
     fam = get_family(r.family)
     reported = r.reported_modes
     rejected = r.verdict == "inconsistent"
     lines = [f"### {fam.name} ({fam.space_group}): **{r.verdict.upper()}**", "",
              f"{r.reason}.", "",
-             f"Calibrated p = {r.p_value:.3g} (± {r.p_value_calibration['mc_error']:.1g} Monte "
-             f"Carlo, {r.p_value_calibration['n_simulations']} bootstrap simulations from the "
-             f"best-fit member; χ²₁ p = {r.p_value_chi2:.3g}); threshold {threshold:g}. "
-             + _settings_line(r).strip() + ".", ""]
+             f"Calibrated {_md_p(r)} ({r.p_value_calibration['n_simulations']} bootstrap "
+             f"simulations from the best-fit member; χ²₁ p = {r.p_value_chi2:.3g}); threshold "
+             f"{threshold:g}. "
+             + _settings_line(r).strip().capitalize() + ".", ""]
     if rejected:
         lines += [f"> **Conditional on a rejected model.** The data reject {fam.name}; the "
                   f"numbers below describe its least-bad members, not the sample.", ""]
@@ -348,7 +356,7 @@ def _markdown(assessments, data, threshold, plots=True):
             verdict = (f"**inconsistent** (numbers conditional on the rejected model)"
                        if r.verdict == "inconsistent" else r.verdict)
             lines.append(
-                f"| {link} | {get_family(r.family).name} | {verdict} | {r.p_value:.3g} | "
+                f"| {link} | {get_family(r.family).name} | {verdict} | {_md_p(r)[4:]} | "
                 f"{top['branch']}/{top['labyrinth']} ({top['probability']:.3f}) | "
                 f"{_md_q(top['omega0'])} | "
                 + (", ".join(f"{m['branch']}/{m['labyrinth']} ({m['probability']:.3f})"

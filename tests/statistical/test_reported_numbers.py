@@ -15,6 +15,7 @@ from phasefit.inference.assess import AssessOptions, _packing, assess_family, as
 from phasefit.inference.likelihood import FamilyModel, Observation
 from phasefit.inference.samples import Sample
 from phasefit.mesh import load_distance_table
+from phasefit.minimal import landmarks
 
 
 def _sample(family, a, c, phi, a_err=0.1, c_err=0.1, phi_err=0.02, lattice=None, **kw):
@@ -263,3 +264,34 @@ def test_next_measurement_decides_at_the_suggested_error_and_not_at_twice_it():
 
     assert odds(hint["phi_err"]) >= 20
     assert odds(2 * hint["phi_err"]) < 20
+
+
+# -- pictures ------------------------------------------------------------------------------------
+def test_plane_plot_zooms_on_the_measurement_and_labels_the_curves_near_it():
+    # Reference: which curves pass within 4 sigma of example S7 is computed here from exact
+    # members (compute_member along each branch), independently of the plot's spline curves.
+    import matplotlib
+
+    matplotlib.use("Agg")
+    from phasefit.report import plot_plane
+    from phasefit.report.summary import plot_files
+
+    s = _sample("ss", 9.9647, 6.4374, 0.5775, a_err=0.03, c_err=0.03, phi_err=0.02)
+    res = assess_sample(s, AssessOptions(seed=0, calibration_sims=50))
+    r, r_err = Observation(s.a, s.a_err, s.c, s.c_err, 0, s.phi_apolar, s.phi_err).c_over_a
+    fig = plot_plane(res)
+    ax = fig.axes[0]
+    x0, x1 = ax.get_xlim()
+    y0, y1 = ax.get_ylim()
+    assert x1 - x0 == pytest.approx(8 * s.phi_err) and y1 - y0 == pytest.approx(8 * r_err)
+    labels = {t.get_text() for t in ax.texts if "apolar" in t.get_text()}
+    peak = landmarks("ss").c_over_a_max.omega0          # where the branches meet
+    near = set()
+    for w in np.linspace(1e-3, 0.999, 1500):
+        m = compute_member("ss", w)
+        for name, phi in (("S'", 1 - m.phi), ("S''", m.phi)):
+            if abs(phi - s.phi_apolar) < 4 * s.phi_err and abs(m.c_over_a - r) < 4 * r_err:
+                near.add(f"S'-S'' {'left' if w < peak else 'right'}, apolar {name}")
+    assert labels == near and len(near) == 2
+    not_applicable = assess_sample(Sample(**{**s.__dict__, "lattice": "cubic", "families": ()}))
+    assert plot_files(not_applicable) == []
