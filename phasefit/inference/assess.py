@@ -131,7 +131,19 @@ class FamilyResult:
                 "omega0_prior": self.omega0_prior, "model_error": self.model_error,
                 "prior_sensitivity": self.prior_sensitivity,
                 "pooled_summary": self.pooled_summary,
+                "mode_odds": self.mode_odds,
                 "conditional_on_rejected_model": self.verdict == "inconsistent"}
+
+    @property
+    def mode_odds(self):
+        """Odds of the two most probable reported modes, in words (Kass & Raftery), or None
+        for a single mode."""
+        top = self.reported_modes[:2]
+        if len(top) < 2:
+            return None
+        odds = top[0]["probability"] / top[1]["probability"]
+        return {"modes": [f"{m['branch']}/{m['labyrinth']}" for m in top], "odds": odds,
+                "evidence": evidence_in_words(odds), "scale": "Kass & Raftery 1995"}
 
     @property
     def reported_modes(self):

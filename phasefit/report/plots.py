@@ -137,6 +137,8 @@ def plot_omega0_modes(result, sample_id, fig=None):
         in_mode = w < grid.omega0_peak if branch == "left" else w >= grid.omega0_peak
         density = grid.density[k] * in_mode
         name = f"{branch} branch, apolar = {fam.labyrinths[k]}"
+        if not result.modes[i]["reported"] and sel.sum() <= 1:
+            continue                     # a mode below 1 % with no draws: nothing to show
         if sel.sum() > 1:
             # Bins per mode, so that narrow, distant modes are each resolved; the weights make
             # each histogram integrate to its mode probability, like the grid curve.
@@ -149,12 +151,16 @@ def plot_omega0_modes(result, sample_id, fig=None):
         if density.max() > 0:
             ax.plot(w, density, color=f"C{i}", lw=1.2,
                     label=f"exact grid {name}: P = {result.modes[i]['probability_grid']:.3f}")
+        if result.modes[i]["reported"]:
+            q = result.modes[i]["omega0"]
+            ax.axvspan(q["q16"], q["q84"], color=f"C{i}", alpha=0.12, lw=0)
     ax.axvline(grid.omega0_peak, color="0.5", ls=":", lw=1)
     ax.set_xlim(lo - pad, hi + pad)
     ax.set_xlabel(r"$\omega_0$ (dimensionless)")
     ax.set_ylabel(r"posterior density of $\omega_0$")
-    ax.set_title(f"sample {sample_id}, {fam.name}: ω0 posterior per mode "
-                 f"(dotted: c/a maximum)")
+    ax.set_title(f"sample {sample_id}, {fam.name}: ω0 posterior per mode\n(dotted: c/a "
+                 f"maximum; shaded: each reported mode's 16-84 % interval, exact grid)",
+                 fontsize=10)
     ax.legend(fontsize=7)
     fig.tight_layout()
     return fig
@@ -177,7 +183,10 @@ def plot_corner(result, sample_id, fig=None):
     fig = corner.corner(data, labels=[r"$\omega_0$", "a (nm)", "c (nm)"],
                         quantiles=[0.16, 0.5, 0.84], show_titles=True, title_fmt=".4f",
                         fig=fig)
-    fig.suptitle(f"sample {sample_id}, {get_family(result.family).name}", y=1.02)
+    n_modes = sum(m["reported"] for m in result.modes)
+    pooled = (f" - MCMC draws of all {n_modes} modes pooled (a mixture; per-mode values in "
+              f"the summary)" if n_modes > 1 else " - MCMC draws")
+    fig.suptitle(f"sample {sample_id}, {get_family(result.family).name}{pooled}", y=1.02)
     return fig
 
 
