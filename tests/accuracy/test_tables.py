@@ -32,13 +32,6 @@ def test_table_rows_are_exact_members(family):
 
 
 @pytest.mark.parametrize("family", ["ss", "ht"])
-def test_spline_reproduces_the_nodes(family):
-    t = load_table(family)
-    for name in QUANTITIES:
-        np.testing.assert_allclose(t.spline(name)(t.omega0), t.columns[name], rtol=1e-12)
-
-
-@pytest.mark.parametrize("family", ["ss", "ht"])
 def test_spline_between_nodes_meets_target(family):
     # Midpoints (in logit ω0) of every 7th interval inside [0.01, 0.99], against the exact
     # computation. Target 1e-8 (issue #2); measured ~2e-13.

@@ -202,6 +202,8 @@ def test_per_mode_results_are_stable_across_seeds():
                 assert abs(m["packing"]["max_distance_apolar"][q]
                            - ref["packing"]["max_distance_apolar"][q]) < 0.1 * spread
     assert runs[0].pooled_summary.startswith("mixture")
+    # The pooled omega0 (labelled a mixture) comes from the exact grid: no seed dependence.
+    assert runs[1].omega0 == runs[0].omega0 == runs[2].omega0
 
 
 def test_mode_probabilities_are_the_grid_values():

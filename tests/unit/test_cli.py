@@ -99,7 +99,12 @@ def test_figures_written_and_not_overwritten(tmp_path, capsys):
     names = sorted(p.name for p in tmp_path.iterdir())
     assert code == 0
     assert names == ["fig4_c_over_a.png", "fig5_vertices.png", "fig6_sigma.png", "fig7_phi.png"]
-    assert all((tmp_path / n).read_bytes()[:8] == b"\x89PNG\r\n\x1a\n" for n in names)
+    # Real pictures, not just PNG headers: decodable, of a plausible size, and not blank.
+    import matplotlib.image as mpimg
+
+    for n in names:
+        img = mpimg.imread(tmp_path / n)
+        assert img.shape[0] > 200 and img.shape[1] > 200 and img[..., :3].std() > 0.05, n
     code, _, err = run(capsys, "figures", "--out", str(tmp_path))
     assert code == 2 and "--force" in err
 

@@ -85,7 +85,10 @@ def test_surface_refuses_overwrite_unknown_extension_and_missing_folder(tmp_path
 def test_render_writes_png_and_refuses_overwrite(tmp_path, capsys):
     path = tmp_path / "member.png"
     code, _, _ = run(capsys, "render", "ht", "--omega0", "0.45", "--out", str(path))
-    assert code == 0 and path.read_bytes()[:8] == b"\x89PNG\r\n\x1a\n"
+    import matplotlib.image as mpimg
+
+    img = mpimg.imread(path)                   # decodable, sizeable and not blank
+    assert code == 0 and img.shape[0] > 200 and img[..., :3].std() > 0.05
     code, _, err = run(capsys, "render", "ht", "--omega0", "0.45", "--out", str(path))
     assert code == 2 and "--force" in err
     code, _, err = run(capsys, "render", "ht", "--omega0", "0.45", "--out", str(tmp_path / "a.jpg"))
