@@ -236,23 +236,23 @@ def _reason(model, fit, threshold, name, calib):
              f"({calib['n_simulations']} bootstrap simulations; chi2_1 p = "
              f"{fit['p_value']:.3g})")
     excess = (r - model.c_over_a_max) / r_err
+    close = (f"; p is within 2 Monte Carlo errors of the threshold: more simulations "
+             f"(--calibration-sims) would sharpen the verdict"
+             if abs(p - threshold) < 2 * calib["mc_error"] else "")
     if p >= threshold:
         note = (f"; note: the measured c/a = {r:.4f} +/- {r_err:.4f} lies {excess:.1f} standard "
                 f"errors above the {name} maximum {model.c_over_a_max:.4f}, within what the "
                 f"threshold allows") if excess > 1 else ""
-        close = (f"; p is within 2 Monte Carlo errors of the threshold: more simulations "
-                 f"(--calibration-sims) would sharpen the verdict"
-                 if abs(p - threshold) < 2 * calib["mc_error"] else "")
         return (f"a {name} member fits a, c and phi_apolar together: {stats} >= "
                 f"{threshold:g}{note}{close}")
     if excess > 1:
         return (f"measured c/a = {r:.4f} +/- {r_err:.4f} exceeds the {name} maximum "
                 f"{model.c_over_a_max:.4f} by {excess:.1f} standard errors: no {name} minimal "
-                f"surface is this elongated ({stats})")
+                f"surface is this elongated ({stats}){close}")
     part = "phi_apolar" if fit["chi2_phi"] > fit["chi2_lattice"] else "c/a"
     return (f"no {name} member matches c/a and phi_apolar together: {stats} < {threshold:g}; "
             f"the misfit is mostly in {part} (chi2 {fit['chi2_lattice']:.2f} from a and c, "
-            f"{fit['chi2_phi']:.2f} from phi)")
+            f"{fit['chi2_phi']:.2f} from phi){close}")
 
 
 def _occupied_modes(probs):

@@ -144,6 +144,10 @@ def test_omega0_prior_option_round_trip(tmp_path, capsys):
         assert runs[a]["prior_sensitivity"]["prior"] == b
         got = [m["probability"] for m in runs[a]["prior_sensitivity"]["modes"]]
         assert got == pytest.approx([m["probability"] for m in runs[b]["modes"]], abs=1e-12)
+    # The sampler's density carries the same prior as the grid (an independent route): the
+    # MCMC check agrees with the logit grid within its Monte Carlo tolerance.
+    d = runs["logit"]["diagnostics"]
+    assert d["grid_max_abs_diff"] <= d["grid_tolerance"]
     # And the priors do differ here (else the test could not fail).
     assert runs["uniform"]["prior_sensitivity"]["max_probability_shift"] > 1e-3
 
