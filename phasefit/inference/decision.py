@@ -60,14 +60,16 @@ def candidate_odds(observation, first, second, options):
     -------
     float
     """
-    logs = []
+    grids, logs = {}, []
+    same = first["family"] == second["family"]
     for cand in (first, second):
-        model = FamilyModel(cand["family"], observation, omega0_prior=options.omega0_prior,
-                            model_error_c_over_a=options.model_error_c_over_a,
-                            model_error_phi=options.model_error_phi)
-        grid = model.grid_posterior()
+        if cand["family"] not in grids:
+            model = FamilyModel(cand["family"], observation, omega0_prior=options.omega0_prior,
+                                model_error_c_over_a=options.model_error_c_over_a,
+                                model_error_phi=options.model_error_phi)
+            grids[cand["family"]] = model.grid_posterior()
+        grid = grids[cand["family"]]
         p = grid.mode_probabilities()[(cand["branch"], cand["apolar_labyrinth"])]
-        same = first["family"] == second["family"]
         logs.append(np.log(max(p, 1e-300)) + (0.0 if same else grid.log_evidence))
     return float(np.exp(np.clip(logs[0] - logs[1], -700, 700)))
 

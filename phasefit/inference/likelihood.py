@@ -311,14 +311,19 @@ class FamilyModel:
         chi2_phi = ((self.obs.phi_apolar - self.phi_apolar(omega0, k)) / self.obs.phi_err) ** 2
         return chi2_lattice, chi2_phi
 
-    def _log_marginal(self, omega0, k, prior=None):
-        mean, prec, chi2_lattice = self._a_gaussian(self.c_over_a(omega0))
+    def _log_marginal(self, omega0, k, prior=None, tabulated=None):
+        """log of the posterior density of (ω0, k) with a integrated out (unnormalised);
+        ``tabulated = (c/a, φ of the second labyrinth)`` at ``omega0`` skips the splines."""
+        ratio, phi_second = tabulated if tabulated is not None else \
+            (self.c_over_a(omega0), self.phi_second(omega0))
+        mean, prec, chi2_lattice = self._a_gaussian(ratio)
         sd = 1.0 / np.sqrt(prec)
         hi = (self.a_max - mean) / sd
         lo = (self.a_min - mean) / sd
         # Prior mass of the truncated Gaussian in a (~1 unless the fit wants a far from a_obs).
         log_mass = np.log(np.maximum(ndtr(hi) - ndtr(lo), 1e-300))
-        chi2_phi = ((self.obs.phi_apolar - self.phi_apolar(omega0, k)) / self.obs.phi_err) ** 2
+        phi_apolar = phi_second if k == 1 else 1.0 - phi_second
+        chi2_phi = ((self.obs.phi_apolar - phi_apolar) / self.obs.phi_err) ** 2
         return (self._log_norm + self._log_prior + self.log_prior_omega0(omega0, prior)
                 + 0.5 * _LOG_2PI + np.log(sd) + log_mass - 0.5 * (chi2_lattice + chi2_phi))
 
@@ -330,8 +335,13 @@ class FamilyModel:
         ``prior`` overrides the model's ω0 prior (for the prior-sensitivity statement).
         """
         prior = self.omega0_prior if prior is None else prior
-        w = np.linspace(self.omega0_min, self.omega0_max, points)
-        logp = np.array([self._log_marginal(w, k, prior) for k in (0, 1)])
+        if points == 20001:          # the first pass: the fixed grid, splines evaluated once
+            w, ratio, phi_second = _search_grid(self.family, self.omega0_min, self.omega0_max,
+                                                self.c_over_a, self.phi_second)
+            tab = (ratio, phi_second)
+        else:
+            w, tab = np.linspace(self.omega0_min, self.omega0_max, points), None
+        logp = np.array([self._log_marginal(w, k, prior, tab) for k in (0, 1)])
         for _ in range(2):
             keep = np.nonzero((logp > logp.max() + np.log(1e-14)).any(axis=0))[0]
             lo, hi = w[max(keep[0] - 1, 0)], w[min(keep[-1] + 1, len(w) - 1)]

@@ -286,10 +286,8 @@ def _md_family(r, threshold):
     rejected = r.verdict == "inconsistent"
     lines = [f"### {fam.name} ({fam.space_group}): **{r.verdict.upper()}**", "",
              f"{r.reason}.", "",
-             f"Calibrated {_md_p(r)} ({r.p_value_calibration['n_simulations']} bootstrap "
-             f"simulations from the best-fit member; χ²₁ p = {r.p_value_chi2:.3g}); threshold "
-             f"{threshold:g}. "
-             + _settings_line(r).strip().capitalize() + ".", ""]
+             f"Calibrated {_md_p(r)} (parametric bootstrap from the best-fit member; "
+             f"threshold {threshold:g}). " + _settings_line(r).strip().capitalize() + ".", ""]
     if rejected:
         lines += [f"> **Conditional on a rejected model.** The data reject {fam.name}; the "
                   f"numbers below describe its least-bad members, not the sample.", ""]
