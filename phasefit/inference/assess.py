@@ -236,8 +236,8 @@ def _reason(model, fit, threshold, name, calib):
              f"({calib['n_simulations']} bootstrap simulations; chi2_1 p = "
              f"{fit['p_value']:.3g})")
     excess = (r - model.c_over_a_max) / r_err
-    close = (f"; p is within 2 Monte Carlo errors of the threshold: more simulations "
-             f"(--calibration-sims) would sharpen the verdict"
+    close = ("; p is within 2 Monte Carlo errors of the threshold: more simulations "
+             "(--calibration-sims) would sharpen the verdict"
              if abs(p - threshold) < 2 * calib["mc_error"] else "")
     if p >= threshold:
         note = (f"; note: the measured c/a = {r:.4f} +/- {r_err:.4f} lies {excess:.1f} standard "

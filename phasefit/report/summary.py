@@ -25,8 +25,8 @@ __all__ = ["format_sample", "assessment_json", "write_report", "check_output_fol
            "provenance", "plot_files"]
 
 UNIT = "nm"
-#: Largest MCMC-grid difference accepted without a warning (issue #3: mode probabilities
-#: within 0.02).
+#: Floor of the MCMC-grid tolerance (issue #3: mode probabilities within 0.02); the
+#: tolerance used is max(0.02, 4 Monte Carlo errors), ``diagnostics["grid_tolerance"]``.
 GRID_TOLERANCE = 0.02
 
 
@@ -351,7 +351,7 @@ def _markdown(assessments, data, threshold, plots=True):
             continue
         for r in a.results:
             top, *rest = r.reported_modes
-            verdict = (f"**inconsistent** (numbers conditional on the rejected model)"
+            verdict = ("**inconsistent** (numbers conditional on the rejected model)"
                        if r.verdict == "inconsistent" else r.verdict)
             lines.append(
                 f"| {link} | {get_family(r.family).name} | {verdict} | {_md_p(r)[4:]} | "
