@@ -15,7 +15,9 @@ of at least 20 : 1, computed with the same exact grid posterior as the assessmen
 search is a bisection in log(error) to 1 %, returning the larger error that still reaches
 the odds (the one to aim for). The search stops at 1/50 of the present error: below that
 the measurement is out of practical reach (and the narrowest posterior modes approach the
-spacing of the exact grid), so the hint says "not decidable by this measurement alone".
+spacing of the exact grid), so the hint says "not decidable by this measurement alone". When
+the present error already reaches the odds for the expected data, the measured data lie
+between the two predictions, and the hint says to repeat the measurement.
 """
 
 import numpy as np
@@ -76,6 +78,8 @@ def candidate_odds(observation, first, second, options):
 
 def _largest_deciding_scale(odds_at):
     """Largest s in [_FLOOR, 1] with odds_at(s) >= TARGET_ODDS (odds fall as s grows)."""
+    if odds_at(1.0) >= TARGET_ODDS:
+        return 1.0
     if odds_at(_FLOOR) < TARGET_ODDS:
         return None
     lo, hi = np.log(_FLOOR), 0.0
@@ -138,7 +142,12 @@ def next_measurement(sample, results, log_evidence, options):
                      f"(c/a +/-{out['c_over_a_err']:.2g}, now "
                      f"{Observation(a, sample.a_err, sample.c, sample.c_err, sample.ac_corr, 0.5, 1).c_over_a[1]:.2g})")
     decide = f"decide between {names[0]} and {names[1]} (now {odds_now:.3g} : 1)"
-    if parts:
+    if 1.0 in (s_phi, s_lat):
+        out["statement"] = (f"the present errors would {decide} at {TARGET_ODDS:g} : 1 if a "
+                            f"repeated measurement landed on the prediction of {names[0]}: "
+                            f"these data lie between the two predictions, so repeat the "
+                            f"measurement rather than refine it")
+    elif parts:
         out["statement"] = (f"{' or '.join(parts)} would {decide} at {TARGET_ODDS:g} : 1, if "
                             f"the sample is {names[0]} (expected data at its prediction)")
     else:

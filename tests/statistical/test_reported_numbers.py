@@ -301,3 +301,30 @@ def test_plane_plot_zooms_on_the_measurement_and_labels_the_curves_near_it():
     assert labels == near and len(near) == 2
     not_applicable = assess_sample(Sample(**{**s.__dict__, "lattice": "cubic", "families": ()}))
     assert plot_files(not_applicable) == []
+
+
+def test_next_measurement_between_families():
+    # Lattice unknown, c/a = 0.70, phi = 0.42: S'-S'' left/S'' and H'-T right/H' at ~1 : 1.
+    # Simulated as in the test above, now through both families: the odds of the two
+    # candidates are the Bayes factor times the ratio of their mode probabilities.
+    s = _sample("ss", 10.0, 7.0, 0.42, a_err=0.03, c_err=0.03, phi_err=0.01, lattice="unknown")
+    res = assess_sample(s, AssessOptions(seed=0, calibration_sims=50))
+    hint = res.next_measurement
+    first, second = hint["candidates"]
+    assert first["family"] != second["family"] and hint["phi_err"] < s.phi_err
+    lead = next(m for r in res.results if r.family == first["family"] for m in r.reported_modes
+                if (m["branch"], m["apolar_labyrinth"]) == (first["branch"], first["apolar_labyrinth"]))
+
+    def odds(phi_err):
+        t = _sample("ss", s.a, s.a * lead["c_over_a"]["median"], lead["phi_apolar"]["median"],
+                    a_err=0.03, c_err=0.03, phi_err=phi_err, lattice="unknown")
+        out = assess_sample(t, AssessOptions(seed=0, calibration_sims=50))
+        p = {(r.family, m["branch"], m["apolar_labyrinth"]): m["probability"]
+             for r in out.results for m in r.modes}
+        log_z = out.log_evidence
+        w = [np.log(p[(c["family"], c["branch"], c["apolar_labyrinth"])]) + log_z[c["family"]]
+             for c in (first, second)]
+        return np.exp(w[0] - w[1])
+
+    assert odds(hint["phi_err"]) >= 20
+    assert odds(2 * hint["phi_err"]) < 20
