@@ -1,37 +1,27 @@
 """Judging measured samples against the families.
 
 Reading and validating the samples CSV (:mod:`.samples`), the statistical model with its exact
-grid posterior (:mod:`.likelihood`), the emcee ensemble sampler (:mod:`.sampler`), and the
+grid posterior (:mod:`.likelihood`), the emcee ensemble sampler (:mod:`.sampler`), the
+calibrated p-value (:mod:`.calibration`), what to measure next (:mod:`.decision`), the
 assessment of one sample: verdict, modes, packing (:mod:`.assess`), and of many samples,
 locally or on a Dask cluster (:mod:`.batch`).
 """
 
-from .assess import (
-    LIMITS,
-    VERDICTS,
-    AssessOptions,
-    FamilyResult,
-    SampleAssessment,
-    assess_family,
-    assess_sample,
-    check_options,
-    check_sample,
-)
+from .assess import (LIMITS, VERDICTS, AssessOptions, FamilyResult, SampleAssessment,
+                     assess_family, assess_sample, check_options, check_sample,
+                     evidence_in_words)
 from .batch import SampleFailure, assess_many, assess_one, sample_seed
-from .likelihood import MODES, FamilyModel, GridPosterior, ModeProposal, Observation
-from .samples import (
-    COLUMNS,
-    LENGTH_UNITS,
-    RowError,
-    Sample,
-    SampleFile,
-    read_samples,
-    tanford_chain,
-)
+from .calibration import bootstrap_p_value
+from .likelihood import (MODES, OMEGA0_PRIORS, FamilyModel, GridPosterior, ModeProposal,
+                         Observation, with_model_error)
+from .samples import (COLUMNS, LENGTH_UNITS, RowError, Sample, SampleFile, read_samples,
+                      tanford_chain)
 
 __all__ = [
-    "VERDICTS", "AssessOptions", "FamilyResult", "SampleAssessment", "assess_family",
-    "assess_sample", "MODES", "FamilyModel", "GridPosterior", "ModeProposal", "Observation",
-    "LIMITS", "check_options", "check_sample", "SampleFailure", "assess_many", "assess_one",
-    "sample_seed", "COLUMNS", "LENGTH_UNITS", "RowError", "Sample", "SampleFile", "read_samples", "tanford_chain",
+    "LIMITS", "VERDICTS", "AssessOptions", "FamilyResult", "SampleAssessment", "assess_family",
+    "assess_sample", "check_options", "check_sample", "evidence_in_words", "SampleFailure",
+    "assess_many", "assess_one", "sample_seed", "bootstrap_p_value", "MODES", "OMEGA0_PRIORS",
+    "FamilyModel", "GridPosterior", "ModeProposal", "Observation", "with_model_error",
+    "COLUMNS", "LENGTH_UNITS", "RowError", "Sample", "SampleFile", "read_samples",
+    "tanford_chain",
 ]

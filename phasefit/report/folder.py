@@ -459,13 +459,15 @@ def _chunks(items, size):
 
 
 def write_summary(folder, assessments, options, input_path=None, skipped=(), files=None,
-                  plots=True):
+                  plots=True, stems=None):
     """Write ``summary.json`` and ``summary.md`` into the staged ``folder``.
 
     ``assessments`` is any re-iterable sequence (a list, or a :class:`SpilledList`):
     ``summary.json`` is streamed a hundred samples at a time, byte for byte what
     ``json.dumps(assessment_json(...), indent=2)`` gives. ``files`` maps each sample name to
-    the relative paths of its files (``"files"`` in summary.json)."""
+    the relative paths of its files (``"files"`` in summary.json); ``stems`` maps it to its
+    file-name stem (default :func:`file_stems` of the assessed names), for the figure links of
+    ``summary.md``."""
     from .summary import _markdown, assessment_json
 
     data = assessment_json([], options, input_path, skipped)
@@ -486,7 +488,10 @@ def write_summary(folder, assessments, options, input_path=None, skipped=(), fil
                              + json.dumps(item, indent=2).replace("\n", "\n    "))
                     first = False
             fh.write(tail + "\n")
-    folder.write_text("summary.md", _markdown(assessments, data, options.threshold, plots))
+    if stems is None:
+        stems = file_stems([a.sample.sample for a in assessments])
+    folder.write_text("summary.md", _markdown(assessments, data, options.threshold, plots,
+                                              stems))
     return ["summary.json", "summary.md"]
 
 
@@ -509,6 +514,6 @@ def write_report(assessments, out, options, input_path=None, plots=True, force=F
         for a in assessments:
             files[a.sample.sample] = write_sample_files(folder, a, stems[a.sample.sample],
                                                         plots)
-        write_summary(folder, assessments, options, input_path, skipped, files, plots)
+        write_summary(folder, assessments, options, input_path, skipped, files, plots, stems)
         written = folder.files()
     return [folder.out / rel for rel in written] + [folder.out / MANIFEST]

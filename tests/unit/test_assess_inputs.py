@@ -152,11 +152,29 @@ def test_empty_lattice_cell_says_missing(capsys, tmp_path):
 
 
 def test_no_trace_plot_advice_without_plots(capsys, tmp_path):
-    # 20 steps of 8 walkers: the MCMC and grid disagree, which triggers the warning.
+    # Issue #10: "check the trace plot" was printed under --no-plots. The MCMC-grid warning is
+    # forced here (the difference set above its tolerance) so that the advice has a place.
+    from phasefit.inference import assess_sample
+    from phasefit.report import format_sample
+
     code, out, _, report = assess(capsys, tmp_path, f"{HEADER}\n{GOOD}\n")
-    assert code == 0 and "prefer the grid's mode probabilities" in out
-    assert "trace plot" not in out
+    assert code == 0 and "trace plot" not in out
     assert "trace plot" not in (report / "summary.md").read_text()
+    sample = read_samples_text(tmp_path, f"{HEADER}\n{GOOD}\n")
+    res = assess_sample(sample, AssessOptions(walkers=8, max_steps=20, calibration_sims=20))
+    d = res.results[0].diagnostics
+    d["grid_max_abs_diff"] = d["grid_tolerance"] + 0.1
+    with_plots, without = format_sample(res, plots=True), format_sample(res, plots=False)
+    assert "differs from the exact grid posterior" in without and "trace plot" not in without
+    assert "see the trace plot" in with_plots
+
+
+def read_samples_text(tmp_path, body):
+    path = tmp_path / "one.csv"
+    path.write_text(body, encoding="utf-8")
+    samples, errors = read_samples(path)
+    assert errors == []
+    return samples[0]
 
 
 def test_omega0_help_and_c_over_a_maximum_digits(capsys):
