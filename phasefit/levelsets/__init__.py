@@ -1,0 +1,36 @@
+"""§3 of the paper: Fourier level surfaces, their topology diagram and mean curvature.
+
+Symmetry-adapted cosine bases of P6/mmm and P4/mmm (:mod:`.fourier`), the level surface
+f = 0 in one primitive cell — mesh, area, σ, volume fractions, Euler characteristic and
+side connectivity (:mod:`.surface`) —, the three-term topology diagram from Morse theory
+(:mod:`.topology`) and the mean curvature of a level surface (:mod:`.curvature`).
+scikit-image, scipy and matplotlib are imported only inside the functions that need them.
+"""
+
+from .fourier import (
+                      GROUPS,
+                      FourierSeries,
+                      SpaceGroup,
+                      Term,
+                      cosine_basis,
+                      get_group,
+                      point_group,
+                      three_term_series,
+)
+from .surface import (
+                      DIMENSION_NAMES,
+                      CellSamples,
+                      LevelMesh,
+                      SurfaceSummary,
+                      analyse_surface,
+                      cubical_euler,
+                      periodic_mesh,
+                      sample_cell,
+                      side_components,
+)
+
+__all__ = [
+    "GROUPS", "FourierSeries", "SpaceGroup", "Term", "cosine_basis", "get_group", "point_group",
+    "three_term_series", "DIMENSION_NAMES", "CellSamples", "LevelMesh", "SurfaceSummary",
+    "analyse_surface", "cubical_euler", "periodic_mesh", "sample_cell", "side_components",
+]
