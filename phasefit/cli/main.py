@@ -12,7 +12,7 @@ import sys
 from .._version import __version__
 from ..errors import PhasefitError
 from ..families import FAMILY_NAMES
-from . import assess, geometry, surface
+from . import assess, geometry, levelsets, surface
 
 __all__ = ["main", "build_parser"]
 
@@ -35,7 +35,7 @@ def build_parser():
     p.add_argument("--version", action="version", version=f"phasefit {__version__}")
     sub = p.add_subparsers(dest="command", required=True, parser_class=_Parser)
     family_help = "family: " + ", ".join(FAMILY_NAMES)
-    for module in (geometry, assess, surface):
+    for module in (geometry, assess, surface, levelsets):
         module.register(sub, _Parser, family_help)
     return p
 

@@ -27,10 +27,31 @@ from .surface import (
                       periodic_mesh,
                       sample_cell,
                       side_components,
+                      volume_fraction,
+)
+from .topology import (
+                      EXACT_EDGE_PATTERN,
+                      REGIONS,
+                      SS_EXTRA_STAR,
+                      Classification,
+                      CriticalPoint,
+                      boundary_lines,
+                      classify,
+                      critical_points,
+                      edge_pattern,
+                      label_grid,
+                      plot_diagram,
+                      region_labels,
+                      representative_points,
+                      ss_four_term_series,
 )
 
 __all__ = [
     "GROUPS", "FourierSeries", "SpaceGroup", "Term", "cosine_basis", "get_group", "point_group",
     "three_term_series", "DIMENSION_NAMES", "CellSamples", "LevelMesh", "SurfaceSummary",
     "analyse_surface", "cubical_euler", "periodic_mesh", "sample_cell", "side_components",
+    "volume_fraction",
+    "EXACT_EDGE_PATTERN", "REGIONS", "SS_EXTRA_STAR", "Classification", "CriticalPoint",
+    "boundary_lines", "classify", "critical_points", "edge_pattern", "label_grid", "plot_diagram",
+    "region_labels", "representative_points", "ss_four_term_series",
 ]

@@ -7,8 +7,8 @@ points, no cut-off prism). From the samples:
 * a periodic triangle mesh of f = 0 (scikit-image's marching cubes on the grid padded by one
   periodic layer; the seam vertices are welded by wrapping fractional coordinates), its area
   and σ = S / V^(2/3) (S the surface area in one cell, V the cell volume);
-* the volume fraction of each side, {f > 0} ("plus") and {f < 0} ("minus"), as the fraction of
-  samples (cell-centred grid; its error falls with the spacing h faster than h);
+* the volume fraction of each side, {f > 0} ("plus") and {f < 0} ("minus"), from each
+  sample's signed distance to the level through a smoothed step (:func:`volume_fraction`);
 * the Euler characteristic of the surface per primitive cell by two routes: V − E + F of the
   welded mesh, and 2 χ of each side's periodic cubical complex of samples (for a closed
   surface S bounding M in the 3-torus, χ(S) = 2 χ(M), for either side M);
@@ -27,7 +27,7 @@ import numpy as np
 from ..errors import PhasefitError
 
 __all__ = ["CellSamples", "sample_cell", "LevelMesh", "periodic_mesh", "side_components",
-           "cubical_euler", "SurfaceSummary", "analyse_surface", "DIMENSION_NAMES"]
+           "cubical_euler", "volume_fraction", "SurfaceSummary", "analyse_surface", "DIMENSION_NAMES"]
 
 DIMENSION_NAMES = {0: "pockets", 1: "channels", 2: "layers", 3: "labyrinth"}
 
@@ -42,10 +42,13 @@ class CellSamples:
         Samples (exact zeros nudged off 0, so every sample lies on one side).
     lattice : (3, 3) ndarray
         Lattice translations (rows), units of a.
+    tiny : float
+        The value given to samples that were exactly (to 1e-9 of the range) on the level.
     """
 
     values: np.ndarray
     lattice: np.ndarray
+    tiny: float = 0.0
 
     @property
     def shape(self):
@@ -95,7 +98,7 @@ def sample_cell(f, lattice, spacing=None, shape=None):
     # to the plus side by much less than any resolved feature (1e-9 of the range).
     tiny = 1e-9 * scale
     values = np.where(np.abs(values) < tiny, tiny, values)
-    return CellSamples(values=values, lattice=lattice)
+    return CellSamples(values=values, lattice=lattice, tiny=tiny)
 
 
 @dataclass
@@ -271,6 +274,30 @@ def side_components(mask):
     return sorted(result, key=lambda c: -c.size)
 
 
+def volume_fraction(samples):
+    """Volume fraction of the plus side {f > 0}, accurate to O(h²) (not O(h) as a count).
+
+    Each sample's signed distance to the level, d = f / |∇f| (central differences on the
+    periodic grid), enters through a smoothed step ½ (1 + erf(d / w)) of width w ~ the largest
+    grid step: exact for a plane in any position; the O(w²) curvature bias is removed by
+    extrapolating two widths; the grid-sampling error of the smooth step is negligible.
+    """
+    from scipy.special import erf
+
+    v = samples.values
+    n = np.array(v.shape)
+    dfrac = np.stack([(np.roll(v, -1, axis=d) - np.roll(v, 1, axis=d)) * n[d] / 2
+                      for d in range(3)], axis=-1)
+    grad = dfrac @ np.linalg.inv(samples.lattice).T        # ∂f/∂r = (∂f/∂u) B^-T
+    gnorm = np.maximum(np.linalg.norm(grad, axis=-1), 1e-300)
+    w = np.max(np.linalg.norm(samples.lattice, axis=1) / n)
+    d = v / gnorm
+    # The step's smoothing adds (w²/2) ∫ H dA (the parallel-body expansion), so two widths
+    # w and √2 w are extrapolated to zero width.
+    narrow, wide = (float(np.mean(0.5 * (1.0 + erf(d / (w * s))))) for s in (1.0, np.sqrt(2)))
+    return 2.0 * narrow - wide
+
+
 @dataclass(frozen=True)
 class SurfaceSummary:
     """What one level surface is, in one primitive cell.
@@ -350,8 +377,9 @@ def analyse_surface(f, lattice, spacing=0.04, shape=None, mesh=True):
         area, chi_mesh = m.area, m.euler_characteristic
     elif pc and not mc or mc and not pc:
         area = 0.0
+    phi_plus = volume_fraction(s)
     return SurfaceSummary(
-        phi_plus=float(plus.mean()), phi_minus=float(minus.mean()), area=float(area),
+        phi_plus=phi_plus, phi_minus=1.0 - phi_plus, area=float(area),
         sigma=float(area / s.cell_volume ** (2.0 / 3.0)), chi_mesh=chi_mesh,
         chi_plus=2 * cubical_euler(plus), chi_minus=2 * cubical_euler(minus),
         plus_dim=pc[0].dimension if pc else None, minus_dim=mc[0].dimension if mc else None,

@@ -1,0 +1,73 @@
+"""Level-surface commands: ``topology`` (the three-term diagram, one point classified)."""
+
+from pathlib import Path
+
+from ..errors import PhasefitError
+from .arguments import finite_float, print_json
+
+_DIM = {0: "pockets", 1: "channels", 2: "layers", 3: "labyrinth", None: "empty"}
+
+
+def _cmd_topology(args):
+    from ..levelsets import analyse_surface, classify, get_group, plot_diagram, three_term_series
+
+    group = get_group(args.group)
+    point = args.alpha is not None or args.beta is not None
+    if point and (args.alpha is None or args.beta is None):
+        raise PhasefitError("give both --alpha and --beta to classify one point")
+    if not point and args.out is None:
+        raise PhasefitError("give --out FILE.png for the diagram, or --alpha A --beta B for "
+                            "one point")
+    if args.json and not point:
+        raise PhasefitError("--json needs --alpha and --beta (the diagram is a picture)")
+    if args.out is not None:
+        out = Path(args.out)
+        if out.suffix.lower() != ".png":
+            raise PhasefitError(f"{out}: the diagram is written as PNG; use a .png file name")
+        if out.exists() and not args.force:
+            raise PhasefitError(f"{out} already exists; pass --force to overwrite")
+    if point:
+        c = classify(group, args.alpha, args.beta)
+        if args.json:
+            print_json(c.as_dict())
+        else:
+            print(f"{group.symbol}: t1 + {c.alpha:g} t2 = {c.beta:g} (plus side > {c.beta:g})")
+            print(f"  label {c.label}; chi per primitive cell {c.chi_per_cell}; plus side "
+                  f"{_DIM[c.side_plus_dim]} (dim {c.side_plus_dim}), minus side "
+                  f"{_DIM[c.side_minus_dim]} (dim {c.side_minus_dim})  [critical values, "
+                  "Morse theory]")
+            if c.label not in ("none", "critical"):
+                s = three_term_series(group, c.alpha, c.beta, 1.0)
+                v = analyse_surface(s, s.lattice(), spacing=0.03)
+                print(f"  voxel/mesh check (c/a = 1, grid {' x '.join(map(str, v.grid))}): chi "
+                      f"{v.chi_mesh} (mesh), {v.chi_plus}/{v.chi_minus} (sides); dims "
+                      f"{v.plus_dim}/{v.minus_dim}; phi_plus {v.phi_plus:.3f}; sigma "
+                      f"{v.sigma:.3f} (S/V^(2/3) of one cell)")
+    if args.out is not None:
+        import matplotlib
+
+        matplotlib.use("Agg")
+        import matplotlib.pyplot as plt
+
+        fig = plot_diagram(group, alpha_max=args.alpha_max)
+        fig.savefig(out, dpi=120, metadata={"Software": None})
+        plt.close(fig)
+        if not args.json:
+            print(f"wrote {out}: {group.symbol} topology diagram of t1 + alpha t2 = beta, "
+                  f"0 <= alpha <= {args.alpha_max:g} (dimensionless)")
+    return 0
+
+
+def register(sub, parser_class, family_help):
+    """Add this module's commands to the subparsers ``sub``."""
+    s = sub.add_parser("topology", help="topology diagram of the three-term level surfaces "
+                       "t1 + alpha t2 = beta (paper figure 8), or one point classified")
+    s.add_argument("group", help="space group: p6mmm, P6/mmm, 191, p4mmm, P4/mmm or 123")
+    s.add_argument("--alpha", type=finite_float, help="alpha = a2/a1")
+    s.add_argument("--beta", type=finite_float, help="beta = -a0/a1")
+    s.add_argument("--json", action="store_true", help="one point as JSON")
+    s.add_argument("--out", help="write the diagram to this PNG file")
+    s.add_argument("--alpha-max", type=finite_float, default=4.0, dest="alpha_max",
+                   help="right edge of the diagram (default 4)")
+    s.add_argument("--force", action="store_true", help="overwrite an existing file")
+    s.set_defaults(func=_cmd_topology)
