@@ -7,6 +7,16 @@ side connectivity (:mod:`.surface`) —, the three-term topology diagram from Mo
 scikit-image, scipy and matplotlib are imported only inside the functions that need them.
 """
 
+from .curvature import (
+                      CurvatureDistribution,
+                      cotangent_mean_curvature,
+                      curvature_distribution,
+                      mean_curvature,
+                      numerator_g,
+                      patch_average,
+                      to_labyrinth_convention,
+                      vertex_normals,
+)
 from .fourier import (
                       GROUPS,
                       FourierSeries,
@@ -47,6 +57,8 @@ from .topology import (
 )
 
 __all__ = [
+    "CurvatureDistribution", "cotangent_mean_curvature", "curvature_distribution",
+    "mean_curvature", "numerator_g", "patch_average", "to_labyrinth_convention", "vertex_normals",
     "GROUPS", "FourierSeries", "SpaceGroup", "Term", "cosine_basis", "get_group", "point_group",
     "three_term_series", "DIMENSION_NAMES", "CellSamples", "LevelMesh", "SurfaceSummary",
     "analyse_surface", "cubical_euler", "periodic_mesh", "sample_cell", "side_components",

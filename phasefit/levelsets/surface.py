@@ -113,11 +113,14 @@ class LevelMesh:
         Triangles, oriented so that their normal points into the plus side {f > 0}.
     unwrapped : (F, 3, 3) ndarray
         Each triangle's corners without wrapping (for areas, pictures), units of a.
+    lattice : (3, 3) ndarray
+        The cell's lattice translations (rows), units of a.
     """
 
     vertices: np.ndarray
     faces: np.ndarray
     unwrapped: np.ndarray
+    lattice: np.ndarray
 
     @property
     def area(self):
@@ -147,7 +150,8 @@ def periodic_mesh(samples):
 
     v = samples.values
     if v.min() > 0 or v.max() < 0:
-        return LevelMesh(np.zeros((0, 3)), np.zeros((0, 3), int), np.zeros((0, 3, 3)))
+        return LevelMesh(np.zeros((0, 3)), np.zeros((0, 3), int), np.zeros((0, 3, 3)),
+                         samples.lattice)
     shape = np.array(v.shape)
     padded = np.pad(v, [(0, 1)] * 3, mode="wrap")
     verts, faces, _, _ = marching_cubes(padded, level=0.0, spacing=tuple(1.0 / shape),
@@ -165,7 +169,8 @@ def periodic_mesh(samples):
     welded_faces = inverse[faces]
     keep = (welded_faces[:, 0] != welded_faces[:, 1]) & (welded_faces[:, 1] != welded_faces[:, 2]) \
         & (welded_faces[:, 0] != welded_faces[:, 2])
-    mesh = LevelMesh(wrapped[index] @ samples.lattice, welded_faces[keep], unwrapped[keep])
+    mesh = LevelMesh(wrapped[index] @ samples.lattice, welded_faces[keep], unwrapped[keep],
+                     samples.lattice)
     return _orient_to_plus(mesh, samples)
 
 
@@ -180,7 +185,8 @@ def _orient_to_plus(mesh, samples):
     unit = normal / np.maximum(np.linalg.norm(normal, axis=1, keepdims=True), 1e-300)
     up = _interpolate(samples, centre + step * unit) - _interpolate(samples, centre - step * unit)
     if np.sum(up * np.linalg.norm(normal, axis=1)) < 0:
-        return LevelMesh(mesh.vertices, mesh.faces[:, ::-1].copy(), mesh.unwrapped[:, ::-1].copy())
+        return LevelMesh(mesh.vertices, mesh.faces[:, ::-1].copy(), mesh.unwrapped[:, ::-1].copy(),
+                         mesh.lattice)
     return mesh
 
 
