@@ -1,4 +1,5 @@
-"""Level-surface commands: ``topology`` (the three-term diagram, one point classified)."""
+"""Level-surface commands: ``topology`` (the three-term diagram, one point classified,
+pictures of one surface per region)."""
 
 from pathlib import Path
 
@@ -15,17 +16,18 @@ def _cmd_topology(args):
     point = args.alpha is not None or args.beta is not None
     if point and (args.alpha is None or args.beta is None):
         raise PhasefitError("give both --alpha and --beta to classify one point")
-    if not point and args.out is None:
-        raise PhasefitError("give --out FILE.png for the diagram, or --alpha A --beta B for "
-                            "one point")
+    if not point and args.out is None and args.pictures is None:
+        raise PhasefitError("give --out FILE.png for the diagram, --pictures FILE.png for one "
+                            "surface per region, or --alpha A --beta B for one point")
     if args.json and not point:
         raise PhasefitError("--json needs --alpha and --beta (the diagram is a picture)")
-    if args.out is not None:
-        out = Path(args.out)
-        if out.suffix.lower() != ".png":
-            raise PhasefitError(f"{out}: the diagram is written as PNG; use a .png file name")
-        if out.exists() and not args.force:
-            raise PhasefitError(f"{out} already exists; pass --force to overwrite")
+    for name in (args.out, args.pictures):
+        if name is not None:
+            if Path(name).suffix.lower() != ".png":
+                raise PhasefitError(f"{name}: pictures are written as PNG; use a .png file name")
+            if Path(name).exists() and not args.force:
+                raise PhasefitError(f"{name} already exists; pass --force to overwrite")
+    out = Path(args.out) if args.out is not None else None
     if point:
         c = classify(group, args.alpha, args.beta)
         if args.json:
@@ -55,6 +57,20 @@ def _cmd_topology(args):
         if not args.json:
             print(f"wrote {out}: {group.symbol} topology diagram of t1 + alpha t2 = beta, "
                   f"0 <= alpha <= {args.alpha_max:g} (dimensionless)")
+    if args.pictures is not None:
+        import matplotlib
+
+        matplotlib.use("Agg")
+        import matplotlib.pyplot as plt
+
+        from ..levelsets import render_regions
+
+        fig = render_regions(group, c_over_a=args.c_over_a)
+        fig.savefig(args.pictures, dpi=110, metadata={"Software": None})
+        plt.close(fig)
+        if not args.json:
+            print(f"wrote {args.pictures}: one {group.symbol} three-term surface per region "
+                  f"in one primitive cell, c/a = {args.c_over_a:g}")
     return 0
 
 
@@ -69,5 +85,8 @@ def register(sub, parser_class, family_help):
     s.add_argument("--out", help="write the diagram to this PNG file")
     s.add_argument("--alpha-max", type=finite_float, default=4.0, dest="alpha_max",
                    help="right edge of the diagram (default 4)")
+    s.add_argument("--pictures", help="write one surface per region (figure 9) to this PNG")
+    s.add_argument("--c-over-a", type=finite_float, default=0.8, dest="c_over_a",
+                   help="c/a of the pictures (default 0.8; the topology does not depend on it)")
     s.add_argument("--force", action="store_true", help="overwrite an existing file")
     s.set_defaults(func=_cmd_topology)

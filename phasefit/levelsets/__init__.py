@@ -3,7 +3,8 @@
 Symmetry-adapted cosine bases of P6/mmm and P4/mmm (:mod:`.fourier`), the level surface
 f = 0 in one primitive cell — mesh, area, σ, volume fractions, Euler characteristic and
 side connectivity (:mod:`.surface`) —, the three-term topology diagram from Morse theory
-(:mod:`.topology`) and the mean curvature of a level surface (:mod:`.curvature`).
+(:mod:`.topology`), the mean curvature of a level surface (:mod:`.curvature`) and pictures
+of one surface per region (:mod:`.pictures`).
 scikit-image, scipy and matplotlib are imported only inside the functions that need them.
 """
 
@@ -27,6 +28,7 @@ from .fourier import (
                       point_group,
                       three_term_series,
 )
+from .pictures import SIDE_COLOURS, draw_level_surface, render_regions
 from .surface import (
                       DIMENSION_NAMES,
                       CellSamples,
@@ -57,6 +59,7 @@ from .topology import (
 )
 
 __all__ = [
+    "SIDE_COLOURS", "draw_level_surface", "render_regions",
     "CurvatureDistribution", "cotangent_mean_curvature", "curvature_distribution",
     "mean_curvature", "numerator_g", "patch_average", "to_labyrinth_convention", "vertex_normals",
     "GROUPS", "FourierSeries", "SpaceGroup", "Term", "cosine_basis", "get_group", "point_group",

@@ -156,6 +156,9 @@ def test_cli_figure_and_errors(tmp_path, capsys):
     assert out.stat().st_size > 10_000 and out.read_bytes()[:8] == b"\x89PNG\r\n\x1a\n"
     assert main(["topology", "p6mmm", "--out", str(out)]) == 2       # no overwrite
     assert "already exists" in capsys.readouterr().err
+    pics = tmp_path / "fig9.png"
+    assert main(["topology", "P4/mmm", "--pictures", str(pics)]) == 0
+    assert pics.stat().st_size > 10_000
     assert main(["topology", "Fm-3m", "--alpha", "1", "--beta", "0"]) == 2
     assert main(["topology", "p6mmm", "--alpha", "1"]) == 2
     assert main(["topology", "p6mmm"]) == 2
