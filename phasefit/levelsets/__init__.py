@@ -4,7 +4,8 @@ Symmetry-adapted cosine bases of P6/mmm and P4/mmm (:mod:`.fourier`), the level 
 f = 0 in one primitive cell — mesh, area, σ, volume fractions, Euler characteristic and
 side connectivity (:mod:`.surface`) —, the three-term topology diagram from Morse theory
 (:mod:`.topology`), the mean curvature of a level surface (:mod:`.curvature`) and pictures
-of one surface per region (:mod:`.pictures`).
+of one surface per region (:mod:`.pictures`), and Fourier level functions of the exact
+surfaces with their error (:mod:`.series`).
 scikit-image, scipy and matplotlib are imported only inside the functions that need them.
 """
 
@@ -29,6 +30,16 @@ from .fourier import (
                       three_term_series,
 )
 from .pictures import SIDE_COLOURS, draw_level_surface, render_regions
+from .series import (
+                      BAND,
+                      ExactSamples,
+                      SeriesError,
+                      distance_to_level,
+                      exact_samples,
+                      fit_level_function,
+                      plot_series_errors,
+                      series_errors,
+)
 from .surface import (
                       DIMENSION_NAMES,
                       CellSamples,
@@ -59,6 +70,8 @@ from .topology import (
 )
 
 __all__ = [
+    "BAND", "ExactSamples", "SeriesError", "distance_to_level", "exact_samples",
+    "fit_level_function", "plot_series_errors", "series_errors",
     "SIDE_COLOURS", "draw_level_surface", "render_regions",
     "CurvatureDistribution", "cotangent_mean_curvature", "curvature_distribution",
     "mean_curvature", "numerator_g", "patch_average", "to_labyrinth_convention", "vertex_normals",
