@@ -9,7 +9,10 @@ by linear least squares to
     f(x_i + δ n_i) = δ  for δ in :data:`BAND`   and   ∇f(x_i) · n_i = 1   (area-weighted),
 
 so that f vanishes on the surface and grows into the second labyrinth (its plus side) like
-the signed distance in a band about the surface. The symmetric basis makes one piece enough: the fit then holds on every
+the signed distance in a band about the surface; with a lighter weight (:data:`VOLUME_WEIGHT`)
+f is also fitted to the signed distance at a 14³ grid filling the cell, which keeps the
+level set free of spurious sheets far from the surface (without it, 12-48 term fits of S'-S''
+and H'-T grew extra components). The symmetric basis makes one piece enough: the fit then holds on every
 image of the piece. The approximation error is the distance of the exact surface points from
 the level set f = 0 (each point projected by Newton steps along ∇f), in units of a.
 
@@ -28,6 +31,8 @@ from .fourier import FourierSeries, cosine_basis
 
 #: Offsets along the normal (units of a) at which f is fitted to the signed distance.
 BAND = (-0.06, -0.03, 0.0, 0.03, 0.06)
+#: Weight of the volume samples relative to the surface samples.
+VOLUME_WEIGHT = 0.1
 
 __all__ = ["BAND", "ExactSamples", "exact_samples", "fit_level_function", "distance_to_level",
            "SeriesError", "series_errors", "plot_series_errors"]
@@ -127,9 +132,10 @@ def fit_level_function(samples, n_terms):
     slope = np.column_stack([np.zeros(len(x))] + [
         -(np.sin(x @ t.k.T) * (n @ t.k.T)).sum(axis=1) for t in terms])
     # ...and the signed distance at points filling the cell, so that f keeps its sign inside
-    # each labyrinth (weight: the same total as the surface's, spread over the volume).
+    # each labyrinth (total weight VOLUME_WEIGHT times the surface's: enough to keep the
+    # topology exact, small enough not to pull the surface towards the distance's kinks).
     y, dist = _volume_targets(samples)
-    wv = np.full(len(y), np.sqrt(samples.weights.sum() / len(y)))
+    wv = np.full(len(y), np.sqrt(VOLUME_WEIGHT * samples.weights.sum() / len(y)))
     rows.append(np.column_stack([np.ones(len(y))] + [t(y) for t in terms]) * wv[:, None])
     rhs.append(dist * wv)
     a = np.vstack(rows + [slope * w[:, None]])
@@ -138,13 +144,22 @@ def fit_level_function(samples, n_terms):
     return FourierSeries(_group_of(fam), samples.c_over_a, terms, coef[1:], coef[0])
 
 
-def distance_to_level(series, points, steps=6):
-    """Distance of each point from the level set f = 0 (Newton projection along ∇f), units of a."""
+def distance_to_level(series, points, steps=40, max_step=0.02):
+    """Distance of each point from the level set f = 0, units of a.
+
+    Newton projection along ∇f with steps capped at ``max_step`` (so a point far from the
+    level walks towards it instead of jumping); the distance is that to the point reached.
+    A point that has not reached f = 0 (|f|/|∇f| > 1e-9 a) after ``steps`` is reported as inf.
+    """
     x = np.array(points, float)
     for _ in range(steps):
         f, g, _ = series.derivatives(x)
-        x = x - (f / np.maximum(np.sum(g * g, axis=1), 1e-300))[:, None] * g
-    return np.linalg.norm(x - points, axis=1)
+        step = (f / np.maximum(np.sum(g * g, axis=1), 1e-300))[:, None] * g
+        length = np.linalg.norm(step, axis=1, keepdims=True)
+        x = x - step * np.minimum(1.0, max_step / np.maximum(length, 1e-300))
+    f, g, _ = series.derivatives(x)
+    d = np.linalg.norm(x - points, axis=1)
+    return np.where(np.abs(f) / np.linalg.norm(g, axis=1) > 1e-9, np.inf, d)
 
 
 @dataclass(frozen=True)
