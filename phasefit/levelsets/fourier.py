@@ -286,7 +286,8 @@ class FourierSeries:
         cos, sin = np.cos(phase) * self._amp, np.sin(phase) * self._amp
         f = self.constant + cos.sum(axis=-1)
         grad = -sin @ self._k
-        hess = -np.einsum("...m,mi,mj->...ij", cos, self._k, self._k)
+        kk = (self._k[:, :, None] * self._k[:, None, :]).reshape(len(self._k), 9)
+        hess = -(cos @ kk).reshape(cos.shape[:-1] + (3, 3))       # one matrix product
         return f, grad, hess
 
 
