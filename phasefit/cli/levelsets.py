@@ -1,10 +1,13 @@
 """Level-surface commands: ``topology`` (the three-term diagram, one point classified,
-pictures of one surface per region)."""
+pictures of one surface per region) and ``series`` (Fourier level functions of the exact
+surfaces and their error)."""
 
 from pathlib import Path
 
+import numpy as np
+
 from ..errors import PhasefitError
-from .arguments import finite_float, print_json
+from .arguments import edge_length, finite_float, positive_int, print_json
 
 _DIM = {0: "pockets", 1: "channels", 2: "layers", 3: "labyrinth", None: "empty"}
 
@@ -74,6 +77,62 @@ def _cmd_topology(args):
     return 0
 
 
+def _cmd_series(args):
+    from tqdm import tqdm
+
+    from ..families import get_family
+    from ..levelsets import (
+        distance_to_level,
+        exact_samples,
+        fit_level_function,
+        plot_series_errors,
+    )
+    from ..levelsets.series import SeriesError
+
+    fam = get_family(args.family)
+    terms = sorted(set(args.terms))
+    out = Path(args.out) if args.out is not None else None
+    if out is not None:
+        if out.suffix.lower() != ".png":
+            raise PhasefitError(f"{out}: the plot is written as PNG; use a .png file name")
+        if out.exists() and not args.force:
+            raise PhasefitError(f"{out} already exists; pass --force to overwrite")
+    if max(terms) > 200:
+        raise PhasefitError("at most 200 Fourier terms")
+    s = exact_samples(fam, args.omega0, args.edge_length)
+    rows = []
+    for n in tqdm(terms, desc=f"{fam.name} series", unit="fit", disable=args.json):
+        f = fit_level_function(s, n)
+        dv = distance_to_level(f, s.vertices)
+        dc = distance_to_level(f, s.points)
+        rows.append(SeriesError(n, f.terms[-1].norm, float(max(dv.max(), dc.max())),
+                                float((np.average(dc ** 2, weights=s.weights)) ** 0.5)))
+    if args.json:
+        print_json({"family": fam.key, "omega0": args.omega0, "c_over_a": s.c_over_a,
+                    "rows": [{"terms": r.n_terms, "k_max_times_a": r.k_max,
+                              "max_distance": r.max_distance, "rms_distance": r.rms_distance}
+                             for r in rows]})
+    else:
+        print(f"{fam.name} omega0 = {args.omega0:g} (c/a = {s.c_over_a:.6g}): distance of the "
+              f"exact surface points from the N-term level set f = 0, units of a")
+        print("    N   |k|max*a   largest      RMS")
+        for r in rows:
+            print(f"  {r.n_terms:3d}   {r.k_max:7.2f}   {r.max_distance:9.2e}   "
+                  f"{r.rms_distance:9.2e}")
+    if out is not None:
+        import matplotlib
+
+        matplotlib.use("Agg")
+        import matplotlib.pyplot as plt
+
+        fig = plot_series_errors(rows, title=f"{fam.name}, omega0 = {args.omega0:g}")
+        fig.savefig(out, dpi=120, metadata={"Software": None})
+        plt.close(fig)
+        if not args.json:
+            print(f"wrote {out}")
+    return 0
+
+
 def register(sub, parser_class, family_help):
     """Add this module's commands to the subparsers ``sub``."""
     s = sub.add_parser("topology", help="topology diagram of the three-term level surfaces "
@@ -90,3 +149,16 @@ def register(sub, parser_class, family_help):
                    help="c/a of the pictures (default 0.8; the topology does not depend on it)")
     s.add_argument("--force", action="store_true", help="overwrite an existing file")
     s.set_defaults(func=_cmd_topology)
+
+    s = sub.add_parser("series", help="Fourier level functions of an exact member and their "
+                       "error as the number of terms grows")
+    s.add_argument("family", help=family_help)
+    s.add_argument("--omega0", type=finite_float, required=True, help="family parameter in (0, 1)")
+    s.add_argument("--terms", type=positive_int, nargs="+", default=[3, 8, 16, 24, 32],
+                   help="numbers of cosine terms (default 3 8 16 24 32)")
+    s.add_argument("--edge-length", type=edge_length, default=0.01, dest="edge_length",
+                   help="edge length of the exact piece mesh sampled, units of a (default 0.01)")
+    s.add_argument("--json", action="store_true", help="the table as JSON")
+    s.add_argument("--out", help="write the error plot to this PNG file")
+    s.add_argument("--force", action="store_true", help="overwrite an existing file")
+    s.set_defaults(func=_cmd_series)

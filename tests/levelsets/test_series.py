@@ -44,3 +44,19 @@ def test_distance_to_level_of_a_plane():
     f = FourierSeries("p4mmm", 1.0, [t2], [1.0])             # zeros at Z = 1/4, 3/4
     pts = np.array([[0.1, 0.2, 0.2], [0.3, 0.1, 0.3], [0.0, 0.0, 0.7]])
     np.testing.assert_allclose(distance_to_level(f, pts), [0.05, 0.05, 0.05], atol=1e-9)
+
+
+def test_cli_series_json_and_plot(tmp_path, capsys):
+    import json
+
+    from phasefit.cli import main
+
+    out = tmp_path / "err.png"
+    assert main(["series", "H'-T", "--omega0", "0.5", "--terms", "3", "8", "--edge-length",
+                 "0.02", "--json", "--out", str(out)]) == 0
+    d = json.loads(capsys.readouterr().out)
+    assert d["family"] == "ht" and [r["terms"] for r in d["rows"]] == [3, 8]
+    assert d["rows"][1]["max_distance"] < d["rows"][0]["max_distance"]
+    assert out.read_bytes()[:4] == b"\x89PNG"
+    assert main(["series", "ht", "--omega0", "0.5", "--out", str(out)]) == 2    # no overwrite
+    assert "already exists" in capsys.readouterr().err
