@@ -11,7 +11,7 @@ import numpy as np
 from ..families import get_family
 from .meshing import cell_mesh, piece_mesh
 
-__all__ = ["render_member", "SIDE_COLORS"]
+__all__ = ["render_member", "piece_view", "SIDE_COLORS"]
 
 #: Colours of the side facing the first- and the second-listed labyrinth.
 SIDE_COLORS = {"first": np.array([0.25, 0.45, 0.85]), "second": np.array([0.95, 0.6, 0.2])}
@@ -46,11 +46,48 @@ def _paint(ax, vertices, faces, elev, azim):
     return right, up
 
 
-def _prism_edges(fam, a, c):
+def _prism_base(fam, a):
+    """Corners O, P, Q of the prism's base triangle (x, y)."""
     if fam.n == 4:
-        base = np.array([[0, 0], [-a / 2, 0], [-a / 2, a / 2]])
-    else:
-        base = np.array([[0, 0], [-a / (2 * np.sqrt(3)), 0], [0, a / 2]])
+        return np.array([[0, 0], [-a / 2, 0], [-a / 2, a / 2]])
+    return np.array([[0, 0], [-a / (2 * np.sqrt(3)), 0], [0, a / 2]])
+
+
+def piece_view(piece, elev=25.0, clearance=20.0):
+    """Elevation and azimuth (degrees) from which to draw a piece in its prism.
+
+    No vertical face of the prism is seen within ``clearance`` degrees of edge-on (a face
+    seen edge-on hides the piece's boundary on it: a fixed azimuth of 60° runs along the
+    H'-T face PQ); among the azimuths left, in 5° steps, the one that shows most of the
+    surface, i.e. the largest projected area.
+
+    Parameters
+    ----------
+    piece : SurfaceMesh
+        The basic piece (units of a).
+    elev : float
+        Elevation above the base plane, degrees.
+    clearance : float
+        Smallest angle, degrees, between the horizontal viewing direction and any face.
+    """
+    base = _prism_base(get_family(piece.family), piece.a)
+    face_angles = [np.degrees(np.arctan2(*(base[(i + 1) % 3] - base[i])[::-1])) for i in range(3)]
+    p = piece.vertices[piece.faces]
+    area_vectors = 0.5 * np.cross(p[:, 1] - p[:, 0], p[:, 2] - p[:, 0])
+    best = None
+    for azim in np.arange(0.0, 360.0, 5.0):
+        # The angle between the view and a face plane, folded into [0, 90].
+        gaps = [abs((azim - f + 90.0) % 180.0 - 90.0) for f in face_angles]
+        if min(gaps) < clearance:
+            continue
+        shown = np.abs(area_vectors @ _view_basis(elev, azim)[2]).sum()
+        if best is None or shown > best[0]:
+            best = (shown, float(azim))
+    return elev, best[1]
+
+
+def _prism_edges(fam, a, c):
+    base = _prism_base(fam, a)
     lines = []
     for z in (0.0, c / 2):
         for i in range(3):
@@ -85,7 +122,7 @@ def render_member(family, omega0, cells=(2, 2, 1), fig=None, edge_length=_RENDER
     fig = fig if fig is not None else plt.figure(figsize=(11, 5))
     ax1, ax2 = fig.subplots(1, 2)
 
-    elev, azim = 25.0, 60.0     # from outside the prism, beyond its P-Q face
+    elev, azim = piece_view(piece)
     right, up = _paint(ax1, piece.vertices, piece.faces, elev, azim)
     for seg in _prism_edges(fam, piece.a, piece.c):
         ax1.plot(seg @ right, seg @ up, color="k", lw=0.8)

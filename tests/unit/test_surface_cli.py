@@ -95,20 +95,60 @@ def test_render_writes_png_and_refuses_overwrite(tmp_path, capsys):
     assert code == 2 and "PNG" in err
 
 
-def test_render_colours_both_sides():
-    # From outside the prism beyond its P-Q face both sides of the piece are in view.
+def _side_shares(ax):
+    from phasefit.mesh.render import SIDE_COLORS
+
+    colours = np.concatenate([c.get_facecolor()[:, :3] for c in ax.collections])
+    hue = colours / np.maximum(colours.max(axis=1, keepdims=True), 1e-9)
+    ref = {k: v / v.max() for k, v in SIDE_COLORS.items()}
+    return {k: np.mean(np.linalg.norm(hue - r, axis=1) < 0.05) for k, r in ref.items()}
+
+
+def test_render_colours_the_side_facing_the_viewer():
+    # Seen from the opposite direction every triangle shows its other side: the shares of
+    # the two colours swap (reference: the same mesh painted from (elev, azim) and from
+    # (-elev, azim + 180°)). From 25° above, beyond the face PQ, both sides are in view.
     import matplotlib
 
     matplotlib.use("Agg")
-    from phasefit.mesh.render import SIDE_COLORS, render_member
+    import matplotlib.pyplot as plt
 
-    fig = render_member("ss", 0.6)
-    colls = fig.axes[0].collections
-    colours = np.concatenate([c.get_facecolor()[:, :3] for c in colls])
-    hue = colours / np.maximum(colours.max(axis=1, keepdims=True), 1e-9)
-    ref = {k: v / v.max() for k, v in SIDE_COLORS.items()}
-    near = {k: np.mean(np.linalg.norm(hue - r, axis=1) < 0.05) for k, r in ref.items()}
-    assert near["first"] > 0.05 and near["second"] > 0.05
+    from phasefit.mesh.render import _paint
+
+    piece = piece_mesh("ss", 0.6, 0.05)
+    shares = []
+    for elev, azim in ((25.0, 60.0), (-25.0, 240.0)):
+        fig, ax = plt.subplots()
+        _paint(ax, piece.vertices, piece.faces, elev, azim)
+        shares.append(_side_shares(ax))
+        plt.close(fig)
+    assert shares[0]["first"] > 0.05 and shares[0]["second"] > 0.05
+    assert shares[0]["first"] == pytest.approx(shares[1]["second"], abs=0.02)
+    assert shares[0]["second"] == pytest.approx(shares[1]["first"], abs=0.02)
+
+
+@pytest.mark.parametrize("family, omega0", [("ss", 0.05), ("ss", 0.6), ("ss", 0.95),
+                                            ("ht", 0.05), ("ht", 0.45), ("ht", 0.95)])
+def test_piece_view_sees_the_piece_whole(family, omega0):
+    # Issue #10: H'-T pieces were drawn almost edge-on (azimuth 60° runs along the prism face
+    # PQ). The projected piece must be a region, not a sliver: its projected bounding box no
+    # flatter than 1 : 2.5, and no prism face within 20° of edge-on.
+    from phasefit.mesh.render import _view_basis, piece_view
+
+    piece = piece_mesh(family, omega0, 0.05)
+    elev, azim = piece_view(piece)
+    right, up, toward = _view_basis(elev, azim)
+    xy = np.stack([piece.vertices @ right, piece.vertices @ up], axis=1)
+    extent = xy.max(axis=0) - xy.min(axis=0)
+    assert extent.min() / extent.max() > 0.4
+    corners = {"ss": [(0, 0), (-0.5, 0), (-0.5, 0.5)],
+               "ht": [(0, 0), (-0.5 / np.sqrt(3), 0), (0, 0.5)]}[family]
+    for i in range(3):
+        edge = np.subtract(corners[(i + 1) % 3], corners[i])
+        normal = np.array([edge[1], -edge[0]]) / np.linalg.norm(edge)
+        # The angle between the view and the face plane is asin(|view . face normal|).
+        horizontal = toward[:2] / np.linalg.norm(toward[:2])
+        assert np.degrees(np.arcsin(abs(horizontal @ normal))) >= 20 - 1e-9
 
 
 @pytest.mark.parametrize("ext", ["stl", "obj", "ply"])
