@@ -20,6 +20,55 @@ def _model_error(text):
     return value
 
 
+def _with_peaks(samples, errors, args):
+    """Index the peaks in ``args.peaks`` and give each sample its families' own cells.
+
+    Returns the samples to go on with; a row without peaks, or with a family whose lattice
+    does not index them, becomes a row error naming the sample.
+    """
+    from ..inference import RowError, with_peak_cells
+    from ..scattering import LATTICE_NAMES, analyse_all, family_cells
+    from .index import _tasks
+
+    indexed = {r.indexing.sample: r.indexing
+               for r in analyse_all(_tasks([args.peaks], None), LATTICE_NAMES, jobs=args.jobs)}
+    out, overridden, used = [], [], set()
+    for sample in samples:
+        if not sample.families:            # not applicable: nothing is judged on a cell
+            out.append(sample)
+            continue
+        where = f"{args.file}, line {sample.line} (sample {sample.sample!r})"
+        ix = indexed.get(sample.sample)
+        if ix is None:
+            errors.append(RowError(sample.line, sample.sample, f"{where}, --peaks {args.peaks}: "
+                                   f"no peaks for this sample (the peaks name "
+                                   f"{len(indexed)} sample(s); names must match exactly)"))
+            continue
+        used.add(sample.sample)
+        best = ix.best.lattice.name if ix.best else None
+        cells = {name: {**cell, "best_lattice": best}
+                 for name, cell in family_cells(ix).items()}
+        try:
+            judged = with_peak_cells(sample, cells, args.peaks)
+        except PhasefitError as exc:
+            errors.append(RowError(sample.line, sample.sample, f"{where}, {exc}"))
+            continue
+        if sample.a is not None:
+            overridden.append(sample.sample)
+        out.append(judged)
+    if overridden:
+        print(f"phasefit: note: --peaks: the a, a_err, c, c_err, ac_corr values of "
+              f"{len(overridden)} row(s) ({', '.join(map(repr, overridden[:5]))}"
+              f"{', ...' if len(overridden) > 5 else ''}) are not used: each family is judged "
+              f"on its own cell indexed from the peaks", file=sys.stderr)
+    unused = [name for name in indexed if name not in used]
+    if unused:
+        print(f"phasefit: note: --peaks: {len(unused)} peak sample(s) not among the rows "
+              f"judged ({', '.join(map(repr, unused[:5]))}{', ...' if len(unused) > 5 else ''})",
+              file=sys.stderr)
+    return out
+
+
 def _cmd_assess(args):
     from tqdm import tqdm
 
@@ -49,13 +98,16 @@ def _cmd_assess(args):
                             calibration_sims=args.calibration_sims)
     check_options(options)
     # Every check that can fail comes before any sampling: the file, the folder, the rows.
-    parsed = read_samples(args.file, default_unit=args.unit)
+    parsed = read_samples(args.file, default_unit=args.unit,
+                          cell_from_peaks=args.peaks is not None)
     out = Path("reports") / Path(args.file).stem if args.out is None else args.out
     folder = ReportFolder(out, args.force).check()
     samples, errors = parsed
     if parsed.ignored_columns:
         print(f"phasefit: note: ignoring column(s) {', '.join(map(repr, parsed.ignored_columns))}"
               f" of {args.file}", file=sys.stderr)
+    if args.peaks is not None:
+        samples = _with_peaks(samples, errors, args)
     valid = []
     for sample in samples:
         try:
@@ -85,7 +137,8 @@ def _cmd_assess(args):
     done, failed, files = {}, [], {}
     next_to_print = 0
     run_info = {"command": "assess", "input": str(args.file), "seed": args.seed,
-                "jobs": args.jobs, "scheduler": args.scheduler}
+                "jobs": args.jobs, "scheduler": args.scheduler,
+                **({"peaks": str(args.peaks)} if args.peaks is not None else {})}
     with folder.staging(run_info):
         if not args.json:
             print(f"phasefit {__version__} assessment of {args.file} (lengths in nm; seed "
@@ -142,6 +195,12 @@ def register(sub, parser_class, family_help):
     """Add this module's commands to the subparsers ``sub``."""
     s = sub.add_parser("assess", help="judge measured samples (CSV) against both families")
     s.add_argument("file", help="CSV file, one sample per row (see data/examples/template.csv)")
+    s.add_argument("--peaks", metavar="PEAKS",
+                   help="peak-list CSV (as for 'index'; or profile files' folder): each "
+                   "sample's peaks (matched by name) are indexed, and each family is judged "
+                   "on its own lattice's cell (a, c, errors, correlation) with the peak "
+                   "evidence in the Bayes factor; the CSV's a, c columns may then be absent "
+                   "(values given are not used)")
     s.add_argument("--json", action="store_true", help="print the results as JSON on stdout")
     s.add_argument("--out", help="report folder (default reports/<input stem>/)")
     s.add_argument("--force", action="store_true", help="replace an existing report folder (only one phasefit wrote)")

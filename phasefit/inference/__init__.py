@@ -14,8 +14,8 @@ from .batch import SampleFailure, assess_many, assess_one, sample_seed
 from .calibration import bootstrap_p_value
 from .likelihood import (MODES, OMEGA0_PRIORS, FamilyModel, GridPosterior, ModeProposal,
                          Observation, with_model_error)
-from .samples import (COLUMNS, LENGTH_UNITS, RowError, Sample, SampleFile, read_samples,
-                      tanford_chain)
+from .samples import (CELL_COLUMNS, COLUMNS, LENGTH_UNITS, RowError, Sample, SampleFile,
+                      read_samples, tanford_chain, with_peak_cells)
 
 __all__ = [
     "LIMITS", "VERDICTS", "AssessOptions", "FamilyResult", "SampleAssessment", "assess_family",
@@ -23,5 +23,5 @@ __all__ = [
     "assess_many", "assess_one", "sample_seed", "bootstrap_p_value", "MODES", "OMEGA0_PRIORS",
     "FamilyModel", "GridPosterior", "ModeProposal", "Observation", "with_model_error",
     "COLUMNS", "LENGTH_UNITS", "RowError", "Sample", "SampleFile", "read_samples",
-    "tanford_chain",
+    "tanford_chain", "CELL_COLUMNS", "with_peak_cells",
 ]

@@ -97,8 +97,22 @@ def check_sample(sample):
     """Raise OutOfRangeError (naming the column) for numbers outside :data:`LIMITS`.
 
     Called at the entry of :func:`assess_sample`, and by the CLI for every row before any
-    sampling, so that no row fails late or reaches a traceback.
+    sampling, so that no row fails late or reaches a traceback. With peak cells (``assess
+    --peaks``) each family's own cell is checked.
     """
+    if sample.peak_cells:
+        for family in sample.families:
+            try:
+                check_sample(sample.for_family(family))
+            except OutOfRangeError as exc:
+                raise OutOfRangeError(f"cell indexed from the peaks as "
+                                      f"{sample.peak_cells[family]['lattice']}: {exc}") from None
+        if sample.families:
+            return
+    if sample.a is None:        # a row whose cell was to come from peaks
+        if sample.families:
+            raise OutOfRangeError("no a, a_err, c, c_err given and no cell from peaks")
+        return                  # not applicable: nothing is judged
     lo, hi = LIMITS["length_nm"]
     rel = LIMITS["relative_error_min"]
     for col, value, err in (("a", sample.a, sample.a_err), ("c", sample.c, sample.c_err)):
@@ -182,6 +196,7 @@ class FamilyResult:
     model_error: dict = None
     prior_sensitivity: dict = None
     pooled_summary: str = None
+    cell_from_peaks: dict = None
     draws: dict = field(repr=False, default=None)
     chain: np.ndarray = field(repr=False, default=None)
     grid: object = field(repr=False, default=None)
@@ -198,7 +213,8 @@ class FamilyResult:
                 "prior_sensitivity": self.prior_sensitivity,
                 "pooled_summary": self.pooled_summary,
                 "mode_odds": self.mode_odds,
-                "conditional_on_rejected_model": self.verdict == "inconsistent"}
+                "conditional_on_rejected_model": self.verdict == "inconsistent",
+                **({"cell_from_peaks": self.cell_from_peaks} if self.cell_from_peaks else {})}
 
     @property
     def mode_odds(self):
@@ -256,6 +272,11 @@ class SampleAssessment:
              "measured": {"a": s.a, "a_err": s.a_err, "c": s.c, "c_err": s.c_err,
                           "ac_corr": s.ac_corr, "phi_apolar": s.phi_apolar,
                           "phi_err": s.phi_err, "phi_given": s.phi_given}}
+        if s.peak_cells:
+            d["measured"]["cell_source"] = (
+                f"peaks ({s.peaks_source}): each family's own indexed cell, in "
+                f"results[].cell_from_peaks; the Bayes factor includes the peak evidence; "
+                f"the CSV's a, a_err, c, c_err, ac_corr are not used")
         if self.verdict is not None:
             d["verdict"], d["reason"] = self.verdict, self.reason
         d["results"] = [r.as_dict() for r in self.results]
@@ -612,18 +633,27 @@ def assess_sample(sample, options=AssessOptions(), seed=None):
             sample=sample, results=[], verdict="not applicable",
             reason=(f"neither family has this symmetry (lattice "
                     f"{sample.lattice!r}; S'-S'' is tetragonal P4/mmm, H'-T hexagonal P6/mmm)"))
+    # With peak cells (assess --peaks) each family is judged on its own indexed cell, and
+    # the peaks' evidence for that cell enters the family's evidence (an added log term).
     check_sample(sample)
+    judged = {family: sample.for_family(family) for family in sample.families}
     seed = options.seed if seed is None else seed
     children = np.random.SeedSequence(seed).spawn(len(sample.families))
     results, log_z, log_z_other = [], {}, {}
     for family, child in zip(sample.families, children):
-        res = assess_family(sample, family, options, seed=int(child.generate_state(1)[0]))
+        res = assess_family(judged[family], family, options,
+                            seed=int(child.generate_state(1)[0]))
+        peaks = 0.0
+        if sample.peak_cells:
+            res.cell_from_peaks = dict(sample.peak_cells[family])
+            peaks = float(res.cell_from_peaks["log_peak_evidence"])
         results.append(res)
-        log_z[family] = res.grid.log_evidence
-        log_z_other[family] = res.prior_sensitivity["log_evidence"]
+        log_z[family] = res.grid.log_evidence + peaks
+        log_z_other[family] = res.prior_sensitivity["log_evidence"] + peaks
     two = len(results) == 2
     return SampleAssessment(sample=sample, results=results,
                             log_evidence=log_z if two else None,
                             log_evidence_other_prior=log_z_other if two else None,
                             omega0_prior=options.omega0_prior,
-                            next_measurement=next_measurement(sample, results, log_z, options))
+                            next_measurement=next_measurement(sample, results, log_z, options,
+                                                              judged=judged))

@@ -92,9 +92,13 @@ def _largest_deciding_scale(odds_at):
     return float(np.exp(lo))
 
 
-def next_measurement(sample, results, log_evidence, options):
+def next_measurement(sample, results, log_evidence, options, judged=None):
     """The decision hint of a sample (see the module notes), or None if fewer than two
     candidates.
+
+    ``judged`` (optional): family key -> the sample as judged under that family (``assess
+    --peaks``: each family's own indexed cell); the hint then starts from the leading
+    candidate's family's cell.
 
     Returns
     -------
@@ -120,6 +124,8 @@ def next_measurement(sample, results, log_evidence, options):
         out["statement"] = (f"decided: {names[0]} against {names[1]} at {odds_now:.3g} : 1 "
                             f"(>= {TARGET_ODDS:g} : 1)")
         return out
+    if judged:
+        sample = judged[first["family"]]
     a = sample.a
     c = a * first["c_over_a"]
 
@@ -153,4 +159,8 @@ def next_measurement(sample, results, log_evidence, options):
     else:
         out["statement"] = (f"no single measurement of phi_apolar or of a and c would {decide}: "
                             f"the two predict nearly the same c/a and phi_apolar")
+    if sample.peaks_source is not None:
+        out["statement"] += (f" (from the cell of {get_family(first['family']).name} as "
+                             f"indexed from the peaks; the hint's odds leave out the peak "
+                             f"evidence)")
     return out

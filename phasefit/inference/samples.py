@@ -20,6 +20,10 @@ chain_volume   no       chain volume (unit³); with chain_length, instead of cha
 chain_length   no       fully extended chain length l_max (unit)
 ============== ======== ==================================================================
 
+With ``cell_from_peaks=True`` (``assess --peaks``) the columns a, a_err, c, c_err and ac_corr
+may be absent or empty: each family's cell then comes from the indexing of the sample's peaks
+(:func:`with_peak_cells`), and values given in them are checked as usual but not used.
+
 Column names are case-insensitive. A column that looks like a misspelling of one of these
 (e.g. ``phi_er``) is an error; any other extra column (``notes``, ...) is ignored and listed
 in :attr:`SampleFile.ignored_columns`. Every problem is reported with the file, the line,
@@ -33,17 +37,20 @@ import io
 import math
 import re
 import unicodedata
-from dataclasses import dataclass
+from dataclasses import dataclass, replace
 from pathlib import Path
 
-from ..errors import DataFormatError, UnknownFamilyError
+from ..errors import DataFormatError, PhasefitError, UnknownFamilyError
 from ..families import get_family
 
-__all__ = ["Sample", "RowError", "read_samples", "tanford_chain", "COLUMNS", "LENGTH_UNITS"]
+__all__ = ["Sample", "RowError", "read_samples", "tanford_chain", "with_peak_cells", "COLUMNS",
+           "LENGTH_UNITS", "CELL_COLUMNS"]
 
 COLUMNS = ("sample", "lattice", "a", "a_err", "c", "c_err", "ac_corr", "phi_apolar",
            "phi_polar", "phi_err", "unit", "chain_carbons", "chain_volume", "chain_length")
 _REQUIRED = ("sample", "lattice", "a", "a_err", "c", "c_err", "phi_err")
+#: The cell columns, which ``assess --peaks`` takes from the peaks instead.
+CELL_COLUMNS = ("a", "a_err", "c", "c_err", "ac_corr")
 
 #: Accepted length units and their size in nm.
 LENGTH_UNITS = {"nm": 1.0, "a": 0.1, "å": 0.1, "angstrom": 0.1, "angstroms": 0.1,
@@ -90,6 +97,13 @@ class Sample:
         ``"chain_carbons = N (Tanford)"`` or ``"chain_volume, chain_length"``.
     unit_given : str
         The unit the row was written in.
+    peak_cells : dict or None
+        ``assess --peaks``: family key -> the cell of that family's own lattice indexed from
+        the sample's peaks (a, a_err, c, c_err in nm, ac_corr, log_peak_evidence, ...); each
+        family is then judged with its own cell (:meth:`for_family`) and a, a_err, c, c_err,
+        ac_corr above are None (the CSV's values are not used).
+    peaks_source : str or None
+        Where the peaks came from (the ``--peaks`` path).
     """
 
     sample: str
@@ -108,11 +122,22 @@ class Sample:
     chain_length: float = None
     chain_source: str = None
     unit_given: str = "nm"
+    peak_cells: dict = None
+    peaks_source: str = None
 
     @property
     def applicable(self):
         """Whether at least one family has this lattice's symmetry."""
         return bool(self.families)
+
+    def for_family(self, family):
+        """The sample as judged under ``family``: with that family's cell from the peaks
+        (and no ``peak_cells``; ``peaks_source`` kept) if there are peak cells, else the
+        sample itself."""
+        if not self.peak_cells:
+            return self
+        cell = self.peak_cells[family]
+        return replace(self, peak_cells=None, **{k: float(cell[k]) for k in CELL_COLUMNS})
 
 
 @dataclass(frozen=True)
@@ -144,7 +169,7 @@ def _lattice_families(text):
     return ()
 
 
-def read_samples(path, default_unit="nm"):
+def read_samples(path, default_unit="nm", cell_from_peaks=False):
     """Read and validate a samples CSV file.
 
     Parameters
@@ -153,6 +178,9 @@ def read_samples(path, default_unit="nm"):
         The CSV file.
     default_unit : str
         Length unit of rows without a ``unit`` value (``nm`` or ``A``).
+    cell_from_peaks : bool
+        The cell will come from peaks (``assess --peaks``): the columns a, a_err, c, c_err
+        may be absent, and a row may leave all four empty (its cell is then None).
 
     Returns
     -------
@@ -208,7 +236,7 @@ def read_samples(path, default_unit="nm"):
     # Spreadsheets often add empty header cells at the end: unnamed, empty columns.
     while header and header[-1] == "":
         header.pop()
-    _check_header(path, header, header_line)
+    _check_header(path, header, header_line, cell_from_peaks)
     ignored = [h for h in header if h not in COLUMNS]
     if len(rows) == 1:
         raise DataFormatError(f"{path}: no samples below the header line")
@@ -236,7 +264,7 @@ def read_samples(path, default_unit="nm"):
                 raise ValueError(f"column 'sample': duplicate id {sid!r} (first on line "
                                  f"{seen[sid]})")
             seen[sid] = line
-            samples.append(_parse_row(record, line, default_unit))
+            samples.append(_parse_row(record, line, default_unit, cell_from_peaks))
         except ValueError as exc:
             errors.append(RowError(line, sid or None, f"{where}, {exc}"))
     return SampleFile(samples, errors, ignored)
@@ -282,7 +310,7 @@ class SampleFile(tuple):
         return self
 
 
-def _check_header(path, header, line=1):
+def _check_header(path, header, line=1, cell_from_peaks=False):
     if len(header) == 1 and any(sep in header[0] for sep in ";\t"):
         sep = "semicolons" if ";" in header[0] else "tabs"
         raise DataFormatError(f"{path}, line {line}: the columns seem to be separated by {sep}; "
@@ -300,7 +328,8 @@ def _check_header(path, header, line=1):
     dup = sorted({h for h in header if header.count(h) > 1})
     if dup:
         raise DataFormatError(f"{path}, line {line}: column {', '.join(map(repr, dup))} appears twice")
-    missing = [c for c in _REQUIRED if c not in header]
+    missing = [c for c in _REQUIRED if c not in header
+               and not (cell_from_peaks and c in CELL_COLUMNS)]
     if missing:
         raise DataFormatError(f"{path}, line {line}: missing column {', '.join(map(repr, missing))}")
     has = [c for c in ("phi_apolar", "phi_polar") if c in header]
@@ -344,7 +373,7 @@ def _number(record, column, *, positive=False, open_unit=False, open_corr=False,
     return value
 
 
-def _parse_row(record, line, default_unit):
+def _parse_row(record, line, default_unit, cell_from_peaks=False):
     unit_text = record.get("unit", "") or default_unit
     unit = unit_text.strip().lower()
     if unit not in LENGTH_UNITS:
@@ -358,18 +387,22 @@ def _parse_row(record, line, default_unit):
         families = _lattice_families(record["lattice"])
     except ValueError as exc:
         raise ValueError(f"column 'lattice': {exc}") from None
-    a = _number(record, "a", positive=True)
-    a_err = _number(record, "a_err", positive=True)
-    c = _number(record, "c", positive=True)
-    c_err = _number(record, "c_err", positive=True)
-    corr = _number(record, "ac_corr", open_corr=True, optional=True) or 0.0
+    no_cell = cell_from_peaks and not any(record.get(k, "") for k in CELL_COLUMNS)
+    if no_cell:                         # the cell comes from the peaks
+        a = a_err = c = c_err = corr = None
+    else:
+        a = _number(record, "a", positive=True)
+        a_err = _number(record, "a_err", positive=True)
+        c = _number(record, "c", positive=True)
+        c_err = _number(record, "c_err", positive=True)
+        corr = _number(record, "ac_corr", open_corr=True, optional=True) or 0.0
     given = "phi_apolar" if "phi_apolar" in record else "phi_polar"
     phi = _number(record, given, open_unit=True)
     phi_err = _number(record, "phi_err", positive=True)
     if phi_err >= 0.5:
         raise ValueError(f"column 'phi_err': expected an error below 0.5 (an error of "
                          f"{record['phi_err']} on a volume fraction carries no information)")
-    for length, err in (("a", a), ("c", c)):
+    for length, err in (() if no_cell else (("a", a), ("c", c))):
         if _number(record, f"{length}_err", positive=True) >= err:
             raise ValueError(f"column '{length}_err': expected an error smaller than {length} "
                              f"itself, got {record[f'{length}_err']}")
@@ -398,7 +431,57 @@ def _parse_row(record, line, default_unit):
         v, l_max = v * scale ** 3, l_max * scale
         source = "chain_volume, chain_length"
     return Sample(sample=record["sample"], line=line, lattice=record["lattice"],
-                  families=families, a=a * scale, a_err=a_err * scale, c=c * scale,
-                  c_err=c_err * scale, ac_corr=corr, phi_apolar=phi_apolar, phi_err=phi_err,
+                  families=families, a=_scaled(a, scale), a_err=_scaled(a_err, scale),
+                  c=_scaled(c, scale), c_err=_scaled(c_err, scale), ac_corr=corr, phi_apolar=phi_apolar, phi_err=phi_err,
                   phi_given=given, chain_volume=v, chain_length=l_max, chain_source=source,
                   unit_given=unit_text)
+
+
+def _scaled(length, scale):
+    return None if length is None else length * scale
+
+
+def with_peak_cells(sample, cells, source):
+    """The sample with each of its families judged on that family's own indexed cell.
+
+    Parameters
+    ----------
+    sample : Sample
+    cells : dict
+        Lattice name (``"tetragonal"``, ``"hexagonal"``) -> dict with a, a_err, c, c_err
+        (nm), ac_corr and log_peak_evidence (plain numbers; more keys are kept), e.g.
+        :func:`phasefit.scattering.family_cells` of the sample's indexing.
+    source : str
+        Where the peaks came from (stated in the output).
+
+    Returns
+    -------
+    Sample
+        With ``peak_cells`` (family key -> cell, plus ``lattice`` and ``source``) and the
+        sample-level a, a_err, c, c_err, ac_corr set to None: the CSV's cell is not used.
+
+    Raises
+    ------
+    PhasefitError
+        When a family the sample is judged under has no cell among ``cells`` (its lattice
+        does not index the peaks).
+    """
+    out = {}
+    for family in sample.families:
+        fam = get_family(family)
+        lattice = next((name for name in cells if get_family(name).key == family), None)
+        if lattice is None:
+            word = "tetragonal" if fam.n == 4 else "hexagonal"
+            raise PhasefitError(
+                f"the peaks in {source} do not index as {word} ({fam.space_group}), the "
+                f"lattice of {fam.name}: too few peaks fit such a cell to fix a and c, so "
+                f"{fam.name} cannot be judged on them (check the peaks, or give a lattice "
+                f"the peaks index as)")
+        cell = dict(cells[lattice])
+        missing = [k for k in (*CELL_COLUMNS, "log_peak_evidence") if k not in cell]
+        if missing:
+            raise ValueError(f"cell of {lattice!r} lacks {', '.join(missing)}")
+        out[family] = {**cell, "lattice": lattice, "space_group": fam.space_group,
+                       "source": str(source)}
+    return replace(sample, peak_cells=out, peaks_source=str(source),
+                   **{k: None for k in CELL_COLUMNS})

@@ -55,21 +55,32 @@ def plot_plane(assessment, fig=None):
     from matplotlib.patches import Ellipse, Rectangle
 
     s = assessment.sample
-    r, r_err = Observation(s.a, s.a_err, s.c, s.c_err, s.ac_corr, s.phi_apolar,
-                           s.phi_err).c_over_a
-    x0, y0, sx, sy = s.phi_apolar, r, s.phi_err, r_err
+    # One measured point, or with cells from the peaks one per family (its own cell).
+    points = []
+    for fam_key in (s.families if s.peak_cells else (None,)):
+        one = s if fam_key is None else s.for_family(fam_key)
+        r, r_err = Observation(one.a, one.a_err, one.c, one.c_err, one.ac_corr,
+                               s.phi_apolar, s.phi_err).c_over_a
+        label = (f"{s.sample} measured" if fam_key is None else
+                 f"{s.sample}, peaks as {s.peak_cells[fam_key]['lattice']}")
+        points.append((label, s.phi_apolar, r, s.phi_err, r_err))
     curves = _curves(s.families)
-    dmin = [float(np.min(np.hypot((x - x0) / sx, (y - y0) / sy))) for *_, x, y in curves]
+    dmin = [min(float(np.min(np.hypot((x - x0) / sx, (y - y0) / sy)))
+                for _, x0, y0, sx, sy in points) for *_, x, y in curves]
     half = max(4.0, 1.2 * min(dmin))                     # half-width in standard errors
-    xlim, ylim = (x0 - half * sx, x0 + half * sx), (y0 - half * sy, y0 + half * sy)
+    xlim = (min(p[1] - half * p[3] for p in points), max(p[1] + half * p[3] for p in points))
+    ylim = (min(p[2] - half * p[4] for p in points), max(p[2] + half * p[4] for p in points))
 
     fig = _figure(fig, figsize=(10, 6))
     ax, inset = fig.subplots(1, 2, gridspec_kw={"width_ratios": [3, 1.2]})
-    for k, alpha in ((2, 0.15), (1, 0.35)):
-        ax.add_patch(Ellipse((x0, y0), 2 * k * sx, 2 * k * sy, color="k", alpha=alpha, lw=0))
-    ax.plot(x0, y0, "k+", ms=14, mew=1.5)
-    ax.annotate(f"{s.sample} measured\n(1σ, 2σ)", (x0, y0), xytext=(6, -18),
-                textcoords="offset points", fontsize=8)
+    for label, x0, y0, sx, sy in points:
+        for k, alpha in ((2, 0.15), (1, 0.35)):
+            ax.add_patch(Ellipse((x0, y0), 2 * k * sx, 2 * k * sy, color="k", alpha=alpha,
+                                 lw=0))
+        ax.plot(x0, y0, "k+", ms=14, mew=1.5)
+        ax.annotate(f"{label}\n(1σ, 2σ)", (x0, y0), xytext=(6, -18),
+                    textcoords="offset points", fontsize=8)
+    y_top = max(p[2] + 3 * p[4] for p in points)
     shown = 0
     for (key, branch, lab, name, x, y), d in zip(curves, dmin):
         if d > half * np.sqrt(2):
@@ -109,9 +120,10 @@ def plot_plane(assessment, fig=None):
         inset.plot(x, y, color=color, lw=0.7, ls="-" if branch == "left" else "--")
     inset.add_patch(Rectangle((xlim[0], ylim[0]), xlim[1] - xlim[0], ylim[1] - ylim[0],
                               fill=False, ec="k", lw=0.8))
-    inset.plot(x0, y0, "k+", ms=6)
+    for _, x0, y0, _, _ in points:
+        inset.plot(x0, y0, "k+", ms=6)
     inset.set_xlim(0, 1)
-    inset.set_ylim(0, max(1.0, y0 + 3 * sy))
+    inset.set_ylim(0, max(1.0, y_top))
     inset.set_aspect("equal")
     inset.tick_params(labelsize=7)
     inset.set_xlabel(r"$\phi_\mathrm{apolar}$", fontsize=8)

@@ -91,6 +91,31 @@ def _p_value_text(r):
     return f"calibrated {p}"
 
 
+def _cell_text(s, pm="+/-"):
+    """The sample's cell in words: measured, or from the peaks per family."""
+    if s.peak_cells:
+        return f"a, c from the peaks in {s.peaks_source}: each family's own indexed cell"
+    if s.a is None:
+        return "no a, c given"
+    return (f"a = {s.a:.4g} {pm} {s.a_err:.2g} nm, c = {s.c:.4g} {pm} {s.c_err:.2g} nm, "
+            f"c/a = {s.c / s.a:.4f}")
+
+
+def _peak_cell_line(r, pm="+/-"):
+    """One line on the cell a family was judged on when it came from the peaks, else None."""
+    cell = r.cell_from_peaks
+    if not cell:
+        return None
+    best = cell.get("best_lattice")
+    rank = ("" if best is None else "; the best lattice of the peaks" if best == cell["lattice"]
+            else f"; {cell['delta_score']:.1f} in score behind the peaks' best lattice, {best}")
+    return (f"cell from the peaks, indexed as {cell['lattice']} ({cell['space_group']}): "
+            f"a = {cell['a']:.5g} {pm} {cell['a_err']:.2g} nm, c = {cell['c']:.5g} {pm} "
+            f"{cell['c_err']:.2g} nm (corr {cell['ac_corr']:+.2f}), c/a = "
+            f"{cell['c'] / cell['a']:.4f}; ln peak evidence {cell['log_peak_evidence']:.2f} "
+            f"added to this family's log evidence{rank}")
+
+
 def _settings_line(r):
     me = r.model_error
     prior = "uniform in omega0" if r.omega0_prior == "uniform" else "uniform in logit(omega0)"
@@ -162,8 +187,7 @@ def format_sample(assessment, threshold=0.05, plots=True):
     headed as conditional on the rejected model.
     """
     s = assessment.sample
-    lines = [f"sample {s.sample} (line {s.line}; lattice {s.lattice}): a = {s.a:.4g} +/- "
-             f"{s.a_err:.2g} nm, c = {s.c:.4g} +/- {s.c_err:.2g} nm, c/a = {s.c / s.a:.4f}, "
+    lines = [f"sample {s.sample} (line {s.line}; lattice {s.lattice}): {_cell_text(s)}, "
              f"phi_apolar = {s.phi_apolar:.4f} +/- {s.phi_err:.2g}"]
     if assessment.verdict is not None:
         lines.append(f"  {assessment.verdict.upper()}: {assessment.reason}")
@@ -174,6 +198,7 @@ def format_sample(assessment, threshold=0.05, plots=True):
             f"  {fam.name} ({fam.space_group}): {r.verdict.upper()} ({_p_value_text(r)}; "
             f"threshold {threshold:g})",
             f"    {r.reason}",
+            *([f"    {_peak_cell_line(r)}"] if r.cell_from_peaks else []),
             _settings_line(r),
             *_family_block(r, plots),
         ]
@@ -197,8 +222,9 @@ def _bayes_lines(assessment):
     other = assessment.bayes_factor_other_prior
     flag = ("FLAGGED: it changes by more than a factor 2" if other["flagged"]
             else "within a factor 2")
+    peaks = " with the peak evidence" if assessment.sample.peak_cells else ""
     return [f"  Bayes factor S'-S'' : H'-T = 10^{lg:.2f}, i.e. {odds:.3g} : 1 for {favoured}: "
-            f"{evidence_in_words(odds)} evidence (exact grid evidence, Kass & Raftery)",
+            f"{evidence_in_words(odds)} evidence (exact grid evidence{peaks}, Kass & Raftery)",
             f"    with the {other['prior']} omega0 prior: 10^"
             f"{other['log10_bayes_factor_ss_ht']:.2f}, {flag}"]
 
@@ -292,6 +318,9 @@ def _md_family(r, threshold):
              f"{r.reason}.", "",
              f"Calibrated {_md_p(r)} (parametric bootstrap from the best-fit member; "
              f"threshold {threshold:g}). " + _settings_line(r).strip().capitalize() + ".", ""]
+    if r.cell_from_peaks:
+        text = _peak_cell_line(r, "±")
+        lines += [text[0].upper() + text[1:] + ".", ""]
     if rejected:
         lines += [f"> **Conditional on a rejected model.** The data reject {fam.name}; the "
                   f"numbers below describe its least-bad members, not the sample.", ""]
@@ -371,9 +400,8 @@ def _markdown(assessments, data, threshold, plots, stems):
     for a in assessments:
         s = a.sample
         lines += ["", f"## Sample {s.sample}", "",
-                  f"Input line {s.line}, lattice {s.lattice}: a = {s.a:.4g} ± {s.a_err:.2g} nm, "
-                  f"c = {s.c:.4g} ± {s.c_err:.2g} nm, c/a = {s.c / s.a:.4f}, φ_apolar = "
-                  f"{s.phi_apolar:.4f} ± {s.phi_err:.2g}.", ""]
+                  f"Input line {s.line}, lattice {s.lattice}: {_cell_text(s, '±')}, "
+                  f"φ_apolar = {s.phi_apolar:.4f} ± {s.phi_err:.2g}.", ""]
         if a.verdict is not None:
             lines += [f"**{a.verdict.upper()}**: {a.reason}.", ""]
             continue
