@@ -70,6 +70,9 @@ def plot_plane(assessment, fig=None):
     half = max(4.0, 1.2 * min(dmin))                     # half-width in standard errors
     xlim = (min(p[1] - half * p[3] for p in points), max(p[1] + half * p[3] for p in points))
     ylim = (min(p[2] - half * p[4] for p in points), max(p[2] + half * p[4] for p in points))
+    if len(points) > 1:                 # the points far apart: keep them off the frame
+        pad = 0.08 * (ylim[1] - ylim[0])
+        ylim = (ylim[0] - pad, ylim[1] + pad)
 
     fig = _figure(fig, figsize=(10, 6))
     ax, inset = fig.subplots(1, 2, gridspec_kw={"width_ratios": [3, 1.2]})
