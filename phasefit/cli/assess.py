@@ -30,8 +30,12 @@ def _with_peaks(samples, errors, args):
     from ..scattering import LATTICE_NAMES, analyse_all, family_cells
     from .index import _tasks
 
+    try:
+        tasks = _tasks([args.peaks], None)
+    except PhasefitError as exc:
+        raise PhasefitError(f"--peaks: {exc}") from None
     indexed = {r.indexing.sample: r.indexing
-               for r in analyse_all(_tasks([args.peaks], None), LATTICE_NAMES, jobs=args.jobs)}
+               for r in analyse_all(tasks, LATTICE_NAMES, jobs=args.jobs)}
     out, overridden, used = [], [], set()
     for sample in samples:
         if not sample.families:            # not applicable: nothing is judged on a cell

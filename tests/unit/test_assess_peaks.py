@@ -178,3 +178,11 @@ def test_reading_rows_without_a_cell(tmp_path):
     # Without --peaks the cell stays required.
     samples, errors = read_samples(path)
     assert not samples and len(errors) == 2
+
+
+def test_unreadable_peaks_file_stops_before_anything(data, capsys):
+    root, *_ = data
+    code, out, err = _assess(capsys, root / "unknown.csv", root / "rep_nofile", "--peaks",
+                             str(root / "absent.csv"))
+    assert code == 2 and out == "" and "--peaks" in err and "absent.csv" in err
+    assert "Traceback" not in err and not (root / "rep_nofile").exists()
