@@ -107,8 +107,7 @@ def check_sample(sample):
             except OutOfRangeError as exc:
                 raise OutOfRangeError(f"cell indexed from the peaks as "
                                       f"{sample.peak_cells[family]['lattice']}: {exc}") from None
-        if sample.families:
-            return
+        return
     if sample.a is None:        # a row whose cell was to come from peaks
         if sample.families:
             raise OutOfRangeError("no a, a_err, c, c_err given and no cell from peaks")

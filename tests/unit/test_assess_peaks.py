@@ -186,3 +186,21 @@ def test_unreadable_peaks_file_stops_before_anything(data, capsys):
                              str(root / "absent.csv"))
     assert code == 2 and out == "" and "--peaks" in err and "absent.csv" in err
     assert "Traceback" not in err and not (root / "rep_nofile").exists()
+
+
+def test_plane_plot_marks_each_familys_cell(data):
+    """The plane figure puts one measured point per family, at that family's cell's c/a."""
+    import matplotlib
+
+    matplotlib.use("Agg")
+    from phasefit.inference import SampleAssessment, with_peak_cells
+    from phasefit.report.plots import plot_plane
+
+    root, q, e, phi = data
+    cells = family_cells(index_peaks(q, e))
+    sample = read_samples(root / "unknown.csv", cell_from_peaks=True)[0][0]
+    judged = with_peak_cells(sample, cells, "peaks.csv")
+    fig = plot_plane(SampleAssessment(sample=judged, results=[]))
+    marks = [line.get_ydata()[0] for line in fig.axes[0].lines if line.get_marker() == "+"]
+    expected = [cells[n]["c"] / cells[n]["a"] for n in ("tetragonal", "hexagonal")]
+    assert marks == pytest.approx(expected, rel=1e-12)
