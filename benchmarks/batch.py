@@ -95,7 +95,7 @@ def rss_part(tmp, sizes, fast):
 
 
 def jobs_part(tmp, quick):
-    n, steps = (8, "2000") if quick else (24, "20000")
+    n, steps = (8, "2000") if quick else (100, "20000")
     print(f"\n2. --jobs 2 against --jobs 1 ({n} rows, --max-steps {steps}; target >= 1.7x "
           f"on 2 cores)")
     csv = tmp / "speed.csv"

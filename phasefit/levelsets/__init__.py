@@ -9,65 +9,19 @@ surfaces with their error (:mod:`.series`).
 scikit-image, scipy and matplotlib are imported only inside the functions that need them.
 """
 
-from .curvature import (
-                      CurvatureDistribution,
-                      cotangent_mean_curvature,
-                      curvature_distribution,
-                      mean_curvature,
-                      numerator_g,
-                      patch_average,
-                      to_labyrinth_convention,
-                      vertex_normals,
-)
-from .fourier import (
-                      GROUPS,
-                      FourierSeries,
-                      SpaceGroup,
-                      Term,
-                      cosine_basis,
-                      get_group,
-                      point_group,
-                      three_term_series,
-)
+from .curvature import (CurvatureDistribution, cotangent_mean_curvature, curvature_distribution,
+                        mean_curvature, numerator_g, patch_average, to_labyrinth_convention,
+                        vertex_normals)
+from .fourier import (GROUPS, FourierSeries, SpaceGroup, Term, cosine_basis, get_group,
+                      point_group, three_term_series)
 from .pictures import SIDE_COLOURS, draw_level_surface, render_regions
-from .series import (
-                      BAND,
-                      ExactSamples,
-                      SeriesError,
-                      distance_to_level,
-                      exact_samples,
-                      fit_level_function,
-                      plot_series_errors,
-                      series_errors,
-)
-from .surface import (
-                      DIMENSION_NAMES,
-                      CellSamples,
-                      LevelMesh,
-                      SurfaceSummary,
-                      analyse_surface,
-                      cubical_euler,
-                      periodic_mesh,
-                      sample_cell,
-                      side_components,
-                      volume_fraction,
-)
-from .topology import (
-                      EXACT_EDGE_PATTERN,
-                      REGIONS,
-                      SS_EXTRA_STAR,
-                      Classification,
-                      CriticalPoint,
-                      boundary_lines,
-                      classify,
-                      critical_points,
-                      edge_pattern,
-                      label_grid,
-                      plot_diagram,
-                      region_labels,
-                      representative_points,
-                      ss_four_term_series,
-)
+from .series import (BAND, ExactSamples, SeriesError, distance_to_level, exact_samples,
+                     fit_level_function, plot_series_errors, series_errors)
+from .surface import (DIMENSION_NAMES, CellSamples, LevelMesh, SurfaceSummary, analyse_surface,
+                      cubical_euler, periodic_mesh, sample_cell, side_components, volume_fraction)
+from .topology import (EXACT_EDGE_PATTERN, REGIONS, SS_EXTRA_STAR, Classification, CriticalPoint,
+                       boundary_lines, classify, critical_points, edge_pattern, label_grid,
+                       plot_diagram, region_labels, representative_points, ss_four_term_series)
 
 __all__ = [
     "BAND", "ExactSamples", "SeriesError", "distance_to_level", "exact_samples",

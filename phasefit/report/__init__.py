@@ -1,6 +1,7 @@
-"""What a person reads: terminal text, JSON and the report folder (:mod:`.summary`), the
-report's plots (:mod:`.plots`), and the paper's figures 4-7 (:mod:`.figures`). matplotlib and
-corner are imported only inside the plotting functions.
+"""What a person reads: terminal text, JSON and summary.md (:mod:`.summary`), the report
+folder with its staging, manifest, lock and file names (:mod:`.folder`), the report's plots
+(:mod:`.plots`), and the paper's figures 4-7 (:mod:`.figures`). matplotlib and corner are
+imported only inside the plotting functions.
 """
 
 from .figures import write_paper_figures
