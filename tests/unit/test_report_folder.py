@@ -165,9 +165,13 @@ def test_ctrl_c_one_line_exit_130_previous_report_intact(tmp_path, jobs):
                           capture_output=True, cwd=tmp_path).returncode == 0
     before = snapshot(rep)
     path = csv(tmp_path, [f"S{i}" for i in range(40)])
+    # A job started in the background of a non-interactive shell (as CI may run the suite)
+    # inherits SIGINT ignored, and Python then never raises KeyboardInterrupt: give the child
+    # the default disposition, as a terminal's foreground job has.
     proc = subprocess.Popen(cmd + [str(path), "--force", "--seed", "7", "--jobs", jobs],
                             stdout=subprocess.DEVNULL, stderr=subprocess.PIPE, text=True,
-                            cwd=tmp_path)
+                            cwd=tmp_path,
+                            preexec_fn=lambda: signal.signal(signal.SIGINT, signal.SIG_DFL))
     try:
         assert _wait_for(lambda: _staged_chains(tmp_path)), "the second run never wrote"
     finally:
