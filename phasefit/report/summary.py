@@ -386,8 +386,10 @@ def _markdown(assessments, data, threshold, plots, stems):
             top, *rest = r.reported_modes
             verdict = ("**inconsistent** (numbers conditional on the rejected model)"
                        if r.verdict == "inconsistent" else r.verdict)
+            # "p = 0.35 ± 0.02" -> "0.35 ± 0.02"; a bound keeps its sign: "< 0.001".
+            p_cell = _md_p(r).removeprefix("p = ").removeprefix("p ")
             lines.append(
-                f"| {link} | {get_family(r.family).name} | {verdict} | {_md_p(r)[4:]} | "
+                f"| {link} | {get_family(r.family).name} | {verdict} | {p_cell} | "
                 f"{top['branch']}/{top['labyrinth']} ({top['probability']:.3f}) | "
                 f"{_md_q(top['omega0'])} | "
                 + (", ".join(f"{m['branch']}/{m['labyrinth']} ({m['probability']:.3f})"
