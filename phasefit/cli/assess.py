@@ -27,11 +27,10 @@ def _with_peaks(samples, errors, args):
     does not index them, becomes a row error naming the sample.
     """
     from ..inference import RowError, with_peak_cells
-    from ..scattering import LATTICE_NAMES, analyse_all, family_cells
-    from .index import _tasks
+    from ..scattering import LATTICE_NAMES, analyse_all, family_cells, read_tasks
 
     try:
-        tasks = _tasks([args.peaks], None)
+        tasks = read_tasks([args.peaks])
     except PhasefitError as exc:
         raise PhasefitError(f"--peaks: {exc}") from None
     indexed = {r.indexing.sample: r.indexing

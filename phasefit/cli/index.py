@@ -8,26 +8,6 @@ from ..errors import PhasefitError
 from .arguments import finite_float, positive_int
 
 
-def _tasks(inputs, q_unit):
-    from ..scattering import Task, expand_inputs, is_peak_list, read_peak_list, read_profile
-
-    tasks = []
-    for path in expand_inputs(inputs):
-        if is_peak_list(path):
-            for pl in read_peak_list(path):
-                tasks.append(Task(pl.sample, pl.q, pl.q_err, hkl_user=pl.hkl, source=str(path)))
-        else:
-            pr = read_profile(path, q_unit)
-            tasks.append(Task(pr.sample, pr.q, I=pr.I, sigma=pr.sigma, source=str(path)))
-    seen = {}
-    for t in tasks:
-        if t.sample in seen:
-            raise PhasefitError(f"sample {t.sample!r} appears twice ({seen[t.sample]} and "
-                                f"{t.source}); sample names must be unique")
-        seen[t.sample] = t.source
-    return tasks
-
-
 def _series_axis(results):
     """x values of a series: the number in every sample name if each has one, else the order."""
     nums = []
@@ -100,15 +80,8 @@ def _write_report(out, results, payload):
 
 
 def _cmd_index(args):
-    from ..scattering import (
-        CRITERION,
-        analyse_all,
-        assess_row,
-        parse_lattices,
-        sample_record,
-        summary_text,
-        write_assess_rows,
-    )
+    from ..scattering import (CRITERION, analyse_all, assess_row, parse_lattices, read_tasks,
+                              sample_record, summary_text, write_assess_rows)
 
     lattices = parse_lattices(args.lattice)
     out = Path(args.out) if args.out else None
@@ -117,7 +90,7 @@ def _cmd_index(args):
     to_assess = Path(args.to_assess) if args.to_assess else None
     if to_assess is not None and to_assess.exists() and not args.force:
         raise PhasefitError(f"{to_assess} already exists; pass --force to overwrite")
-    tasks = _tasks(args.inputs, args.q_unit)          # every input read before any output
+    tasks = read_tasks(args.inputs, args.q_unit)          # every input read before any output
     # The bar goes to stderr and only on a terminal, so it never mixes with --json output.
     results = analyse_all(tasks, [lat.name for lat in lattices], args.min_snr, args.jobs)
     payload = {"unit": "nm", "q_unit": "1/nm", "criterion": CRITERION,

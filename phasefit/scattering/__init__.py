@@ -29,7 +29,7 @@ from .lattices import (
 from .peaks import FittedPeaks, fit_peaks, pseudo_voigt
 from .plots import plot_indexing, plot_profile, plot_series
 from .results import CRITERION, assess_row, family_cells, sample_record, summary_text
-from .series import Result, Task, analyse, analyse_all
+from .series import Result, Task, analyse, analyse_all, read_tasks
 from .synthetic import synthetic_peaks, synthetic_profile
 
 __all__ = ["DECISION_DELTA", "Indexing", "Solution", "index_peaks", "refine", "PeakList",
@@ -38,4 +38,4 @@ __all__ = ["DECISION_DELTA", "Indexing", "Solution", "index_peaks", "refine", "P
            "lines", "parse_lattices", "FittedPeaks", "fit_peaks", "pseudo_voigt",
            "plot_indexing", "plot_profile", "plot_series", "CRITERION", "assess_row",
            "family_cells", "sample_record", "summary_text", "Result", "Task", "analyse",
-           "analyse_all", "synthetic_peaks", "synthetic_profile"]
+           "analyse_all", "read_tasks", "synthetic_peaks", "synthetic_profile"]

@@ -9,11 +9,13 @@ from dataclasses import dataclass
 
 import numpy as np
 
+from ..errors import PhasefitError
 from .indexing import index_peaks
+from .io import expand_inputs, is_peak_list, read_peak_list, read_profile
 from .lattices import get_lattice
 from .peaks import fit_peaks
 
-__all__ = ["Task", "Result", "analyse", "analyse_all"]
+__all__ = ["Task", "Result", "analyse", "analyse_all", "read_tasks"]
 
 
 @dataclass
@@ -99,3 +101,35 @@ def analyse_all(tasks, lattice_names, min_snr=5.0, jobs=1, progress=True):
     finally:
         bar.close()
     return out
+
+
+def read_tasks(inputs, q_unit=None):
+    """Read peak lists and profiles (files or folders) into one :class:`Task` per sample.
+
+    Parameters
+    ----------
+    inputs : sequence of str or Path
+        Peak-list CSV files, profiles, or folders of them.
+    q_unit : str, optional
+        q unit of profiles whose header does not name it (``nm^-1`` or ``A^-1``).
+
+    Raises
+    ------
+    PhasefitError
+        Unreadable input (file, line and column named) or a sample name given twice.
+    """
+    tasks = []
+    for path in expand_inputs(inputs):
+        if is_peak_list(path):
+            for pl in read_peak_list(path):
+                tasks.append(Task(pl.sample, pl.q, pl.q_err, hkl_user=pl.hkl, source=str(path)))
+        else:
+            pr = read_profile(path, q_unit)
+            tasks.append(Task(pr.sample, pr.q, I=pr.I, sigma=pr.sigma, source=str(path)))
+    seen = {}
+    for t in tasks:
+        if t.sample in seen:
+            raise PhasefitError(f"sample {t.sample!r} appears twice ({seen[t.sample]} and "
+                                f"{t.source}); sample names must be unique")
+        seen[t.sample] = t.source
+    return tasks
