@@ -185,9 +185,11 @@ def _cmd_assess(args):
                 shutil.copyfileobj(fh, sys.stdout)
             sys.stdout.flush()
         assessments.delete()
-        n_files = len(folder.files()) + 1
-    print(f"report: {folder.out}/ ({n_files} files: summary.md, summary.json, chains/"
-          f"{', plots/' if not args.no_plots else ''}, manifest)", file=sys.stderr)
+        written = folder.files()
+    parts = ["summary.md", "summary.json"] + [f"{d}/" for d in ("chains", "plots")
+                                              if any(f.startswith(f"{d}/") for f in written)]
+    print(f"report: {folder.out}/ ({len(written) + 1} files: {', '.join(parts)}, manifest)",
+          file=sys.stderr)
     if skipped:
         print(f"phasefit: {len(skipped)} bad row(s) skipped (--keep-going)", file=sys.stderr)
         return 1

@@ -49,10 +49,11 @@ def file_stems(names):
 
     A name made only of ASCII letters, digits, ``.``, ``_`` and ``-`` (not starting with a
     dot) is used as it is; any other name is sanitised, shortened to :data:`MAX_STEM`
-    characters and given a suffix from its own SHA-256 (``s/1`` -> ``s_1-3c9f1d2a``), so the
-    suffix depends on the name alone and is the same in every run. If two stems still meet
-    (also compared case-insensitively, for case-insensitive file systems), both get the
-    suffix, lengthened until they differ.
+    characters and given a suffix from its own SHA-256 (``s/1`` -> ``s_1-b6a3c3d6``), so the
+    suffix depends on the name alone. If two stems still meet (also compared
+    case-insensitively, for case-insensitive file systems), both get the suffix, lengthened
+    until they differ: ``S1`` alone is ``S1``, beside ``s1`` it is ``S1-3696ad59``. The stems
+    are therefore the same in every run on the same set of names.
     """
     def digest(name):
         return hashlib.sha256(name.encode("utf-8", "surrogatepass")).hexdigest()
@@ -253,7 +254,8 @@ class ReportFolder:
             raise
 
     def _commit(self, run_info):
-        files = {rel: (self.stage / rel).stat().st_size for rel in self._files}
+        # Sorted: the manifest must not depend on the order in which --jobs finished them.
+        files = {rel: (self.stage / rel).stat().st_size for rel in sorted(self._files)}
         meta = {"phasefit_version": __version__, "files": files,
                 "date": datetime.datetime.now(datetime.timezone.utc).isoformat(
                     timespec="seconds"), **run_info}

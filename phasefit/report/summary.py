@@ -271,19 +271,18 @@ def plot_files(assessment, stem):
     (:func:`phasefit.report.folder.file_stems`). The single list that both the figure writer
     and ``summary.md`` use, so that every embedded image exists.
     """
-    sid = stem
     if assessment.verdict is not None:          # not applicable: no family plot at all
         return []
-    out = [("measurement against the family curves", f"plots/{sid}_plane.png")]
+    out = [("measurement against the family curves", f"plots/{stem}_plane.png")]
     for r in assessment.results:
         name = get_family(r.family).name
         for i, m in enumerate(r.reported_modes, 1):
             out.append((f"{name} mode {i}: {m['branch']}/{m['labyrinth']} surface at its "
-                        f"median omega0", f"plots/{sid}_{r.family}_surface_{m['branch']}_"
+                        f"median omega0", f"plots/{stem}_{r.family}_surface_{m['branch']}_"
                         f"{m['apolar_labyrinth']}.png"))
-        out += [(f"{name}: omega0 posterior per mode", f"plots/{sid}_{r.family}_omega0.png"),
-                (f"{name}: corner plot (MCMC)", f"plots/{sid}_{r.family}_corner.png"),
-                (f"{name}: trace plot (MCMC)", f"plots/{sid}_{r.family}_trace.png")]
+        out += [(f"{name}: omega0 posterior per mode", f"plots/{stem}_{r.family}_omega0.png"),
+                (f"{name}: corner plot (MCMC)", f"plots/{stem}_{r.family}_corner.png"),
+                (f"{name}: trace plot (MCMC)", f"plots/{stem}_{r.family}_trace.png")]
     return out
 
 
@@ -378,7 +377,7 @@ def _markdown(assessments, data, threshold, plots, stems):
              "(median, 16-84 %) | other modes | t (nm) |",
              "|---|---|---|---|---|---|---|---|"]
     for a in assessments:
-        link = f"[{a.sample.sample}](#sample-{_anchor(a.sample.sample)})"
+        link = f"[{_md_name(a.sample.sample)}](#sample-{stems[a.sample.sample]})"
         if a.verdict is not None:
             lines.append(f"| {link} | - | {a.verdict} | - | - | - | - | - |")
             continue
@@ -401,7 +400,10 @@ def _markdown(assessments, data, threshold, plots, stems):
         lines += [f"- {e['error']}" for e in data["skipped_rows"]]
     for a in assessments:
         s = a.sample
-        lines += ["", f"## Sample {s.sample}", "",
+        # An explicit anchor: heading anchors differ between renderers for non-ASCII names
+        # and collide for names that differ only in punctuation; the file stem is unique.
+        lines += ["", f'<a id="sample-{stems[s.sample]}"></a>', "",
+                  f"## Sample {_md_name(s.sample)}", "",
                   f"Input line {s.line}, lattice {s.lattice}: {_cell_text(s, '±')}, "
                   f"φ_apolar = {s.phi_apolar:.4f} ± {s.phi_err:.2g}.", ""]
         if a.verdict is not None:
@@ -409,24 +411,25 @@ def _markdown(assessments, data, threshold, plots, stems):
             continue
         for r in a.results:
             lines += _md_family(r, threshold)
-        lg = a.bayes_factor_log10
-        if lg is not None:
-            lines += [line.strip() for line in _bayes_lines(a)] + [""]
+        bayes = [line.strip() for line in _bayes_lines(a)]
+        if bayes:
+            lines += bayes + [""]
         hint = a.next_measurement
         if hint:
             lines += [f"**What to measure next:** {hint['statement']}", ""]
         if plots:
             for caption, path in plot_files(a, stems[s.sample]):
-                lines += [f"![{s.sample}: {caption}]({path})", ""]
+                lines += [f"![{_md_name(s.sample)}: {caption}]({path})", ""]
         lines += ["<details><summary>terminal text</summary>", "", "```",
                   format_sample(a, threshold, plots), "```", "", "</details>"]
     lines += ["", "## Provenance", "", "```json", json.dumps(prov, indent=2), "```", ""]
     return "\n".join(lines)
 
 
-def _anchor(name):
-    """GitHub's heading anchor for '## Sample <name>'."""
-    return re.sub(r"[^a-z0-9 _-]", "", name.lower()).replace(" ", "-")
+def _md_name(name):
+    """A sample name as Markdown text: punctuation that would start a table cell, a link,
+    emphasis or HTML is escaped."""
+    return re.sub(r"([\\`*_{}\[\]<>()#|!])", r"\\\1", name)
 
 
 def sample_figures(assessment, stem):

@@ -194,3 +194,23 @@ def test_tables_build_never_rewrites_the_package_by_default(capsys):
         code = main(["tables", command, "--force", "--quiet"])
         err = capsys.readouterr().err
         assert code == 2 and "--into-package" in err and "--out" in err
+
+
+def test_summary_md_links_and_table_survive_any_sample_name(capsys, tmp_path):
+    # Review finding: a '|' in a name split its table row, and a non-ASCII name linked to a
+    # heading anchor that GitHub spells differently. Every link must reach an anchor that
+    # exists, and every table row keep its 8 cells.
+    import re
+
+    names = ["x|y", "Å1", "a[b]", "s/1", "s1"]
+    rows = [GOOD.replace("G1", '"' + n + '"' if "," in n else n, 1) for n in names]
+    code, _, err, report = assess(capsys, tmp_path, HEADER + "\n" + "\n".join(rows) + "\n")
+    assert code == 0, err
+    md = (report / "summary.md").read_text(encoding="utf-8")
+    anchors = set(re.findall(r'<a id="([^"]+)"></a>', md))
+    links = re.findall(r"\]\(#([^)]+)\)", md)
+    assert len(anchors) == len(names) and set(links) == anchors
+    table = [line for line in md.splitlines() if line.startswith("| [")]
+    assert len(table) == len(names)
+    for line in table:
+        assert len(re.split(r"(?<!\\)\|", line)) - 2 == 8, line
