@@ -281,3 +281,27 @@ def test_a_failed_run_into_a_new_tree_leaves_nothing(tmp_path):
     with folder.staging():
         folder.write_text("summary.md", "whole")
     assert sorted(p.name for p in (tmp_path / "new" / "deep").iterdir()) == [".rep.lock", "rep"]
+
+
+def test_library_write_report_gives_the_cli_folder(capsys, tmp_path):
+    # The one-call library route (phasefit.report.write_report) against the CLI: the same
+    # samples and seeds give the same summary.json, chains and manifest file list, and a
+    # second call without force is refused.
+    from phasefit import PhasefitError
+    from phasefit.inference import AssessOptions, assess_sample, read_samples, sample_seed
+    from phasefit.report import write_report
+
+    path = csv(tmp_path, ["S1", "S2"])
+    assert run(capsys, path, "--out", tmp_path / "cli", *FAST)[0] == 0
+    options = AssessOptions(walkers=8, max_steps=20)
+    samples, _ = read_samples(path)
+    assessments = [assess_sample(s, options, seed=sample_seed(0, s.sample)) for s in samples]
+    written = write_report(assessments, tmp_path / "lib", options, path, plots=False)
+    cli, lib = snapshot(tmp_path / "cli"), snapshot(tmp_path / "lib")
+    assert {p.relative_to(tmp_path / "lib").as_posix() for p in written} == set(lib)
+    assert set(cli) == set(lib)
+    for name in cli:
+        if name != MANIFEST:          # the manifest holds the date and the run's options
+            assert cli[name] == lib[name], name
+    with pytest.raises(PhasefitError, match="exists"):
+        write_report(assessments, tmp_path / "lib", options, path, plots=False)
