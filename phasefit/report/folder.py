@@ -1,6 +1,6 @@
 """The report folder as phasefit's own: staged, locked, replaced only when it is phasefit's.
 
-A report is written into a temporary sibling folder (``.<name>.tmp-XXXX`` beside ``--out``)
+A report is written into a temporary sibling folder (``.<name>.tmp-<random>`` beside ``--out``)
 and renamed into place only when every file is written (on Linux one atomic exchange with
 the previous report), so a reader never sees a partial report, and an interrupted or failed
 run leaves the previous report exactly as it was. The last file written is :data:`MANIFEST`,
