@@ -470,7 +470,7 @@ def write_summary(folder, assessments, options, input_path=None, skipped=(), fil
     the relative paths of its files (``"files"`` in summary.json); ``stems`` maps it to its
     file-name stem (default :func:`file_stems` of the assessed names), for the figure links of
     ``summary.md``."""
-    from .summary import _markdown, assessment_json
+    from .summary import assessment_json, markdown_lines
 
     data = assessment_json([], options, input_path, skipped)
     if files is not None:
@@ -492,8 +492,10 @@ def write_summary(folder, assessments, options, input_path=None, skipped=(), fil
             fh.write(tail + "\n")
     if stems is None:
         stems = file_stems([a.sample.sample for a in assessments])
-    folder.write_text("summary.md", _markdown(assessments, data, options.threshold, plots,
-                                              stems))
+    with open(folder.path("summary.md"), "w", encoding="utf-8") as fh:
+        for i, line in enumerate(markdown_lines(assessments, data, options.threshold, plots,
+                                                stems)):
+            fh.write(line if i == 0 else "\n" + line)
     return ["summary.json", "summary.md"]
 
 

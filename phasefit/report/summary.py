@@ -21,7 +21,8 @@ from .._version import __version__
 from ..families import FAMILIES, get_family
 from ..minimal import table_filename
 
-__all__ = ["format_sample", "assessment_json", "provenance", "plot_files", "sample_figures"]
+__all__ = ["format_sample", "assessment_json", "provenance", "plot_files", "sample_figures",
+           "markdown_lines"]
 
 UNIT = "nm"
 #: Floor of the MCMC-grid tolerance (issue #3: mode probabilities within 0.02); the
@@ -362,7 +363,10 @@ def _md_family(r, threshold):
     return lines
 
 
-def _markdown(assessments, data, threshold, plots, stems):
+def markdown_lines(assessments, data, threshold, plots, stems):
+    """The lines of summary.md, yielded sample by sample, so that a batch of any size is
+    written without holding its whole text (``assessments`` may be a :class:`SpilledList`).
+    """
     prov = data["provenance"]
     lines = ["# phasefit assessment", "",
              f"phasefit {__version__}; lengths in nm, volumes nm³, areas nm²; input "
@@ -377,6 +381,8 @@ def _markdown(assessments, data, threshold, plots, stems):
              "(median, 16-84 %) | other modes | t (nm) |",
              "|---|---|---|---|---|---|---|---|"]
     for a in assessments:
+        yield from lines
+        lines = []
         link = f"[{_md_name(a.sample.sample)}](#sample-{stems[a.sample.sample]})"
         if a.verdict is not None:
             lines.append(f"| {link} | - | {a.verdict} | - | - | - | - | - |")
@@ -399,6 +405,8 @@ def _markdown(assessments, data, threshold, plots, stems):
                       f"(--keep-going):**", ""]
         lines += [f"- {e['error']}" for e in data["skipped_rows"]]
     for a in assessments:
+        yield from lines
+        lines = []
         s = a.sample
         # An explicit anchor: heading anchors differ between renderers for non-ASCII names
         # and collide for names that differ only in punctuation; the file stem is unique.
@@ -423,7 +431,7 @@ def _markdown(assessments, data, threshold, plots, stems):
         lines += ["<details><summary>terminal text</summary>", "", "```",
                   format_sample(a, threshold, plots), "```", "", "</details>"]
     lines += ["", "## Provenance", "", "```json", json.dumps(prov, indent=2), "```", ""]
-    return "\n".join(lines)
+    yield from lines
 
 
 def _md_name(name):
