@@ -14,7 +14,7 @@ import sys
 from .._version import __version__
 from ..errors import PhasefitError
 from ..families import FAMILY_NAMES
-from . import assess, geometry, index, levelsets, surface
+from . import assess, cmc, geometry, index, levelsets, surface
 
 __all__ = ["main", "build_parser"]
 
@@ -37,7 +37,7 @@ def build_parser():
     p.add_argument("--version", action="version", version=f"phasefit {__version__}")
     sub = p.add_subparsers(dest="command", metavar="COMMAND", parser_class=_Parser)
     family_help = "family: " + ", ".join(FAMILY_NAMES)
-    for module in (geometry, assess, surface, index, levelsets):
+    for module in (geometry, assess, surface, index, levelsets, cmc):
         module.register(sub, _Parser, family_help)
     return p
 

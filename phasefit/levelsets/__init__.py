@@ -4,11 +4,15 @@ Symmetry-adapted cosine bases of P6/mmm and P4/mmm (:mod:`.fourier`), the level 
 f = 0 in one primitive cell — mesh, area, σ, volume fractions, Euler characteristic and
 side connectivity (:mod:`.surface`) —, the three-term topology diagram from Morse theory
 (:mod:`.topology`), the mean curvature of a level surface (:mod:`.curvature`) and pictures
-of one surface per region (:mod:`.pictures`), and Fourier level functions of the exact
-surfaces with their error (:mod:`.series`).
+of one surface per region (:mod:`.pictures`), Fourier level functions of the exact
+surfaces with their error (:mod:`.series`), spectrally accurate area, volume and surface
+integrals of a level surface (:mod:`.quadrature`) and the constant-mean-curvature companions
+(:mod:`.cmc`).
 scikit-image, scipy and matplotlib are imported only inside the functions that need them.
 """
 
+from .cmc import (SPREAD_BOUND, BranchPoint, CMCState, Fold, branch_folds, classify_state,
+                  cmc_branch, curvature_jacobian, identity_errors, solve_cmc, starting_series)
 from .curvature import (CurvatureDistribution, cotangent_mean_curvature, curvature_distribution,
                         mean_curvature, numerator_g, patch_average, to_labyrinth_convention,
                         vertex_normals)
@@ -19,11 +23,16 @@ from .series import (BAND, ExactSamples, SeriesError, distance_to_level, exact_s
                      fit_level_function, plot_series_errors, series_errors)
 from .surface import (DIMENSION_NAMES, CellSamples, LevelMesh, SurfaceSummary, analyse_surface,
                       cubical_euler, periodic_mesh, sample_cell, side_components, volume_fraction)
+from .quadrature import SurfaceQuadrature, closest_points, surface_quadrature, symmetric_grid
 from .topology import (EXACT_EDGE_PATTERN, REGIONS, SS_EXTRA_STAR, Classification, CriticalPoint,
                        boundary_lines, classify, critical_points, edge_pattern, label_grid,
-                       plot_diagram, region_labels, representative_points, ss_four_term_series)
+                       plot_diagram, region_labels, representative_points, ss_four_term_series,
+                       topology_label)
 
 __all__ = [
+    "SPREAD_BOUND", "BranchPoint", "CMCState", "Fold", "branch_folds", "classify_state", "cmc_branch",
+    "curvature_jacobian", "identity_errors", "solve_cmc", "starting_series",
+    "SurfaceQuadrature", "closest_points", "surface_quadrature", "symmetric_grid", "topology_label",
     "BAND", "ExactSamples", "SeriesError", "distance_to_level", "exact_samples",
     "fit_level_function", "plot_series_errors", "series_errors",
     "SIDE_COLOURS", "draw_level_surface", "render_regions",

@@ -38,6 +38,7 @@ Schwarz P type; L — layers. The three-term P4/mmm diagram has no genus-4 regio
 χ = −6): the S'-S'' topology needs more terms (:data:`SS_FOUR_TERM`).
 """
 
+import functools
 from dataclasses import dataclass
 
 import numpy as np
@@ -48,7 +49,7 @@ from .fourier import get_group
 __all__ = ["CriticalPoint", "critical_points", "Classification", "classify", "REGIONS",
            "region_labels", "label_grid", "representative_points", "boundary_lines", "plot_diagram",
            "edge_pattern", "EXACT_EDGE_PATTERN", "SS_EXTRA_STAR",
-           "ss_four_term_series"]
+           "ss_four_term_series", "topology_label"]
 
 _SQ3 = np.sqrt(3.0)
 
@@ -395,3 +396,22 @@ def ss_four_term_series(c_over_a=0.7, alpha=1.0, gamma=1.0, beta=-0.5):
     t1, t3 = pick[(1, 0, 0)], pick[SS_EXTRA_STAR]
     t2 = next(t for t in terms if np.allclose(t.k[:, :2], 0))
     return FourierSeries("p4mmm", c_over_a, [t1, t2, t3], [1.0, alpha, gamma], -beta)
+
+
+def topology_label(group, chi_per_cell, plus_dim, minus_dim):
+    """The diagram's label for a surface of any series with this topology, or ``"other"``.
+
+    The label is the region of :data:`REGIONS` with the same Euler characteristic per cell
+    and side dimensions; the genus-4 bicontinuous type (χ = −6, both sides labyrinths) is
+    ``"B"`` in both groups (H'-T resp. S'-S'' type; the P4/mmm three-term diagram lacks it).
+    """
+    return _label_table(get_group(group).key).get((chi_per_cell, plus_dim, minus_dim), "other")
+
+
+@functools.lru_cache(maxsize=None)
+def _label_table(key):
+    table = {(-6, 3, 3): "B"}
+    for alpha, beta in representative_points(key).values():
+        c = classify(key, alpha, beta)
+        table[(c.chi_per_cell, c.side_plus_dim, c.side_minus_dim)] = c.label
+    return table

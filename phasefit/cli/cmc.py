@@ -1,0 +1,190 @@
+"""``phasefit cmc``: constant-mean-curvature companions of a member at its fixed c/a."""
+
+import json
+import math
+from pathlib import Path
+
+from ..errors import PhasefitError
+from .arguments import OMEGA0_HELP, finite_float, positive_int, print_json
+
+
+def _json_number(x):
+    return None if x is None or not math.isfinite(x) else float(x)
+
+
+def _as_dict(fam, omega0, point, terms):
+    s = point.state
+    return {"family": fam.key, "omega0": omega0, "c_over_a": s.c_over_a,
+            "h_times_a": s.h_times_a, "terms": terms, "h_spread": _json_number(s.h_spread),
+            "phi": s.phi, "sigma": s.sigma, "chi_per_cell": point.chi_per_cell,
+            "label": point.label, "converged": s.converged}
+
+
+def _out_dir(args):
+    if args.out is None:
+        return None
+    out = Path(args.out)
+    if out.exists() and not args.force:
+        raise PhasefitError(f"{out} already exists; pass --force to overwrite")
+    return out
+
+
+def _line(fam, point):
+    s = point.state
+    spread = f"{s.h_spread:.2%}" if math.isfinite(s.h_spread) else "undefined (H = 0)"
+    return (f"H·a {s.h_times_a:+.5f}  phi({fam.labyrinths[1]}) {s.phi:.7f}  sigma {s.sigma:.7f}  "
+            f"H spread {spread} (std·a {s.h_std_times_a:.1e})  chi/cell {point.chi_per_cell}  "
+            f"{point.label}  {'converged' if s.converged else 'NOT converged'}")
+
+
+def _cmd_cmc(args):
+    from tqdm import tqdm
+
+    from ..families import get_family
+    from ..levelsets import SPREAD_BOUND, branch_folds, cmc_branch, identity_errors, \
+        solve_cmc, starting_series
+    from ..levelsets import BranchPoint, classify_state
+
+    fam = get_family(args.family)
+    if not 0.0 < args.omega0 < 1.0:
+        raise PhasefitError(f"--omega0 must lie in (0, 1), got {args.omega0:g}")
+    if (args.h_times_a is None) == (args.scan is None):
+        raise PhasefitError("give --h-times-a H (one companion) or --scan HMIN HMAX (a branch)")
+    if args.terms > 120:
+        raise PhasefitError("at most 120 Fourier terms")
+    out = _out_dir(args)
+    series = starting_series(fam, args.omega0, args.terms)
+    if args.scan is not None:
+        h_min, h_max = sorted(args.scan)
+        steps = args.steps
+    else:
+        h_min, h_max = min(0.0, args.h_times_a), max(0.0, args.h_times_a)
+        steps = 40
+    bar = tqdm(desc=f"{fam.name} CMC steps", unit="step", disable=args.json)
+    points = cmc_branch(series, h_min, h_max, steps=steps, progress=lambda p: bar.update())
+    bar.close()
+    if args.scan is None:
+        target = args.h_times_a
+        chain = [p for p in points if (p.arclength >= 0) == (target >= 0)]
+        chain = sorted(chain, key=lambda p: abs(p.arclength))
+        start = None
+        for a, b in zip(chain, chain[1:]):
+            if (a.state.h_times_a - target) * (b.state.h_times_a - target) <= 0:
+                start = a if abs(a.state.h_times_a - target) < abs(b.state.h_times_a - target) \
+                    else b
+                break
+        if target == 0.0:
+            start = chain[0]
+        if start is None:
+            reach = max((p.state.h_times_a for p in chain), key=lambda h: abs(h))
+            raise PhasefitError(f"no companion with H·a = {target:g} on this branch at c/a = "
+                                f"{series.c_over_a:.6g}: H·a turns back at about {reach:+.3f} "
+                                "(a fold); see --scan")
+        state = solve_cmc(start.state.series, h_times_a=target) if target != 0.0 else start.state
+        chi, plus, minus, label = classify_state(state)
+        point = BranchPoint(state, chi, label, plus, minus, start.arclength)
+        result = _as_dict(fam, args.omega0, point, args.terms)
+        if args.json:
+            print_json(result)
+        else:
+            print(f"{fam.name} omega0 = {args.omega0:g}, c/a = {series.c_over_a:.6g} (fixed), "
+                  f"{args.terms} Fourier terms; H in units of 1/a, positive towards "
+                  f"{fam.labyrinths[1]}; spread bound {SPREAD_BOUND:.0%}")
+            print("  " + _line(fam, point))
+        if out is not None:
+            out.mkdir(parents=True, exist_ok=True)
+            (out / "cmc.json").write_text(json.dumps(result, indent=2) + "\n")
+            _write_coefficients(out / "coefficients.csv", state.series)
+            if not args.json:
+                print(f"wrote {out}/cmc.json and {out}/coefficients.csv (level function: "
+                      "plus side = " + fam.labyrinths[1] + ", lengths in units of a)")
+        return 0 if state.converged else 1
+    folds = branch_folds(points)
+    identity = identity_errors(points)
+    rows = [_as_dict(fam, args.omega0, p, args.terms) | {"arclength": p.arclength,
+                                                          "area_per_cell": p.state.area}
+            for p in points]
+    if args.json:
+        print_json({"points": rows, "folds": [f.__dict__ for f in folds],
+                    "identity_max_error": max((e for _, e in identity), default=None)})
+    else:
+        print(f"{fam.name} omega0 = {args.omega0:g}, c/a = {series.c_over_a:.6g} (fixed), "
+              f"{args.terms} Fourier terms; H in units of 1/a, positive towards "
+              f"{fam.labyrinths[1]}")
+        for p in points:
+            print("  " + _line(fam, p))
+        for f in folds:
+            print(f"  fold: {f.quantity} {f.kind} at H·a = {f.h_times_a:+.4f}, phi = {f.phi:.6f}")
+        if identity:
+            print(f"  dA/dV = 2H along the branch: largest relative error "
+                  f"{max(e for _, e in identity):.2e} over {len(identity)} steps")
+    if out is not None:
+        out.mkdir(parents=True, exist_ok=True)
+        _write_branch(out / "branch.csv", rows)
+        _plot_branch(out / "branch.png", fam, points, series.c_over_a)
+        if not args.json:
+            print(f"wrote {out}/branch.csv and {out}/branch.png")
+    return 0
+
+
+def _write_coefficients(path, series):
+    import csv
+
+    with open(path, "w", newline="") as fh:
+        w = csv.writer(fh)
+        w.writerow(["h", "k", "l", "k_norm_times_a", "coefficient"])
+        w.writerow([0, 0, 0, 0.0, repr(series.constant)])
+        for t, c in zip(series.terms, series.coefficients):
+            w.writerow([*t.hkl, repr(t.norm), repr(float(c))])
+
+
+def _write_branch(path, rows):
+    import csv
+
+    with open(path, "w", newline="") as fh:
+        w = csv.DictWriter(fh, fieldnames=list(rows[0]))
+        w.writeheader()
+        w.writerows(rows)
+
+
+def _plot_branch(path, fam, points, c_over_a):
+    import matplotlib
+
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+
+    h = [p.state.h_times_a for p in points]
+    fig, (a1, a2) = plt.subplots(2, 1, figsize=(6, 6), sharex=True)
+    a1.plot(h, [p.state.phi for p in points], "o-")
+    a1.set_ylabel(f"phi ({fam.labyrinths[1]})")
+    a2.plot(h, [p.state.sigma for p in points], "o-")
+    a2.set_ylabel("sigma = S/V^(2/3)")
+    a2.set_xlabel("H a (positive towards " + fam.labyrinths[1] + ")")
+    for p in points:
+        a1.annotate(p.label, (p.state.h_times_a, p.state.phi), fontsize=7,
+                    color="k" if p.state.converged else "r")
+    a1.set_title(f"{fam.name} CMC companions at c/a = {c_over_a:.4g} (red: not converged)")
+    fig.tight_layout()
+    fig.savefig(path, dpi=110, metadata={"Software": None})
+    plt.close(fig)
+
+
+def register(sub, parser_class, family_help):
+    """Add ``cmc`` to the subparsers ``sub``."""
+    s = sub.add_parser("cmc", help="constant-mean-curvature companions of a member at its "
+                       "fixed c/a (Fourier level surfaces)")
+    s.add_argument("family", help=family_help)
+    s.add_argument("--omega0", type=finite_float, required=True, help=OMEGA0_HELP)
+    s.add_argument("--h-times-a", type=finite_float, dest="h_times_a",
+                   help="mean curvature H·a of the companion (positive: the surface bulges "
+                   "around the second-listed labyrinth)")
+    s.add_argument("--scan", type=finite_float, nargs=2, metavar=("HMIN", "HMAX"),
+                   help="follow the branch by arclength while HMIN <= H·a <= HMAX")
+    s.add_argument("--steps", type=positive_int, default=20,
+                   help="at most this many steps in each direction of --scan (default 20)")
+    s.add_argument("--terms", type=positive_int, default=24,
+                   help="Fourier terms of the level function (default 24)")
+    s.add_argument("--json", action="store_true", help="print JSON")
+    s.add_argument("--out", help="write the result into this folder")
+    s.add_argument("--force", action="store_true", help="write into an existing folder")
+    s.set_defaults(func=_cmd_cmc)

@@ -1,0 +1,496 @@
+"""Constant-mean-curvature companions of the exact surfaces, as Fourier level surfaces (§3).
+
+The model
+---------
+A level function f = a0 + Σ_j a_j t_j (the first N terms of :func:`.fourier.cosine_basis`,
+at the member's fixed c/a) starts from the Fourier series of the exact minimal surface
+(:func:`.series.fit_level_function`, plus side = the second-listed labyrinth). A companion
+with mean curvature H0 minimises
+
+    E(a, H0) = ∫_S (H − H0)² dA
+
+over the coefficients (Gauss-Newton with Levenberg damping; the surface integral by the
+spectrally accurate quadrature of :mod:`.quadrature`). The Jacobian is analytic: for a change
+δa_j the surface point y moves along the normal by −t_j(y)/|∇f| and H changes there by
+∂H/∂a_j + (n·∇H)(−t_j/|∇f|), with the third derivatives of f in ∇H. The gauge (f → λ f
+leaves the surface unchanged) is fixed by holding the largest coefficient.
+
+A truncated series cannot have exactly constant H; the area-weighted spread std(H)/|mean H|
+says how close it is, and a solution above :data:`SPREAD_BOUND` is reported as not converged.
+
+Continuation
+------------
+At fixed c/a the branch folds close to H = 0 (φ has an extremum, then H does), so it is
+followed by pseudo-arclength in (φ, H a) together: each step adds the condition
+t_φ (φ − φ_p)/S_φ + t_H (H a − H_p a)/S_H = Δs along the secant (t_φ, t_H) of the last two
+points, with H0 free.
+
+Sign convention
+---------------
+Internally H is that of :mod:`.curvature` (½ ∇·(∇f/|∇f|), positive when curved around the
+minus side); results are in the issue's convention (H·a > 0 when the mean-curvature vector
+points into the second-listed labyrinth S'' / T, the plus side): h_times_a = −H a. Then
+dA/dV_T = 2H exactly for a CMC surface, with V_T the second labyrinth's volume.
+
+Lengths in units of a.
+"""
+
+from dataclasses import dataclass, field
+
+import numpy as np
+
+from ..errors import PhasefitError
+from .curvature import mean_curvature
+from .fourier import FourierSeries
+from .quadrature import DEFAULT_WIDTH, surface_quadrature, symmetric_grid
+
+__all__ = ["SPREAD_BOUND", "S_PHI", "S_H", "CMCState", "BranchPoint", "Fold", "curvature_jacobian",
+           "solve_cmc", "cmc_branch", "branch_folds", "identity_errors", "classify_state",
+           "starting_series"]
+
+#: Largest accepted std(H)/|mean H| over the surface.
+SPREAD_BOUND = 0.01
+#: Quadrature width during the Gauss-Newton iterations. A wider (cheaper) one was tried: its
+#: φ is off by up to 3e-5 at a few grid points, too much for the arclength condition.
+SOLVE_WIDTH = DEFAULT_WIDTH
+
+
+def starting_series(family, omega0, n_terms=24, edge_length=0.01):
+    """The N-term Fourier level function of the exact member (plus side = second labyrinth)."""
+    from .series import exact_samples, fit_level_function
+
+    return fit_level_function(exact_samples(family, omega0, edge_length), n_terms)
+
+
+def _wave_to_term(series):
+    """(waves × terms) 0/1 matrix: which term each wave vector belongs to."""
+    sizes = [len(t.k) for t in series.terms]
+    m = np.zeros((sum(sizes), len(sizes)))
+    m[np.arange(sum(sizes)), np.repeat(np.arange(len(sizes)), sizes)] = 1.0
+    return m
+
+
+def curvature_jacobian(series, y):
+    """H at surface points ``y`` and its derivatives with respect to the coefficients.
+
+    Parameters
+    ----------
+    series : FourierSeries
+    y : (M, 3) ndarray
+        Points on f = 0, units of a.
+
+    Returns
+    -------
+    h : (M,) ndarray
+        H (convention of :mod:`.curvature`), units of 1/a.
+    dh : (M, N + 1) ndarray
+        dH/da at the moving surface point; column 0 is the constant a0.
+    normal_speed : (M, N + 1) ndarray
+        The surface's displacement along ∇f/|∇f| per unit change of each coefficient
+        (−t_j/|∇f|), units of a.
+    """
+    k, amp = series._k, series._amp
+    phase = y @ k.T
+    c, s = np.cos(phase), np.sin(phase)
+    g = -(s * amp) @ k
+    kk = (k[:, :, None] * k[:, None, :]).reshape(len(k), 9)
+    hess = -((c * amp) @ kk).reshape(-1, 3, 3)
+    gn = np.linalg.norm(g, axis=1)
+    n = g / gn[:, None]
+    tr = np.trace(hess, axis1=1, axis2=2)
+    hg = np.einsum("nij,nj->ni", hess, g)
+    big_g = gn ** 2 * tr - np.sum(g * hg, axis=1)
+    h = big_g / (2.0 * gn ** 3)
+    kg, khg, kn = g @ k.T, hg @ k.T, n @ k.T
+    k2 = np.sum(k * k, axis=1)
+    # change of G and |g| at a fixed point, per unit amplitude of each wave cos(k·y)
+    d_big_g = (-2.0 * s * kg * tr[:, None] - c * k2 * (gn ** 2)[:, None] + 2.0 * s * khg
+               + c * kg ** 2)
+    d_gg = -s * kg
+    dh_fixed = d_big_g / (2.0 * gn ** 3)[:, None] - 3.0 * (h / gn ** 2)[:, None] * d_gg
+    # n·∇H from the third derivatives ∂abc f = Σ amp sin(k·y) k_a k_b k_c
+    n_grad_lap = np.sum(s * amp * k2 * kn, axis=1)
+    n_t_gg = np.sum(s * amp * kg ** 2 * kn, axis=1)
+    hhg = np.einsum("nij,nj->ni", hess, hg)
+    n_grad_g = (2.0 * np.sum(hg * n, axis=1) * tr + gn ** 2 * n_grad_lap
+                - 2.0 * np.sum(hhg * n, axis=1) - n_t_gg)
+    n_grad_h = n_grad_g / (2.0 * gn ** 3) - 3.0 * h * np.sum(hg * n, axis=1) / gn ** 2
+    speed_waves = -c / gn[:, None]
+    to_terms = _wave_to_term(series)
+    dh_waves = dh_fixed + n_grad_h[:, None] * speed_waves
+    dh = np.column_stack([-n_grad_h / gn, dh_waves @ to_terms])
+    speed = np.column_stack([-1.0 / gn, speed_waves @ to_terms])
+    return h, dh, speed
+
+
+@dataclass
+class CMCState:
+    """One solved (or attempted) companion.
+
+    Attributes
+    ----------
+    series : FourierSeries
+        The level function (plus side = second-listed labyrinth).
+    h_times_a : float
+        Area-weighted mean H times a, the issue's sign convention.
+    h_std_times_a : float
+        Area-weighted standard deviation of H, times a.
+    h_spread : float
+        std(H)/|mean H| (inf at H = 0).
+    phi : float
+        Volume fraction of the second-listed labyrinth (unit cell).
+    sigma : float
+        S/V^(2/3) of the unit cell.
+    area : float
+        Surface area per primitive cell, units of a².
+    solver_converged : bool
+        Whether the Gauss-Newton iteration converged.
+    iterations : int
+    quadrature_check : float
+        The larger of the quadrature's own area and φ checks (see :mod:`.quadrature`).
+    """
+
+    series: FourierSeries
+    h_times_a: float
+    h_std_times_a: float
+    h_spread: float
+    phi: float
+    sigma: float
+    area: float
+    solver_converged: bool
+    iterations: int
+    quadrature_check: float
+    chi_estimate: float = field(default=float("nan"))
+    minimal: bool = False
+
+    @property
+    def converged(self):
+        """Solver converged and H spread within :data:`SPREAD_BOUND`.
+
+        For the minimal member (prescribed H = 0) std/|mean| is undefined; there the bound
+        applies to std(H)·a instead.
+        """
+        spread = self.h_std_times_a if self.minimal else self.h_spread
+        return bool(self.solver_converged and spread <= SPREAD_BOUND)
+
+    @property
+    def c_over_a(self):
+        return self.series.c_over_a
+
+
+def _with_coefficients(series, vector):
+    return FourierSeries(series.group, series.c_over_a, series.terms, vector[1:], vector[0])
+
+
+def _measure(series, grid, width, previous=None):
+    q = surface_quadrature(series, grid, width, previous, strict=False)
+    h, dh, speed = curvature_jacobian(series, q.points)
+    return q, h, dh, speed
+
+
+def _state(series, q, h, converged, iterations, minimal=False):
+    mean = q.mean(h)
+    std = float(np.sqrt(q.mean((h - mean) ** 2)))
+    volume = abs(np.linalg.det(series.lattice()))
+    return CMCState(series=series, h_times_a=-mean, h_std_times_a=std,
+                    h_spread=std / abs(mean) if mean != 0 else float("inf"),
+                    phi=q.phi_plus, sigma=q.area / volume ** (2.0 / 3.0), area=q.area,
+                    solver_converged=converged, iterations=iterations,
+                    quadrature_check=max(q.area_check, q.phi_check), chi_estimate=q.chi_estimate,
+                    minimal=minimal)
+
+
+def solve_cmc(series, h_times_a=None, arclength=None, width=DEFAULT_WIDTH, max_iterations=30,
+              tol=1e-2, solve_width=SOLVE_WIDTH):
+    """Coefficients whose zero set has (as nearly as N terms allow) constant H.
+
+    Parameters
+    ----------
+    series : FourierSeries
+        Starting level function (plus side = second-listed labyrinth); its terms and c/a are
+        kept.
+    h_times_a : float, optional
+        Prescribed mean curvature H·a (issue's convention). Without it H is free and
+        ``arclength`` must be given.
+    arclength : tuple, optional
+        (phi_p, h_p, t_phi, t_h, s_phi, s_h, ds): the pseudo-arclength condition
+        t_φ (φ − φ_p)/s_φ + t_H (H a − h_p)/s_H = ds.
+    width : float
+        Smoothing width of the quadrature that measures the result, units of a.
+    solve_width : float
+        The (cheaper) quadrature's width during the iterations, units of a.
+    max_iterations : int
+    tol : float
+        Stop when an iteration lowers E by less than the fraction ``tol`` or moves φ, H a
+        and the area by less than 1e-9 (after the third), and the constraint holds to 1e-7. The iteration's tail is slow (directions that
+        hardly move the surface) but changes φ and σ only below 1e-9.
+
+    Returns
+    -------
+    CMCState
+    """
+    if (h_times_a is None) == (arclength is None):
+        raise ValueError("give exactly one of h_times_a and arclength")
+    grid = symmetric_grid(series.group, series.c_over_a, 0.5 * solve_width)
+    volume = grid.cell_volume
+    coef = np.concatenate([[series.constant], series.coefficients])
+    gauge = 1 + int(np.argmax(np.abs(series.coefficients)))
+    free = np.array([j for j in range(len(coef)) if j != gauge])
+    current = series
+    q, h, dh, speed = _measure(current, grid, solve_width)
+    h0 = -float(h_times_a) if h_times_a is not None else q.mean(h)
+
+    def pieces(q, h, dh, speed, h0):
+        sw = np.sqrt(q.weights)
+        r = sw * (h - h0)
+        jac = sw[:, None] * dh[:, free]
+        cons_val, cons_grad = None, None
+        if arclength is not None:
+            phi_p, h_p, t_phi, t_h, s_phi, s_h, ds = arclength
+            dphi = -(q.weights @ speed[:, free]) / volume
+            cons_val = t_phi * (q.phi_plus - phi_p) / s_phi + t_h * (-h0 - h_p) / s_h - ds
+            cons_grad = np.concatenate([t_phi * dphi / s_phi, [-t_h / s_h]])
+            jac = np.column_stack([jac, -sw])
+        return r, jac, cons_val, cons_grad
+
+    def merit(r, cons_val):
+        return float(r @ r) + (0.0 if cons_val is None else 1e3 * cons_val ** 2)
+
+    r, jac, cv, cg = pieces(q, h, dh, speed, h0)
+    lam, converged, it = 1e-3, False, 0
+    for it in range(1, max_iterations + 1):
+        jtj = jac.T @ jac
+        diag = np.diag(jtj) + 1e-12 * np.max(np.diag(jtj))
+        grad = jac.T @ r
+        accepted = False
+        while lam < 1e12:
+            a = jtj + lam * np.diag(diag)
+            if cg is not None:
+                kkt = np.block([[a, cg[:, None]], [cg[None, :], np.zeros((1, 1))]])
+                step = np.linalg.solve(kkt, np.concatenate([-grad, [-cv]]))[:-1]
+            else:
+                step = np.linalg.solve(a, -grad)
+            trial = coef.copy()
+            trial[free] += step[:len(free)]
+            trial_h0 = h0 + (step[-1] if arclength is not None else 0.0)
+            try:
+                cand = _with_coefficients(series, trial)
+                q2, h2, dh2, sp2 = _measure(cand, grid, solve_width, q)
+                r2, jac2, cv2, cg2 = pieces(q2, h2, dh2, sp2, trial_h0)
+            except PhasefitError:
+                lam *= 10.0
+                continue
+            if merit(r2, cv2) <= merit(r, cv):
+                accepted = True
+                break
+            lam *= 10.0
+        if not accepted:
+            break
+        old = merit(r, cv)
+        moved = max(abs(q2.phi_plus - q.phi_plus), abs(trial_h0 - h0), abs(q2.area - q.area))
+        coef, h0, current = trial, trial_h0, cand
+        q, h, dh, speed, r, jac, cv, cg = q2, h2, dh2, sp2, r2, jac2, cv2, cg2
+        lam = max(lam / 10.0, 1e-9)
+        settled = (old - merit(r, cv)) <= tol * old or moved < 1e-9
+        if it >= 3 and settled and (cv is None or abs(cv) < 1e-7):
+            converged = True
+            break
+    final = surface_quadrature(current, width=width)
+    return _state(current, final, mean_curvature(current, final.points), converged, it,
+                  minimal=h_times_a is not None and float(h_times_a) == 0.0)
+
+
+#: Scales of the arclength in (φ, H a): a step of length 1 moves φ by S_PHI or H a by S_H.
+S_PHI, S_H = 0.01, 0.1
+
+
+@dataclass
+class BranchPoint:
+    """One continuation step: the solved companion and its topology.
+
+    Attributes
+    ----------
+    state : CMCState
+    chi_per_cell : int or None
+        Euler characteristic of the surface per primitive cell (marching-cubes mesh).
+    label : str
+        Topology type (:func:`.topology.topology_label`).
+    side_plus_dim, side_minus_dim : int or None
+        Connectivity dimensions of the second (plus) and first (minus) labyrinth.
+    arclength : float
+        Arclength from the minimal member in the scaled (φ/S_PHI, H a/S_H) plane, signed.
+    """
+
+    state: CMCState
+    chi_per_cell: object
+    label: str
+    side_plus_dim: object
+    side_minus_dim: object
+    arclength: float
+
+
+def classify_state(state, spacing=0.025):
+    """χ per cell, side dimensions and label of a solved companion (voxels and mesh)."""
+    from .surface import analyse_surface
+    from .topology import topology_label
+
+    s = analyse_surface(state.series, state.series.lattice(), spacing=spacing)
+    chi = s.chi_mesh if s.consistent else None
+    return chi, s.plus_dim, s.minus_dim, topology_label(state.series.group, chi, s.plus_dim,
+                                                        s.minus_dim)
+
+
+def _point(state, arclength):
+    chi, plus, minus, label = classify_state(state)
+    return BranchPoint(state, chi, label, plus, minus, arclength)
+
+
+def _coefficients(state):
+    return np.concatenate([[state.series.constant], state.series.coefficients])
+
+
+def cmc_branch(series, h_min, h_max, steps=40, ds=0.5, first_step=0.02, progress=None,
+               width=DEFAULT_WIDTH):
+    """The companions at fixed c/a, from the minimal member in both directions of the arc.
+
+    Parameters
+    ----------
+    series : FourierSeries
+        Level function of the minimal member (e.g. :func:`starting_series`).
+    h_min, h_max : float
+        Stop a direction when H a leaves [h_min, h_max] (h_min <= 0 <= h_max).
+    steps : int
+        At most this many steps in each direction.
+    ds : float
+        Arclength step in the scaled (φ/S_PHI, H a/S_H) plane.
+    first_step : float
+        |H a| of the first, fixed-H step that gives the secant.
+    progress : callable, optional
+        Called with each new BranchPoint.
+
+    Returns
+    -------
+    list of BranchPoint
+        Ordered along the arc (from the h_min end to the h_max end), the minimal member
+        included. A direction ends early when a step fails to converge even at ds/8.
+    """
+    if not h_min <= 0.0 <= h_max:
+        raise PhasefitError("the scan range must contain H = 0 (the minimal member)")
+    zero = solve_cmc(series, h_times_a=0.0, width=width)
+    start = _point(zero, 0.0)
+    if progress:
+        progress(start)
+    sides = []
+    for sign in (-1.0, 1.0):
+        limit = h_min if sign < 0 else h_max
+        side = []
+        if limit == 0.0:
+            sides.append(side)
+            continue
+        first = solve_cmc(zero.series, h_times_a=sign * min(first_step, abs(limit)), width=width)
+        prev, last = zero, first
+        length = sign * np.hypot((first.phi - zero.phi) / S_PHI, first.h_times_a / S_H)
+        side.append(_point(first, length))
+        if progress:
+            progress(side[-1])
+        step = ds
+        while len(side) < steps and h_min <= last.h_times_a <= h_max and last.solver_converged:
+            t = np.array([(last.phi - prev.phi) / S_PHI, (last.h_times_a - prev.h_times_a) / S_H])
+            gap = np.linalg.norm(t)
+            t /= gap
+            guess = _coefficients(last) + (_coefficients(last) - _coefficients(prev)) * step / gap
+            trial = _with_coefficients(last.series, guess)
+            try:
+                new = solve_cmc(trial, arclength=(last.phi, last.h_times_a, t[0], t[1], S_PHI,
+                                                  S_H, step), width=width)
+            except PhasefitError:
+                new = None
+            if new is None or not new.solver_converged:
+                step /= 2.0
+                if step < ds / 8.0:
+                    break
+                continue
+            length += sign * step
+            prev, last = last, new
+            side.append(_point(new, length))
+            if progress:
+                progress(side[-1])
+            step = min(ds, 1.5 * step)
+        sides.append(side)
+    return sides[0][::-1] + [start] + sides[1]
+
+
+@dataclass(frozen=True)
+class Fold:
+    """A turning point of the branch: φ or H a at an extremum along the arc.
+
+    Attributes
+    ----------
+    quantity : str
+        ``"phi"`` or ``"h_times_a"``: which one has the extremum.
+    kind : str
+        ``"maximum"`` or ``"minimum"``.
+    h_times_a, phi : float
+        Where (parabola through the three points about the extremum).
+    """
+
+    quantity: str
+    kind: str
+    h_times_a: float
+    phi: float
+
+
+def branch_folds(points):
+    """The folds of a branch (from the sign changes of Δφ and Δ(H a) along the arc)."""
+    s = np.array([p.arclength for p in points])
+    values = {"phi": np.array([p.state.phi for p in points]),
+              "h_times_a": np.array([p.state.h_times_a for p in points])}
+    folds = []
+    for name, v in values.items():
+        dv = np.diff(v)
+        for i in range(1, len(dv)):
+            if dv[i - 1] * dv[i] < 0:
+                # vertex of the parabola through (s, v) at i-1, i, i+1, and the other
+                # quantity there
+                c = np.polyfit(s[i - 1:i + 2], v[i - 1:i + 2], 2)
+                at = -c[1] / (2 * c[0])
+                other = "h_times_a" if name == "phi" else "phi"
+                o = np.polyval(np.polyfit(s[i - 1:i + 2], values[other][i - 1:i + 2], 2), at)
+                peak = np.polyval(c, at)
+                folds.append(Fold(name, "maximum" if dv[i - 1] > 0 else "minimum",
+                                  float(o if name == "phi" else peak),
+                                  float(peak if name == "phi" else o)))
+    return folds
+
+
+def identity_errors(points):
+    """The identity dA/dV_T = 2H along a branch, step by step.
+
+    Between neighbouring points the area difference ΔA is compared with ∫ 2H dV_T along
+    the arc, H(s) and V_T(s) interpolated by the parabola through three neighbouring points
+    and the product integrated by two-point Gauss (error O(Δs⁴)); the relative error is
+    |ΔA − ∫ 2H dV| / |∫ 2H dV|. Folds need no special care: s, not V, is the variable.
+
+    Returns
+    -------
+    list of (h_times_a at the step's midpoint, relative error)
+    """
+    s = np.array([p.arclength for p in points])
+    h = np.array([p.state.h_times_a for p in points])
+    vol = np.array([abs(np.linalg.det(p.state.series.lattice())) for p in points])
+    v = np.array([p.state.phi for p in points]) * vol
+    area = np.array([p.state.area for p in points])
+    out = []
+    for i in range(len(points) - 1):
+        j = min(max(i - 1, 0), len(points) - 3)        # three points around the step
+        if j < 0:
+            break
+        ch = np.polyfit(s[j:j + 3], h[j:j + 3], 2)
+        cv = np.polyder(np.polyfit(s[j:j + 3], v[j:j + 3], 2))
+        mid, half = (s[i] + s[i + 1]) / 2, (s[i + 1] - s[i]) / 2
+        nodes = mid + half * np.array([-1, 1]) / np.sqrt(3)
+        work = half * np.sum(2 * np.polyval(ch, nodes) * np.polyval(cv, nodes))
+        if work != 0:
+            out.append((float(np.polyval(ch, mid)),
+                        float(abs(area[i + 1] - area[i] - work) / abs(work))))
+    return out

@@ -1,0 +1,133 @@
+"""The surface quadrature and the CMC solver of phasefit.levelsets (issue #12 item 7).
+
+The slow accuracy figures (24-48 terms, whole branches, the independent minimiser) are in
+benchmarks/cmc.py; these tests use few terms and closed forms.
+"""
+
+import numpy as np
+import pytest
+
+from phasefit.levelsets import (FourierSeries, closest_points, cosine_basis, curvature_jacobian,
+                                identity_errors, mean_curvature, solve_cmc, starting_series,
+                                surface_quadrature, symmetric_grid, topology_label)
+from phasefit.levelsets.cmc import BranchPoint, CMCState
+
+
+def _planes(beta, c_over_a=0.8):
+    """f = cos(2π Z / c) − β: two planes per cell at Z = ±c arccos(β)/(2π)."""
+    t2 = next(t for t in cosine_basis("p6mmm", c_over_a, n_terms=4)
+              if np.allclose(t.k[:, :2], 0))
+    return FourierSeries("p6mmm", c_over_a, [t2], [1.0], -beta)
+
+
+@pytest.mark.parametrize("beta", [0.3, -0.55])
+def test_quadrature_planes_closed_form(beta):
+    # Closed form: area 2 × base area (√3/2 a²), φ_plus = arccos(β)/π. The quadrature is
+    # exact for planes (J = 1) up to the grid's sampling of the narrowest Gaussian (width
+    # 1.4 spacings: error ~ exp(−(1.4π)²) ≈ 3e-9), hence 1e-8.
+    s = _planes(beta)
+    q = surface_quadrature(s)
+    assert q.area == pytest.approx(np.sqrt(3.0), rel=1e-8)
+    assert q.phi_plus == pytest.approx(np.arccos(beta) / np.pi, abs=1e-8)
+    # χ comes from a difference of two Gaussian sums divided by π Δε² ≈ 6e-4 a², so the
+    # 3e-9 sampling error above becomes ~1e-5 here
+    assert q.chi_estimate == pytest.approx(0.0, abs=1e-4)
+    assert np.allclose(s(q.points), 0.0, atol=1e-12)
+
+
+def test_symmetric_grid_counts_every_point_once():
+    for group in ("p6mmm", "p4mmm"):
+        g = symmetric_grid(group, 0.8, 0.05)
+        assert g.counts.sum() == np.prod(g.shape)
+        # the point group has 24 resp. 16 operations: no orbit is larger
+        assert g.counts.max() == (24 if group == "p6mmm" else 16)
+
+
+def test_closest_points_are_nearest_on_a_plane():
+    # For planes the nearest point is the foot of the perpendicular: d = Z − Z_plane.
+    s = _planes(0.0)                      # planes at Z = ±c/4
+    x = np.array([[0.1, 0.2, 0.25], [0.3, -0.1, 0.12], [0.0, 0.0, -0.3]])   # in the tube
+    y, d, ok, _ = closest_points(s, x)
+    assert ok.all()
+    plane = np.where(x[:, 2] > 0, 0.2, -0.2)
+    assert np.allclose(y[:, 2], plane, atol=1e-12) and np.allclose(y[:, :2], x[:, :2])
+    # plus side is cos(λZ) > 0, i.e. |Z| < c/4: the signed distance is plane distance inward
+    assert np.allclose(np.abs(d), np.abs(x[:, 2] - plane), atol=1e-12)
+    assert np.all(np.sign(d) == np.sign(s(x)))
+
+
+def test_jacobian_matches_finite_differences():
+    # Independent route: change one coefficient by 1e-6, move each point along the old
+    # normal onto the new surface, and difference H there (error ~1e-6 relative).
+    ser = starting_series("ht", 0.5, n_terms=6, edge_length=0.03)
+    q = surface_quadrature(ser, width=0.03)
+    y = q.points[::97]
+    h, dh, speed = curvature_jacobian(ser, y)
+    _, g, _ = ser.derivatives(y)
+    n = g / np.linalg.norm(g, axis=1, keepdims=True)
+    for j in (0, 1, 4):
+        e = 1e-6
+        coef = np.concatenate([[ser.constant], ser.coefficients])
+        coef[j] += e
+        s2 = FourierSeries(ser.group, ser.c_over_a, ser.terms, coef[1:], coef[0])
+        t = np.zeros(len(y))
+        for _ in range(20):
+            f2, g2, _ = s2.derivatives(y + t[:, None] * n)
+            t -= f2 / np.sum(g2 * n, axis=1)
+        fd = (mean_curvature(s2, y + t[:, None] * n) - h) / e
+        assert np.max(np.abs(fd - dh[:, j])) <= 1e-4 * np.max(np.abs(dh[:, j]))
+        assert np.max(np.abs(t / e - speed[:, j])) <= 1e-4 * np.max(np.abs(speed[:, j]))
+
+
+def test_minimal_member_from_twelve_terms():
+    # Reference: the exact member's φ and σ (boundary integrals, phasefit.compute_member). The issue
+    # asks for 1e-3 at H = 0; twelve terms already give far better (measured ~1e-5).
+    import phasefit
+
+    ser = starting_series("ht", 0.526452772191, n_terms=12, edge_length=0.02)
+    st = solve_cmc(ser, h_times_a=0.0)
+    exact = phasefit.compute_member("ht", 0.526452772191)
+    assert st.solver_converged
+    assert abs(st.phi - exact.phi) < 1e-4
+    assert abs(st.sigma - exact.sigma) < 1e-4 * exact.sigma
+    # H0 is prescribed, the mean is not constrained: it lies within the spread of H
+    assert abs(st.h_times_a) < st.h_std_times_a
+
+
+def test_prescribed_h_moves_phi_the_right_way():
+    # dA/dV_T = 2H: with H·a < 0 at the right-branch H'-T member the issue's independent
+    # minimiser has φ rising (to φ0 + 0.001 at H·a = −0.061). Twelve terms are enough for
+    # the sign and the mean; the spread is then above the bound (reported, not hidden).
+    import phasefit
+
+    ser = starting_series("ht", 0.526452772191, n_terms=12, edge_length=0.02)
+    st = solve_cmc(ser, h_times_a=-0.03)
+    exact = phasefit.compute_member("ht", 0.526452772191)
+    assert abs(st.h_times_a + 0.03) < st.h_std_times_a
+    assert 2e-4 < st.phi - exact.phi < 1e-3
+    assert st.converged == (st.h_spread <= 0.01)
+
+
+def test_identity_check_on_a_sphere_like_branch():
+    # identity_errors on synthetic points obeying A(V) = 3 V^(2/3)·(4π/3)^(1/3) exactly
+    # (spheres): dA/dV = 2/R = 2H, so the check must report ~0 (O(Δs⁴) quadrature).
+    series = _planes(0.0)
+    pts = []
+    vol = abs(np.linalg.det(series.lattice()))
+    for i, r in enumerate(np.linspace(0.2, 0.3, 7)):
+        v = 4.0 / 3.0 * np.pi * r ** 3
+        st = CMCState(series, 1.0 / r, 0.0, 0.0, v / vol, 0.0, 4 * np.pi * r * r, True, 1, 0.0)
+        pts.append(BranchPoint(st, 2, "G", 0, 3, arclength=float(i)))
+    errors = [e for _, e in identity_errors(pts)]
+    assert len(errors) == 6 and max(errors) < 1e-4
+    # ...and a wrong sign of H is caught
+    for p in pts:
+        p.state.h_times_a *= -1
+    assert min(e for _, e in identity_errors(pts)) > 1.0
+
+
+def test_topology_labels():
+    assert topology_label("p6mmm", -6, 3, 3) == "B"
+    assert topology_label("p6mmm", -4, 2, 3) == "M1"
+    assert topology_label("p4mmm", -6, 3, 3) == "B"
+    assert topology_label("p6mmm", 7, 3, 3) == "other"
