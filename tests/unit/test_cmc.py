@@ -131,3 +131,27 @@ def test_topology_labels():
     assert topology_label("p6mmm", -4, 2, 3) == "M1"
     assert topology_label("p4mmm", -6, 3, 3) == "B"
     assert topology_label("p6mmm", 7, 3, 3) == "other"
+
+
+@pytest.mark.parametrize("argv, message", [
+    (["cmc", "ht", "--omega0", "0.5"], "give --h-times-a H"),
+    (["cmc", "ht", "--omega0", "0.5", "--h-times-a", "0.1", "--scan", "-0.1", "0.1"],
+     "give --h-times-a H"),
+    (["cmc", "ht", "--omega0", "1.5", "--h-times-a", "0.1"], "must lie in (0, 1)"),
+    (["cmc", "ht", "--omega0", "0.5", "--h-times-a", "0.1", "--terms", "500"], "at most 120"),
+])
+def test_cmc_cli_rejects_bad_requests_with_one_line(argv, message, capsys):
+    from phasefit.cli.main import main
+
+    assert main(argv) == 2
+    err = capsys.readouterr().err
+    assert message in err and "Traceback" not in err
+
+
+def test_cmc_cli_will_not_overwrite(tmp_path, capsys):
+    from phasefit.cli.main import main
+
+    out = tmp_path / "done"
+    out.mkdir()
+    assert main(["cmc", "ht", "--omega0", "0.5", "--h-times-a", "0.1", "--out", str(out)]) == 2
+    assert "already exists" in capsys.readouterr().err
