@@ -11,7 +11,7 @@ integrals of a level surface (:mod:`.quadrature`) and the constant-mean-curvatur
 scikit-image, scipy and matplotlib are imported only inside the functions that need them.
 """
 
-from .cmc import (S_H, S_PHI, SPREAD_BOUND, BranchPoint, CMCState, Fold, branch_folds, classify_state,
+from .cmc import (S_C, S_H, S_PHI, SPREAD_BOUND, BranchPoint, CMCState, Fold, branch_folds, classify_state,
                   cmc_branch, curvature_jacobian, identity_errors, solve_cmc, starting_series)
 from .curvature import (CurvatureDistribution, cotangent_mean_curvature, curvature_distribution,
                         mean_curvature, numerator_g, patch_average, to_labyrinth_convention,
@@ -30,7 +30,7 @@ from .topology import (EXACT_EDGE_PATTERN, REGIONS, SS_EXTRA_STAR, Classificatio
                        topology_label)
 
 __all__ = [
-    "S_H", "S_PHI", "SPREAD_BOUND", "BranchPoint", "CMCState", "Fold", "branch_folds", "classify_state", "cmc_branch",
+    "S_C", "S_H", "S_PHI", "SPREAD_BOUND", "BranchPoint", "CMCState", "Fold", "branch_folds", "classify_state", "cmc_branch",
     "curvature_jacobian", "identity_errors", "solve_cmc", "starting_series",
     "SurfaceQuadrature", "closest_points", "surface_quadrature", "symmetric_grid", "topology_label",
     "BAND", "ExactSamples", "SeriesError", "distance_to_level", "exact_samples",

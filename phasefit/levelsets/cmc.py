@@ -41,10 +41,10 @@ import numpy as np
 
 from ..errors import PhasefitError
 from .curvature import mean_curvature
-from .fourier import FourierSeries
+from .fourier import FourierSeries, Term
 from .quadrature import DEFAULT_WIDTH, surface_quadrature, symmetric_grid
 
-__all__ = ["SPREAD_BOUND", "S_PHI", "S_H", "CMCState", "BranchPoint", "Fold", "curvature_jacobian",
+__all__ = ["SPREAD_BOUND", "S_PHI", "S_C", "S_H", "CMCState", "BranchPoint", "Fold", "curvature_jacobian",
            "solve_cmc", "cmc_branch", "branch_folds", "identity_errors", "classify_state",
            "starting_series"]
 
@@ -53,6 +53,9 @@ SPREAD_BOUND = 0.01
 #: Quadrature width during the Gauss-Newton iterations. A wider (cheaper) one was tried: its
 #: φ is off by up to 3e-5 at a few grid points, too much for the arclength condition.
 SOLVE_WIDTH = DEFAULT_WIDTH
+#: Scales of the arclength in (φ, H a) resp. (c/a, H a): a step of length 1 moves φ by S_PHI,
+#: c/a by S_C or H a by S_H.
+S_PHI, S_C, S_H = 0.01, 0.05, 0.1
 
 
 def starting_series(family, omega0, n_terms=24, edge_length=0.01):
@@ -178,8 +181,18 @@ class CMCState:
         return self.series.c_over_a
 
 
-def _with_coefficients(series, vector):
-    return FourierSeries(series.group, series.c_over_a, series.terms, vector[1:], vector[0])
+def _with_coefficients(series, vector, c_over_a=None):
+    """The series with coefficients ``vector`` (constant first), at another c/a if given
+    (same Miller indices, so the same function of the fractional coordinates)."""
+    if c_over_a is None or c_over_a == series.c_over_a:
+        return FourierSeries(series.group, series.c_over_a, series.terms, vector[1:], vector[0])
+    old_lattice = series.lattice()
+    new_b = series.group.reciprocal(c_over_a)
+    terms = []
+    for t in series.terms:
+        k = np.rint(t.k @ old_lattice.T / (2.0 * np.pi)) @ new_b
+        terms.append(Term(t.hkl, k, float(np.linalg.norm(k[0]))))
+    return FourierSeries(series.group, c_over_a, terms, vector[1:], vector[0])
 
 
 def _measure(series, grid, width, previous=None):
@@ -200,30 +213,34 @@ def _state(series, q, h, converged, iterations, minimal=False):
                     minimal=minimal)
 
 
-def solve_cmc(series, h_times_a=None, arclength=None, width=DEFAULT_WIDTH, max_iterations=30,
-              tol=1e-2, solve_width=SOLVE_WIDTH):
+def solve_cmc(series, h_times_a=None, arclength=None, cell="fixed", phi=None,
+              width=DEFAULT_WIDTH, max_iterations=30, tol=1e-2, solve_width=SOLVE_WIDTH):
     """Coefficients whose zero set has (as nearly as N terms allow) constant H.
 
     Parameters
     ----------
     series : FourierSeries
-        Starting level function (plus side = second-listed labyrinth); its terms and c/a are
-        kept.
+        Starting level function (plus side = second-listed labyrinth); its terms are kept.
     h_times_a : float, optional
         Prescribed mean curvature H·a (issue's convention). Without it H is free and
         ``arclength`` must be given.
     arclength : tuple, optional
-        (phi_p, h_p, t_phi, t_h, s_phi, s_h, ds): the pseudo-arclength condition
-        t_φ (φ − φ_p)/s_φ + t_H (H a − h_p)/s_H = ds.
+        (x_p, h_p, t_x, t_h, s_x, s_h, ds): the pseudo-arclength condition
+        t_x (x − x_p)/s_x + t_H (H a − h_p)/s_H = ds, where x is φ for ``cell="fixed"`` and
+        c/a for ``cell="constant_phi"``.
+    cell : {"fixed", "constant_phi"}
+        Hold c/a (the series' own), or let c/a vary and hold φ at ``phi`` instead.
+    phi : float, optional
+        The volume fraction held with ``cell="constant_phi"``.
     width : float
         Smoothing width of the quadrature that measures the result, units of a.
     solve_width : float
-        The (cheaper) quadrature's width during the iterations, units of a.
+        The quadrature's width during the iterations, units of a.
     max_iterations : int
     tol : float
-        Stop when an iteration lowers E by less than the fraction ``tol`` or moves φ, H a
-        and the area by less than 1e-9 (after the third), and the constraint holds to 1e-7. The iteration's tail is slow (directions that
-        hardly move the surface) but changes φ and σ only below 1e-9.
+        Stop when an iteration lowers E by less than the fraction ``tol`` or moves φ, H a,
+        c/a and the area by less than 1e-8 (after the third), and the constraints hold to 1e-6
+        (φ to 1e-8).
 
     Returns
     -------
@@ -231,52 +248,92 @@ def solve_cmc(series, h_times_a=None, arclength=None, width=DEFAULT_WIDTH, max_i
     """
     if (h_times_a is None) == (arclength is None):
         raise ValueError("give exactly one of h_times_a and arclength")
-    grid = symmetric_grid(series.group, series.c_over_a, 0.5 * solve_width)
-    volume = grid.cell_volume
+    if cell not in ("fixed", "constant_phi"):
+        raise ValueError(f"cell must be 'fixed' or 'constant_phi', not {cell!r}")
+    free_cell = cell == "constant_phi"
+    if free_cell and phi is None:
+        raise ValueError("cell='constant_phi' needs phi")
+    base_grid = symmetric_grid(series.group, series.c_over_a, 0.5 * solve_width)
     coef = np.concatenate([[series.constant], series.coefficients])
     gauge = 1 + int(np.argmax(np.abs(series.coefficients)))
     free = np.array([j for j in range(len(coef)) if j != gauge])
+    free_h = arclength is not None
+    c_over_a = series.c_over_a
     current = series
-    q, h, dh, speed = _measure(current, grid, solve_width)
-    h0 = -float(h_times_a) if h_times_a is not None else q.mean(h)
 
-    def pieces(q, h, dh, speed, h0):
+    def measure(cand, previous=None):
+        grid = base_grid.stretched(cand.c_over_a)
+        q, h, dh, speed = _measure(cand, grid, solve_width, previous)
+        return q, h, dh, speed, grid.cell_volume
+
+    def pieces(cand, m, h0):
+        q, h, dh, speed, volume = m
         sw = np.sqrt(q.weights)
         r = sw * (h - h0)
-        jac = sw[:, None] * dh[:, free]
-        cons_val, cons_grad = None, None
+        cols = [sw[:, None] * dh[:, free]]
+        if free_h:
+            cols.append(-sw[:, None])
+        if free_cell:
+            # Stretching Z at fixed coefficients keeps the surface (in fractional
+            # coordinates) and φ; only the metric, hence H, changes.
+            dc = 1e-6
+            y = q.points * np.array([1.0, 1.0, (cand.c_over_a + dc) / cand.c_over_a])
+            stretched = _with_coefficients(cand, np.concatenate([[cand.constant],
+                                                                 cand.coefficients]),
+                                           cand.c_over_a + dc)
+            cols.append((sw * (mean_curvature(stretched, y) - h) / dc)[:, None])
+        jac = np.hstack(cols)
+        n = jac.shape[1]
+        dphi = np.zeros(n)
+        dphi[:len(free)] = -(q.weights @ speed[:, free]) / volume
+        values, grads = [], []
+        if free_cell:
+            values.append((q.phi_plus - phi) / S_PHI)
+            grads.append(dphi / S_PHI)
         if arclength is not None:
-            phi_p, h_p, t_phi, t_h, s_phi, s_h, ds = arclength
-            dphi = -(q.weights @ speed[:, free]) / volume
-            cons_val = t_phi * (q.phi_plus - phi_p) / s_phi + t_h * (-h0 - h_p) / s_h - ds
-            cons_grad = np.concatenate([t_phi * dphi / s_phi, [-t_h / s_h]])
-            jac = np.column_stack([jac, -sw])
-        return r, jac, cons_val, cons_grad
+            x_p, h_p, t_x, t_h, s_x, s_h, ds = arclength
+            g = np.zeros(n)
+            g[len(free)] = -t_h / s_h                       # d(H a)/dh0 = −1
+            if free_cell:
+                x = cand.c_over_a
+                g[-1] = t_x / s_x
+            else:
+                x = q.phi_plus
+                g += t_x * dphi / s_x
+            values.append(t_x * (x - x_p) / s_x + t_h * (-h0 - h_p) / s_h - ds)
+            grads.append(g)
+        return r, jac, np.array(values), np.array(grads).reshape(len(values), n)
 
-    def merit(r, cons_val):
-        return float(r @ r) + (0.0 if cons_val is None else 1e3 * cons_val ** 2)
+    def merit(r, cons):
+        return float(r @ r) + 1e3 * float(cons @ cons)
 
-    r, jac, cv, cg = pieces(q, h, dh, speed, h0)
-    lam, converged, it = 1e-3, False, 0
+    m = measure(current)
+    h0 = -float(h_times_a) if h_times_a is not None else m[0].mean(m[1])
+    r, jac, cv, cg = pieces(current, m, h0)
+    lam, converged, it, settled = 1e-3, False, 0, False
     for it in range(1, max_iterations + 1):
         jtj = jac.T @ jac
         diag = np.diag(jtj) + 1e-12 * np.max(np.diag(jtj))
         grad = jac.T @ r
         accepted = False
-        while lam < 1e12:
+        for _ in range(6):                  # damping ×10 per rejected step, at most 6 times
             a = jtj + lam * np.diag(diag)
-            if cg is not None:
-                kkt = np.block([[a, cg[:, None]], [cg[None, :], np.zeros((1, 1))]])
-                step = np.linalg.solve(kkt, np.concatenate([-grad, [-cv]]))[:-1]
+            k = len(cv)
+            if k:
+                kkt = np.block([[a, cg.T], [cg, np.zeros((k, k))]])
+                step = np.linalg.solve(kkt, np.concatenate([-grad, -cv]))[:-k]
             else:
                 step = np.linalg.solve(a, -grad)
             trial = coef.copy()
             trial[free] += step[:len(free)]
-            trial_h0 = h0 + (step[-1] if arclength is not None else 0.0)
+            trial_h0 = h0 + (step[len(free)] if free_h else 0.0)
+            trial_c = c_over_a + (step[-1] if free_cell else 0.0)
             try:
-                cand = _with_coefficients(series, trial)
-                q2, h2, dh2, sp2 = _measure(cand, grid, solve_width, q)
-                r2, jac2, cv2, cg2 = pieces(q2, h2, dh2, sp2, trial_h0)
+                if not trial_c > 0.05:
+                    raise PhasefitError("c/a left the range")
+                cand = _with_coefficients(series, trial, trial_c)
+                m2 = measure(cand, m[0])
+                r2, jac2, cv2, cg2 = pieces(cand, m2, trial_h0)
             except PhasefitError:
                 lam *= 10.0
                 continue
@@ -285,14 +342,18 @@ def solve_cmc(series, h_times_a=None, arclength=None, width=DEFAULT_WIDTH, max_i
                 break
             lam *= 10.0
         if not accepted:
+            # at the quadrature's noise floor (~1e-10 in φ) no step lowers the merit: that is
+            # convergence if the constraints hold and the last step had settled
+            converged = it > 1 and settled and bool(np.all(np.abs(cv) < 1e-6))
             break
         old = merit(r, cv)
-        moved = max(abs(q2.phi_plus - q.phi_plus), abs(trial_h0 - h0), abs(q2.area - q.area))
-        coef, h0, current = trial, trial_h0, cand
-        q, h, dh, speed, r, jac, cv, cg = q2, h2, dh2, sp2, r2, jac2, cv2, cg2
+        moved = max(abs(m2[0].phi_plus - m[0].phi_plus), abs(trial_h0 - h0),
+                    abs(m2[0].area - m[0].area), abs(trial_c - c_over_a))
+        coef, h0, c_over_a, current = trial, trial_h0, trial_c, cand
+        m, r, jac, cv, cg = m2, r2, jac2, cv2, cg2
         lam = max(lam / 10.0, 1e-9)
-        settled = (old - merit(r, cv)) <= tol * old or moved < 1e-9
-        if it >= 3 and settled and (cv is None or abs(cv) < 1e-7):
+        settled = (old - merit(r, cv)) <= tol * old or moved < 1e-8
+        if it >= 3 and settled and np.all(np.abs(cv) < 1e-6):
             converged = True
             break
     final = surface_quadrature(current, width=width)
@@ -300,8 +361,6 @@ def solve_cmc(series, h_times_a=None, arclength=None, width=DEFAULT_WIDTH, max_i
                   minimal=h_times_a is not None and float(h_times_a) == 0.0)
 
 
-#: Scales of the arclength in (φ, H a): a step of length 1 moves φ by S_PHI or H a by S_H.
-S_PHI, S_H = 0.01, 0.1
 
 
 @dataclass
@@ -350,8 +409,12 @@ def _coefficients(state):
 
 
 def cmc_branch(series, h_min, h_max, steps=40, ds=0.5, first_step=0.02, progress=None,
-               width=DEFAULT_WIDTH):
-    """The companions at fixed c/a, from the minimal member in both directions of the arc.
+               width=DEFAULT_WIDTH, cell="fixed"):
+    """The companions from the minimal member in both directions of the arc.
+
+    At fixed c/a (``cell="fixed"``, the arclength in (φ, H a)), or at the minimal member's
+    φ with c/a free (``cell="constant_phi"``, the arclength in (c/a, H a)): the c/a-free path
+    that reaches the mesh topologies, which the fixed-c/a branch folds back from.
 
     Parameters
     ----------
@@ -367,6 +430,7 @@ def cmc_branch(series, h_min, h_max, steps=40, ds=0.5, first_step=0.02, progress
         |H a| of the first, fixed-H step that gives the secant.
     progress : callable, optional
         Called with each new BranchPoint.
+    cell : {"fixed", "constant_phi"}
 
     Returns
     -------
@@ -377,6 +441,13 @@ def cmc_branch(series, h_min, h_max, steps=40, ds=0.5, first_step=0.02, progress
     if not h_min <= 0.0 <= h_max:
         raise PhasefitError("the scan range must contain H = 0 (the minimal member)")
     zero = solve_cmc(series, h_times_a=0.0, width=width)
+    free_cell = cell == "constant_phi"
+    opts = dict(width=width, cell=cell, phi=zero.phi if free_cell else None)
+    scale = S_C if free_cell else S_PHI
+
+    def x(state):
+        return state.c_over_a if free_cell else state.phi
+
     start = _point(zero, 0.0)
     if progress:
         progress(start)
@@ -387,22 +458,26 @@ def cmc_branch(series, h_min, h_max, steps=40, ds=0.5, first_step=0.02, progress
         if limit == 0.0:
             sides.append(side)
             continue
-        first = solve_cmc(zero.series, h_times_a=sign * min(first_step, abs(limit)), width=width)
+        first = solve_cmc(zero.series, h_times_a=sign * min(first_step, abs(limit)), **opts)
+        if not first.solver_converged:
+            sides.append(side)
+            continue
         prev, last = zero, first
-        length = sign * np.hypot((first.phi - zero.phi) / S_PHI, first.h_times_a / S_H)
+        length = sign * np.hypot((x(first) - x(zero)) / scale, first.h_times_a / S_H)
         side.append(_point(first, length))
         if progress:
             progress(side[-1])
         step = ds
         while len(side) < steps and h_min <= last.h_times_a <= h_max and last.solver_converged:
-            t = np.array([(last.phi - prev.phi) / S_PHI, (last.h_times_a - prev.h_times_a) / S_H])
+            t = np.array([(x(last) - x(prev)) / scale, (last.h_times_a - prev.h_times_a) / S_H])
             gap = np.linalg.norm(t)
             t /= gap
             guess = _coefficients(last) + (_coefficients(last) - _coefficients(prev)) * step / gap
-            trial = _with_coefficients(last.series, guess)
+            c_guess = last.c_over_a + (last.c_over_a - prev.c_over_a) * step / gap
+            trial = _with_coefficients(last.series, guess, c_guess if free_cell else None)
             try:
-                new = solve_cmc(trial, arclength=(last.phi, last.h_times_a, t[0], t[1], S_PHI,
-                                                  S_H, step), width=width)
+                new = solve_cmc(trial, arclength=(x(last), last.h_times_a, t[0], t[1], scale,
+                                                  S_H, step), **opts)
             except PhasefitError:
                 new = None
             if new is None or not new.solver_converged:

@@ -64,6 +64,14 @@ class SymmetricGrid:
     points: np.ndarray
     counts: np.ndarray
 
+    def stretched(self, c_over_a):
+        """The same grid (same orbits) in the cell of another c/a: Z scaled, X and Y kept."""
+        lat = self.lattice.copy()
+        scale = c_over_a / lat[2, 2]
+        lat[2, 2] = c_over_a
+        return SymmetricGrid(lat, self.shape, self.points * np.array([1.0, 1.0, scale]),
+                             self.counts)
+
     @property
     def cell_volume(self):
         """Primitive-cell volume, units of a³."""

@@ -155,3 +155,18 @@ def test_cmc_cli_will_not_overwrite(tmp_path, capsys):
     out.mkdir()
     assert main(["cmc", "ht", "--omega0", "0.5", "--h-times-a", "0.1", "--out", str(out)]) == 2
     assert "already exists" in capsys.readouterr().err
+
+
+def test_stretching_the_cell_keeps_the_function_of_fractional_coordinates():
+    # The c/a-free path changes c/a at fixed coefficients: the level function must then be the
+    # same function of the fractional coordinates (Miller indices kept), so φ is unchanged
+    # (closed-form reason: a uniform stretch of Z maps the cell onto the cell).
+    from phasefit.levelsets.cmc import _with_coefficients
+
+    ser = starting_series("ht", 0.5, n_terms=6, edge_length=0.03)
+    vec = np.concatenate([[ser.constant], ser.coefficients])
+    other = _with_coefficients(ser, vec, 0.9)
+    frac = np.random.default_rng(1).random((50, 3))
+    assert np.allclose(ser(frac @ ser.lattice()), other(frac @ other.lattice()), atol=1e-12)
+    assert surface_quadrature(other).phi_plus == pytest.approx(
+        surface_quadrature(ser).phi_plus, abs=1e-8)
