@@ -61,7 +61,9 @@ def _cmd_cmc(args):
         h_min, h_max = min(0.0, args.h_times_a), max(0.0, args.h_times_a)
         steps = 40
     bar = tqdm(desc=f"{fam.name} CMC steps", unit="step", disable=args.json)
-    points = cmc_branch(series, h_min, h_max, steps=steps, progress=lambda p: bar.update())
+    cell = args.cell.replace("-", "_")
+    points = cmc_branch(series, h_min, h_max, steps=steps, progress=lambda p: bar.update(),
+                        cell=cell)
     bar.close()
     if args.scan is None:
         target = args.h_times_a
@@ -77,17 +79,24 @@ def _cmd_cmc(args):
             start = chain[0]
         if start is None:
             reach = max((p.state.h_times_a for p in chain), key=lambda h: abs(h))
-            raise PhasefitError(f"no companion with H·a = {target:g} on this branch at c/a = "
-                                f"{series.c_over_a:.6g}: H·a turns back at about {reach:+.3f} "
-                                "(a fold); see --scan")
-        state = solve_cmc(start.state.series, h_times_a=target) if target != 0.0 else start.state
+            where = (f"at c/a = {series.c_over_a:.6g}" if cell == "fixed"
+                     else f"at phi = {points[0].state.phi:.6f}")
+            raise PhasefitError(f"no companion with H·a = {target:g} on this branch {where}: "
+                                f"H·a turns back at about {reach:+.3f} (a fold, or the last "
+                                "step that converged); see --scan"
+                                + (" and --cell constant-phi" if cell == "fixed" else ""))
+        if target == 0.0:
+            state = start.state
+        else:
+            state = solve_cmc(start.state.series, h_times_a=target, cell=cell,
+                              phi=chain[0].state.phi if cell != "fixed" else None)
         chi, plus, minus, label = classify_state(state)
         point = BranchPoint(state, chi, label, plus, minus, start.arclength)
         result = _as_dict(fam, args.omega0, point, args.terms)
         if args.json:
             print_json(result)
         else:
-            print(f"{fam.name} omega0 = {args.omega0:g}, c/a = {series.c_over_a:.6g} (fixed), "
+            print(f"{fam.name} omega0 = {args.omega0:g}, {_cell_text(cell, series, state)}, "
                   f"{args.terms} Fourier terms; H in units of 1/a, positive towards "
                   f"{fam.labyrinths[1]}; spread bound {SPREAD_BOUND:.0%}")
             print("  " + _line(fam, point))
@@ -95,9 +104,11 @@ def _cmd_cmc(args):
             out.mkdir(parents=True, exist_ok=True)
             (out / "cmc.json").write_text(json.dumps(result, indent=2) + "\n")
             _write_coefficients(out / "coefficients.csv", state.series)
+            _picture(out / "surface.png", fam, point)
             if not args.json:
-                print(f"wrote {out}/cmc.json and {out}/coefficients.csv (level function: "
-                      "plus side = " + fam.labyrinths[1] + ", lengths in units of a)")
+                print(f"wrote {out}/cmc.json, {out}/coefficients.csv (level function: "
+                      f"plus side = {fam.labyrinths[1]}, lengths in units of a) and "
+                      f"{out}/surface.png (2 x 2 x 1 cells)")
         return 0 if state.converged else 1
     folds = branch_folds(points)
     identity = identity_errors(points)
@@ -108,8 +119,8 @@ def _cmd_cmc(args):
         print_json({"points": rows, "folds": [f.__dict__ for f in folds],
                     "identity_max_error": max((e for _, e in identity), default=None)})
     else:
-        print(f"{fam.name} omega0 = {args.omega0:g}, c/a = {series.c_over_a:.6g} (fixed), "
-              f"{args.terms} Fourier terms; H in units of 1/a, positive towards "
+        print(f"{fam.name} omega0 = {args.omega0:g}, {_cell_text(cell, series, points[0].state)}"
+              f", {args.terms} Fourier terms; H in units of 1/a, positive towards "
               f"{fam.labyrinths[1]}")
         for p in points:
             print("  " + _line(fam, p))
@@ -125,6 +136,30 @@ def _cmd_cmc(args):
         if not args.json:
             print(f"wrote {out}/branch.csv and {out}/branch.png")
     return 0
+
+
+def _cell_text(cell, series, state):
+    if cell == "fixed":
+        return f"c/a = {series.c_over_a:.6g} (fixed)"
+    return f"phi = {state.phi:.6f} held, c/a free (now {state.c_over_a:.6g})"
+
+
+def _picture(path, fam, point):
+    import matplotlib
+
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+
+    from ..levelsets import render_block
+
+    s = point.state
+    fig = render_block(s.series, title=(
+        f"{fam.name} CMC companion: H·a = {s.h_times_a:+.3f} (positive towards "
+        f"{fam.labyrinths[1]}), c/a = {s.c_over_a:.4f}, {point.label}, chi/cell "
+        f"{point.chi_per_cell}\n{fam.labyrinths[1]} (plus side) orange, "
+        f"{fam.labyrinths[0]} blue; H spread {s.h_spread:.1%}"))
+    fig.savefig(path, dpi=110, metadata={"Software": None})
+    plt.close(fig)
 
 
 def _write_coefficients(path, series):
@@ -160,10 +195,14 @@ def _plot_branch(path, fam, points, c_over_a):
     a2.plot(h, [p.state.sigma for p in points], "o-")
     a2.set_ylabel("sigma = S/V^(2/3)")
     a2.set_xlabel("H a (positive towards " + fam.labyrinths[1] + ")")
+    if any(p.state.c_over_a != c_over_a for p in points):
+        a3 = a2.twinx()
+        a3.plot(h, [p.state.c_over_a for p in points], "s--", color="grey")
+        a3.set_ylabel("c/a (grey)")
     for p in points:
         a1.annotate(p.label, (p.state.h_times_a, p.state.phi), fontsize=7,
                     color="k" if p.state.converged else "r")
-    a1.set_title(f"{fam.name} CMC companions at c/a = {c_over_a:.4g} (red: not converged)")
+    a1.set_title(f"{fam.name} CMC companions from c/a = {c_over_a:.4g} (red: not converged)")
     fig.tight_layout()
     fig.savefig(path, dpi=110, metadata={"Software": None})
     plt.close(fig)
@@ -182,6 +221,9 @@ def register(sub, parser_class, family_help):
                    help="follow the branch by arclength while HMIN <= H·a <= HMAX")
     s.add_argument("--steps", type=positive_int, default=20,
                    help="at most this many steps in each direction of --scan (default 20)")
+    s.add_argument("--cell", choices=("fixed", "constant-phi"), default="fixed",
+                   help="hold c/a (default), or hold the minimal member's phi and let c/a "
+                   "vary: the path to the mesh topologies (|H a| beyond the fixed-c/a folds)")
     s.add_argument("--terms", type=positive_int, default=24,
                    help="Fourier terms of the level function (default 24)")
     s.add_argument("--json", action="store_true", help="print JSON")

@@ -18,7 +18,7 @@ from .curvature import (CurvatureDistribution, cotangent_mean_curvature, curvatu
                         vertex_normals)
 from .fourier import (GROUPS, FourierSeries, SpaceGroup, Term, cosine_basis, get_group,
                       point_group, three_term_series)
-from .pictures import SIDE_COLOURS, draw_level_surface, render_regions
+from .pictures import SIDE_COLOURS, draw_level_surface, render_block, render_regions
 from .series import (BAND, ExactSamples, SeriesError, distance_to_level, exact_samples,
                      fit_level_function, plot_series_errors, series_errors)
 from .surface import (DIMENSION_NAMES, CellSamples, LevelMesh, SurfaceSummary, analyse_surface,
@@ -35,7 +35,7 @@ __all__ = [
     "SurfaceQuadrature", "closest_points", "surface_quadrature", "symmetric_grid", "topology_label",
     "BAND", "ExactSamples", "SeriesError", "distance_to_level", "exact_samples",
     "fit_level_function", "plot_series_errors", "series_errors",
-    "SIDE_COLOURS", "draw_level_surface", "render_regions",
+    "SIDE_COLOURS", "draw_level_surface", "render_block", "render_regions",
     "CurvatureDistribution", "cotangent_mean_curvature", "curvature_distribution",
     "mean_curvature", "numerator_g", "patch_average", "to_labyrinth_convention", "vertex_normals",
     "GROUPS", "FourierSeries", "SpaceGroup", "Term", "cosine_basis", "get_group", "point_group",

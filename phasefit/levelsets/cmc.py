@@ -239,8 +239,8 @@ def solve_cmc(series, h_times_a=None, arclength=None, cell="fixed", phi=None,
     max_iterations : int
     tol : float
         Stop when an iteration lowers E by less than the fraction ``tol`` or moves φ, H a,
-        c/a and the area by less than 1e-8 (after the third), and the constraints hold to 1e-6
-        (φ to 1e-8).
+        c/a and the area by less than 1e-8 (after the third), and the constraints hold to 1e-4
+        (φ to 1e-6; the quadrature's φ is smooth only to ~1e-7 under tiny changes).
 
     Returns
     -------
@@ -305,7 +305,7 @@ def solve_cmc(series, h_times_a=None, arclength=None, cell="fixed", phi=None,
         return r, jac, np.array(values), np.array(grads).reshape(len(values), n)
 
     def merit(r, cons):
-        return float(r @ r) + 1e3 * float(cons @ cons)
+        return float(r @ r) + float(cons @ cons)
 
     m = measure(current)
     h0 = -float(h_times_a) if h_times_a is not None else m[0].mean(m[1])
@@ -344,7 +344,7 @@ def solve_cmc(series, h_times_a=None, arclength=None, cell="fixed", phi=None,
         if not accepted:
             # at the quadrature's noise floor (~1e-10 in φ) no step lowers the merit: that is
             # convergence if the constraints hold and the last step had settled
-            converged = it > 1 and settled and bool(np.all(np.abs(cv) < 1e-6))
+            converged = it > 1 and settled and bool(np.all(np.abs(cv) < 1e-4))
             break
         old = merit(r, cv)
         moved = max(abs(m2[0].phi_plus - m[0].phi_plus), abs(trial_h0 - h0),
@@ -353,7 +353,7 @@ def solve_cmc(series, h_times_a=None, arclength=None, cell="fixed", phi=None,
         m, r, jac, cv, cg = m2, r2, jac2, cv2, cg2
         lam = max(lam / 10.0, 1e-9)
         settled = (old - merit(r, cv)) <= tol * old or moved < 1e-8
-        if it >= 3 and settled and np.all(np.abs(cv) < 1e-6):
+        if it >= 3 and settled and np.all(np.abs(cv) < 1e-4):
             converged = True
             break
     final = surface_quadrature(current, width=width)

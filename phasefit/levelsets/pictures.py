@@ -8,7 +8,7 @@ the plus side {f > 0} in orange, the minus side in blue, with the cell's edges.
 import numpy as np
 
 from .fourier import get_group, three_term_series
-from .surface import periodic_mesh, sample_cell
+from .surface import LevelMesh, periodic_mesh, sample_cell
 from .topology import classify, region_labels, representative_points
 
 __all__ = ["SIDE_COLOURS", "draw_level_surface", "render_regions"]
@@ -81,4 +81,38 @@ def render_regions(group, c_over_a=0.8, spacing=0.025, fig=None):
                      f"dims +{c.side_plus_dim} / −{c.side_minus_dim}", fontsize=9)
     fig.suptitle(f"{g.symbol}, c/a = {c_over_a:g}: one primitive cell per region; plus side "
                  "{t1 + α t2 > β} orange, minus side blue", fontsize=10)
+    return fig
+
+
+def render_block(series, cells=(2, 2, 1), spacing=0.02, title="", fig=None, elev=22.0,
+                 azim=-60.0):
+    """A block of cells of the level surface of ``series`` (e.g. figure 10, a CMC mesh).
+
+    Parameters
+    ----------
+    series : FourierSeries
+    cells : (int, int, int)
+        Cells along the three lattice vectors.
+    spacing : float
+        Marching-cubes grid spacing, units of a.
+    title : str
+
+    Returns
+    -------
+    matplotlib.figure.Figure
+        Plus side {f > 0} orange, minus side blue.
+    """
+    import matplotlib.pyplot as plt
+
+    lat = series.lattice()
+    mesh = periodic_mesh(sample_cell(series, lat, spacing=spacing))
+    shifts = np.array(list(np.ndindex(*cells)), float) @ lat
+    block = LevelMesh(mesh.vertices, mesh.faces,
+                      np.concatenate([mesh.unwrapped + t for t in shifts]),
+                      lat * np.array(cells, float)[:, None])
+    if fig is None:
+        fig = plt.figure(figsize=(7, 6))
+    ax = fig.add_subplot(111)
+    draw_level_surface(ax, block, elev=elev, azim=azim)
+    ax.set_title(title, fontsize=9)
     return fig

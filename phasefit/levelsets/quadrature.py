@@ -288,6 +288,11 @@ def surface_quadrature(series, grid=None, width=DEFAULT_WIDTH, previous=None, st
         raise PhasefitError("closest points on the wrong side of the surface (the tube of "
                             f"width {TUBE * width:g} a crosses the surface's medial axis)")
     d = np.where(far, np.sign(f[band]) * np.maximum(np.abs(d), TUBE * width), d)
+    # (non-strict) a point near the surface whose nearest point failed, or landed on the
+    # wrong side, keeps f/|∇f| as its distance: its step Θ stays on the right side
+    bad = ~far & (~ok | (np.sign(d) != np.sign(f[band])))
+    d = np.where(bad, rough[band], d)
+    ok = ok & ~bad
     counts = grid.counts[band]
     dv = grid.point_volume
     h, k = _curvatures(series, y)
