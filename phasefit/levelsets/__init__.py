@@ -13,7 +13,7 @@ from .curvature import (CurvatureDistribution, cotangent_mean_curvature, curvatu
                         mean_curvature, numerator_g, patch_average, to_labyrinth_convention,
                         vertex_normals)
 from .discrete_cmc import (BranchExtremum, BranchPoint, DiscreteBranch, DiscreteCMC,
-                           discrete_branch, discrete_cmc)
+                           ReferencePoint, discrete_branch, discrete_cmc, reference_points)
 from .fourier import (GROUPS, FourierSeries, SpaceGroup, Term, cosine_basis, get_group,
                       point_group, three_term_series)
 from .pictures import SIDE_COLOURS, draw_level_surface, render_regions
@@ -26,8 +26,8 @@ from .topology import (EXACT_EDGE_PATTERN, REGIONS, SS_EXTRA_STAR, Classificatio
                        plot_diagram, region_labels, representative_points, ss_four_term_series)
 
 __all__ = [
-    "BranchExtremum", "BranchPoint", "DiscreteBranch", "DiscreteCMC", "discrete_branch",
-    "discrete_cmc",
+    "BranchExtremum", "BranchPoint", "DiscreteBranch", "DiscreteCMC", "ReferencePoint",
+    "discrete_branch", "discrete_cmc", "reference_points",
     "BAND", "ExactSamples", "SeriesError", "distance_to_level", "exact_samples",
     "fit_level_function", "plot_series_errors", "series_errors",
     "SIDE_COLOURS", "draw_level_surface", "render_regions",

@@ -56,8 +56,8 @@ import numpy as np
 from ..mesh import piece_mesh
 from ..minimal import compute_member
 
-__all__ = ["DiscreteCMC", "BranchPoint", "BranchExtremum", "DiscreteBranch", "discrete_cmc",
-           "discrete_branch", "PHI_SCALE", "U_SCALE"]
+__all__ = ["DiscreteCMC", "BranchPoint", "BranchExtremum", "DiscreteBranch", "ReferencePoint",
+           "discrete_cmc", "discrete_branch", "reference_points", "PHI_SCALE", "U_SCALE"]
 
 #: Scale of φ against H·a in the continuation's arclength ds² = (dφ/PHI_SCALE)² + d(H·a)²:
 #: along the branches φ changes some 50 times less than H·a.
@@ -452,13 +452,27 @@ class DiscreteCMC:
 
 @dataclass(frozen=True)
 class BranchPoint:
-    """One step of a branch (all dimensionless): H·a, φ, σ and the arclength s (signed:
-    s > 0 on the side where V_T first grows)."""
+    """One step of a branch.
+
+    Attributes
+    ----------
+    s : float
+        Arclength (dimensionless, signed: s > 0 on the side where V_T first grows).
+    h_times_a, phi, sigma : float
+        As in :class:`DiscreteCMC` (φ and σ by differences).
+    area, volume : float
+        The mesh's own piece area A (a²) and second-labyrinth volume V_T in the prism (a³),
+        for checking dA/dV_T = 2H exactly.
+    residual : float
+        Relative KKT residual (dimensionless).
+    """
 
     s: float
     h_times_a: float
     phi: float
     sigma: float
+    area: float
+    volume: float
     residual: float
 
 
@@ -546,7 +560,8 @@ def _weights(prob):
 
 def _state(prob, u, lam, vt, s, res):
     return BranchPoint(s=float(s), h_times_a=float(lam / 2.0), phi=float(prob.phi(u)),
-                       sigma=float(prob.sigma(u)), residual=float(res))
+                       sigma=float(prob.sigma(u)), area=prob.area(u), volume=prob.volume(u),
+                       residual=float(res))
 
 
 def _minimal(prob):
@@ -834,3 +849,129 @@ def discrete_cmc(family, omega0, h_times_a=None, volume_fraction=None, edge_leng
                        phi_mesh=float(phi_mesh), sigma_mesh=float(sigma_mesh),
                        residual=float(res), iterations=int(it), mesh=solved,
                        curvature_spread=_curvature_spread(prob, u))
+
+
+def _fixed_h_sweep(prob, h_values, step=0.01, max_step=0.02, min_step=1e-4):
+    """φ, σ (by differences) at each H·a of ``h_values`` on ``prob``'s mesh, on the branch
+    through the minimal member before the first fold in H on each side (NaN beyond it)."""
+    w = _weights(prob)
+    nv = prob.nv
+    u, lam, vt, _, _ = _minimal(prob)
+    y0 = np.concatenate([u, [lam, vt]])
+    start = np.zeros(nv + 2)
+    start[nv + 1] = 1.0
+    tau0 = _tangent(prob, u, lam, start, w)
+    h_values = np.asarray(h_values, float)
+    out = np.full((len(h_values), 2), np.nan)
+    for direction in (1, -1):
+        path = [y0]
+        t_prev = direction * tau0
+        for y, tau, _, _ in _march(prob, y0, tau0, w, 0.0, direction, step, max_step, min_step,
+                                   np.abs(h_values).max() + 0.01, 10000):
+            if np.sign(tau[nv]) != np.sign(t_prev[nv]):
+                break                                        # the fold in H: stop before it
+            path.append(y)
+            t_prev = tau
+        hs = np.array([p[nv] / 2.0 for p in path])
+        for k, target in enumerate(h_values):
+            cross = np.nonzero((hs[:-1] - target) * (hs[1:] - target) <= 0)[0]
+            if len(cross) == 0 or not np.isnan(out[k, 0]):
+                continue
+            i = cross[0]
+            f = (target - hs[i]) / (hs[i + 1] - hs[i]) if hs[i + 1] != hs[i] else 0.0
+            guess = path[i] + f * (path[i + 1] - path[i])
+            uu = _newton(prob, guess[:nv], 2.0 * target, guess[nv + 1], "h")[0]
+            out[k] = prob.phi(uu), prob.sigma(uu)
+    return out
+
+
+@dataclass(frozen=True)
+class ReferencePoint:
+    """A CMC companion at one H·a from several meshes, Richardson-extrapolated.
+
+    Attributes
+    ----------
+    family, omega0, c_over_a
+        As in :class:`DiscreteCMC`.
+    h_times_a : float
+        The imposed H·a (dimensionless).
+    phi, sigma : float
+        Extrapolated φ and σ (dimensionless): the two finest meshes, error ∝ h².
+    phi_error, sigma_error : float
+        Estimated error of ``phi``, ``sigma``: the larger of the change of the extrapolation
+        between the coarser and the finer pair of meshes and of the finest mesh's distance to
+        it (with two meshes only the latter).
+    edge_lengths : tuple of float
+        Target edge lengths of the meshes, units of a, coarse to fine.
+    phi_by_mesh, sigma_by_mesh : tuple of float
+        φ and σ on each mesh (by differences).
+    """
+
+    family: str
+    omega0: float
+    c_over_a: float
+    h_times_a: float
+    phi: float
+    sigma: float
+    phi_error: float
+    sigma_error: float
+    edge_lengths: tuple
+    phi_by_mesh: tuple
+    sigma_by_mesh: tuple
+
+
+def reference_points(family, omega0, h_values, edge_lengths=(0.02, 0.01, 0.005),
+                     progress=False):
+    """Reference φ, σ of the CMC companions at given H·a, refined and extrapolated.
+
+    Parameters
+    ----------
+    family : str
+        ``"ss"`` or ``"ht"``.
+    omega0 : float
+        The minimal member; its cell (c/a) is kept.
+    h_values : sequence of float
+        H·a values (dimensionless). Values beyond the first fold in H on their side have no
+        companion on this branch and are left out of the result.
+    edge_lengths : sequence of float
+        At least two target edge lengths (units of a), coarse to fine, each half the previous
+        one for the h² extrapolation to be exact in form.
+    progress : bool
+        Show a tqdm bar over the meshes.
+
+    Returns
+    -------
+    tuple of ReferencePoint
+    """
+    from ..errors import PhasefitError
+
+    edge_lengths = tuple(float(h) for h in edge_lengths)
+    if len(edge_lengths) < 2:
+        raise PhasefitError("reference_points needs at least two edge lengths")
+    meshes = edge_lengths
+    if progress:
+        from tqdm import tqdm
+        meshes = tqdm(edge_lengths, desc=f"{family} meshes", unit="mesh")
+    values, prob = [], None
+    for h in meshes:
+        prob = _problem(family, omega0, h)
+        values.append(_fixed_h_sweep(prob, h_values))
+    values = np.array(values)                                  # (meshes, points, 2)
+    ratio = [(edge_lengths[i] / edge_lengths[i + 1]) ** 2 for i in range(len(edge_lengths) - 1)]
+    rich = [values[i + 1] + (values[i + 1] - values[i]) / (ratio[i] - 1)
+            for i in range(len(ratio))]
+    best = rich[-1]
+    error = np.abs(values[-1] - best)
+    if len(rich) > 1:
+        error = np.maximum(error, np.abs(rich[-1] - rich[-2]))
+    points = []
+    for k, hval in enumerate(h_values):
+        if np.isnan(values[:, k, 0]).any():
+            continue
+        points.append(ReferencePoint(
+            family=prob.family, omega0=prob.omega0, c_over_a=prob.member.c_over_a,
+            h_times_a=float(hval), phi=float(best[k, 0]), sigma=float(best[k, 1]),
+            phi_error=float(error[k, 0]), sigma_error=float(error[k, 1]),
+            edge_lengths=edge_lengths, phi_by_mesh=tuple(float(v) for v in values[:, k, 0]),
+            sigma_by_mesh=tuple(float(v) for v in values[:, k, 1])))
+    return tuple(points)

@@ -1,0 +1,209 @@
+"""The independent discrete CMC reference (phasefit.levelsets.discrete_cmc).
+
+References: a sphere (closed form H = 1/R, the issue's sign convention), the exact minimal
+member (phasefit.minimal, H = 0), the identity dA/dV_T = 2H (calculus of the constrained
+problem), finite differences of the exact derivatives, and mesh refinement (O(h²)).
+"""
+
+import numpy as np
+import pytest
+
+from phasefit.levelsets import discrete_branch, discrete_cmc
+from phasefit.levelsets.discrete_cmc import (
+    _curvature_spread,
+    _newton,
+    _Problem,
+    _problem,
+    _vertex_normals,
+)
+from phasefit.minimal import compute_member
+
+HT = ("ht", 0.526452772191)          # right branch, c/a = 0.80 (issue #12 item 7)
+SS = ("ss", 0.771393713348)          # right branch, c/a = 0.70
+
+
+def _icosphere(level):
+    """Unit icosphere, faces oriented with the right-hand normal pointing inward."""
+    t = (1 + 5 ** 0.5) / 2
+    v = [[-1, t, 0], [1, t, 0], [-1, -t, 0], [1, -t, 0], [0, -1, t], [0, 1, t], [0, -1, -t],
+         [0, 1, -t], [t, 0, -1], [t, 0, 1], [-t, 0, -1], [-t, 0, 1]]
+    f = [[0, 11, 5], [0, 5, 1], [0, 1, 7], [0, 7, 10], [0, 10, 11], [1, 5, 9], [5, 11, 4],
+         [11, 10, 2], [10, 7, 6], [7, 1, 8], [3, 9, 4], [3, 4, 2], [3, 2, 6], [3, 6, 8],
+         [3, 8, 9], [4, 9, 5], [2, 4, 11], [6, 2, 10], [8, 6, 7], [9, 8, 1]]
+    v = [np.array(p, float) / np.linalg.norm(p) for p in v]
+    for _ in range(level):
+        cache, new = {}, []
+
+        def mid(i, j):
+            key = (min(i, j), max(i, j))
+            if key not in cache:
+                p = v[i] + v[j]
+                v.append(p / np.linalg.norm(p))
+                cache[key] = len(v) - 1
+            return cache[key]
+
+        for a, b, c in f:
+            ab, bc, ca = mid(a, b), mid(b, c), mid(c, a)
+            new += [[a, ab, ca], [b, bc, ab], [c, ca, bc], [ab, bc, ca]]
+        f = new
+    return np.array(v), np.array(f)[:, ::-1]          # reversed: normals point inward
+
+
+def test_sphere_sign_and_value():
+    """A closed sphere with T inside, grown to 1.2 times the volume: the solver returns a
+    sphere of radius R = 1.2^(1/3) with H = λ/2 = +1/R (a bubble around its content has
+    H > 0). Tolerance 1e-3: the icosphere (level 3, edge ~0.08) is O(h²) ~ 1e-3 off a
+    sphere in curvature; the relative spread of the vertex radii measures the same."""
+    x0, faces = _icosphere(3)
+    n = _vertex_normals(x0, faces)
+    assert np.all(np.einsum("ij,ij->i", n, x0) < 0)    # normals into T (the inside)
+    prob = _Problem(x0, faces, n)
+    assert prob.volume0 == pytest.approx(4 / 3 * np.pi, rel=0.02)
+    target = 1.2 * prob.volume0
+    u, lam, vt, _, res = _newton(prob, np.zeros(prob.nv), 0.0, target, "volume")
+    assert prob.volume(u) == pytest.approx(target, rel=1e-13)
+    assert res < 1e-12
+    radius = np.linalg.norm(prob.positions(u), axis=1)
+    r_eq = (3 * target / (4 * np.pi)) ** (1 / 3)
+    assert np.std(radius) / r_eq < 1e-3
+    assert lam / 2 == pytest.approx(1 / r_eq, rel=1e-3)
+    assert lam > 0                                         # the issue's sign convention
+
+
+def test_exact_derivatives_match_finite_differences():
+    """Gradient and Hessian of A and V_T on the H'-T piece against central differences
+    (step 1e-6 a: truncation ~1e-12 relative to the O(1) entries, rounding ~1e-10)."""
+    prob = _problem(*HT, 0.04)
+    rng = np.random.default_rng(7)
+    u = 1e-3 * rng.normal(size=prob.nv)
+    du = rng.normal(size=prob.nv)
+    e = 1e-6
+    _, _, ga, gv, ha, hv = prob.derivatives(u)
+    assert (prob.area(u + e * du) - prob.area(u - e * du)) / (2 * e) == \
+        pytest.approx(ga @ du, rel=1e-7)
+    assert (prob.volume(u + e * du) - prob.volume(u - e * du)) / (2 * e) == \
+        pytest.approx(gv @ du, rel=1e-7)
+    plus, minus = prob.derivatives(u + e * du), prob.derivatives(u - e * du)
+    np.testing.assert_allclose((plus[2] - minus[2]) / (2 * e), ha @ du,
+                               atol=1e-6 * np.abs(ha @ du).max())
+    np.testing.assert_allclose((plus[3] - minus[3]) / (2 * e), hv @ du,
+                               atol=1e-6 * np.abs(hv @ du).max())
+
+
+def test_piece_volume_is_piece_phi():
+    """The solver's V_T of the unsolved piece is phasefit.mesh.piece_phi's (same formula,
+    written independently with the exact derivatives): agreement to rounding."""
+    from phasefit.mesh import piece_phi
+
+    prob = _problem(*SS, 0.04)
+    assert prob.raw(np.zeros(prob.nv))[0] == pytest.approx(piece_phi(prob.mesh), abs=1e-14)
+
+
+def test_minimal_limit_converges_to_the_exact_member():
+    """At φ of the exact member the discrete solution is the discrete minimal surface: its
+    H·a and the mesh's raw φ, σ tend to 0 and the exact values under refinement (O(h²); at
+    h = 0.01 a measured |H·a| = 3e-4 and raw errors 7e-7 (φ), 3e-4 (σ), so the bounds below
+    have a factor ~3 of room), and each is smaller on the finer mesh."""
+    exact = compute_member(*HT)
+    coarse = discrete_cmc(*HT, edge_length=0.02, refine=False)
+    fine = discrete_cmc(*HT, edge_length=0.01, refine=False)
+    assert fine.phi == pytest.approx(exact.phi, abs=1e-15)     # fixed by construction
+    assert abs(fine.h_times_a) < 1e-3
+    assert abs(fine.phi_mesh - exact.phi) < 3e-6
+    assert abs(fine.sigma_mesh - exact.sigma) / exact.sigma < 3e-4
+    assert abs(fine.h_times_a) < abs(coarse.h_times_a)
+    assert abs(fine.phi_mesh - exact.phi) < abs(coarse.phi_mesh - exact.phi)
+    assert abs(fine.sigma_mesh - exact.sigma) < abs(coarse.sigma_mesh - exact.sigma)
+    assert fine.residual < 1e-11
+
+
+def test_area_derivative_is_twice_h_along_the_branch():
+    """dA/dV_T = 2H: the secant ΔA/ΔV_T between neighbouring branch steps against the
+    trapezoid mean of the multiplier λ = 2H at the two steps, on the side H·a > 0 away from
+    H = 0 and from the folds (H·a in [0.05, 0.14]). The identity is exact for the discrete
+    problem; the trapezoid rule adds O(Δs²): measured 2e-5 relative at Δs = 0.01, so the bound
+    is 1e-4, and halving the step must shrink the largest discrepancy about fourfold (> 3)."""
+
+    def worst(step):
+        branch = discrete_branch(*HT, edge_length=0.04, s_limit=0.3, step=step, max_step=step)
+        p = [q for q in branch.points if q.s <= 0]
+        out = []
+        for a, b in zip(p[:-1], p[1:]):
+            lam = a.h_times_a + b.h_times_a                  # (λ_a + λ_b)/2 = H_a + H_b
+            if 0.1 <= lam <= 0.28:
+                out.append(abs((b.area - a.area) / (b.volume - a.volume) / lam - 1))
+        assert len(out) >= 4
+        return max(out)
+
+    coarse, fine = worst(0.01), worst(0.005)
+    assert coarse < 1e-4
+    assert coarse / fine > 3
+
+
+def test_branch_folds_of_ht_at_c_over_a_080():
+    """The H'-T right-branch member at c/a = 0.80: a maximum of φ at H·a < 0 followed by a
+    minimum of H·a (issue #12 item 7: −0.061 and −0.151, from its independent minimiser). On
+    the coarse mesh (h = 0.04 a) these sit at −0.0715 and −0.1608 (the benchmark's
+    refinement moves them to −0.0617 and −0.1514 at h = 0.01 a), so ±0.015 around the
+    issue's values; the order and kinds of the folds are exact statements."""
+    branch = discrete_branch(*HT, edge_length=0.04, s_limit=1.0)
+    kinds = [e.kind for e in branch.extrema if e.s > 0]
+    assert kinds[:2] == ["phi_max", "h_min"]
+    phi_max, h_min = [e for e in branch.extrema if e.s > 0][:2]
+    assert phi_max.h_times_a == pytest.approx(-0.061, abs=0.015)
+    assert h_min.h_times_a == pytest.approx(-0.151, abs=0.015)
+    assert h_min.h_times_a == pytest.approx(branch.h_times_a.min(), abs=1e-4)
+    assert phi_max.phi == pytest.approx(branch.phi.max(), abs=1e-5)
+
+
+def test_curvature_of_the_solved_mesh_is_constant():
+    """Independent of λ: the cotangent-Laplacian H at the interior vertices of a solved
+    companion (H·a = −0.05, h = 0.02 a) equals the imposed H·a. Median to 2e-4 and the
+    5-95 % range within ±3e-3 (the pointwise cotangent estimate has O(h)-irregular-mesh
+    noise; measured median error 6e-6, range ±6e-4 at h = 0.01 a)."""
+    result = discrete_cmc(*HT, h_times_a=-0.05, edge_length=0.02, refine=False)
+    lo, median, hi = result.curvature_spread
+    assert median == pytest.approx(-0.05, abs=2e-4)
+    assert -0.053 < lo <= median <= hi < -0.047
+
+
+def test_refinement_estimates_and_differences():
+    """At fixed H·a = 0.05 the φ, σ by differences from h = 0.02 and 0.01 a: the reported
+    Richardson error is |x(h) − x(2h)|/3, the extrapolation x(h) + (x(h) − x(2h))/3, and
+    the finer value lies within 1e-4 (φ) and 1e-5 relative (σ) of the 4-mesh extrapolation
+    of the benchmark (0.5238467, 2.5765231 from h = 0.02..0.0025 a), a bound from the
+    measured O(h²) errors at h = 0.01 a (7e-6 and 4e-7 relative)."""
+    r = discrete_cmc(*HT, h_times_a=0.05, edge_length=0.01)
+    coarse = discrete_cmc(*HT, h_times_a=0.05, edge_length=0.02, refine=False)
+    assert r.phi_error == pytest.approx(abs(r.phi - coarse.phi) / 3, rel=1e-9)
+    assert r.phi_extrapolated == pytest.approx(r.phi + (r.phi - coarse.phi) / 3, rel=1e-12)
+    assert r.h_error == 0.0 and r.h_extrapolated == 0.05
+    assert r.phi == pytest.approx(0.5238467, abs=1e-4)
+    assert r.sigma == pytest.approx(2.5765231, rel=1e-5)
+
+
+def test_both_targets_is_an_error():
+    from phasefit.errors import PhasefitError
+
+    with pytest.raises(PhasefitError, match="not both"):
+        discrete_cmc(*HT, h_times_a=0.1, volume_fraction=0.5)
+
+
+def test_target_beyond_the_fold_is_an_error():
+    """φ above the branch's maximum (φ0 + 0.002 on the coarse mesh) has no companion on
+    the branch: a clear error, not a wrong number."""
+    from phasefit.errors import PhasefitError
+
+    with pytest.raises(PhasefitError, match="fold"):
+        discrete_cmc(*HT, volume_fraction=compute_member(*HT).phi + 0.01, edge_length=0.04,
+                     refine=False)
+
+
+def test_curvature_spread_sign_on_sphere():
+    """The cotangent estimate alone, on a unit sphere with normals into T: +1 (closed form)
+    within the O(h²) ~ 1e-2 of a level-3 icosphere."""
+    x0, faces = _icosphere(3)
+    prob = _Problem(x0, faces, _vertex_normals(x0, faces))
+    prob.interior = np.ones(prob.nv, bool)
+    lo, median, hi = _curvature_spread(prob, np.zeros(prob.nv))
+    assert median == pytest.approx(1.0, abs=1e-2)
