@@ -851,9 +851,11 @@ def discrete_cmc(family, omega0, h_times_a=None, volume_fraction=None, edge_leng
                        curvature_spread=_curvature_spread(prob, u))
 
 
-def _fixed_h_sweep(prob, h_values, step=0.01, max_step=0.02, min_step=1e-4):
+def _fixed_h_sweep(prob, h_values, step=0.01, max_step=0.04, min_step=1e-4):
     """φ, σ (by differences) at each H·a of ``h_values`` on ``prob``'s mesh, on the branch
-    through the minimal member before the first fold in H on each side (NaN beyond it)."""
+    through the minimal member before the first fold in H on each side (NaN beyond it).
+    The continuation only supplies starting guesses (hence the long steps); each value is a
+    Newton solve at its fixed H."""
     w = _weights(prob)
     nv = prob.nv
     u, lam, vt, _, _ = _minimal(prob)
