@@ -31,9 +31,10 @@ from phasefit.levelsets import discrete_branch, discrete_cmc, reference_points  
 from phasefit.minimal import compute_member  # noqa: E402
 
 CASES = [
-    # family, omega0, c/a, the issue's statements {extremum kind: H·a}, and Δφ at the φ max
+    # family, omega0, c/a, the issue's statements {extremum kind: H·a}; "H·a ends at −0.444"
+    # of S'-S'' is read as the branch's minimum of H·a (a fold in H: beyond it H·a rises again)
     ("ht", 0.526452772191, 0.80, {"phi_max": -0.061, "h_min": -0.151, "phi_min": +0.35}),
-    ("ss", 0.771393713348, 0.70, {"phi_min": +0.106, "end (H·a)": -0.444}),
+    ("ss", 0.771393713348, 0.70, {"phi_min": +0.106, "h_min": -0.444}),
 ]
 H_GRID = np.round(np.arange(-0.20, 0.2001, 0.02), 2) + 0.0      # + 0.0: no "-0.00"
 
@@ -50,11 +51,14 @@ def branch_report(family, omega0, c_over_a, statements, edges):
     branches = {}
     for h in edges:
         t = time.perf_counter()
-        b = discrete_branch(family, omega0, edge_length=h, h_limit=0.6, s_limit=1.5)
+        b = discrete_branch(family, omega0, edge_length=h, h_limit=0.6, s_limit=3.0)
         branches[h] = b
         print(f"h = {h:<6g} a: {len(b.points)} steps in {time.perf_counter() - t:.1f} s; "
               f"H·a range [{b.h_times_a.min():+.4f}, {b.h_times_a.max():+.4f}]; ends: "
               + "; ".join(f"{k}: {v}" for k, v in b.end_reasons.items()))
+        print("    rebases (s, H·a, jump of H·a): "
+              + (", ".join(f"({s:+.2f}, {hh:+.3f}, {j:+.1e})" for s, hh, j in b.rebases)
+                 or "none"))
         for e in b.extrema:
             print(f"    {e.kind:8s} s = {e.s:+.5f}  H·a = {e.h_times_a:+.6f}  "
                   f"phi = {e.phi:.7f} (phi - phi0 = {e.phi - exact.phi:+.6f})  "
@@ -63,11 +67,6 @@ def branch_report(family, omega0, c_over_a, statements, edges):
           "error estimate = |extrapolated - finest|):")
     h1, h2 = edges[-2], edges[-1]
     for kind, stated in statements.items():
-        if kind.startswith("end"):
-            ends = [branches[h].h_times_a.min() for h in edges]
-            print(f"    {kind:10s} issue {stated:+.3f}   ours (last H·a reached on the "
-                  f"s > 0 side, per mesh): " + ", ".join(f"{v:+.4f}" for v in ends))
-            continue
         found = []
         for h in (h1, h2):
             ex = [e for e in branches[h].extrema if e.kind == kind]
@@ -92,6 +91,8 @@ def branch_report(family, omega0, c_over_a, statements, edges):
     rel, skipped = [], 0
     for a, b in zip(pts[:-1], pts[1:]):
         lam = a.h_times_a + b.h_times_a
+        if a.base != b.base:                 # a rebase between them: two discrete problems
+            continue
         if abs(b.h_times_a - a.h_times_a) > 0.05 * abs(lam):
             skipped += 1
             continue

@@ -30,10 +30,16 @@ gradients and Hessians are exact and sparse (assembled per triangle with scipy.s
 KKT equations ∇A − λ∇V_T = 0, V_T = V_target are solved by Newton with the exact Jacobian
 (a sparse direct solve of the bordered system) to machine-level residuals.
 
-Continuation along a branch at fixed c/a uses pseudo-arclength in (φ, H·a, u) (with
-φ scaled by :data:`PHI_SCALE`, u by :data:`U_SCALE`), so folds in H (H extremum, regular in V) and folds in V
-(φ extremum, regular in H) are passed alike; both kinds of extremum are located to 1e-8 in
-arclength by a secant search on the tangent's component.
+Continuation along a branch at fixed c/a uses pseudo-arclength in (φ, H·a, u) (with φ
+scaled by :data:`PHI_SCALE`, u by :data:`U_SCALE`), so folds in H (H extremum, regular in V)
+and folds in V (φ extremum, regular in H) are passed alike; both kinds of extremum are located
+to 1e-8 in arclength by a secant search on the tangent's component. Far from the minimal
+surface the normal lines of the exact mesh converge (within its focal distance, ~0.08 a near
+B of S'-S'') and triangles collapse although the surface stays smooth; there the branch
+redistributes the mesh tangentially and continues on new normal lines (a *rebase*, recorded
+with the jump of H·a it causes, a measure of the discretisation error at that point). The
+single solves and the reference points at |H·a| <= 0.2 never rebase: they are the critical
+points of one discrete problem per mesh.
 
 Accuracy by differences: φ = φ_exact + (V_T(u) − V_T(0))/V_prism and
 σ = σ_exact · A(u)/A(0), with φ_exact, σ_exact of the exact member
@@ -68,6 +74,9 @@ U_SCALE = 0.05
 #: exact mesh puts them there to ~1e-15.
 _PLANE_TOL = 1e-9
 _MAX_NEWTON = 25
+#: In :func:`discrete_branch`, a triangle shrunk below this fraction of its base area
+#: triggers a rebase with tangential redistribution (:meth:`_PieceProblem.rebase`).
+_REBASE_RATIO = 0.5
 
 
 # -- the discrete problem ---------------------------------------------------------------------
@@ -248,12 +257,15 @@ def _prism_planes(n, a, c):
     return np.array(normals), np.array(offsets), Q
 
 
-def _directions(mesh, normals, planes, offsets):
-    """Displacement lines: the vertex normal, kept inside the vertex's mirror plane(s)."""
-    x = mesh.vertices
-    d = normals.copy()
+def _plane_membership(mesh, planes, offsets):
+    """Boundary vertex indices and which of the mirror planes each lies on, (B, 5) bool."""
     boundary = np.nonzero(mesh.boundary_arc >= 0)[0]
-    on = np.abs(x[boundary] @ planes.T - offsets) < _PLANE_TOL        # (B, 5)
+    return boundary, np.abs(mesh.vertices[boundary] @ planes.T - offsets) < _PLANE_TOL
+
+
+def _directions(normals, planes, boundary, on):
+    """Displacement lines: the vertex normal, kept inside the vertex's mirror plane(s)."""
+    d = normals.copy()
     for row, i in enumerate(boundary):
         p = planes[on[row]]
         if len(p) == 1:
@@ -264,7 +276,7 @@ def _directions(mesh, normals, planes, offsets):
         else:
             raise RuntimeError(f"boundary vertex {i} lies on {len(p)} mirror planes")
         d[i] = v / np.linalg.norm(v)
-    return d, boundary, on
+    return d
 
 
 class _PieceProblem(_Problem):
@@ -280,8 +292,18 @@ class _PieceProblem(_Problem):
         self.omega0, self.edge_length = float(omega0), float(edge_length)
         self.member = compute_member(fam.key, omega0)
         planes, offsets, q = _prism_planes(fam.n, mesh.a, mesh.c)
-        d, boundary, on = _directions(mesh, _vertex_normals(mesh.vertices, mesh.faces), planes,
-                                      offsets)
+        boundary, on = _plane_membership(mesh, planes, offsets)
+        self._planes = (planes, boundary, on)
+        d = _directions(_vertex_normals(mesh.vertices, mesh.faces), planes, boundary, on)
+        self.rebases = 0
+        self._original = (mesh.vertices, d)
+        edges = np.concatenate([mesh.faces[:, [0, 1]], mesh.faces[:, [1, 2]],
+                                mesh.faces[:, [2, 0]]])
+        from scipy import sparse
+        adj = sparse.coo_matrix((np.ones(len(edges)), (edges[:, 0], edges[:, 1])),
+                                shape=(len(d), len(d))).tocsr()
+        adj = ((adj + adj.T) > 0).astype(float)
+        self._adjacency = adj
         self.interior = np.ones(len(d), bool)
         self.interior[boundary] = False
         # The top polygon: the DE arc (with D) then E, closed through Q (as piece_phi).
@@ -292,6 +314,60 @@ class _PieceProblem(_Problem):
             raise RuntimeError("the DE arc of the piece mesh is not on the top mirror")
         self.prism_volume = mesh.a ** 2 * mesh.c / (16.0 if fam.n == 4 else 16.0 * np.sqrt(3.0))
         super().__init__(mesh.vertices, mesh.faces, d, top=top, q=q, z_top=mesh.c / 2)
+
+    def distorted(self, u):
+        """Whether some triangle has shrunk below :data:`_REBASE_RATIO` of its area on the
+        base: the displacement lines of neighbouring vertices converge there (within the
+        focal distance of the base, ~0.08 a near B of S'-S''), while the surface itself stays
+        smooth."""
+        x, x0 = self.positions(u)[self.faces], self.x0[self.faces]
+        ratio = (np.linalg.norm(_cross(x[:, 1] - x[:, 0], x[:, 2] - x[:, 0]), axis=1)
+                 / np.linalg.norm(_cross(x0[:, 1] - x0[:, 0], x0[:, 2] - x0[:, 0]), axis=1))
+        return bool(ratio.min() < _REBASE_RATIO)
+
+    def reset(self):
+        """Back to the exact mesh as the base."""
+        self.x0, self.d = self._original
+        self.rebases = 0
+
+    def rebase(self, u, rings=3, sweeps=5):
+        """New base at the positions of ``u``, with the distorted region redistributed.
+
+        Vertices within ``rings`` edges of a shrunk triangle are moved *tangentially* (in
+        their tangent plane, boundary vertices along their mirror arc, corners not at all)
+        toward the mean of their neighbours, ``sweeps`` times by half the distance; then the
+        lines are the new vertex normals. The tangential moves leave the surface by
+        O(move² × curvature), which the re-solve that follows takes back. The reference
+        A(0), V_T(0) of the exact mesh are kept. Returns the factor d_old·d_new per vertex.
+        """
+        x = self.positions(u).copy()
+        X, X0 = x[self.faces], self.x0[self.faces]
+        ratio = (np.linalg.norm(_cross(X[:, 1] - X[:, 0], X[:, 2] - X[:, 0]), axis=1)
+                 / np.linalg.norm(_cross(X0[:, 1] - X0[:, 0], X0[:, 2] - X0[:, 0]), axis=1))
+        region = np.zeros(self.nv, bool)
+        region[self.faces[ratio < 2 * _REBASE_RATIO].ravel()] = True
+        for _ in range(rings):
+            region |= (self._adjacency @ region.astype(float)) > 0
+        planes, boundary, on = self._planes
+        deg = np.asarray(self._adjacency.sum(axis=1)).ravel()
+        corner = np.zeros(self.nv, bool)
+        corner[boundary[on.sum(axis=1) >= 2]] = True
+        plane_normal = np.zeros((self.nv, 3))
+        single = on.sum(axis=1) == 1
+        plane_normal[boundary[single]] = planes[np.argmax(on[single], axis=1)]
+        for _ in range(sweeps):
+            n = _vertex_normals(x, self.faces)
+            n = _directions(n, planes, boundary, on)
+            t = (self._adjacency @ x) / deg[:, None] - x
+            t -= np.einsum("ij,ij->i", t, n)[:, None] * n
+            t -= np.einsum("ij,ij->i", t, plane_normal)[:, None] * plane_normal
+            t[corner | ~region] = 0.0
+            x += 0.5 * t
+        d = _directions(_vertex_normals(x, self.faces), planes, boundary, on)
+        factor = np.einsum("ij,ij->i", self.d, d)
+        self.x0, self.d = x, d
+        self.rebases += 1
+        return factor
 
     def phi(self, u):
         """φ by differences: φ_exact + (V_T(u) − V_T(0))/V_prism."""
@@ -465,6 +541,10 @@ class BranchPoint:
         for checking dA/dV_T = 2H exactly.
     residual : float
         Relative KKT residual (dimensionless).
+    base : int
+        How many rebases (tangential redistributions) preceded this point on its side of the
+        branch; ``area`` and ``volume`` of points with different ``base`` belong to different
+        discrete problems.
     """
 
     s: float
@@ -474,6 +554,7 @@ class BranchPoint:
     area: float
     volume: float
     residual: float
+    base: int = 0
 
 
 @dataclass(frozen=True)
@@ -510,6 +591,10 @@ class DiscreteBranch:
         The extrema of φ and of H·a found along the branch, ordered by s.
     end_reasons : dict
         Why the branch stopped on each side (keys ``"negative"``, ``"positive"`` of s).
+    rebases : tuple of (float, float, float)
+        (s, H·a, jump of H·a) at each rebase with tangential redistribution (``rebase=True``):
+        the jump is the change of the discrete solution when the mesh is redistributed, an
+        estimate of the discretisation error there.
     """
 
     family: str
@@ -519,6 +604,7 @@ class DiscreteBranch:
     points: tuple
     extrema: tuple
     end_reasons: dict
+    rebases: tuple = ()
 
     @property
     def h_times_a(self):
@@ -561,7 +647,7 @@ def _weights(prob):
 def _state(prob, u, lam, vt, s, res):
     return BranchPoint(s=float(s), h_times_a=float(lam / 2.0), phi=float(prob.phi(u)),
                        sigma=float(prob.sigma(u)), area=prob.area(u), volume=prob.volume(u),
-                       residual=float(res))
+                       residual=float(res), base=getattr(prob, "rebases", 0))
 
 
 def _minimal(prob):
@@ -570,12 +656,16 @@ def _minimal(prob):
 
 
 def _march(prob, y, tau, w, s, direction, step, max_step, min_step, h_limit, max_points,
-           s_limit=np.inf, stop=None):
+           s_limit=np.inf, stop=None, rebase=False):
     """Pseudo-arclength continuation from y = (u, λ, V) along ``direction``·τ.
 
-    Yields (y, τ, s, residual) after each accepted step; stops at |H·a| > h_limit, after
-    ``max_points`` steps, when the step falls below ``min_step``, or when ``stop(y)`` is true.
-    The generator's return value is the reason.
+    Yields (y, τ, s, residual, rebased) after each accepted step; stops at |H·a| > h_limit,
+    after ``max_points`` steps, when the step falls below ``min_step``, or when ``stop(y)``
+    is true. The generator's return value is the reason. With ``rebase``, when the mesh has
+    distorted
+    (:meth:`_PieceProblem.distorted`) the problem is rebased in place and the state re-solved
+    at the same V_T: that state is yielded with ``rebased = True`` (same s; earlier u
+    vectors are then in the old base and must not be mixed with later ones).
     """
     nv = prob.nv
     tau = direction * tau
@@ -597,7 +687,16 @@ def _march(prob, y, tau, w, s, direction, step, max_step, min_step, h_limit, max
         tau = _tangent(prob, u, lam, tau, w)
         s += direction * ds
         y = y_new
-        yield y, tau, s, res
+        yield y, tau, s, res, False
+        if rebase and prob.distorted(u):
+            factor = prob.rebase(u)
+            try:
+                u, lam, vt, _, res = _newton(prob, np.zeros(nv), lam, vt, "volume")
+            except _NoConvergence as exc:
+                return f"rebasing failed at H·a = {lam / 2:.4f} ({exc})"
+            tau = _tangent(prob, u, lam, np.concatenate([tau[:nv] * factor, tau[nv:]]), w)
+            y = np.concatenate([u, [lam, vt]])
+            yield y, tau, s, res, True
         if abs(lam / 2) > h_limit:
             return f"|H·a| > {h_limit:g}"
         if abs(s) >= s_limit:
@@ -639,7 +738,8 @@ def _locate(prob, y, tau, w, ds_hi, component):
 
 # -- public API -------------------------------------------------------------------------------
 def discrete_branch(family, omega0, edge_length=0.02, h_limit=0.5, s_limit=1.5, step=0.01,
-                    max_step=0.02, min_step=1e-4, max_points=400, progress=False):
+                    max_step=0.02, min_step=1e-4, max_points=400, rebase=True,
+                    progress=False):
     """Branch of discrete CMC companions at the fixed cell of one member, both directions.
 
     Parameters
@@ -658,6 +758,12 @@ def discrete_branch(family, omega0, edge_length=0.02, h_limit=0.5, s_limit=1.5, 
         First, largest and smallest arclength step, in ds² = (dH·a)² + (dφ/PHI_SCALE)².
     max_points : int
         Most steps per direction.
+    rebase : bool
+        Where triangles have shrunk to half their area (the displacement lines of the exact
+        mesh converge), redistribute the mesh tangentially and continue on new normal lines
+        (:meth:`_PieceProblem.rebase`); each rebase and the jump of H·a it causes are
+        recorded. Without it the branch is the critical set of one discrete problem and ends
+        where the triangles collapse (S'-S'' at c/a = 0.70: H·a ≈ −0.33).
     progress : bool
         Show a tqdm bar per direction.
 
@@ -682,11 +788,12 @@ def discrete_branch(family, omega0, edge_length=0.02, h_limit=0.5, s_limit=1.5, 
     start[nv + 1] = 1.0
     tau0 = _tangent(prob, u, lam, start, w)
     points = [_state(prob, u, lam, vt, 0.0, res)]
-    extrema, reasons = [], {}
+    extrema, reasons, jumps = [], {}, []
     for direction, side in ((1, "positive"), (-1, "negative")):
+        prob.reset()
         y_prev, t_prev, s_prev = y0, direction * tau0, 0.0
         gen = _march(prob, y0, tau0, w, 0.0, direction, step, max_step, min_step, h_limit,
-                     max_points, s_limit)
+                     max_points, s_limit, rebase=rebase)
         bar = None
         if progress:
             from tqdm import tqdm
@@ -694,10 +801,15 @@ def discrete_branch(family, omega0, edge_length=0.02, h_limit=0.5, s_limit=1.5, 
                        unit="step")
         while True:
             try:
-                y, tau, s, res = next(gen)
+                y, tau, s, res, rebased = next(gen)
             except StopIteration as stop:
                 reasons[side] = stop.value
                 break
+            if rebased:                     # the same step, re-solved on the new base
+                jumps.append((s, points[-1].h_times_a, y[nv] / 2.0 - points[-1].h_times_a))
+                points[-1] = _state(prob, y[:nv], y[nv], y[nv + 1], s, res)
+                y_prev, t_prev, s_prev = y, tau, s
+                continue
             points.append(_state(prob, y[:nv], y[nv], y[nv + 1], s, res))
             for comp, names in ((nv + 1, ("phi_max", "phi_min")), (nv, ("h_max", "h_min"))):
                 if np.sign(tau[comp]) != np.sign(t_prev[comp]):
@@ -715,7 +827,8 @@ def discrete_branch(family, omega0, edge_length=0.02, h_limit=0.5, s_limit=1.5, 
     extrema.sort(key=lambda e: e.s)
     return DiscreteBranch(family=prob.family, omega0=prob.omega0,
                           c_over_a=prob.member.c_over_a, edge_length=prob.edge_length,
-                          points=tuple(points), extrema=tuple(extrema), end_reasons=reasons)
+                          points=tuple(points), extrema=tuple(extrema), end_reasons=reasons,
+                          rebases=tuple(jumps))
 
 
 def _curvature_spread(prob, u):
@@ -760,11 +873,14 @@ def _solve_target(prob, kind, target, step=0.01, max_step=0.02, min_step=1e-4):
     gen = _march(prob, y, tau, w, 0.0, direction, step, max_step, min_step, np.inf, 10000)
     while True:
         try:
-            y, tau, _, _ = next(gen)
+            y, tau, _, _, rebased = next(gen)
         except StopIteration as stop:
             raise PhasefitError(f"no discrete CMC companion of {prob.family} omega0 = "
                                 f"{prob.omega0:g} with {kind} = {target:g} on this side of the "
                                 f"branch: continuation ended ({stop.value})") from None
+        if rebased:
+            previous, t_prev = y, tau
+            continue
         if np.sign(value(y) - target) != np.sign(value(previous) - target):
             break
         if np.sign(tau[comp]) != np.sign(t_prev[comp]):
@@ -866,24 +982,21 @@ def _fixed_h_sweep(prob, h_values, step=0.01, max_step=0.04, min_step=1e-4):
     h_values = np.asarray(h_values, float)
     out = np.full((len(h_values), 2), np.nan)
     for direction in (1, -1):
-        path = [y0]
-        t_prev = direction * tau0
-        for y, tau, _, _ in _march(prob, y0, tau0, w, 0.0, direction, step, max_step, min_step,
-                                   np.abs(h_values).max() + 0.01, 10000):
-            if np.sign(tau[nv]) != np.sign(t_prev[nv]):
+        prob.reset()
+        previous, t_prev = y0, direction * tau0
+        for y, tau, _, _, rebased in _march(prob, y0, tau0, w, 0.0, direction, step, max_step,
+                                            min_step, np.abs(h_values).max() + 0.01, 10000):
+            if not rebased and np.sign(tau[nv]) != np.sign(t_prev[nv]):
                 break                                        # the fold in H: stop before it
-            path.append(y)
-            t_prev = tau
-        hs = np.array([p[nv] / 2.0 for p in path])
-        for k, target in enumerate(h_values):
-            cross = np.nonzero((hs[:-1] - target) * (hs[1:] - target) <= 0)[0]
-            if len(cross) == 0 or not np.isnan(out[k, 0]):
-                continue
-            i = cross[0]
-            f = (target - hs[i]) / (hs[i + 1] - hs[i]) if hs[i + 1] != hs[i] else 0.0
-            guess = path[i] + f * (path[i + 1] - path[i])
-            uu = _newton(prob, guess[:nv], 2.0 * target, guess[nv + 1], "h")[0]
-            out[k] = prob.phi(uu), prob.sigma(uu)
+            h0, h1 = previous[nv] / 2.0, y[nv] / 2.0
+            for k, target in enumerate(h_values):
+                if rebased or not np.isnan(out[k, 0]) or (h0 - target) * (h1 - target) > 0:
+                    continue
+                f = (target - h0) / (h1 - h0) if h1 != h0 else 0.0
+                guess = previous + f * (y - previous)
+                uu = _newton(prob, guess[:nv], 2.0 * target, guess[nv + 1], "h")[0]
+                out[k] = prob.phi(uu), prob.sigma(uu)
+            previous, t_prev = y, tau
     return out
 
 

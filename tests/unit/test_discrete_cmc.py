@@ -130,7 +130,7 @@ def test_area_derivative_is_twice_h_along_the_branch():
         out = []
         for a, b in zip(p[:-1], p[1:]):
             lam = a.h_times_a + b.h_times_a                  # (λ_a + λ_b)/2 = H_a + H_b
-            if 0.1 <= lam <= 0.28:
+            if 0.1 <= lam <= 0.28 and a.base == b.base:     # one discrete problem
                 out.append(abs((b.area - a.area) / (b.volume - a.volume) / lam - 1))
         assert len(out) >= 4
         return max(out)
@@ -154,6 +154,24 @@ def test_branch_folds_of_ht_at_c_over_a_080():
     assert h_min.h_times_a == pytest.approx(-0.151, abs=0.015)
     assert h_min.h_times_a == pytest.approx(branch.h_times_a.min(), abs=1e-4)
     assert phi_max.phi == pytest.approx(branch.phi.max(), abs=1e-5)
+
+
+def test_rebasing_continues_the_ss_branch_to_its_fold_in_h():
+    """S'-S'' right branch at c/a = 0.70 (h = 0.04 a): on the fixed normal lines of the exact
+    mesh the triangles near B collapse at H·a ≈ −0.345 (the lines converge; the surface's
+    Gaussian curvature stays bounded, curvature radius ~0.06 a). With tangential
+    redistribution the branch goes on past a maximum of φ to a minimum of H·a — the issue's
+    "H·a ends at −0.444" (its independent minimiser). At this coarse mesh the minimum sits at
+    −0.474 (−0.465 at 0.02 a, −0.454 at 0.01 a in the benchmark), hence ±0.04; each rebase
+    must change H·a by less than 0.02 (measured <= 0.010 at 0.04 a, <= 0.0013 at 0.01 a)."""
+    fixed = discrete_branch(*SS, edge_length=0.04, s_limit=2.45, rebase=False)
+    assert fixed.h_times_a.min() > -0.36
+    moving = discrete_branch(*SS, edge_length=0.04, s_limit=2.45)
+    kinds = [e.kind for e in moving.extrema if e.s > 0]
+    assert kinds == ["phi_max", "h_min"]
+    h_min = [e for e in moving.extrema if e.kind == "h_min"][0]
+    assert h_min.h_times_a == pytest.approx(-0.444, abs=0.04)
+    assert moving.rebases and max(abs(j) for _, _, j in moving.rebases) < 0.02
 
 
 def test_curvature_of_the_solved_mesh_is_constant():
