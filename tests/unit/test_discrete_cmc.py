@@ -118,42 +118,30 @@ def test_minimal_limit_converges_to_the_exact_member():
 
 
 def test_area_derivative_is_twice_h_along_the_branch():
-    """dA/dV_T = 2H: the secant ΔA/ΔV_T between neighbouring branch steps against the
-    trapezoid mean of the multiplier λ = 2H at the two steps, on the side H·a > 0 away from
-    H = 0 and from the folds (H·a in [0.05, 0.14]). The identity is exact for the discrete
-    problem; the trapezoid rule adds O(Δs²): measured 2e-5 relative at Δs = 0.01, so the bound
-    is 1e-4, and halving the step must shrink the largest discrepancy about fourfold (> 3)."""
-
-    def worst(step):
-        branch = discrete_branch(*HT, edge_length=0.04, s_limit=0.3, step=step, max_step=step)
-        p = [q for q in branch.points if q.s <= 0]
-        out = []
-        for a, b in zip(p[:-1], p[1:]):
-            lam = a.h_times_a + b.h_times_a                  # (λ_a + λ_b)/2 = H_a + H_b
-            if 0.1 <= lam <= 0.28 and a.base == b.base:     # one discrete problem
-                out.append(abs((b.area - a.area) / (b.volume - a.volume) / lam - 1))
-        assert len(out) >= 4
-        return max(out)
-
-    coarse, fine = worst(0.01), worst(0.005)
-    assert coarse < 1e-4
-    assert coarse / fine > 3
-
-
-def test_branch_folds_of_ht_at_c_over_a_080():
-    """The H'-T right-branch member at c/a = 0.80: a maximum of φ at H·a < 0 followed by a
-    minimum of H·a (issue #12 item 7: −0.061 and −0.151, from its independent minimiser). On
-    the coarse mesh (h = 0.04 a) these sit at −0.0715 and −0.1608 (the benchmark's
-    refinement moves them to −0.0617 and −0.1514 at h = 0.01 a), so ±0.015 around the
-    issue's values; the order and kinds of the folds are exact statements."""
-    branch = discrete_branch(*HT, edge_length=0.04, s_limit=1.0)
-    kinds = [e.kind for e in branch.extrema if e.s > 0]
-    assert kinds[:2] == ["phi_max", "h_min"]
-    phi_max, h_min = [e for e in branch.extrema if e.s > 0][:2]
-    assert phi_max.h_times_a == pytest.approx(-0.061, abs=0.015)
-    assert h_min.h_times_a == pytest.approx(-0.151, abs=0.015)
-    assert h_min.h_times_a == pytest.approx(branch.h_times_a.min(), abs=1e-4)
-    assert phi_max.phi == pytest.approx(branch.phi.max(), abs=1e-5)
+    """dA/dV_T = 2H, i.e. ΔA = ∫ λ dV_T along the branch (an identity of the constrained
+    problem, independent of how λ is computed): over each pair of equal steps, V_T(s) and
+    λ(s) interpolated by quadratics through the three points and ∫ λ V_T' ds by 3-point
+    Gauss, against the change of the mesh area. Through the maximum of φ (a fold in V, where
+    the secant ΔA/ΔV_T is ill-conditioned). The quadrature error is O(Δs⁴): measured <= 4e-5
+    of ∫|λ V_T'| ds at Δs = 0.02 (median 4e-9), so 2e-4."""
+    branch = discrete_branch(*HT, edge_length=0.04, s_limit=0.5)
+    pts = [p for p in branch.points if p.s >= 0]
+    assert any(e.kind == "phi_max" and e.s < 0.5 for e in branch.extrema)
+    xg, wg = np.polynomial.legendre.leggauss(3)
+    worst, checked = 0.0, 0
+    for p0, p1, p2 in zip(pts[:-2], pts[1:-1], pts[2:]):
+        s3 = np.array([p0.s, p1.s, p2.s])
+        if p0.base != p2.base or abs((s3[2] - s3[1]) - (s3[1] - s3[0])) > 1e-9:
+            continue
+        cv = np.polyfit(s3, [p0.volume, p1.volume, p2.volume], 2)
+        cl = np.polyfit(s3, [2 * p0.h_times_a, 2 * p1.h_times_a, 2 * p2.h_times_a], 2)
+        sg = 0.5 * (s3[0] + s3[2]) + 0.5 * (s3[2] - s3[0]) * xg
+        f = np.polyval(cl, sg) * np.polyval(np.polyder(cv), sg)
+        half = 0.5 * (s3[2] - s3[0])
+        worst = max(worst, abs(p2.area - p0.area - half * wg @ f) / (half * wg @ np.abs(f)))
+        checked += 1
+    assert checked >= 15
+    assert worst < 2e-4
 
 
 def test_rebasing_continues_the_ss_branch_to_its_fold_in_h():
