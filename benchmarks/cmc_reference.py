@@ -131,6 +131,8 @@ def main(argv=None):
     parser.add_argument("--quick", action="store_true",
                         help="coarser meshes (0.04, 0.02, 0.01 a) for a fast look")
     parser.add_argument("--force", action="store_true", help="overwrite the CSV file")
+    parser.add_argument("--points-only", action="store_true",
+                        help="only the reference points (and the CSV), no branch reports")
     args = parser.parse_args(argv)
     if args.csv and Path(args.csv).exists() and not args.force:
         parser.error(f"{args.csv} exists (use --force to overwrite)")
@@ -139,7 +141,7 @@ def main(argv=None):
     print(describe())
     print(f"edge lengths (units of a): branches {edges}, reference points {ref_edges}")
     t0 = time.perf_counter()
-    for family, omega0, c_over_a, statements in CASES:
+    for family, omega0, c_over_a, statements in ([] if args.points_only else CASES):
         t = time.perf_counter()
         branch_report(family, omega0, c_over_a, statements, edges)
         refinement_report(family, omega0, edges)
@@ -162,12 +164,24 @@ def main(argv=None):
               "relative")
     print(f"\ntotal time {time.perf_counter() - t0:.1f} s")
     if args.csv:
+        import datetime
+
+        import phasefit
+
+        stamp = datetime.datetime.now(datetime.timezone.utc).strftime("%Y-%m-%d %H:%M UTC")
         with open(args.csv, "w", newline="") as fh:
-            fh.write("# Independent discrete CMC reference (phasefit benchmarks/cmc_reference.py):"
-                     " area at fixed volume on the exact piece mesh, Newton with exact sparse"
-                     " Hessian; phi, sigma dimensionless, h_times_a = H a (positive towards the"
-                     " second-listed labyrinth); Richardson in h^2 from the two finest meshes;"
-                     " errors estimated from the refinement\n")
+            fh.write(
+                "# Independent discrete CMC reference points (issue #12 item 7), written by\n"
+                f"# benchmarks/cmc_reference.py, phasefit {phasefit.__version__}, {stamp}.\n"
+                "# Method: area at fixed second-labyrinth volume on the exact piece mesh\n"
+                "# (phasefit.levelsets.reference_points: Newton with exact sparse Hessians, one\n"
+                "# Newton solve at fixed H per mesh), phi and sigma by differences from the exact\n"
+                "# member, Richardson in h^2 from the two finest meshes (edge_lengths, units of\n"
+                "# a); phi_error, sigma_error: the larger of the change of the extrapolation\n"
+                "# between the mesh pairs and the finest mesh's distance to it (absolute).\n"
+                "# Units: all columns dimensionless; h_times_a = H a, positive when the\n"
+                "# mean-curvature vector points into the second-listed labyrinth (S'' / T).\n"
+                "# Only points before the first fold in H on each side of the branch.\n")
             writer = csv.writer(fh)
             writer.writerow(["family", "omega0", "c_over_a", "h_times_a", "phi", "sigma",
                              "phi_error", "sigma_error", "edge_lengths"])

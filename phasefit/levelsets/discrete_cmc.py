@@ -50,9 +50,13 @@ from two meshes (edge lengths h and 2h) estimates and removes it.
 Validation
 ----------
 ``tests/unit/test_discrete_cmc.py``: a sphere (known answer H = +1/R, the sign convention),
-the H = 0 limit (the exact member), dA/dV_T = 2H between neighbouring solutions, and the
-O(h²) convergence of the differences. ``benchmarks/cmc_reference.py``: the two branches of
-issue #12 item 7, the refinement study and the reference points for the Fourier solver.
+exact derivatives against finite differences, the H = 0 limit (the exact member, O(h²)),
+ΔA = ∫ λ dV_T along a branch through a fold, the cotangent-Laplacian H of a solved mesh, and
+the folds of both branches. ``benchmarks/cmc_reference.py``: the folds of issue #12 item 7
+reproduced (H'-T at c/a = 0.80: φ maximum at H·a = −0.0609, H·a >= −0.1506, φ minimum at
++0.353; S'-S'' at c/a = 0.70: φ minimum at +0.1065, H·a >= −0.446; h² extrapolation from
+h = 0.01, 0.005 a), and reference points at |H·a| <= 0.2 with estimated errors <= 1.9e-5 in
+φ and <= 1.6e-6 relative in σ (``tests/data/cmc_reference.csv``).
 """
 
 from dataclasses import dataclass, field, replace
@@ -739,7 +743,7 @@ def _locate(prob, y, tau, w, ds_hi, component):
 # -- public API -------------------------------------------------------------------------------
 def discrete_branch(family, omega0, edge_length=0.02, h_limit=0.5, s_limit=1.5, step=0.01,
                     max_step=0.02, min_step=1e-4, max_points=400, rebase=True,
-                    progress=False):
+                    sides=("positive", "negative"), progress=False):
     """Branch of discrete CMC companions at the fixed cell of one member, both directions.
 
     Parameters
@@ -764,6 +768,9 @@ def discrete_branch(family, omega0, edge_length=0.02, h_limit=0.5, s_limit=1.5, 
         (:meth:`_PieceProblem.rebase`); each rebase and the jump of H·a it causes are
         recorded. Without it the branch is the critical set of one discrete problem and ends
         where the triangles collapse (S'-S'' at c/a = 0.70: H·a ≈ −0.33).
+    sides : tuple of str
+        Which sides to follow: ``"positive"`` (s > 0, V_T first growing) and/or
+        ``"negative"``.
     progress : bool
         Show a tqdm bar per direction.
 
@@ -789,7 +796,13 @@ def discrete_branch(family, omega0, edge_length=0.02, h_limit=0.5, s_limit=1.5, 
     tau0 = _tangent(prob, u, lam, start, w)
     points = [_state(prob, u, lam, vt, 0.0, res)]
     extrema, reasons, jumps = [], {}, []
+    unknown = set(sides) - {"positive", "negative"}
+    if unknown or not sides:
+        from ..errors import PhasefitError
+        raise PhasefitError(f"sides must be 'positive' and/or 'negative', got {sides!r}")
     for direction, side in ((1, "positive"), (-1, "negative")):
+        if side not in sides:
+            continue
         prob.reset()
         y_prev, t_prev, s_prev = y0, direction * tau0, 0.0
         gen = _march(prob, y0, tau0, w, 0.0, direction, step, max_step, min_step, h_limit,

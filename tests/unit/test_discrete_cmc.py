@@ -144,6 +144,23 @@ def test_area_derivative_is_twice_h_along_the_branch():
     assert worst < 2e-4
 
 
+def test_branch_folds_of_ht_at_c_over_a_080():
+    """The H'-T right-branch member at c/a = 0.80: a maximum of φ at H·a < 0 followed by a
+    minimum of H·a (issue #12 item 7: −0.061 and −0.151, from its independent minimiser). On
+    the coarse mesh (h = 0.04 a) these sit at −0.0715 and −0.1608 (the benchmark's
+    refinement moves them to −0.0611 and −0.1508 at h = 0.005 a), so ±0.015 around the
+    issue's values; the order and kinds of the folds are exact statements."""
+    branch = discrete_branch(*HT, edge_length=0.04, s_limit=1.1, sides=("positive",))
+    kinds = [e.kind for e in branch.extrema if e.s > 0]
+    assert kinds[:2] == ["phi_max", "h_min"]
+    phi_max, h_min = [e for e in branch.extrema if e.s > 0][:2]
+    assert phi_max.h_times_a == pytest.approx(-0.061, abs=0.015)
+    assert h_min.h_times_a == pytest.approx(-0.151, abs=0.015)
+    assert h_min.h_times_a == pytest.approx(branch.h_times_a.min(), abs=1e-4)
+    assert phi_max.phi == pytest.approx(branch.phi.max(), abs=1e-5)
+
+
+
 def test_rebasing_continues_the_ss_branch_to_its_fold_in_h():
     """S'-S'' right branch at c/a = 0.70 (h = 0.04 a): on the fixed normal lines of the exact
     mesh the triangles near B collapse at H·a ≈ −0.345 (the lines converge; the surface's
@@ -152,9 +169,11 @@ def test_rebasing_continues_the_ss_branch_to_its_fold_in_h():
     "H·a ends at −0.444" (its independent minimiser). At this coarse mesh the minimum sits at
     −0.474 (−0.465 at 0.02 a, −0.454 at 0.01 a in the benchmark), hence ±0.04; each rebase
     must change H·a by less than 0.02 (measured <= 0.010 at 0.04 a, <= 0.0013 at 0.01 a)."""
-    fixed = discrete_branch(*SS, edge_length=0.04, s_limit=2.45, rebase=False)
+    fixed = discrete_branch(*SS, edge_length=0.04, s_limit=2.45, rebase=False,
+                            sides=("positive",))
     assert fixed.h_times_a.min() > -0.36
-    moving = discrete_branch(*SS, edge_length=0.04, s_limit=2.45)
+    assert "step below" in fixed.end_reasons["positive"]
+    moving = discrete_branch(*SS, edge_length=0.04, s_limit=2.45, sides=("positive",))
     kinds = [e.kind for e in moving.extrema if e.s > 0]
     assert kinds == ["phi_max", "h_min"]
     h_min = [e for e in moving.extrema if e.kind == "h_min"][0]
@@ -176,9 +195,10 @@ def test_curvature_of_the_solved_mesh_is_constant():
 def test_refinement_estimates_and_differences():
     """At fixed H·a = 0.05 the φ, σ by differences from h = 0.02 and 0.01 a: the reported
     Richardson error is |x(h) − x(2h)|/3, the extrapolation x(h) + (x(h) − x(2h))/3, and
-    the finer value lies within 1e-4 (φ) and 1e-5 relative (σ) of the 4-mesh extrapolation
-    of the benchmark (0.5238467, 2.5765231 from h = 0.02..0.0025 a), a bound from the
-    measured O(h²) errors at h = 0.01 a (7e-6 and 4e-7 relative)."""
+    the finer value lies within 1e-4 (φ) and 1e-5 relative (σ) of the extrapolation by
+    reference_points from h = 0.02, 0.01, 0.005 a (0.5238467, 2.5765231; between its
+    neighbours at H·a = 0.04, 0.06 from h = 0.01..0.0025 a in tests/data/cmc_reference.csv),
+    a bound from the measured O(h²) errors at h = 0.01 a (7e-6 and 4e-7 relative)."""
     r = discrete_cmc(*HT, h_times_a=0.05, edge_length=0.01)
     coarse = discrete_cmc(*HT, h_times_a=0.05, edge_length=0.02, refine=False)
     assert r.phi_error == pytest.approx(abs(r.phi - coarse.phi) / 3, rel=1e-9)
@@ -213,3 +233,32 @@ def test_curvature_spread_sign_on_sphere():
     prob.interior = np.ones(prob.nv, bool)
     lo, median, hi = _curvature_spread(prob, np.zeros(prob.nv))
     assert median == pytest.approx(1.0, abs=1e-2)
+
+
+def test_shipped_reference_points_agree_with_coarse_meshes():
+    """tests/data/cmc_reference.csv (benchmarks/cmc_reference.py, meshes h = 0.01, 0.005,
+    0.0025 a) against a fresh extrapolation from two coarser, independent meshes (0.02,
+    0.01 a) at three of its points. Tolerance 1.5e-4 in φ and 2e-5 relative in σ: the
+    coarse pair's own extrapolation error, measured 3e-5..8e-5 (φ) and <= 6e-6 (σ) against
+    the finer meshes; the file's stated errors are below 2e-5 and 2e-6 relative."""
+    import csv
+    from pathlib import Path
+
+    from phasefit.levelsets import reference_points
+
+    path = Path(__file__).resolve().parents[1] / "data" / "cmc_reference.csv"
+    with open(path) as fh:
+        header = [line for line in fh if line.startswith("#")]
+    with open(path) as fh:
+        rows = list(csv.DictReader(line for line in fh if not line.startswith("#")))
+    assert any("Units" in line for line in header) and any("phasefit" in line for line in header)
+    assert {r["family"] for r in rows} == {"ss", "ht"}
+    assert all(abs(float(r["h_times_a"])) <= 0.2 for r in rows)
+    assert max(float(r["phi_error"]) for r in rows) < 2e-5
+    for family, omega0 in (HT, SS):
+        mine = {r["h_times_a"]: r for r in rows if r["family"] == family}
+        targets = (-0.1, 0.0, 0.1)
+        for p in reference_points(family, omega0, targets, edge_lengths=(0.02, 0.01)):
+            ref = mine[f"{p.h_times_a:.2f}"]
+            assert p.phi == pytest.approx(float(ref["phi"]), abs=1.5e-4)
+            assert p.sigma == pytest.approx(float(ref["sigma"]), rel=2e-5)
