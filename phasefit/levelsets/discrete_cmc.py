@@ -290,7 +290,17 @@ class _PieceProblem(_Problem):
         from ..families import get_family
         from ..minimal import ARCS
 
+        from ..errors import PhasefitError
+
         fam = get_family(family)
+        try:
+            edge_length = float(edge_length)
+        except (TypeError, ValueError):
+            raise PhasefitError(f"edge_length must be a number, got {edge_length!r}") from None
+        # Below 0.002 a the piece has ~1e5 vertices and a Newton step takes seconds.
+        if not 0.002 <= edge_length <= 0.25:
+            raise PhasefitError(f"edge_length must lie in [0.002, 0.25] (units of a), got "
+                                f"{edge_length!r}")
         mesh = piece_mesh(fam.key, omega0, edge_length)
         self.mesh, self.family, self.n = mesh, fam.key, fam.n
         self.omega0, self.edge_length = float(omega0), float(edge_length)
@@ -407,7 +417,8 @@ def _newton(prob, u, lam, vt, mode, arc=None):
     ``mode``: ``"volume"`` (V_T = vt fixed), ``"h"`` (λ fixed; no volume equation) or
     ``"arc"`` (vt free, with the pseudo-arclength equation ``arc = (y0, tangent, w, ds)``).
     Returns (u, λ, vt, iterations, relative residual). Converged when the Newton step is
-    below 1e-13 a (rounding level for positions of order a) and the residual stagnates.
+    below 1e-13 a (rounding level for positions of order a), or below 1e-9 a and no longer
+    shrinking (the rounding noise of the sparse solve).
     """
     from scipy.sparse.linalg import spsolve
 
@@ -660,15 +671,15 @@ def _minimal(prob):
 
 
 def _march(prob, y, tau, w, s, direction, step, max_step, min_step, h_limit, max_points,
-           s_limit=np.inf, stop=None, rebase=False):
+           s_limit=np.inf, rebase=False):
     """Pseudo-arclength continuation from y = (u, λ, V) along ``direction``·τ.
 
     Yields (y, τ, s, residual, rebased) after each accepted step; stops at |H·a| > h_limit,
-    after ``max_points`` steps, when the step falls below ``min_step``, or when ``stop(y)``
-    is true. The generator's return value is the reason. With ``rebase``, when the mesh has
+    at |s| >= s_limit, after ``max_points`` steps, or when the step falls below ``min_step``.
+    The generator's return value is the reason. With ``rebase``, when the mesh has
     distorted
     (:meth:`_PieceProblem.distorted`) the problem is rebased in place and the state re-solved
-    at the same V_T: that state is yielded with ``rebased = True`` (same s; earlier u
+    on the hyperplane through it normal to the tangent: that state is yielded with ``rebased = True`` (same s; earlier u
     vectors are then in the old base and must not be mixed with later ones).
     """
     nv = prob.nv
@@ -694,19 +705,22 @@ def _march(prob, y, tau, w, s, direction, step, max_step, min_step, h_limit, max
         yield y, tau, s, res, False
         if rebase and prob.distorted(u):
             factor = prob.rebase(u)
+            # Re-solve on the hyperplane through the old point normal to the (mapped) tangent:
+            # regular at folds in V and in H alike.
+            tau = np.concatenate([tau[:nv] * factor, tau[nv:]])
+            y_base = np.concatenate([np.zeros(nv), [lam, vt]])
             try:
-                u, lam, vt, _, res = _newton(prob, np.zeros(nv), lam, vt, "volume")
+                u, lam, vt, _, res = _newton(prob, np.zeros(nv), lam, vt, "arc",
+                                             (y_base, tau, w, 0.0))
             except _NoConvergence as exc:
                 return f"rebasing failed at H·a = {lam / 2:.4f} ({exc})"
-            tau = _tangent(prob, u, lam, np.concatenate([tau[:nv] * factor, tau[nv:]]), w)
+            tau = _tangent(prob, u, lam, tau, w)
             y = np.concatenate([u, [lam, vt]])
             yield y, tau, s, res, True
         if abs(lam / 2) > h_limit:
             return f"|H·a| > {h_limit:g}"
         if abs(s) >= s_limit:
             return f"|s| >= {s_limit:g}"
-        if stop is not None and stop(y):
-            return "target reached"
         if it <= 4:
             ds = min(max_step, 1.3 * ds)
     return f"{max_points} steps"
@@ -937,7 +951,8 @@ def discrete_cmc(family, omega0, h_times_a=None, volume_fraction=None, edge_leng
     Raises
     ------
     PhasefitError
-        If both targets are given, or the branch from the minimal member has a fold of the
+        If both targets are given, if ``edge_length`` (with ``refine`` also twice it) is
+        outside [0.002, 0.25] a, or if the branch from the minimal member has a fold of the
         target quantity (or ends) before reaching it.
 
     Notes
@@ -1074,8 +1089,9 @@ def reference_points(family, omega0, h_values, edge_lengths=(0.02, 0.01, 0.005),
     from ..errors import PhasefitError
 
     edge_lengths = tuple(float(h) for h in edge_lengths)
-    if len(edge_lengths) < 2:
-        raise PhasefitError("reference_points needs at least two edge lengths")
+    if len(edge_lengths) < 2 or any(b >= a for a, b in zip(edge_lengths, edge_lengths[1:])):
+        raise PhasefitError(f"reference_points needs at least two edge lengths, coarse to "
+                            f"fine, got {edge_lengths!r}")
     meshes = edge_lengths
     if progress:
         from tqdm import tqdm

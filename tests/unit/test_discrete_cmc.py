@@ -215,6 +215,16 @@ def test_both_targets_is_an_error():
         discrete_cmc(*HT, h_times_a=0.1, volume_fraction=0.5)
 
 
+def test_bad_edge_lengths_are_errors():
+    from phasefit.errors import PhasefitError
+    from phasefit.levelsets import reference_points
+
+    with pytest.raises(PhasefitError, match="edge_length"):
+        discrete_cmc(*HT, edge_length=0.0005)
+    with pytest.raises(PhasefitError, match="coarse to fine"):
+        reference_points(*HT, [0.0], edge_lengths=(0.01, 0.02))
+
+
 def test_target_beyond_the_fold_is_an_error():
     """φ above the branch's maximum (φ0 + 0.002 on the coarse mesh) has no companion on
     the branch: a clear error, not a wrong number."""
