@@ -11,11 +11,13 @@ integrals of a level surface (:mod:`.quadrature`) and the constant-mean-curvatur
 scikit-image, scipy and matplotlib are imported only inside the functions that need them.
 """
 
-from .cmc import (S_C, S_H, S_PHI, SPREAD_BOUND, BranchPoint, CMCState, Fold, branch_folds, classify_state,
-                  cmc_branch, curvature_jacobian, identity_errors, solve_cmc, starting_series)
+from .cmc import (S_C, S_H, S_PHI, SPREAD_BOUND, BranchPoint, CMCState, Fold, branch_folds,
+                  classify_state, cmc_branch, curvature_jacobian, identity_errors, solve_cmc, starting_series)
 from .curvature import (CurvatureDistribution, cotangent_mean_curvature, curvature_distribution,
                         mean_curvature, numerator_g, patch_average, to_labyrinth_convention,
                         vertex_normals)
+from .discrete_cmc import (BranchExtremum, DiscreteBranch, DiscreteBranchPoint, DiscreteCMC,
+                           ReferencePoint, discrete_branch, discrete_cmc, reference_points)
 from .fourier import (GROUPS, FourierSeries, SpaceGroup, Term, cosine_basis, get_group,
                       point_group, three_term_series)
 from .pictures import SIDE_COLOURS, draw_level_surface, render_block, render_regions
@@ -30,9 +32,12 @@ from .topology import (EXACT_EDGE_PATTERN, REGIONS, SS_EXTRA_STAR, Classificatio
                        topology_label)
 
 __all__ = [
-    "S_C", "S_H", "S_PHI", "SPREAD_BOUND", "BranchPoint", "CMCState", "Fold", "branch_folds", "classify_state", "cmc_branch",
+    "S_C", "S_H", "S_PHI", "SPREAD_BOUND", "BranchPoint", "CMCState", "Fold", "branch_folds",
+    "classify_state", "cmc_branch",
     "curvature_jacobian", "identity_errors", "solve_cmc", "starting_series",
     "SurfaceQuadrature", "closest_points", "surface_quadrature", "symmetric_grid", "topology_label",
+    "BranchExtremum", "DiscreteBranch", "DiscreteBranchPoint", "DiscreteCMC", "ReferencePoint",
+    "discrete_branch", "discrete_cmc", "reference_points",
     "BAND", "ExactSamples", "SeriesError", "distance_to_level", "exact_samples",
     "fit_level_function", "plot_series_errors", "series_errors",
     "SIDE_COLOURS", "draw_level_surface", "render_block", "render_regions",
