@@ -310,12 +310,12 @@ def solve_cmc(series, h_times_a=None, arclength=None, cell="fixed", phi=None,
     m = measure(current)
     h0 = -float(h_times_a) if h_times_a is not None else m[0].mean(m[1])
     r, jac, cv, cg = pieces(current, m, h0)
-    lam, converged, it, settled = 1e-3, False, 0, False
+    lam, converged, it = 1e-3, False, 0
     for it in range(1, max_iterations + 1):
         jtj = jac.T @ jac
         diag = np.diag(jtj) + 1e-12 * np.max(np.diag(jtj))
         grad = jac.T @ r
-        accepted = False
+        accepted, predicted = False, None
         for _ in range(6):                  # damping ×10 per rejected step, at most 6 times
             a = jtj + lam * np.diag(diag)
             k = len(cv)
@@ -324,6 +324,8 @@ def solve_cmc(series, h_times_a=None, arclength=None, cell="fixed", phi=None,
                 step = np.linalg.solve(kkt, np.concatenate([-grad, -cv]))[:-k]
             else:
                 step = np.linalg.solve(a, -grad)
+            if predicted is None:           # the Gauss-Newton model's gain, least damping
+                predicted = -float(2.0 * grad @ step + step @ jtj @ step)
             trial = coef.copy()
             trial[free] += step[:len(free)]
             trial_h0 = h0 + (step[len(free)] if free_h else 0.0)
@@ -342,9 +344,10 @@ def solve_cmc(series, h_times_a=None, arclength=None, cell="fixed", phi=None,
                 break
             lam *= 10.0
         if not accepted:
-            # at the quadrature's noise floor (~1e-10 in φ) no step lowers the merit: that is
-            # convergence if the constraints hold and the last step had settled
-            converged = it > 1 and settled and bool(np.all(np.abs(cv) < 1e-4))
+            # No step lowers the merit: at the quadrature's noise floor that is convergence,
+            # if the constraints hold and the model promised less than 10 % of E anyway (std(H)
+            # within 5 % of its least value).
+            converged = bool(np.all(np.abs(cv) < 1e-4)) and predicted < 0.1 * float(r @ r)
             break
         old = merit(r, cv)
         moved = max(abs(m2[0].phi_plus - m[0].phi_plus), abs(trial_h0 - h0),
