@@ -1,18 +1,19 @@
-"""Benchmark of the constant-mean-curvature companions (issue #12 item 7).
+"""Benchmark of the constant-mean-curvature companions (issue #12 item 7), Fourier solver.
 
-Run:  python benchmarks/cmc.py [--terms 24] [--branch] [--reference REF.csv]
+Run:  python benchmarks/cmc.py [--terms 24] [--compare] [--branch] [--path] [--quick]
 
 Targets (issue #12): one CMC step at 24 terms <= 30 s on 2 cores; at H = 0 the solver
 returns the exact member's φ and σ to <= 1e-3; the companions agree with an independent
 computation to <= 5e-4 in φ and <= 2e-4 relative in σ for |H a| <= 0.2; dA/dV = 2H to
-<= 1 % along the branch.
+<= 1 % along the branch, through the folds.
 
-Printed: the machine; the H = 0 solve against the exact member (boundary integrals) with
-its time; the time of one arclength step; with --branch the H'-T right-branch companions at
-c/a = 0.80 with their folds against the issue's statements (φ max φ0 + 0.001 at
-H a = −0.061, H a >= −0.151, φ min at H a = +0.35) and the dA/dV identity; with
---reference a CSV of independent reference points (columns family, omega0, h_times_a, phi,
-sigma) compared at matching H a.
+Printed: the machine; the H = 0 solves (H'-T right branch at c/a = 0.80, S'-S'' right branch
+at c/a = 0.70) against the exact members (boundary integrals); the time of one arclength
+step; with --compare the fixed-H companions against the independent reference points of
+tests/data/cmc_reference.csv (discrete area at fixed volume, benchmarks/cmc_reference.py);
+with --branch both fixed-c/a branches with their folds against the issue's statements and
+the dA/dV identity; with --path the c/a-free path at constant φ from H'-T to the mesh
+topologies, with c/a along it.
 """
 
 import argparse
@@ -26,82 +27,115 @@ import numpy as np
 sys.path.insert(0, str(Path(__file__).resolve().parent))
 from _machine import describe  # noqa: E402
 
-import phasefit  # noqa: E402
 from phasefit.levelsets import (S_H, S_PHI, branch_folds, cmc_branch, identity_errors,  # noqa: E402
                                 solve_cmc, starting_series)
+from phasefit.minimal import compute_member  # noqa: E402
 
-HT_RIGHT_080 = 0.526452772191          # `phasefit omega0 ht --c-over-a 0.8`, right branch
+ROOT = Path(__file__).resolve().parent.parent
+CASES = [  # family, omega0 (right branch), c/a, the issue's statements
+    ("ht", 0.526452772191, 0.80, "phi max phi0 + 0.001 at H a = -0.061; H a >= -0.151; "
+     "phi min at H a = +0.35"),
+    ("ss", 0.771393713348, 0.70, "phi min at H a = +0.106; H a ends at -0.444"),
+]
+
+
+def show(point, t0):
+    s = point.state
+    print(f"    {time.perf_counter() - t0:6.0f} s  H a {s.h_times_a:+.4f}  c/a {s.c_over_a:.5f}  "
+          f"phi {s.phi:.7f}  sigma {s.sigma:.7f}  spread {s.h_spread:.1e}  "
+          f"{'ok ' if s.converged else 'NOT'}  {point.label} (chi {point.chi_per_cell}, "
+          f"dims {point.side_plus_dim}/{point.side_minus_dim})", flush=True)
 
 
 def main():
     p = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     p.add_argument("--terms", type=int, default=24)
-    p.add_argument("--branch", action="store_true", help="also follow the branch (minutes)")
-    p.add_argument("--steps", type=int, default=10)
-    p.add_argument("--reference", help="CSV of independent reference points")
+    p.add_argument("--compare", action="store_true", help="against the reference CSV (~15 min)")
+    p.add_argument("--branch", action="store_true", help="fixed-c/a branches (~20 min)")
+    p.add_argument("--path", action="store_true", help="c/a-free path to H a = +-0.9 (~30 min)")
+    p.add_argument("--quick", action="store_true", help="H'-T only")
     args = p.parse_args()
     print(describe())
-    print(f"targets: one CMC step at 24 terms <= 30 s; H = 0: |dphi|, |dsigma| <= 1e-3; "
-          f"vs independent: 5e-4 (phi), 2e-4 relative (sigma); dA/dV = 2H to 1 %")
-    exact = phasefit.compute_member("ht", HT_RIGHT_080)
-    series = starting_series("ht", HT_RIGHT_080, args.terms)
-    t = time.perf_counter()
-    zero = solve_cmc(series, h_times_a=0.0)
-    t_zero = time.perf_counter() - t
-    print(f"\nH'-T omega0 = {HT_RIGHT_080} (c/a = {series.c_over_a:.6f}), {args.terms} terms")
-    print(f"  H = 0 solve from the series fit: {t_zero:.1f} s, {zero.iterations} iterations, "
-          f"std(H)·a = {zero.h_std_times_a:.2e}")
-    print(f"  phi   {zero.phi:.10f}  exact {exact.phi:.10f}  diff {zero.phi - exact.phi:+.1e}")
-    print(f"  sigma {zero.sigma:.10f}  exact {exact.sigma:.10f}  rel diff "
-          f"{zero.sigma / exact.sigma - 1:+.1e}")
-    t = time.perf_counter()
-    first = solve_cmc(zero.series, h_times_a=-0.02)
-    t_first = time.perf_counter() - t
-    tangent = np.array([(first.phi - zero.phi) / S_PHI, (first.h_times_a - zero.h_times_a) / S_H])
-    gap = np.linalg.norm(tangent)
-    coef = lambda s: np.concatenate([[s.series.constant], s.series.coefficients])  # noqa: E731
-    guess = coef(first) + (coef(first) - coef(zero)) * 0.5 / gap
-    from phasefit.levelsets.cmc import _with_coefficients
-    t = time.perf_counter()
-    step = solve_cmc(_with_coefficients(first.series, guess),
-                     arclength=(first.phi, first.h_times_a, *(tangent / gap), S_PHI, S_H, 0.5))
-    t_step = time.perf_counter() - t
-    print(f"  fixed-H step to H a = -0.02: {t_first:.1f} s; one arclength step (ds = 0.5): "
-          f"{t_step:.1f} s, {step.iterations} iterations -> H a = {step.h_times_a:+.4f}, "
-          f"phi = {step.phi:.6f}, spread {step.h_spread:.1e}  [target <= 30 s]")
-    if args.branch:
+    print("targets: one CMC step at 24 terms <= 30 s; H = 0: phi, sigma to 1e-3; vs the "
+          "independent reference: 5e-4 (phi), 2e-4 relative (sigma) for |H a| <= 0.2; "
+          "dA/dV = 2H to 1 %")
+    cases = CASES[:1] if args.quick else CASES
+    zeros = {}
+    for fam, omega0, c_over_a, _ in cases:
+        exact = compute_member(fam, omega0)
+        series = starting_series(fam, omega0, args.terms)
         t = time.perf_counter()
-        points = cmc_branch(series, -0.2, 0.4, steps=args.steps,
-                            progress=lambda pt: print(
-                                f"    H a {pt.state.h_times_a:+.4f} phi {pt.state.phi:.7f} "
-                                f"sigma {pt.state.sigma:.7f} spread {pt.state.h_spread:.1e} "
-                                f"{pt.label}", flush=True))
-        print(f"  branch: {len(points)} points in {time.perf_counter() - t:.0f} s")
-        for f in branch_folds(points):
-            print(f"  fold: {f.quantity} {f.kind} at H a = {f.h_times_a:+.4f}, phi = {f.phi:.6f}"
-                  f" (phi0 {f.phi - exact.phi:+.5f})")
-        print("  issue: phi max phi0 + 0.001 at H a = -0.061; H a >= -0.151; phi min at +0.35")
+        zero = solve_cmc(series, h_times_a=0.0)
+        zeros[fam] = zero
+        print(f"\n{fam} omega0 = {omega0} (c/a = {series.c_over_a:.6f}), {args.terms} terms: "
+              f"H = 0 from the series fit in {time.perf_counter() - t:.1f} s "
+              f"({zero.iterations} iterations), std(H)·a = {zero.h_std_times_a:.1e}")
+        print(f"  phi   {zero.phi:.10f}  exact {exact.phi:.10f}  diff {zero.phi - exact.phi:+.1e}")
+        print(f"  sigma {zero.sigma:.10f}  exact {exact.sigma:.10f}  rel diff "
+              f"{zero.sigma / exact.sigma - 1:+.1e}")
+    zero = zeros["ht"]
+    first = solve_cmc(zero.series, h_times_a=-0.02)
+    t = np.array([(first.phi - zero.phi) / S_PHI, (first.h_times_a - zero.h_times_a) / S_H])
+    gap = np.linalg.norm(t)
+    coef = np.concatenate([[first.series.constant], first.series.coefficients])
+    coef0 = np.concatenate([[zero.series.constant], zero.series.coefficients])
+    from phasefit.levelsets.cmc import _with_coefficients
+    guess = _with_coefficients(first.series, coef + (coef - coef0) * 0.5 / gap)
+    t0 = time.perf_counter()
+    step = solve_cmc(guess, arclength=(first.phi, first.h_times_a, *(t / gap), S_PHI, S_H, 0.5))
+    print(f"\none arclength step (H'-T, ds = 0.5 from H a = -0.02): "
+          f"{time.perf_counter() - t0:.1f} s, {step.iterations} iterations -> H a = "
+          f"{step.h_times_a:+.4f}, spread {step.h_spread:.1e}  [target <= 30 s]")
+    if args.compare:
+        compare(cases, zeros)
+    if args.branch:
+        for fam, omega0, c_over_a, statement in cases:
+            t0 = time.perf_counter()
+            print(f"\n{fam} branch at c/a = {c_over_a} ({args.terms} terms):")
+            points = cmc_branch(zeros[fam].series, -0.5, 0.45, steps=14,
+                                progress=lambda pt: show(pt, t0))
+            for f in branch_folds(points):
+                print(f"  fold: {f.quantity} {f.kind} at H a = {f.h_times_a:+.4f}, "
+                      f"phi = {f.phi:.6f} (phi - phi0 = {f.phi - zeros[fam].phi:+.5f})")
+            print(f"  issue: {statement}")
+            errors = identity_errors(points)
+            if errors:
+                print(f"  dA/dV = 2H: largest relative error {max(e for _, e in errors):.2e} "
+                      f"over {len(errors)} steps [target 1e-2]")
+    if args.path:
+        t0 = time.perf_counter()
+        print(f"\nH'-T c/a-free path at constant phi = {zero.phi:.6f} ({args.terms} terms):")
+        points = cmc_branch(zero.series, -0.95, 0.95, steps=30, ds=1.0, cell="constant_phi",
+                            progress=lambda pt: show(pt, t0))
         errors = identity_errors(points)
-        if errors:
-            print(f"  dA/dV = 2H: largest relative error {max(e for _, e in errors):.2e} "
-                  f"[target 1e-2]")
-        if args.reference:
-            compare(points, args.reference)
+        print(f"  {len(points)} points; topologies along it: "
+              f"{' -> '.join(dict.fromkeys(pt.label for pt in points))}")
 
 
-def compare(points, path):
-    rows = [r for r in csv.DictReader(open(path)) if r["family"] == "ht"
-            and abs(float(r["omega0"]) - HT_RIGHT_080) < 1e-9]
-    h = np.array([pt.state.h_times_a for pt in points])
-    for r in rows:
-        href = float(r["h_times_a"])
-        i = int(np.argmin(np.abs(h - href)))
-        if abs(h[i] - href) > 0.01:
-            continue
-        pt = points[i].state
-        print(f"  ref H a {href:+.4f}: ours H a {h[i]:+.4f} phi {pt.phi - float(r['phi']):+.1e}"
-              f" sigma rel {pt.sigma / float(r['sigma']) - 1:+.1e} (nearest step, not "
-              "interpolated)")
+def compare(cases, zeros):
+    path = ROOT / "tests" / "data" / "cmc_reference.csv"
+    lines = [ln for ln in path.read_text().splitlines() if not ln.startswith("#")]
+    rows = list(csv.DictReader(lines))
+    print(f"\nagainst the independent reference ({path.name}; fixed-H solves):")
+    worst_phi = worst_sigma = 0.0
+    for fam, _, _, _ in cases:
+        for sign in (1, -1):
+            last = zeros[fam]
+            for r in sorted((r for r in rows if r["family"] == fam
+                             and sign * float(r["h_times_a"]) > 0),
+                            key=lambda r: abs(float(r["h_times_a"]))):
+                h = float(r["h_times_a"])
+                t = time.perf_counter()
+                st = solve_cmc(last.series, h_times_a=h)
+                last = st
+                dphi, dsig = st.phi - float(r["phi"]), st.sigma / float(r["sigma"]) - 1
+                worst_phi, worst_sigma = max(worst_phi, abs(dphi)), max(worst_sigma, abs(dsig))
+                print(f"  {fam} H a {h:+.2f}: dphi {dphi:+.1e} (reference's error "
+                      f"{float(r['phi_error']):.0e}), dsigma/sigma {dsig:+.1e}, spread "
+                      f"{st.h_spread:.1e} {'ok' if st.converged else 'NOT converged'} "
+                      f"({time.perf_counter() - t:.0f} s)", flush=True)
+    print(f"  largest |dphi| {worst_phi:.1e} [target 5e-4], |dsigma|/sigma {worst_sigma:.1e} "
+          "[target 2e-4]")
 
 
 if __name__ == "__main__":

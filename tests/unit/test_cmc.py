@@ -81,7 +81,7 @@ def test_jacobian_matches_finite_differences():
 
 def test_minimal_member_from_twelve_terms():
     # Reference: the exact member's φ and σ (boundary integrals, phasefit.compute_member). The issue
-    # asks for 1e-3 at H = 0; twelve terms already give far better (measured ~1e-5).
+    # asks for 1e-3 at H = 0; twelve terms already give far better (measured 3e-6, 5e-8).
     import phasefit
 
     ser = starting_series("ht", 0.526452772191, n_terms=12, edge_length=0.02)
@@ -94,18 +94,25 @@ def test_minimal_member_from_twelve_terms():
     assert abs(st.h_times_a) < st.h_std_times_a
 
 
-def test_prescribed_h_moves_phi_the_right_way():
-    # dA/dV_T = 2H: with H·a < 0 at the right-branch H'-T member the issue's independent
-    # minimiser has φ rising (to φ0 + 0.001 at H·a = −0.061). Twelve terms are enough for
-    # the sign and the mean; the spread is then above the bound (reported, not hidden).
-    import phasefit
+def test_companion_agrees_with_the_independent_reference():
+    # Reference: tests/data/cmc_reference.csv, the discrete area minimisation at fixed volume
+    # on refined exact meshes (phasefit.levelsets.discrete_cmc; its own error ~1e-6 here).
+    # Tolerances: the issue's 5e-4 in φ and 2e-4 relative in σ; twelve terms are enough at
+    # H·a = −0.04 (measured 2e-6 and 5e-9, though the spread is 11 %: not converged by the
+    # 1 % bound, and reported so). The sign of H is tested with it: φ rises here.
+    import csv
+    from pathlib import Path
 
-    ser = starting_series("ht", 0.526452772191, n_terms=12, edge_length=0.02)
-    st = solve_cmc(ser, h_times_a=-0.03)
-    exact = phasefit.compute_member("ht", 0.526452772191)
-    assert abs(st.h_times_a + 0.03) < st.h_std_times_a
-    assert 2e-4 < st.phi - exact.phi < 1e-3
-    assert st.converged == (st.h_spread <= 0.01)
+    text = (Path(__file__).parent.parent / "data" / "cmc_reference.csv").read_text()
+    rows = list(csv.DictReader(ln for ln in text.splitlines() if not ln.startswith("#")))
+    ref = next(r for r in rows if r["family"] == "ht" and float(r["h_times_a"]) == -0.04)
+    ser = starting_series("ht", float(ref["omega0"]), n_terms=12, edge_length=0.02)
+    st = solve_cmc(ser, h_times_a=-0.04)
+    assert st.solver_converged
+    assert abs(st.phi - float(ref["phi"])) < 5e-4
+    assert abs(st.sigma / float(ref["sigma"]) - 1) < 2e-4
+    assert abs(st.h_times_a + 0.04) < st.h_std_times_a
+    assert st.h_spread > 0.01 and not st.converged
 
 
 def test_identity_check_on_a_sphere_like_branch():
