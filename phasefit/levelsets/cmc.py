@@ -42,7 +42,7 @@ import numpy as np
 from ..errors import PhasefitError
 from .curvature import mean_curvature
 from .fourier import FourierSeries, Term
-from .quadrature import DEFAULT_WIDTH, surface_quadrature, symmetric_grid
+from .quadrature import DEFAULT_WIDTH, fitting_quadrature, surface_quadrature, symmetric_grid
 
 __all__ = ["SPREAD_BOUND", "S_PHI", "S_C", "S_H", "CMCState", "BranchPoint", "Fold", "curvature_jacobian",
            "solve_cmc", "cmc_branch", "branch_folds", "identity_errors", "classify_state",
@@ -253,6 +253,8 @@ def solve_cmc(series, h_times_a=None, arclength=None, cell="fixed", phi=None,
     free_cell = cell == "constant_phi"
     if free_cell and phi is None:
         raise ValueError("cell='constant_phi' needs phi")
+    # the tube must fit inside the surface's reach: narrower for thin struts and necks
+    solve_width = min(solve_width, fitting_quadrature(series, width=solve_width).width)
     base_grid = symmetric_grid(series.group, series.c_over_a, 0.5 * solve_width)
     coef = np.concatenate([[series.constant], series.coefficients])
     gauge = 1 + int(np.argmax(np.abs(series.coefficients)))
@@ -359,7 +361,7 @@ def solve_cmc(series, h_times_a=None, arclength=None, cell="fixed", phi=None,
         if it >= 3 and settled and np.all(np.abs(cv) < 1e-4):
             converged = True
             break
-    final = surface_quadrature(current, width=width)
+    final = fitting_quadrature(current, width=min(width, solve_width))
     return _state(current, final, mean_curvature(current, final.points), converged, it,
                   minimal=h_times_a is not None and float(h_times_a) == 0.0)
 

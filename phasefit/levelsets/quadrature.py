@@ -33,10 +33,12 @@ from ..errors import PhasefitError
 from .fourier import get_group, point_group
 
 __all__ = ["SymmetricGrid", "symmetric_grid", "closest_points", "SurfaceQuadrature",
-           "surface_quadrature", "DEFAULT_WIDTH"]
+           "surface_quadrature", "fitting_quadrature", "DEFAULT_WIDTH", "MIN_WIDTH"]
 
 #: Default smoothing width ε (units of a).
 DEFAULT_WIDTH = 0.02
+#: The narrowest width :func:`fitting_quadrature` tries (grid spacing 0.0025 a).
+MIN_WIDTH = 0.005
 #: Grid spacing as a fraction of ε (the narrowest width used is ε/√2 = 1.4 spacings).
 SPACING = 0.5
 #: Points with |d| > TUBE·ε carry Gaussian weights below e^-36 and are left out.
@@ -325,3 +327,21 @@ def surface_quadrature(series, grid=None, width=DEFAULT_WIDTH, previous=None, st
                              phi_check=float(abs(phi - phi_fine)),
                              chi_estimate=float(chi), width=float(width),
                              band=(index, y, lam))
+
+
+def fitting_quadrature(series, width=DEFAULT_WIDTH):
+    """:func:`surface_quadrature` at the widest width ≤ ``width`` (steps of √2) whose tube
+    fits inside the surface's reach (thin necks and struts need narrower tubes).
+
+    Raises
+    ------
+    PhasefitError
+        When even :data:`MIN_WIDTH` does not fit (a surface at a topological transition).
+    """
+    while True:
+        try:
+            return surface_quadrature(series, width=width)
+        except PhasefitError:
+            if width / np.sqrt(2.0) < MIN_WIDTH:
+                raise
+            width /= np.sqrt(2.0)
