@@ -79,8 +79,8 @@ def main():
     gap = np.linalg.norm(t)
     coef = np.concatenate([[first.series.constant], first.series.coefficients])
     coef0 = np.concatenate([[zero.series.constant], zero.series.coefficients])
-    from phasefit.levelsets.cmc import _with_coefficients
-    guess = _with_coefficients(first.series, coef + (coef - coef0) * 0.5 / gap)
+    from phasefit.levelsets.cmc import with_coefficients
+    guess = with_coefficients(first.series, coef + (coef - coef0) * 0.5 / gap)
     t0 = time.perf_counter()
     step = solve_cmc(guess, arclength=(first.phi, first.h_times_a, *(t / gap), S_PHI, S_H, 0.5))
     print(f"\none arclength step (H'-T, ds = 0.5 from H a = -0.02): "

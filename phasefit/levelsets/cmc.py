@@ -46,7 +46,7 @@ from .quadrature import DEFAULT_WIDTH, fitting_quadrature, surface_quadrature, s
 
 __all__ = ["SPREAD_BOUND", "S_PHI", "S_C", "S_H", "CMCState", "BranchPoint", "Fold", "curvature_jacobian",
            "solve_cmc", "cmc_branch", "branch_folds", "identity_errors", "classify_state",
-           "starting_series"]
+           "starting_series", "with_coefficients"]
 
 #: Largest accepted std(H)/|mean H| over the surface.
 SPREAD_BOUND = 0.01
@@ -151,6 +151,10 @@ class CMCState:
     iterations : int
     quadrature_check : float
         The larger of the quadrature's own area and φ checks (see :mod:`.quadrature`).
+    chi_estimate : float
+        χ per cell from the quadrature's Gauss-Bonnet check (an integer when resolved).
+    minimal : bool
+        Whether H = 0 was prescribed (the minimal member; see :attr:`converged`).
     """
 
     series: FourierSeries
@@ -181,7 +185,7 @@ class CMCState:
         return self.series.c_over_a
 
 
-def _with_coefficients(series, vector, c_over_a=None):
+def with_coefficients(series, vector, c_over_a=None):
     """The series with coefficients ``vector`` (constant first), at another c/a if given
     (same Miller indices, so the same function of the fractional coordinates)."""
     if c_over_a is None or c_over_a == series.c_over_a:
@@ -280,7 +284,7 @@ def solve_cmc(series, h_times_a=None, arclength=None, cell="fixed", phi=None,
             # coordinates) and φ; only the metric, hence H, changes.
             dc = 1e-6
             y = q.points * np.array([1.0, 1.0, (cand.c_over_a + dc) / cand.c_over_a])
-            stretched = _with_coefficients(cand, np.concatenate([[cand.constant],
+            stretched = with_coefficients(cand, np.concatenate([[cand.constant],
                                                                  cand.coefficients]),
                                            cand.c_over_a + dc)
             cols.append((sw * (mean_curvature(stretched, y) - h) / dc)[:, None])
@@ -335,7 +339,7 @@ def solve_cmc(series, h_times_a=None, arclength=None, cell="fixed", phi=None,
             try:
                 if not trial_c > 0.05:
                     raise PhasefitError("c/a left the range")
-                cand = _with_coefficients(series, trial, trial_c)
+                cand = with_coefficients(series, trial, trial_c)
                 m2 = measure(cand, m[0])
                 r2, jac2, cv2, cg2 = pieces(cand, m2, trial_h0)
             except PhasefitError:
@@ -479,7 +483,7 @@ def cmc_branch(series, h_min, h_max, steps=40, ds=0.5, first_step=0.02, progress
             t /= gap
             guess = _coefficients(last) + (_coefficients(last) - _coefficients(prev)) * step / gap
             c_guess = last.c_over_a + (last.c_over_a - prev.c_over_a) * step / gap
-            trial = _with_coefficients(last.series, guess, c_guess if free_cell else None)
+            trial = with_coefficients(last.series, guess, c_guess if free_cell else None)
             try:
                 new = solve_cmc(trial, arclength=(x(last), last.h_times_a, t[0], t[1], scale,
                                                   S_H, step), **opts)

@@ -168,12 +168,32 @@ def test_stretching_the_cell_keeps_the_function_of_fractional_coordinates():
     # The c/a-free path changes c/a at fixed coefficients: the level function must then be the
     # same function of the fractional coordinates (Miller indices kept), so φ is unchanged
     # (closed-form reason: a uniform stretch of Z maps the cell onto the cell).
-    from phasefit.levelsets.cmc import _with_coefficients
+    from phasefit.levelsets.cmc import with_coefficients
 
     ser = starting_series("ht", 0.5, n_terms=6, edge_length=0.03)
     vec = np.concatenate([[ser.constant], ser.coefficients])
-    other = _with_coefficients(ser, vec, 0.9)
+    other = with_coefficients(ser, vec, 0.9)
     frac = np.random.default_rng(1).random((50, 3))
     assert np.allclose(ser(frac @ ser.lattice()), other(frac @ other.lattice()), atol=1e-12)
     assert surface_quadrature(other).phi_plus == pytest.approx(
         surface_quadrature(ser).phi_plus, abs=1e-8)
+
+
+def test_branch_folds_on_a_synthetic_loop():
+    # A circle in (φ, H a) traversed by arclength: φ = φ0 + 0.01 sin s, H a = 0.2 (1 − cos s)
+    # − 0.1: φ has its maximum at s = π/2 (H a = 0.1), H a its maximum at s = π (φ = φ0).
+    # The parabola through three points about each turn locates it to O(Δs³).
+    from phasefit.levelsets import branch_folds
+
+    series = _planes(0.0)
+    pts = []
+    for s in np.linspace(0.3, 4.0, 25):
+        st = CMCState(series, 0.2 * (1 - np.cos(s)) - 0.1, 0.0, 0.0, 0.5 + 0.01 * np.sin(s),
+                      0.0, 1.0, True, 1, 0.0)
+        pts.append(BranchPoint(st, -6, "B", 3, 3, arclength=float(s)))
+    folds = {(f.quantity, f.kind): f for f in branch_folds(pts)}
+    assert set(folds) == {("phi", "maximum"), ("h_times_a", "maximum")}
+    assert folds["phi", "maximum"].h_times_a == pytest.approx(0.1, abs=2e-3)
+    assert folds["phi", "maximum"].phi == pytest.approx(0.51, abs=1e-5)
+    assert folds["h_times_a", "maximum"].h_times_a == pytest.approx(0.3, abs=1e-4)
+    assert folds["h_times_a", "maximum"].phi == pytest.approx(0.5, abs=2e-4)
