@@ -489,7 +489,11 @@ def cmc_branch(series, h_min, h_max, steps=40, ds=0.5, first_step=0.02, progress
                                                   S_H, step), **opts)
             except PhasefitError:
                 new = None
-            if new is None or not new.solver_converged:
+            # a step must land near the predicted point: a converged solve far off the arc
+            # (another branch, or garbage past a topological transition) is refused
+            off = new is not None and np.hypot((x(new) - x(last)) / scale,
+                                               (new.h_times_a - last.h_times_a) / S_H) > 2 * step
+            if new is None or not new.solver_converged or off:
                 step /= 2.0
                 if step < ds / 8.0:
                     break
@@ -547,13 +551,16 @@ def branch_folds(points):
     return folds
 
 
-def identity_errors(points):
+def identity_errors(points, h_floor=0.02):
     """The identity dA/dV_T = 2H along a branch, step by step.
 
     Between neighbouring points the area difference ΔA is compared with ∫ 2H dV_T along
-    the arc, H(s) and V_T(s) interpolated by the parabola through three neighbouring points
-    and the product integrated by two-point Gauss (error O(Δs⁴)); the relative error is
+    the arc: H(s) and V_T(s) interpolated by the cubic through four neighbouring points,
+    the product integrated by four-point Gauss (error O(Δs⁴)); the relative error is
     |ΔA − ∫ 2H dV| / |∫ 2H dV|. Folds need no special care: s, not V, is the variable.
+    Steps with |H a| < ``h_floor`` at their middle are left out (there ΔA and the integral
+    both vanish and the ratio says nothing). With coarse steps the error is the
+    interpolation's; it falls as the steps are refined.
 
     Returns
     -------
@@ -564,17 +571,18 @@ def identity_errors(points):
     vol = np.array([abs(np.linalg.det(p.state.series.lattice())) for p in points])
     v = np.array([p.state.phi for p in points]) * vol
     area = np.array([p.state.area for p in points])
+    x, w = np.polynomial.legendre.leggauss(4)
     out = []
+    deg = min(3, len(points) - 1)
     for i in range(len(points) - 1):
-        j = min(max(i - 1, 0), len(points) - 3)        # three points around the step
-        if j < 0:
-            break
-        ch = np.polyfit(s[j:j + 3], h[j:j + 3], 2)
-        cv = np.polyder(np.polyfit(s[j:j + 3], v[j:j + 3], 2))
+        j = min(max(i - 1, 0), len(points) - deg - 1)
+        sl = slice(j, j + deg + 1)
+        ch = np.polyfit(s[sl], h[sl], deg)
+        cv = np.polyder(np.polyfit(s[sl], v[sl], deg))
         mid, half = (s[i] + s[i + 1]) / 2, (s[i + 1] - s[i]) / 2
-        nodes = mid + half * np.array([-1, 1]) / np.sqrt(3)
-        work = half * np.sum(2 * np.polyval(ch, nodes) * np.polyval(cv, nodes))
-        if work != 0:
-            out.append((float(np.polyval(ch, mid)),
-                        float(abs(area[i + 1] - area[i] - work) / abs(work))))
+        nodes = mid + half * x
+        work = half * np.sum(w * 2 * np.polyval(ch, nodes) * np.polyval(cv, nodes))
+        h_mid = float(np.polyval(ch, mid))
+        if abs(h_mid) >= h_floor and work != 0:
+            out.append((h_mid, float(abs(area[i + 1] - area[i] - work) / abs(work))))
     return out
