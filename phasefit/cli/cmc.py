@@ -31,7 +31,7 @@ def _out_dir(args):
 
 def _line(fam, point):
     s = point.state
-    spread = f"{s.h_spread:.2%}" if math.isfinite(s.h_spread) else "undefined (H = 0)"
+    spread = f"{s.h_spread:.2%}" if not s.minimal else "undefined (H = 0)"
     return (f"H·a {s.h_times_a:+.5f}  phi({fam.labyrinths[1]}) {s.phi:.7f}  sigma {s.sigma:.7f}  "
             f"H spread {spread} (std·a {s.h_std_times_a:.1e})  chi/cell {point.chi_per_cell}  "
             f"{point.label}  {'converged' if s.converged else 'NOT converged'}")
@@ -157,7 +157,8 @@ def _picture(path, fam, point):
         f"{fam.name} CMC companion: H·a = {s.h_times_a:+.3f} (positive towards "
         f"{fam.labyrinths[1]}), c/a = {s.c_over_a:.4f}, {point.label}, chi/cell "
         f"{point.chi_per_cell}\n{fam.labyrinths[1]} (plus side) orange, "
-        f"{fam.labyrinths[0]} blue; H spread {s.h_spread:.1%}"))
+        f"{fam.labyrinths[0]} blue; " + (f"std(H)·a {s.h_std_times_a:.1e}" if s.minimal
+                                        else f"H spread {s.h_spread:.1%}")))
     fig.savefig(path, dpi=110, metadata={"Software": None})
     plt.close(fig)
 
