@@ -63,11 +63,11 @@ def _cmd_cmc(args):
     bar = tqdm(desc=f"{fam.name} CMC steps", unit="step", disable=args.json)
     cell = args.cell.replace("-", "_")
     points = cmc_branch(series, h_min, h_max, steps=steps, progress=lambda p: bar.update(),
-                        cell=cell)
+                        cell=cell, stop_at_h_fold=args.scan is None)
     bar.close()
     if args.scan is None:
         target = args.h_times_a
-        chain = [p for p in points if (p.arclength >= 0) == (target >= 0)]
+        chain = [p for p in points if p.arclength == 0 or (p.arclength > 0) == (target > 0)]
         chain = sorted(chain, key=lambda p: abs(p.arclength))
         start = None
         for a, b in zip(chain, chain[1:]):

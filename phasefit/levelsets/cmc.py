@@ -233,6 +233,8 @@ def solve_cmc(series, h_times_a=None, arclength=None, cell="fixed", phi=None,
         t_x (x − x_p)/s_x + t_H (H a − h_p)/s_H = ds, where x is φ for ``cell="fixed"`` and
         c/a for ``cell="constant_phi"``.
     cell : {"fixed", "constant_phi"}
+    stop_at_h_fold : bool
+        End a direction where H a turns back (for a search of one H a beyond the fold).
         Hold c/a (the series' own), or let c/a vary and hold φ at ``phi`` instead.
     phi : float, optional
         The volume fraction held with ``cell="constant_phi"``.
@@ -418,7 +420,7 @@ def _coefficients(state):
 
 
 def cmc_branch(series, h_min, h_max, steps=40, ds=0.5, first_step=0.02, progress=None,
-               width=DEFAULT_WIDTH, cell="fixed"):
+               width=DEFAULT_WIDTH, cell="fixed", stop_at_h_fold=False):
     """The companions from the minimal member in both directions of the arc.
 
     At fixed c/a (``cell="fixed"``, the arclength in (φ, H a)), or at the minimal member's
@@ -499,11 +501,14 @@ def cmc_branch(series, h_min, h_max, steps=40, ds=0.5, first_step=0.02, progress
                     break
                 continue
             length += sign * step
+            turned = (new.h_times_a - last.h_times_a) * (last.h_times_a - prev.h_times_a) < 0
             prev, last = last, new
             side.append(_point(new, length))
             if progress:
                 progress(side[-1])
             step = min(ds, 1.5 * step)
+            if stop_at_h_fold and turned:
+                break
         sides.append(side)
     return sides[0][::-1] + [start] + sides[1]
 
