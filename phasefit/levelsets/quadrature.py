@@ -17,8 +17,9 @@ integral over the cell, which the trapezoidal rule on a uniform grid computes sp
   tube's cross-section area is exactly quadratic in d, the smoothing bias is exactly
   proportional to ε², and two widths ε and ε/√2 remove it (Richardson, exact).
 
-Two widths also give the area twice; their difference measures what is left (reach, grid),
-and is reported. The grid is reduced by the point group: one representative per orbit of
+Three widths (ε, ε 2^-1/4, ε/√2) give the area three times and φ by two Richardson pairs;
+the differences measure what is left (reach, grid) and are reported. The Gaussian sums
+without the Steiner factor carry (ε²/2) ∫ K dA = π χ ε², a Gauss-Bonnet check of χ. The grid is reduced by the point group: one representative per orbit of
 grid points, with its orbit size as weight (the grid i/n is mapped onto itself by every
 operation), so the work is ~1/24 (P6/mmm) or ~1/16 (P4/mmm) of the cell's.
 
