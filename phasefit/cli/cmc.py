@@ -50,6 +50,8 @@ def _cmd_cmc(args):
         raise PhasefitError(f"--omega0 must lie in (0, 1), got {args.omega0:g}")
     if (args.h_times_a is None) == (args.scan is None):
         raise PhasefitError("give --h-times-a H (one companion) or --scan HMIN HMAX (a branch)")
+    if not 0.01 <= args.ds <= 2.0:
+        raise PhasefitError(f"--ds must lie in [0.01, 2], got {args.ds:g}")
     if args.terms > 120:
         raise PhasefitError("at most 120 Fourier terms")
     out = _out_dir(args)
@@ -62,8 +64,9 @@ def _cmd_cmc(args):
         steps = 40
     bar = tqdm(desc=f"{fam.name} CMC steps", unit="step", disable=args.json)
     cell = args.cell.replace("-", "_")
-    points = cmc_branch(series, h_min, h_max, steps=steps, progress=lambda p: bar.update(),
-                        cell=cell, stop_at_h_fold=args.scan is None)
+    points = cmc_branch(series, h_min, h_max, steps=steps, ds=args.ds,
+                        progress=lambda p: bar.update(), cell=cell,
+                        stop_at_h_fold=args.scan is None)
     bar.close()
     if args.scan is None:
         target = args.h_times_a
@@ -222,6 +225,9 @@ def register(sub, parser_class, family_help):
                    help="follow the branch by arclength while HMIN <= H·a <= HMAX")
     s.add_argument("--steps", type=positive_int, default=20,
                    help="at most this many steps in each direction of --scan (default 20)")
+    s.add_argument("--ds", type=finite_float, default=0.5,
+                   help="arclength step in the scaled (phi/0.01, H a/0.1) plane (default 0.5; "
+                   "0.2 resolves the dA/dV = 2H check at the folds)")
     s.add_argument("--cell", choices=("fixed", "constant-phi"), default="fixed",
                    help="hold c/a (default), or hold the minimal member's phi and let c/a "
                    "vary: the path to the mesh topologies (|H a| beyond the fixed-c/a folds)")

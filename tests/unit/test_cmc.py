@@ -197,3 +197,10 @@ def test_branch_folds_on_a_synthetic_loop():
     assert folds["phi", "maximum"].phi == pytest.approx(0.51, abs=1e-5)
     assert folds["h_times_a", "maximum"].h_times_a == pytest.approx(0.3, abs=1e-4)
     assert folds["h_times_a", "maximum"].phi == pytest.approx(0.5, abs=2e-4)
+
+
+def test_cmc_cli_rejects_a_silly_step(capsys):
+    from phasefit.cli.main import main
+
+    assert main(["cmc", "ht", "--omega0", "0.5", "--scan", "-0.1", "0.1", "--ds", "0"]) == 2
+    assert "--ds must lie in" in capsys.readouterr().err
