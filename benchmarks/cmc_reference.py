@@ -83,25 +83,8 @@ def branch_report(family, omega0, c_over_a, statements, edges):
     print(f"branch on the finest mesh (h = {edges[-1]} a): s, H·a, phi, sigma")
     for p in fine.points:
         print(f"    {p.s:+8.4f} {p.h_times_a:+9.5f} {p.phi:.7f} {p.sigma:.7f}")
-    # dA/dV_T = 2H, i.e. ΔA = ∫ λ dV_T along the branch, checked over each pair of equal
-    # neighbouring steps (three points, one discrete problem: no rebase between them): V_T(s)
-    # and λ(s) interpolated by quadratics, ∫ λ V_T' ds by 3-point Gauss (error O(Δs⁴), so it
-    # holds through the folds in V where a secant ΔA/ΔV_T is ill-conditioned), relative to
-    # ∫ |λ V_T'| ds.
-    pts = fine.points
-    xg, wg = np.polynomial.legendre.leggauss(3)
-    rel = []
-    for p0, p1, p2 in zip(pts[:-2], pts[1:-1], pts[2:]):
-        s3 = np.array([p0.s, p1.s, p2.s])
-        if p0.base != p2.base or abs((s3[2] - s3[1]) - (s3[1] - s3[0])) > 1e-9:
-            continue
-        cv = np.polyfit(s3, [p0.volume, p1.volume, p2.volume], 2)
-        cl = np.polyfit(s3, [2 * p0.h_times_a, 2 * p1.h_times_a, 2 * p2.h_times_a], 2)
-        sg = 0.5 * (s3[0] + s3[2]) + 0.5 * (s3[2] - s3[0]) * xg
-        integrand = np.polyval(cl, sg) * np.polyval(np.polyder(cv), sg)
-        half = 0.5 * (s3[2] - s3[0])
-        integral, scale = half * wg @ integrand, half * wg @ np.abs(integrand)
-        rel.append(abs((p2.area - p0.area) - integral) / scale)
+    # dA/dV_T = 2H, i.e. ΔA = ∫ λ dV_T along the branch (DiscreteBranch.identity_errors)
+    rel = fine.identity_errors()
     if rel:
         print(f"dA/dV_T = 2H (ΔA = ∫ λ dV_T over {len(rel)} pairs of steps, Gauss on quadratic "
               f"interpolants): relative discrepancy largest {max(rel):.1e}, median "

@@ -641,6 +641,34 @@ class DiscreteBranch:
         """Arclength per step, (P,) ndarray."""
         return np.array([p.s for p in self.points])
 
+    def identity_errors(self, points=None):
+        """dA/dV_T = 2H as ΔA = ∫ λ dV_T over each pair of equal steps (same base mesh).
+
+        V_T(s) and λ(s) = 2H(s) are interpolated by the quadratics through the three points
+        and ∫ λ V_T' ds is taken by 3-point Gauss (error O(Δs⁴)), so the check holds through
+        the folds in V, where a secant ΔA/ΔV_T is ill-conditioned.
+
+        Returns
+        -------
+        list of float
+            |ΔA − ∫ λ dV_T| / ∫ |λ V_T'| ds per pair.
+        """
+        pts = self.points if points is None else points
+        xg, wg = np.polynomial.legendre.leggauss(3)
+        rel = []
+        for p0, p1, p2 in zip(pts[:-2], pts[1:-1], pts[2:]):
+            s3 = np.array([p0.s, p1.s, p2.s])
+            if p0.base != p2.base or abs((s3[2] - s3[1]) - (s3[1] - s3[0])) > 1e-9:
+                continue
+            cv = np.polyfit(s3, [p0.volume, p1.volume, p2.volume], 2)
+            cl = np.polyfit(s3, [2 * p0.h_times_a, 2 * p1.h_times_a, 2 * p2.h_times_a], 2)
+            sg = 0.5 * (s3[0] + s3[2]) + 0.5 * (s3[2] - s3[0]) * xg
+            integrand = np.polyval(cl, sg) * np.polyval(np.polyder(cv), sg)
+            half = 0.5 * (s3[2] - s3[0])
+            rel.append(abs(p2.area - p0.area - half * wg @ integrand)
+                       / (half * wg @ np.abs(integrand)))
+        return rel
+
 
 # -- the discrete problem for one member ------------------------------------------------------
 def _problem(family, omega0, edge_length):

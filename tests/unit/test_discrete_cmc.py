@@ -127,19 +127,8 @@ def test_area_derivative_is_twice_h_along_the_branch():
     branch = discrete_branch(*HT, edge_length=0.04, s_limit=0.5)
     pts = [p for p in branch.points if p.s >= 0]
     assert any(e.kind == "phi_max" and e.s < 0.5 for e in branch.extrema)
-    xg, wg = np.polynomial.legendre.leggauss(3)
-    worst, checked = 0.0, 0
-    for p0, p1, p2 in zip(pts[:-2], pts[1:-1], pts[2:]):
-        s3 = np.array([p0.s, p1.s, p2.s])
-        if p0.base != p2.base or abs((s3[2] - s3[1]) - (s3[1] - s3[0])) > 1e-9:
-            continue
-        cv = np.polyfit(s3, [p0.volume, p1.volume, p2.volume], 2)
-        cl = np.polyfit(s3, [2 * p0.h_times_a, 2 * p1.h_times_a, 2 * p2.h_times_a], 2)
-        sg = 0.5 * (s3[0] + s3[2]) + 0.5 * (s3[2] - s3[0]) * xg
-        f = np.polyval(cl, sg) * np.polyval(np.polyder(cv), sg)
-        half = 0.5 * (s3[2] - s3[0])
-        worst = max(worst, abs(p2.area - p0.area - half * wg @ f) / (half * wg @ np.abs(f)))
-        checked += 1
+    errors = branch.identity_errors(pts)
+    worst, checked = max(errors), len(errors)
     assert checked >= 15
     assert worst < 2e-4
 
