@@ -42,7 +42,8 @@ import numpy as np
 from ..errors import PhasefitError
 from .curvature import mean_curvature
 from .fourier import FourierSeries, Term
-from .quadrature import DEFAULT_WIDTH, fitting_quadrature, surface_quadrature, symmetric_grid
+from .quadrature import (DEFAULT_WIDTH, SPACING, fitting_quadrature, surface_quadrature,
+                         symmetric_grid)
 
 __all__ = ["SPREAD_BOUND", "S_PHI", "S_C", "S_H", "CMCState", "BranchPoint", "Fold", "curvature_jacobian",
            "solve_cmc", "cmc_branch", "branch_folds", "identity_errors", "classify_state",
@@ -260,8 +261,9 @@ def solve_cmc(series, h_times_a=None, arclength=None, cell="fixed", phi=None,
     if free_cell and phi is None:
         raise ValueError("cell='constant_phi' needs phi")
     # the tube must fit inside the surface's reach: narrower for thin struts and necks
-    solve_width = min(solve_width, fitting_quadrature(series, width=solve_width).width)
-    base_grid = symmetric_grid(series.group, series.c_over_a, 0.5 * solve_width)
+    first = fitting_quadrature(series, width=solve_width)
+    solve_width = first.width
+    base_grid = symmetric_grid(series.group, series.c_over_a, SPACING * solve_width)
     coef = np.concatenate([[series.constant], series.coefficients])
     gauge = 1 + int(np.argmax(np.abs(series.coefficients)))
     free = np.array([j for j in range(len(coef)) if j != gauge])
@@ -315,7 +317,8 @@ def solve_cmc(series, h_times_a=None, arclength=None, cell="fixed", phi=None,
     def merit(r, cons):
         return float(r @ r) + float(cons @ cons)
 
-    m = measure(current)
+    # the fitted quadrature is the first measurement (same grid, same width)
+    m = (first, *curvature_jacobian(series, first.points), base_grid.cell_volume)
     h0 = -float(h_times_a) if h_times_a is not None else m[0].mean(m[1])
     r, jac, cv, cg = pieces(current, m, h0)
     lam, converged, it = 1e-3, False, 0
@@ -367,8 +370,12 @@ def solve_cmc(series, h_times_a=None, arclength=None, cell="fixed", phi=None,
         if it >= 3 and settled and np.all(np.abs(cv) < 1e-4):
             converged = True
             break
-    final = fitting_quadrature(current, width=min(width, solve_width))
-    return _state(current, final, mean_curvature(current, final.points), converged, it,
+    if m[0].complete and width >= solve_width:
+        final, h_final = m[0], m[1]           # the last measurement is the strict one
+    else:
+        final = fitting_quadrature(current, width=min(width, solve_width))
+        h_final = mean_curvature(current, final.points)
+    return _state(current, final, h_final, converged, it,
                   minimal=h_times_a is not None and float(h_times_a) == 0.0)
 
 
