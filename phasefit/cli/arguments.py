@@ -13,7 +13,8 @@ UNITS_NOTE = "all quantities dimensionless; lengths in units of the lattice cons
 
 
 def json_float(x):
-    return None if x is None or (isinstance(x, float) and math.isnan(x)) else float(x)
+    """``x`` as a JSON number; None (null) for None, NaN and ±inf, which JSON cannot hold."""
+    return None if x is None or not math.isfinite(x) else float(x)
 
 
 def print_json(obj):

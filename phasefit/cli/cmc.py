@@ -5,17 +5,13 @@ import math
 from pathlib import Path
 
 from ..errors import PhasefitError
-from .arguments import OMEGA0_HELP, finite_float, positive_int, print_json
-
-
-def _json_number(x):
-    return None if x is None or not math.isfinite(x) else float(x)
+from .arguments import OMEGA0_HELP, finite_float, json_float, positive_int, print_json
 
 
 def _as_dict(fam, omega0, point, terms):
     s = point.state
     return {"family": fam.key, "omega0": omega0, "c_over_a": s.c_over_a,
-            "h_times_a": s.h_times_a, "terms": terms, "h_spread": _json_number(s.h_spread),
+            "h_times_a": s.h_times_a, "terms": terms, "h_spread": json_float(s.h_spread),
             "phi": s.phi, "sigma": s.sigma, "chi_per_cell": point.chi_per_cell,
             "label": point.label, "converged": s.converged}
 
