@@ -1,7 +1,6 @@
 """``phasefit cmc``: constant-mean-curvature companions of a member at its fixed c/a."""
 
 import json
-import math
 from pathlib import Path
 
 from ..errors import PhasefitError
