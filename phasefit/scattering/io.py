@@ -46,6 +46,16 @@ _PEAK_COLUMNS = ("sample", "q", "d", "q_err", "d_err", "unit", "intensity", "hkl
 PROFILE_SUFFIXES = (".dat", ".txt", ".chi", ".csv", ".xy")
 
 
+
+def _read_text(path):
+    """The file's text (a BOM dropped); DataFormatError for a missing or non-text file."""
+    try:
+        return path.read_text(encoding="utf-8-sig")
+    except FileNotFoundError:
+        raise DataFormatError(f"{path}: no such file") from None
+    except UnicodeDecodeError as exc:
+        raise DataFormatError(f"{path}: not a text file ({exc.reason})") from None
+
 def parse_q_unit(text):
     """Size in 1/nm of the q unit ``text`` (``nm^-1``, ``A^-1``, ...), or None."""
     t = text.strip().lower().replace("\u212b", "å").replace(" ", "")
@@ -126,12 +136,7 @@ def read_peak_list(path):
         Missing or unreadable file, missing columns, bad values (file, line, column).
     """
     path = Path(path)
-    try:
-        text = path.read_text(encoding="utf-8-sig")
-    except FileNotFoundError:
-        raise DataFormatError(f"{path}: no such file") from None
-    except UnicodeDecodeError as exc:
-        raise DataFormatError(f"{path}: not a text file ({exc.reason})") from None
+    text = _read_text(path)
     rows = [(i + 1, r) for i, r in enumerate(csv.reader(text.splitlines()))
             if any(c.strip() for c in r) and not r[0].lstrip().startswith("#")]
     if not rows:
@@ -225,12 +230,7 @@ def read_profile(path, q_unit=None):
     DataFormatError
     """
     path = Path(path)
-    try:
-        text = path.read_text(encoding="utf-8-sig")
-    except FileNotFoundError:
-        raise DataFormatError(f"{path}: no such file") from None
-    except UnicodeDecodeError as exc:
-        raise DataFormatError(f"{path}: not a text file ({exc.reason})") from None
+    text = _read_text(path)
     header_unit, header_line, data = None, None, []
     for i, raw in enumerate(text.splitlines(), start=1):
         s = raw.strip()
