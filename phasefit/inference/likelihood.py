@@ -153,12 +153,7 @@ class GridPosterior:
 
     def mode_quantiles(self, mode, levels=(0.16, 0.5, 0.84)):
         """Quantiles of ω0 within one mode (its conditional distribution); None if empty."""
-        branch, lab = mode
-        k = 1 if lab == "second" else 0
-        w = self.omega0
-        sel = w < self.omega0_peak if branch == "left" else w >= self.omega0_peak
-        dens = self.density[k] * sel
-        cdf = np.concatenate([[0.0], np.cumsum(0.5 * (dens[1:] + dens[:-1]) * np.diff(w))])
+        w, cdf = self._mode_cdf(mode)
         if cdf[-1] <= 0:
             return None
         # Interpolate on the strictly increasing part only (flat stretches have no density).
@@ -167,13 +162,17 @@ class GridPosterior:
 
     def sample(self, mode, size, rng):
         """Draw ω0 from the grid posterior restricted to one mode."""
+        w, cdf = self._mode_cdf(mode)
+        return np.interp(rng.uniform(0, cdf[-1], size), cdf, w)
+
+    def _mode_cdf(self, mode):
+        """ω0 grid and the unnormalised trapezoid CDF of the density restricted to ``mode``."""
         branch, lab = mode
         k = 1 if lab == "second" else 0
         w = self.omega0
         sel = w < self.omega0_peak if branch == "left" else w >= self.omega0_peak
         dens = self.density[k] * sel
-        cdf = np.concatenate([[0.0], np.cumsum(0.5 * (dens[1:] + dens[:-1]) * np.diff(w))])
-        return np.interp(rng.uniform(0, cdf[-1], size), cdf, w)
+        return w, np.concatenate([[0.0], np.cumsum(0.5 * (dens[1:] + dens[:-1]) * np.diff(w))])
 
 
 def _trapezoid(y, x):
