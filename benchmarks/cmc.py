@@ -92,7 +92,7 @@ def main():
         for fam, omega0, c_over_a, statement in cases:
             t0 = time.perf_counter()
             print(f"\n{fam} branch at c/a = {c_over_a} ({args.terms} terms):")
-            points = cmc_branch(zeros[fam].series, -0.5, 0.45, steps=14,
+            points = cmc_branch(zeros[fam].series, -0.5, 0.45, steps=30,
                                 progress=lambda pt: show(pt, t0))
             for f in branch_folds(points):
                 print(f"  fold: {f.quantity} {f.kind} at H a = {f.h_times_a:+.4f}, "

@@ -221,8 +221,8 @@ def register(sub, parser_class, family_help):
     s.add_argument("--steps", type=positive_int, default=20,
                    help="at most this many steps in each direction of --scan (default 20)")
     s.add_argument("--ds", type=finite_float, default=0.5,
-                   help="arclength step in the scaled (phi/0.01, H a/0.1) plane (default 0.5; "
-                   "0.2 resolves the dA/dV = 2H check at the folds)")
+                   help="largest arclength step in the scaled (phi/0.01, H a/0.1) plane "
+                   "(default 0.5; steps are shortened where the branch bends)")
     s.add_argument("--cell", choices=("fixed", "constant-phi"), default="fixed",
                    help="hold c/a (default), or hold the minimal member's phi and let c/a "
                    "vary: the path to the mesh topologies (|H a| beyond the fixed-c/a folds)")

@@ -12,7 +12,8 @@ scikit-image, scipy and matplotlib are imported only inside the functions that n
 """
 
 from .cmc import (S_C, S_H, S_PHI, SPREAD_BOUND, BranchPoint, CMCState, Fold, branch_folds,
-                  classify_state, cmc_branch, curvature_jacobian, identity_errors, solve_cmc, starting_series)
+                  classify_state, cmc_branch, curvature_jacobian, follow_arc, identity_errors,
+                  solve_cmc, starting_series)
 from .curvature import (CurvatureDistribution, cotangent_mean_curvature, curvature_distribution,
                         mean_curvature, numerator_g, patch_average, to_labyrinth_convention,
                         vertex_normals)
@@ -33,7 +34,7 @@ from .topology import (EXACT_EDGE_PATTERN, REGIONS, SS_EXTRA_STAR, Classificatio
 
 __all__ = [
     "S_C", "S_H", "S_PHI", "SPREAD_BOUND", "BranchPoint", "CMCState", "Fold", "branch_folds",
-    "classify_state", "cmc_branch",
+    "classify_state", "cmc_branch", "follow_arc",
     "curvature_jacobian", "identity_errors", "solve_cmc", "starting_series",
     "SurfaceQuadrature", "closest_points", "surface_quadrature", "symmetric_grid", "topology_label",
     "BranchExtremum", "DiscreteBranch", "DiscreteBranchPoint", "DiscreteCMC", "ReferencePoint",

@@ -45,9 +45,9 @@ from .fourier import FourierSeries, Term
 from .quadrature import (DEFAULT_WIDTH, SPACING, fitting_quadrature, surface_quadrature,
                          symmetric_grid)
 
-__all__ = ["SPREAD_BOUND", "S_PHI", "S_C", "S_H", "CMCState", "BranchPoint", "Fold", "curvature_jacobian",
-           "solve_cmc", "cmc_branch", "branch_folds", "identity_errors", "classify_state",
-           "starting_series", "with_coefficients"]
+__all__ = ["SPREAD_BOUND", "S_PHI", "S_C", "S_H", "CMCState", "BranchPoint", "Fold",
+           "curvature_jacobian", "solve_cmc", "cmc_branch", "follow_arc", "branch_folds",
+           "identity_errors", "classify_state", "starting_series", "with_coefficients"]
 
 #: Largest accepted std(H)/|mean H| over the surface.
 SPREAD_BOUND = 0.01
@@ -370,11 +370,12 @@ def solve_cmc(series, h_times_a=None, arclength=None, cell="fixed", phi=None,
         if it >= 3 and settled and np.all(np.abs(cv) < 1e-4):
             converged = True
             break
-    if m[0].complete and width >= solve_width:
-        final, h_final = m[0], m[1]           # the last measurement is the strict one
-    else:
-        final = fitting_quadrature(current, width=min(width, solve_width))
-        h_final = mean_curvature(current, final.points)
+    # The result is measured afresh: the iterations' quadratures start each nearest point from
+    # the last one, and Newton can then settle on a point that is near but not the nearest
+    # (measured: area off by 3.6e-5 relative on one branch step, the two widths' check at
+    # 7e-6 instead of ~1e-8).
+    final = fitting_quadrature(current, width=min(width, solve_width))
+    h_final = mean_curvature(current, final.points)
     return _state(current, final, h_final, converged, it,
                   minimal=h_times_a is not None and float(h_times_a) == 0.0)
 
@@ -443,7 +444,8 @@ def cmc_branch(series, h_min, h_max, steps=40, ds=0.5, first_step=0.02, progress
     steps : int
         At most this many steps in each direction.
     ds : float
-        Arclength step in the scaled (φ/S_PHI, H a/S_H) plane.
+        Largest arclength step in the scaled (φ/S_PHI, H a/S_H) plane (see
+        :func:`follow_arc`).
     first_step : float
         |H a| of the first, fixed-H step that gives the secant.
     progress : callable, optional
@@ -476,48 +478,129 @@ def cmc_branch(series, h_min, h_max, steps=40, ds=0.5, first_step=0.02, progress
         if limit == 0.0:
             sides.append(side)
             continue
-        first = solve_cmc(zero.series, h_times_a=sign * min(first_step, abs(limit)), **opts)
-        if not first.solver_converged:
+        try:
+            first = solve_cmc(zero.series, h_times_a=sign * min(first_step, abs(limit)), **opts)
+        except PhasefitError:               # it ran into a singular (pinched) surface
+            first = None
+        if first is None or not first.solver_converged:
             sides.append(side)
             continue
-        prev, last = zero, first
         length = sign * np.hypot((x(first) - x(zero)) / scale, first.h_times_a / S_H)
         side.append(_point(first, length))
         if progress:
             progress(side[-1])
-        step = ds
-        while len(side) < steps and h_min <= last.h_times_a <= h_max and last.solver_converged:
-            t = np.array([(x(last) - x(prev)) / scale, (last.h_times_a - prev.h_times_a) / S_H])
-            gap = np.linalg.norm(t)
-            t /= gap
-            guess = _coefficients(last) + (_coefficients(last) - _coefficients(prev)) * step / gap
-            c_guess = last.c_over_a + (last.c_over_a - prev.c_over_a) * step / gap
-            trial = with_coefficients(last.series, guess, c_guess if free_cell else None)
-            try:
-                new = solve_cmc(trial, arclength=(x(last), last.h_times_a, t[0], t[1], scale,
-                                                  S_H, step), **opts)
-            except PhasefitError:
-                new = None
-            # a step must land near the predicted point: a converged solve far off the arc
-            # (another branch, or garbage past a topological transition) is refused
-            off = new is not None and np.hypot((x(new) - x(last)) / scale,
-                                               (new.h_times_a - last.h_times_a) / S_H) > 2 * step
-            if new is None or not new.solver_converged or off:
-                step /= 2.0
-                if step < ds / 8.0:
-                    break
-                continue
-            length += sign * step
-            turned = (new.h_times_a - last.h_times_a) * (last.h_times_a - prev.h_times_a) < 0
-            prev, last = last, new
-            side.append(_point(new, length))
-            if progress:
-                progress(side[-1])
-            step = min(ds, 1.5 * step)
-            if stop_at_h_fold and turned:
-                break
+        side += follow_arc(zero, first, h_min, h_max, steps=steps - 1, ds=ds, progress=progress,
+                           width=width, cell=cell, phi=opts["phi"],
+                           stop_at_h_fold=stop_at_h_fold, arclength=length, direction=sign)
         sides.append(side)
     return sides[0][::-1] + [start] + sides[1]
+
+
+def follow_arc(prev, last, h_min, h_max, steps=40, ds=0.5, progress=None, width=DEFAULT_WIDTH,
+               cell="fixed", phi=None, stop_at_h_fold=False, arclength=0.0, direction=1.0):
+    """Continue a branch by pseudo-arclength beyond ``last``, away from ``prev``.
+
+    The two solved companions give the first secant, so a branch can be followed from any
+    pair of neighbouring solutions (e.g. a mesh branch that does not contain a minimal member).
+
+    Parameters
+    ----------
+    prev, last : CMCState
+        Neighbouring companions on one branch (same terms; at one c/a for ``cell="fixed"``,
+        at one φ for ``cell="constant_phi"``).
+    h_min, h_max : float
+        Stop when H a leaves [h_min, h_max].
+    steps : int
+        At most this many new points.
+    ds : float
+        Largest arclength step in the scaled (φ/S_PHI resp. c/a/S_C, H a/S_H) plane; steps
+        are shortened where the arc bends (:func:`next_step`).
+    progress : callable, optional
+        Called with each new BranchPoint.
+    cell : {"fixed", "constant_phi"}
+    phi : float, optional
+        The volume fraction held with ``cell="constant_phi"``.
+    stop_at_h_fold : bool
+        End where H a turns back.
+    arclength : float
+        Signed arclength of ``last``, carried on in the new points.
+    direction : {1.0, -1.0}
+        Sign of the arclength's increments.
+
+    Returns
+    -------
+    list of BranchPoint
+        The new points in order; fewer than ``steps`` when H a left the range or a step failed
+        to converge even at ds/8.
+    """
+    free_cell = cell == "constant_phi"
+    opts = dict(width=width, cell=cell, phi=phi)
+    scale = S_C if free_cell else S_PHI
+
+    def x(state):
+        return state.c_over_a if free_cell else state.phi
+
+    points, length = [], arclength
+    # no longer than the given points' spacing at first: a fold may lie just beyond them
+    step = min(ds, max(ds / 4.0, np.hypot((x(last) - x(prev)) / scale,
+                                          (last.h_times_a - prev.h_times_a) / S_H)))
+    while len(points) < steps and h_min <= last.h_times_a <= h_max and last.solver_converged:
+        t = np.array([(x(last) - x(prev)) / scale, (last.h_times_a - prev.h_times_a) / S_H])
+        gap = np.linalg.norm(t)
+        t /= gap
+        guess = _coefficients(last) + (_coefficients(last) - _coefficients(prev)) * step / gap
+        c_guess = last.c_over_a + (last.c_over_a - prev.c_over_a) * step / gap
+        trial = with_coefficients(last.series, guess, c_guess if free_cell else None)
+        try:
+            new = solve_cmc(trial, arclength=(x(last), last.h_times_a, t[0], t[1], scale,
+                                              S_H, step), **opts)
+        except PhasefitError:
+            new = None
+        # a step must land near the predicted point: a converged solve far off the arc
+        # (another branch, or garbage past a topological transition) is refused
+        off = new is not None and np.hypot((x(new) - x(last)) / scale,
+                                           (new.h_times_a - last.h_times_a) / S_H) > 2 * step
+        if new is None or not new.solver_converged or off:
+            step /= 2.0
+            if step < ds / 8.0:
+                break
+            continue
+        secant = np.array([(x(new) - x(last)) / scale, (new.h_times_a - last.h_times_a) / S_H])
+        if _turn(t, secant) > 2.0 * TURN and step > ds / 4.0 * (1.0 + 1e-9):
+            step = next_step(step, t, secant, ds)   # a fold inside the step: take it shorter
+            continue
+        length += direction * step
+        turned = (new.h_times_a - last.h_times_a) * (last.h_times_a - prev.h_times_a) < 0
+        step = next_step(step, t, secant, ds)
+        prev, last = last, new
+        points.append(_point(new, length))
+        if progress:
+            progress(points[-1])
+        if stop_at_h_fold and turned:
+            break
+    return points
+
+
+#: Turn of the arc's secant per step (radians) that the step control aims at.
+TURN = np.radians(10.0)
+
+
+def next_step(step, before, after, ds):
+    """The arclength step after one that turned the secant from ``before`` to ``after``.
+
+    Scaled so that the next step turns by about :data:`TURN`: short steps through a fold,
+    where the branch bends sharply (and the dA/dV check needs its points), at most 1.5×
+    longer on straight stretches; never above ``ds`` nor below ds/4. (:func:`follow_arc`
+    also takes a step again, shorter, when it turned by more than 2·TURN.)
+    """
+    angle = _turn(before, after)
+    factor = 1.5 if angle < TURN / 1.5 else TURN / angle
+    return float(np.clip(step * factor, ds / 4.0, ds))
+
+
+def _turn(before, after):
+    cos = float(before @ after) / (np.linalg.norm(before) * np.linalg.norm(after))
+    return float(np.arccos(np.clip(cos, -1.0, 1.0)))
 
 
 @dataclass(frozen=True)

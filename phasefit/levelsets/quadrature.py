@@ -347,7 +347,11 @@ def fitting_quadrature(series, width=DEFAULT_WIDTH):
     while True:
         try:
             return surface_quadrature(series, width=width)
-        except PhasefitError:
-            if width / np.sqrt(2.0) < MIN_WIDTH:
-                raise
+        except PhasefitError as err:
+            # the tolerance lets 0.02 a reach 0.005 a: four √2 steps land 1 ulp below it
+            if width / np.sqrt(2.0) < MIN_WIDTH * (1.0 - 1e-9):
+                raise PhasefitError(
+                    "the surface has a neck or a wall too thin for the quadrature (reach below "
+                    f"{TUBE * width:g} a): it is at or close to a topological transition, or "
+                    "the series has too few terms for it") from err
             width /= np.sqrt(2.0)

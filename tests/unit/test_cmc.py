@@ -115,6 +115,52 @@ def test_companion_agrees_with_the_independent_reference():
     assert st.h_spread > 0.01 and not st.converged
 
 
+def test_follow_arc_lands_on_the_independent_branch():
+    # One pseudo-arclength step from two fixed-H companions (H·a = +0.10, +0.12; 12 terms)
+    # must land on the branch of tests/data/cmc_reference.csv (the discrete minimiser; φ and σ
+    # interpolated at the step's H by the cubic through the neighbouring reference points,
+    # error ~1e-7), to the issue's 5e-4 in φ and 2e-4 relative in σ, ds = 0.2 further on
+    # (the first step is no longer than the two points' spacing, 0.21 here). Measured at
+    # H·a = 0.138: 2.8e-5 and 2.7e-6 relative; twelve terms leave a spread of 4.5 %.
+    import csv
+    from pathlib import Path
+
+    from phasefit.levelsets import S_H, S_PHI, follow_arc
+
+    text = (Path(__file__).parent.parent / "data" / "cmc_reference.csv").read_text()
+    rows = [r for r in csv.DictReader(ln for ln in text.splitlines() if not ln.startswith("#"))
+            if r["family"] == "ht" and float(r["h_times_a"]) >= 0.0]
+    ser = starting_series("ht", 0.526452772191, n_terms=12, edge_length=0.02)
+    prev = solve_cmc(ser, h_times_a=0.10)
+    last = solve_cmc(prev.series, h_times_a=0.12)
+    (point,) = follow_arc(prev, last, -1.0, 1.0, steps=1, ds=0.2)
+    new = point.state
+    # the arclength condition: the step's projection on the secant prev → last is ds
+    secant = np.array([(last.phi - prev.phi) / S_PHI, (last.h_times_a - prev.h_times_a) / S_H])
+    moved = np.array([(new.phi - last.phi) / S_PHI, (new.h_times_a - last.h_times_a) / S_H])
+    assert moved @ secant / np.linalg.norm(secant) == pytest.approx(0.2, abs=1e-3)
+    assert point.label == "B" and new.h_times_a > 0.12
+    h = np.array([float(r["h_times_a"]) for r in rows])
+    near = np.argsort(np.abs(h - new.h_times_a))[:4]
+    for key, tol in (("phi", 5e-4), ("sigma", 2e-4 * new.sigma)):
+        ref = np.polyval(np.polyfit(h[near], [float(rows[i][key]) for i in near], 3),
+                         new.h_times_a)
+        assert abs(getattr(new, key) - ref) < tol
+
+
+def test_step_control_shortens_steps_through_a_bend():
+    from phasefit.levelsets.cmc import TURN, next_step
+
+    straight = np.array([1.0, 0.0])
+    # a straight stretch lengthens the step by 1.5, never beyond ds
+    assert next_step(0.2, straight, straight, ds=0.5) == pytest.approx(0.3)
+    assert next_step(0.4, straight, 2.0 * straight, ds=0.5) == pytest.approx(0.5)
+    # a secant that turned by 2 TURN halves it; a reversal (a cusp) stops at ds/4
+    bent = np.array([np.cos(2 * TURN), np.sin(2 * TURN)])
+    assert next_step(0.4, straight, bent, ds=0.5) == pytest.approx(0.2)
+    assert next_step(0.5, straight, -straight, ds=0.5) == pytest.approx(0.125)
+
+
 def test_identity_check_on_a_sphere_like_branch():
     # identity_errors on synthetic points obeying A(V) = 3 V^(2/3)·(4π/3)^(1/3) exactly
     # (spheres): dA/dV = 2/R = 2H, so the check must report ~0 (O(Δs⁴) quadrature).
