@@ -540,12 +540,15 @@ def follow_arc(prev, last, h_min, h_max, steps=40, ds=0.5, progress=None, width=
     def x(state):
         return state.c_over_a if free_cell else state.phi
 
+    def secant(a, b):
+        # from a to b in the scaled plane of the arclength
+        return np.array([(x(b) - x(a)) / scale, (b.h_times_a - a.h_times_a) / S_H])
+
     points, length = [], arclength
     # no longer than the given points' spacing at first: a fold may lie just beyond them
-    step = min(ds, max(ds / 4.0, np.hypot((x(last) - x(prev)) / scale,
-                                          (last.h_times_a - prev.h_times_a) / S_H)))
+    step = min(ds, max(ds / 4.0, float(np.linalg.norm(secant(prev, last)))))
     while len(points) < steps and h_min <= last.h_times_a <= h_max and last.solver_converged:
-        t = np.array([(x(last) - x(prev)) / scale, (last.h_times_a - prev.h_times_a) / S_H])
+        t = secant(prev, last)
         gap = np.linalg.norm(t)
         t /= gap
         guess = _coefficients(last) + (_coefficients(last) - _coefficients(prev)) * step / gap
@@ -558,20 +561,19 @@ def follow_arc(prev, last, h_min, h_max, steps=40, ds=0.5, progress=None, width=
             new = None
         # a step must land near the predicted point: a converged solve far off the arc
         # (another branch, or garbage past a topological transition) is refused
-        off = new is not None and np.hypot((x(new) - x(last)) / scale,
-                                           (new.h_times_a - last.h_times_a) / S_H) > 2 * step
+        off = new is not None and np.linalg.norm(secant(last, new)) > 2 * step
         if new is None or not new.solver_converged or off:
             step /= 2.0
             if step < ds / 8.0:
                 break
             continue
-        secant = np.array([(x(new) - x(last)) / scale, (new.h_times_a - last.h_times_a) / S_H])
-        if _turn(t, secant) > 2.0 * TURN and step > ds / 4.0 * (1.0 + 1e-9):
-            step = next_step(step, t, secant, ds)   # a fold inside the step: take it shorter
+        moved = secant(last, new)
+        if _turn(t, moved) > 2.0 * TURN and step > ds / 4.0 * (1.0 + 1e-9):
+            step = next_step(step, t, moved, ds)    # a fold inside the step: take it shorter
             continue
         length += direction * step
         turned = (new.h_times_a - last.h_times_a) * (last.h_times_a - prev.h_times_a) < 0
-        step = next_step(step, t, secant, ds)
+        step = next_step(step, t, moved, ds)
         prev, last = last, new
         points.append(_point(new, length))
         if progress:

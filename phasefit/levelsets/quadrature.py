@@ -202,9 +202,6 @@ class SurfaceQuadrature:
         (∫ K dA = 2πχ; an integer to ~1e-6 when resolved): a check of the quadrature.
     width : float
         ε, units of a.
-    complete : bool
-        False when (with ``strict=False``) a nearest point fell back to f/|∇f| or a
-        weighted node was left out; True means the same result as ``strict=True``.
     """
 
     points: np.ndarray
@@ -216,7 +213,6 @@ class SurfaceQuadrature:
     chi_estimate: float
     width: float
     band: tuple = None
-    complete: bool = True
 
     def mean(self, values):
         """Area-weighted mean of ``values`` at the nodes."""
@@ -316,7 +312,6 @@ def surface_quadrature(series, grid=None, width=DEFAULT_WIDTH, previous=None, st
     weights = dv * counts * np.exp(-(d / eps) ** 2) / (np.sqrt(np.pi) * eps) \
         / (1.0 + 2.0 * h * d + k * d * d)
     keep = weights > 1e-14 * weights.max()
-    complete = not bad.any() and bool(ok[keep & (np.abs(d) < 4 * eps)].all())
     if not ok[keep & (np.abs(d) < 4 * eps)].all():
         if strict:
             raise PhasefitError("closest points did not converge near the surface")
@@ -332,7 +327,7 @@ def surface_quadrature(series, grid=None, width=DEFAULT_WIDTH, previous=None, st
                              phi_plus=float(phi), area_check=float(abs(areas[0] - areas[2]) / area),
                              phi_check=float(abs(phi - phi_fine)),
                              chi_estimate=float(chi), width=float(width),
-                             band=(index, y, lam), complete=complete)
+                             band=(index, y, lam))
 
 
 def fitting_quadrature(series, width=DEFAULT_WIDTH):
