@@ -1,6 +1,6 @@
 """Benchmark of the constant-mean-curvature companions (issue #12 item 7), Fourier solver.
 
-Run:  python benchmarks/cmc.py [--terms 24] [--compare] [--branch] [--path] [--quick]
+Run:  python benchmarks/cmc.py [--terms 24] [--compare] [--branch] [--path] [--mesh] [--quick]
 
 Targets (issue #12): one CMC step at 24 terms <= 30 s on 2 cores; at H = 0 the solver
 returns the exact member's φ and σ to <= 1e-3; the companions agree with an independent
@@ -12,8 +12,10 @@ at c/a = 0.70) against the exact members (boundary integrals); the time of one a
 step; with --compare the fixed-H companions against the independent reference points of
 tests/data/cmc_reference.csv (discrete area at fixed volume, benchmarks/cmc_reference.py);
 with --branch both fixed-c/a branches with their folds against the issue's statements and
-the dA/dV identity; with --path the c/a-free path at constant φ from H'-T to the mesh
-topologies, with c/a along it.
+the dA/dV identity; with --path the c/a-free path at constant φ from H'-T, with c/a along
+it; with --mesh figure 10: the fixed-c/a arc of the left-branch member ω0 = 0.3 across the
+pinch of T's tube onto the triangular mesh M1, to H a = +0.9 (the paper's H = -0.9/a),
+with the H spread (target: the 1 % bound) and the dA/dV identity on the M1 segment.
 """
 
 import argparse
@@ -27,8 +29,8 @@ import numpy as np
 sys.path.insert(0, str(Path(__file__).resolve().parent))
 from _machine import describe  # noqa: E402
 
-from phasefit.levelsets import (S_H, S_PHI, branch_folds, cmc_branch, identity_errors,  # noqa: E402
-                                solve_cmc, starting_series)
+from phasefit.levelsets import (S_H, S_PHI, branch_folds, cmc_branch, companion,  # noqa: E402
+                                identity_errors, solve_cmc, starting_series)
 from phasefit.minimal import compute_member  # noqa: E402
 
 ROOT = Path(__file__).resolve().parent.parent
@@ -53,6 +55,8 @@ def main():
     p.add_argument("--compare", action="store_true", help="against the reference CSV (~15 min)")
     p.add_argument("--branch", action="store_true", help="fixed-c/a branches (~20 min)")
     p.add_argument("--path", action="store_true", help="c/a-free path to H a = +-0.9 (~30 min)")
+    p.add_argument("--mesh", action="store_true", help="figure 10: across the pinch to M1 at "
+                   "H a = +0.9 (~15 min at 24 terms)")
     p.add_argument("--quick", action="store_true", help="H'-T only")
     args = p.parse_args()
     print(describe())
@@ -110,6 +114,29 @@ def main():
         errors = identity_errors(points)
         print(f"  {len(points)} points; topologies along it: "
               f"{' -> '.join(dict.fromkeys(pt.label for pt in points))}")
+    if args.mesh:
+        mesh_figure(args.terms)
+
+
+def mesh_figure(terms):
+    """Figure 10: from the minimal member ω0 = 0.3 across the pinch to M1 at H a = +0.9."""
+    t0 = time.perf_counter()
+    series = starting_series("ht", 0.3, terms)
+    print(f"\nfigure 10: H'-T omega0 = 0.3, c/a = {series.c_over_a:.5f} fixed, {terms} terms; "
+          "the arc from the minimal member across pinches until M1 reaches H a = +0.9:")
+    state, path = companion(series, 0.9, "M1", progress=lambda pt: show(pt, t0))
+    for a, b in zip(path, path[1:]):
+        if a.segment != b.segment:
+            print(f"  pinch crossed at H a = {a.state.h_times_a:+.4f}: {a.label} (phi "
+                  f"{a.state.phi:.5f}) -> {b.label} (phi {b.state.phi:.5f})")
+    print(f"  M1 at H a = {state.h_times_a:+.5f}: phi(T) {state.phi:.6f}  sigma "
+          f"{state.sigma:.6f}  H spread {state.h_spread:.2e} [bound 1e-2]  "
+          f"{'converged' if state.converged else 'NOT converged'}  "
+          f"({time.perf_counter() - t0:.0f} s in all)")
+    errors = identity_errors([p for p in path if p.label == "M1"])
+    if errors:
+        print(f"  dA/dV = 2H on the M1 segment: largest relative error "
+              f"{max(e for _, e in errors):.2e} over {len(errors)} steps [target 1e-2]")
 
 
 def compare(cases, zeros):

@@ -36,15 +36,24 @@ def _cmd_cmc(args):
     from tqdm import tqdm
 
     from ..families import get_family
-    from ..levelsets import SPREAD_BOUND, branch_folds, cmc_branch, identity_errors, \
-        solve_cmc, starting_series
-    from ..levelsets import BranchPoint, classify_state
+    from ..levelsets import NECK_LIMIT, branch_folds, cmc_branch, companion, identity_errors, \
+        region_labels, solve_cmc, starting_series
 
     fam = get_family(args.family)
     if not 0.0 < args.omega0 < 1.0:
         raise PhasefitError(f"--omega0 must lie in (0, 1), got {args.omega0:g}")
     if (args.h_times_a is None) == (args.scan is None):
         raise PhasefitError("give --h-times-a H (one companion) or --scan HMIN HMAX (a branch)")
+    if args.label is not None:
+        labels = sorted(set(region_labels(fam.space_group)) | {"B"})
+        if args.h_times_a is None or args.cell != "fixed":
+            raise PhasefitError("--label goes with --h-times-a at fixed c/a (the default "
+                                "--cell)")
+        if args.label not in labels:
+            raise PhasefitError(f"unknown --label {args.label!r}; the types are "
+                                f"{', '.join(labels)}")
+    if args.ds is None:
+        args.ds = 2.0 if args.label is not None else 0.5
     if not 0.01 <= args.ds <= 2.0:
         raise PhasefitError(f"--ds must lie in [0.01, 2], got {args.ds:g}")
     if args.terms > 120:
@@ -53,15 +62,27 @@ def _cmd_cmc(args):
     series = starting_series(fam, args.omega0, args.terms)
     if args.scan is not None:
         h_min, h_max = sorted(args.scan)
-        steps = args.steps
+        steps = args.steps or 20
     else:
         h_min, h_max = min(0.0, args.h_times_a), max(0.0, args.h_times_a)
         steps = 40
     bar = tqdm(desc=f"{fam.name} CMC steps", unit="step", disable=args.json)
+
+    def tick(point):
+        bar.update()
+        bar.set_postfix_str(f"H·a {point.state.h_times_a:+.3f} {point.label}")
+
     cell = args.cell.replace("-", "_")
+    if args.label is not None:
+        state, path = companion(series, args.h_times_a, args.label, steps=args.steps or 40,
+                                ds=args.ds, progress=tick)
+        bar.close()
+        return _report_one(args, fam, series, cell, state, path[-1].arclength, out, path)
+    # one companion without --label: the member's own topology (no pinch crossed)
     points = cmc_branch(series, h_min, h_max, steps=steps, ds=args.ds,
-                        progress=lambda p: bar.update(), cell=cell,
-                        stop_at_h_fold=args.scan is None)
+                        progress=tick, cell=cell,
+                        stop_at_h_fold=args.scan is None,
+                        neck_limit=None if args.scan is None else NECK_LIMIT)
     bar.close()
     if args.scan is None:
         target = args.h_times_a
@@ -88,30 +109,12 @@ def _cmd_cmc(args):
         else:
             state = solve_cmc(start.state.series, h_times_a=target, cell=cell,
                               phi=chain[0].state.phi if cell != "fixed" else None)
-        chi, plus, minus, label = classify_state(state)
-        point = BranchPoint(state, chi, label, plus, minus, start.arclength)
-        result = _as_dict(fam, args.omega0, point, args.terms)
-        if args.json:
-            print_json(result)
-        else:
-            print(f"{fam.name} omega0 = {args.omega0:g}, {_cell_text(cell, series, state)}, "
-                  f"{args.terms} Fourier terms; H in units of 1/a, positive towards "
-                  f"{fam.labyrinths[1]}; spread bound {SPREAD_BOUND:.0%}")
-            print("  " + _line(fam, point))
-        if out is not None:
-            out.mkdir(parents=True, exist_ok=True)
-            (out / "cmc.json").write_text(json.dumps(result, indent=2) + "\n")
-            _write_coefficients(out / "coefficients.csv", state.series)
-            _picture(out / "surface.png", fam, point)
-            if not args.json:
-                print(f"wrote {out}/cmc.json, {out}/coefficients.csv (level function: "
-                      f"plus side = {fam.labyrinths[1]}, lengths in units of a) and "
-                      f"{out}/surface.png (2 x 2 x 1 cells)")
-        return 0 if state.converged else 1
+        return _report_one(args, fam, series, cell, state, start.arclength, out)
     folds = branch_folds(points)
     identity = identity_errors(points)
     rows = [_as_dict(fam, args.omega0, p, args.terms) | {"arclength": p.arclength,
-                                                          "area_per_cell": p.state.area}
+                                                          "area_per_cell": p.state.area,
+                                                          "segment": p.segment}
             for p in points]
     if args.json:
         print_json({"points": rows, "folds": [f.__dict__ for f in folds],
@@ -120,6 +123,9 @@ def _cmd_cmc(args):
         print(f"{fam.name} omega0 = {args.omega0:g}, {_cell_text(cell, series, points[0].state)}"
               f", {args.terms} Fourier terms; H in units of 1/a, positive towards "
               f"{fam.labyrinths[1]}")
+        for a, b in zip(points, points[1:]):
+            if a.segment != b.segment:
+                print("  " + _crossing_line(a, b))
         for p in points:
             print("  " + _line(fam, p))
         for f in folds:
@@ -134,6 +140,51 @@ def _cmd_cmc(args):
         if not args.json:
             print(f"wrote {out}/branch.csv and {out}/branch.png")
     return 0
+
+
+def _report_one(args, fam, series, cell, state, arclength, out, path=()):
+    """Print (and with --out write) one companion; the exit status."""
+    from ..levelsets import SPREAD_BOUND, BranchPoint, classify_state
+
+    chi, plus, minus, label = classify_state(state)
+    point = BranchPoint(state, chi, label, plus, minus, arclength)
+    result = _as_dict(fam, args.omega0, point, args.terms)
+    if args.json:
+        print_json(result)
+    else:
+        print(f"{fam.name} omega0 = {args.omega0:g}, {_cell_text(cell, series, state)}, "
+              f"{args.terms} Fourier terms; H in units of 1/a, positive towards "
+              f"{fam.labyrinths[1]}; spread bound {SPREAD_BOUND:.0%}")
+        if path:
+            print(f"  path: {len(path)} points from the minimal member, types "
+                  f"{' -> '.join(_types(path))}")
+            for a, b in zip(path, path[1:]):
+                if a.segment != b.segment:
+                    print("  " + _crossing_line(a, b))
+        print("  " + _line(fam, point))
+    if out is not None:
+        out.mkdir(parents=True, exist_ok=True)
+        (out / "cmc.json").write_text(json.dumps(result, indent=2) + "\n")
+        _write_coefficients(out / "coefficients.csv", state.series)
+        _picture(out / "surface.png", fam, point)
+        if not args.json:
+            print(f"wrote {out}/cmc.json, {out}/coefficients.csv (level function: "
+                  f"plus side = {fam.labyrinths[1]}, lengths in units of a) and "
+                  f"{out}/surface.png (2 x 2 x 1 cells)")
+    return 0 if state.converged else 1
+
+
+def _types(points):
+    seen = []
+    for p in points:
+        if not seen or seen[-1] != p.label:
+            seen.append(p.label)
+    return seen
+
+
+def _crossing_line(before, after):
+    return (f"pinch crossed at H·a {before.state.h_times_a:+.4f}: {before.label} "
+            f"(phi {before.state.phi:.5f}) -> {after.label} (phi {after.state.phi:.5f})")
 
 
 def _cell_text(cell, series, state):
@@ -218,14 +269,20 @@ def register(sub, parser_class, family_help):
                    "around the second-listed labyrinth)")
     s.add_argument("--scan", type=finite_float, nargs=2, metavar=("HMIN", "HMAX"),
                    help="follow the branch by arclength while HMIN <= H·a <= HMAX")
-    s.add_argument("--steps", type=positive_int, default=20,
-                   help="at most this many steps in each direction of --scan (default 20)")
-    s.add_argument("--ds", type=finite_float, default=0.5,
+    s.add_argument("--label", metavar="TYPE",
+                   help="with --h-times-a: the companion of this topology type (e.g. M1, the "
+                   "triangular mesh), followed from the minimal member along its branch and "
+                   "across pinches")
+    s.add_argument("--steps", type=positive_int, default=None,
+                   help="at most this many steps in each direction of --scan (default 20), "
+                   "or along the path of --label (default 40)")
+    s.add_argument("--ds", type=finite_float, default=None,
                    help="largest arclength step in the scaled (phi/0.01, H a/0.1) plane "
-                   "(default 0.5; steps are shortened where the branch bends)")
+                   "(default 0.5, with --label 2; steps are shortened where the branch "
+                   "bends)")
     s.add_argument("--cell", choices=("fixed", "constant-phi"), default="fixed",
                    help="hold c/a (default), or hold the minimal member's phi and let c/a "
-                   "vary: the path to the mesh topologies (|H a| beyond the fixed-c/a folds)")
+                   "vary")
     s.add_argument("--terms", type=positive_int, default=24,
                    help="Fourier terms of the level function (default 24)")
     s.add_argument("--json", action="store_true", help="print JSON")

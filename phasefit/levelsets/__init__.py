@@ -6,14 +6,14 @@ side connectivity (:mod:`.surface`) —, the three-term topology diagram from Mo
 (:mod:`.topology`), the mean curvature of a level surface (:mod:`.curvature`) and pictures
 of one surface per region (:mod:`.pictures`), Fourier level functions of the exact
 surfaces with their error (:mod:`.series`), spectrally accurate area, volume and surface
-integrals of a level surface (:mod:`.quadrature`) and the constant-mean-curvature companions
-(:mod:`.cmc`).
+integrals of a level surface (:mod:`.quadrature`), the necks where a surface pinches
+(:mod:`.necks`) and the constant-mean-curvature companions (:mod:`.cmc`).
 scikit-image, scipy and matplotlib are imported only inside the functions that need them.
 """
 
-from .cmc import (S_C, S_H, S_PHI, SPREAD_BOUND, BranchPoint, CMCState, Fold, branch_folds,
-                  classify_state, cmc_branch, curvature_jacobian, follow_arc, identity_errors,
-                  solve_cmc, starting_series)
+from .cmc import (NECK_LIMIT, S_C, S_H, S_PHI, SPREAD_BOUND, BranchPoint, CMCState, Fold,
+                  branch_folds, classify_state, cmc_branch, companion, cross_neck,
+                  curvature_jacobian, follow_arc, identity_errors, solve_cmc, starting_series)
 from .curvature import (CurvatureDistribution, cotangent_mean_curvature, curvature_distribution,
                         mean_curvature, numerator_g, patch_average, to_labyrinth_convention,
                         vertex_normals)
@@ -21,6 +21,7 @@ from .discrete_cmc import (BranchExtremum, DiscreteBranch, DiscreteBranchPoint, 
                            ReferencePoint, discrete_branch, discrete_cmc, reference_points)
 from .fourier import (GROUPS, FourierSeries, SpaceGroup, Term, cosine_basis, get_group,
                       point_group, three_term_series)
+from .necks import Neck, narrowest_neck, neck_at, necks, open_neck
 from .pictures import SIDE_COLOURS, draw_level_surface, render_block, render_regions
 from .series import (BAND, ExactSamples, SeriesError, distance_to_level, exact_samples,
                      fit_level_function, plot_series_errors, series_errors)
@@ -33,8 +34,9 @@ from .topology import (EXACT_EDGE_PATTERN, REGIONS, SS_EXTRA_STAR, Classificatio
                        topology_label)
 
 __all__ = [
-    "S_C", "S_H", "S_PHI", "SPREAD_BOUND", "BranchPoint", "CMCState", "Fold", "branch_folds",
-    "classify_state", "cmc_branch", "follow_arc",
+    "NECK_LIMIT", "S_C", "S_H", "S_PHI", "SPREAD_BOUND", "BranchPoint", "CMCState", "Fold",
+    "branch_folds", "classify_state", "cmc_branch", "companion", "cross_neck", "follow_arc",
+    "Neck", "narrowest_neck", "neck_at", "necks", "open_neck",
     "curvature_jacobian", "identity_errors", "solve_cmc", "starting_series",
     "SurfaceQuadrature", "closest_points", "surface_quadrature", "symmetric_grid", "topology_label",
     "BranchExtremum", "DiscreteBranch", "DiscreteBranchPoint", "DiscreteCMC", "ReferencePoint",

@@ -25,6 +25,14 @@ followed by pseudo-arclength in (φ, H a) together: each step adds the condition
 t_φ (φ − φ_p)/S_φ + t_H (H a − H_p a)/S_H = Δs along the secant (t_φ, t_H) of the last two
 points, with H0 free.
 
+Across a pinch
+--------------
+Where a neck of the surface at a symmetry point narrows below :data:`NECK_LIMIT`, the arc
+is taken across the pinch (:func:`cross_neck`): the neck is cut (:func:`.necks.open_neck`),
+the problem solved again at the same H, and the arc goes on along the branch of the new
+topology, which meets the old one at the pinched surface. So the genus-4 branch of H'-T
+reaches the triangular mesh M1 (:func:`companion`).
+
 Sign convention
 ---------------
 Internally H is that of :mod:`.curvature` (½ ∇·(∇f/|∇f|), positive when curved around the
@@ -42,12 +50,14 @@ import numpy as np
 from ..errors import PhasefitError
 from .curvature import mean_curvature
 from .fourier import FourierSeries, Term
+from .necks import narrowest_neck, neck_at, open_neck
 from .quadrature import (DEFAULT_WIDTH, SPACING, fitting_quadrature, surface_quadrature,
                          symmetric_grid)
 
-__all__ = ["SPREAD_BOUND", "S_PHI", "S_C", "S_H", "CMCState", "BranchPoint", "Fold",
-           "curvature_jacobian", "solve_cmc", "cmc_branch", "follow_arc", "branch_folds",
-           "identity_errors", "classify_state", "starting_series", "with_coefficients"]
+__all__ = ["SPREAD_BOUND", "S_PHI", "S_C", "S_H", "NECK_LIMIT", "CMCState", "BranchPoint",
+           "Fold", "curvature_jacobian", "solve_cmc", "cross_neck", "cmc_branch", "follow_arc",
+           "companion", "branch_folds", "identity_errors", "classify_state", "starting_series",
+           "with_coefficients"]
 
 #: Largest accepted std(H)/|mean H| over the surface.
 SPREAD_BOUND = 0.01
@@ -57,6 +67,12 @@ SOLVE_WIDTH = DEFAULT_WIDTH
 #: Scales of the arclength in (φ, H a) resp. (c/a, H a): a step of length 1 moves φ by S_PHI,
 #: c/a by S_C or H a by S_H.
 S_PHI, S_C, S_H = 0.01, 0.05, 0.1
+#: A branch is taken across a pinch (:func:`cross_neck`) once its narrowest neck is thinner
+#: than this (units of a): closer to the pinch the quadrature needs ever narrower widths
+#: (its tube, 6 widths, must fit inside the neck), so each step costs more.
+NECK_LIMIT = 0.08
+#: Width of the gap that :func:`cross_neck` opens (units of a).
+NECK_GAP = 0.1
 
 
 def starting_series(family, omega0, n_terms=24, edge_length=0.01):
@@ -382,6 +398,61 @@ def solve_cmc(series, h_times_a=None, arclength=None, cell="fixed", phi=None,
 
 
 
+def cross_neck(state, towards, gap=NECK_GAP, first_step=0.02, width=DEFAULT_WIDTH,
+               cell="fixed", phi=None):
+    """Step across the pinch of the narrowest neck onto the branch of the other topology.
+
+    A branch that runs into a pinch ends there for the solver (the quadrature's tube no longer
+    fits the neck). The branch of the other topology meets it at the pinched surface, where
+    both end in H a like the two halves of a fold, so at an H a short of the pinch both
+    exist. The neck is cut (:func:`.necks.open_neck`) and the problem solved again at the
+    same H a (and the same c/a, resp. φ): the result is the companion across the transition.
+    Its neighbour at H a + ``towards`` · ``first_step`` gives the secant for
+    :func:`follow_arc`; away from the pinch is back the way the first branch came in H a.
+
+    Parameters
+    ----------
+    state : CMCState
+        A companion with a narrow neck at a symmetry point (:func:`.necks.narrowest_neck`).
+    towards : {1.0, -1.0}
+        Direction in H a of the neighbour.
+    gap : float
+        Width of the cut (units of a) in the starting guess.
+    first_step : float
+        |Δ(H a)| of the neighbour.
+    width, cell, phi
+        As in :func:`solve_cmc`.
+
+    Returns
+    -------
+    across, beyond : CMCState
+        The companion across the pinch at the same H a, and its neighbour.
+
+    Raises
+    ------
+    PhasefitError
+        If the surface has no neck, or a solve does not converge or closes the neck again.
+    """
+    neck = narrowest_neck(state.series)
+    if neck is None:
+        raise PhasefitError("the surface has no neck at a symmetry point to cross")
+    opts = dict(width=width, cell=cell, phi=phi)
+
+    def cut(new):
+        # converged, and the neck's site still on the other side
+        return (new.solver_converged
+                and np.sign(neck_at(new.series, neck.site).value) != np.sign(neck.value))
+
+    across = solve_cmc(open_neck(state.series, neck, gap), h_times_a=state.h_times_a, **opts)
+    if cut(across):
+        beyond = solve_cmc(across.series, h_times_a=across.h_times_a + towards * first_step,
+                           **opts)
+        if cut(beyond):
+            return across, beyond
+    raise PhasefitError(f"no companion found across the neck at {neck.site} "
+                        f"(H·a = {state.h_times_a:+.4f})")
+
+
 @dataclass
 class BranchPoint:
     """One continuation step: the solved companion and its topology.
@@ -396,7 +467,11 @@ class BranchPoint:
     side_plus_dim, side_minus_dim : int or None
         Connectivity dimensions of the second (plus) and first (minus) labyrinth.
     arclength : float
-        Arclength from the minimal member in the scaled (φ/S_PHI, H a/S_H) plane, signed.
+        Arclength from the minimal member in the scaled (φ/S_PHI, H a/S_H) plane, signed
+        (a step across a pinch counts with its length in that plane).
+    segment : int
+        How many pinches the branch has crossed before this point (:func:`cross_neck`); the
+        points of one segment lie on one smooth branch.
     """
 
     state: CMCState
@@ -405,6 +480,7 @@ class BranchPoint:
     side_plus_dim: object
     side_minus_dim: object
     arclength: float
+    segment: int = 0
 
 
 def classify_state(state, spacing=0.025):
@@ -418,9 +494,9 @@ def classify_state(state, spacing=0.025):
                                                         s.minus_dim)
 
 
-def _point(state, arclength):
+def _point(state, arclength, segment=0):
     chi, plus, minus, label = classify_state(state)
-    return BranchPoint(state, chi, label, plus, minus, arclength)
+    return BranchPoint(state, chi, label, plus, minus, arclength, segment)
 
 
 def _coefficients(state):
@@ -428,12 +504,12 @@ def _coefficients(state):
 
 
 def cmc_branch(series, h_min, h_max, steps=40, ds=0.5, first_step=0.02, progress=None,
-               width=DEFAULT_WIDTH, cell="fixed", stop_at_h_fold=False):
+               width=DEFAULT_WIDTH, cell="fixed", stop_at_h_fold=False, neck_limit=NECK_LIMIT):
     """The companions from the minimal member in both directions of the arc.
 
     At fixed c/a (``cell="fixed"``, the arclength in (φ, H a)), or at the minimal member's
-    φ with c/a free (``cell="constant_phi"``, the arclength in (c/a, H a)): the c/a-free path
-    that reaches the mesh topologies, which the fixed-c/a branch folds back from.
+    φ with c/a free (``cell="constant_phi"``, the arclength in (c/a, H a)). Pinches are
+    crossed onto the branch of the next topology (``neck_limit``, :func:`follow_arc`).
 
     Parameters
     ----------
@@ -451,6 +527,8 @@ def cmc_branch(series, h_min, h_max, steps=40, ds=0.5, first_step=0.02, progress
     progress : callable, optional
         Called with each new BranchPoint.
     cell : {"fixed", "constant_phi"}
+    neck_limit : float or None
+        Cross a pinch where a neck gets thinner than this (see :func:`follow_arc`).
 
     Returns
     -------
@@ -491,17 +569,22 @@ def cmc_branch(series, h_min, h_max, steps=40, ds=0.5, first_step=0.02, progress
             progress(side[-1])
         side += follow_arc(zero, first, h_min, h_max, steps=steps - 1, ds=ds, progress=progress,
                            width=width, cell=cell, phi=opts["phi"],
-                           stop_at_h_fold=stop_at_h_fold, arclength=length, direction=sign)
+                           stop_at_h_fold=stop_at_h_fold, arclength=length, direction=sign,
+                           neck_limit=neck_limit)
         sides.append(side)
     return sides[0][::-1] + [start] + sides[1]
 
 
 def follow_arc(prev, last, h_min, h_max, steps=40, ds=0.5, progress=None, width=DEFAULT_WIDTH,
-               cell="fixed", phi=None, stop_at_h_fold=False, arclength=0.0, direction=1.0):
+               cell="fixed", phi=None, stop_at_h_fold=False, arclength=0.0, direction=1.0,
+               neck_limit=NECK_LIMIT, segment=0, until=None):
     """Continue a branch by pseudo-arclength beyond ``last``, away from ``prev``.
 
     The two solved companions give the first secant, so a branch can be followed from any
     pair of neighbouring solutions (e.g. a mesh branch that does not contain a minimal member).
+    Where a neck at a symmetry point narrows below ``neck_limit``, the arc is taken across the
+    pinch (:func:`cross_neck`) and goes on along the branch of the new topology, away from
+    the pinch; the points after it carry the next ``segment`` number.
 
     Parameters
     ----------
@@ -526,12 +609,19 @@ def follow_arc(prev, last, h_min, h_max, steps=40, ds=0.5, progress=None, width=
         Signed arclength of ``last``, carried on in the new points.
     direction : {1.0, -1.0}
         Sign of the arclength's increments.
+    neck_limit : float or None
+        Width (units of a) of a narrowing neck below which the arc crosses its pinch; None
+        never crosses.
+    segment : int
+        Segment number of ``last``.
+    until : callable, optional
+        Called with the list of new points after each one; the arc ends when it returns True.
 
     Returns
     -------
     list of BranchPoint
-        The new points in order; fewer than ``steps`` when H a left the range or a step failed
-        to converge even at ds/8.
+        The new points in order; fewer than ``steps`` when H a left the range, a step failed
+        to converge even at ds/8, or a pinch could not be crossed.
     """
     free_cell = cell == "constant_phi"
     opts = dict(width=width, cell=cell, phi=phi)
@@ -544,10 +634,38 @@ def follow_arc(prev, last, h_min, h_max, steps=40, ds=0.5, progress=None, width=
         # from a to b in the scaled plane of the arclength
         return np.array([(x(b) - x(a)) / scale, (b.h_times_a - a.h_times_a) / S_H])
 
+    def add(state):
+        points.append(_point(state, length, segment))
+        if progress:
+            progress(points[-1])
+
+    def first_step(a, b):
+        # no longer than the given points' spacing at first: a fold may lie just beyond them
+        return min(ds, max(ds / 4.0, float(np.linalg.norm(secant(a, b)))))
+
+    def narrowing(a, b):
+        neck = narrowest_neck(b.series)
+        return (neck is not None and neck.width < neck_limit
+                and neck_at(a.series, neck.site).width > neck.width)
+
     points, length = [], arclength
-    # no longer than the given points' spacing at first: a fold may lie just beyond them
-    step = min(ds, max(ds / 4.0, float(np.linalg.norm(secant(prev, last)))))
+    step = first_step(prev, last)
     while len(points) < steps and h_min <= last.h_times_a <= h_max and last.solver_converged:
+        if neck_limit is not None and narrowing(prev, last):
+            try:
+                back = -np.sign(last.h_times_a - prev.h_times_a)
+                across, beyond = cross_neck(last, back, width=width, cell=cell, phi=phi)
+            except PhasefitError:
+                break
+            segment += 1
+            for a, b in ((last, across), (across, beyond)):
+                length += direction * float(np.linalg.norm(secant(a, b)))
+                add(b)
+            prev, last = across, beyond
+            step = first_step(prev, last)
+            if until is not None and until(points):
+                break
+            continue
         t = secant(prev, last)
         gap = np.linalg.norm(t)
         t /= gap
@@ -575,12 +693,88 @@ def follow_arc(prev, last, h_min, h_max, steps=40, ds=0.5, progress=None, width=
         turned = (new.h_times_a - last.h_times_a) * (last.h_times_a - prev.h_times_a) < 0
         step = next_step(step, t, moved, ds)
         prev, last = last, new
-        points.append(_point(new, length))
-        if progress:
-            progress(points[-1])
-        if stop_at_h_fold and turned:
+        add(new)
+        if (stop_at_h_fold and turned) or (until is not None and until(points)):
             break
     return points
+
+
+def companion(series, h_times_a, label, steps=40, ds=1.0, h_span=2.0, progress=None,
+              width=DEFAULT_WIDTH, neck_limit=NECK_LIMIT):
+    """The companion of a given topology at H a on the branch of a minimal member.
+
+    The arc at fixed c/a is followed from the minimal member towards the sign of
+    ``h_times_a`` (:func:`follow_arc`, across pinches) until two neighbouring points of type
+    ``label`` bracket ``h_times_a``; the companion is then solved at ``h_times_a`` from the
+    nearer of the two. This is how the meshes are reached: e.g. for H'-T at ω0 = 0.3 the
+    genus-4 branch runs up in H a until T's tube on the 6-fold axis pinches, and the
+    triangular mesh M1 runs back down from there.
+
+    Parameters
+    ----------
+    series : FourierSeries
+        Level function of the minimal member.
+    h_times_a : float
+        The wanted H·a (issue's convention).
+    label : str
+        The wanted topology type (:func:`.topology.topology_label`), e.g. ``"M1"``.
+    steps : int
+        At most this many arclength steps.
+    ds : float
+        Largest arclength step (:func:`follow_arc`).
+    h_span : float
+        The arc may run this far beyond 0 and ``h_times_a`` in H a.
+    progress : callable, optional
+        Called with each BranchPoint of the path.
+    width, neck_limit
+        As in :func:`follow_arc`.
+
+    Returns
+    -------
+    state : CMCState
+        The companion.
+    path : list of BranchPoint
+        The points followed from the minimal member.
+
+    Raises
+    ------
+    PhasefitError
+        If no point of that type reaches ``h_times_a`` within ``steps``.
+    """
+    h = float(h_times_a)
+    sign = 1.0 if h >= 0 else -1.0
+    zero = solve_cmc(series, h_times_a=0.0, width=width)
+    first = solve_cmc(zero.series, h_times_a=sign * 0.02, width=width)
+    path = [_point(zero, 0.0), _point(first, sign * abs(first.h_times_a) / S_H)]
+    if progress:
+        for p in path:
+            progress(p)
+
+    def bracket(points):
+        run = path + points
+        for a, b in zip(run[:-1], run[1:]):
+            if (a.label == b.label == label and a.segment == b.segment
+                    and (a.state.h_times_a - h) * (b.state.h_times_a - h) <= 0):
+                return a, b
+        return None
+
+    if bracket([]) is None:
+        path += follow_arc(zero, first, min(0.0, h) - h_span, max(0.0, h) + h_span, steps=steps,
+                           ds=ds, progress=progress, width=width, arclength=path[-1].arclength,
+                           direction=sign, neck_limit=neck_limit,
+                           until=lambda points: bracket(points) is not None)
+    found = bracket([])
+    if found is None:
+        seen = ", ".join(sorted({p.label for p in path}))
+        raise PhasefitError(f"no companion of type {label} reaches H·a = {h:+g} on this "
+                            f"member's branch within {steps} steps (types met: {seen}; "
+                            f"H·a {min(p.state.h_times_a for p in path):+.3f} to "
+                            f"{max(p.state.h_times_a for p in path):+.3f})")
+    near = min(found, key=lambda p: abs(p.state.h_times_a - h))
+    state = solve_cmc(near.state.series, h_times_a=h, width=width)
+    if classify_state(state)[3] != label:
+        raise PhasefitError(f"the solve at H·a = {h:+g} left the {label} branch")
+    return state, path
 
 
 #: Turn of the arc's secant per step (radians) that the step control aims at.
@@ -625,8 +819,26 @@ class Fold:
     phi: float
 
 
+def _segments(points):
+    """The runs of consecutive points on one smooth branch (same segment number)."""
+    runs = []
+    for p in points:
+        if runs and runs[-1][-1].segment == p.segment:
+            runs[-1].append(p)
+        else:
+            runs.append([p])
+    return runs
+
+
 def branch_folds(points):
-    """The folds of a branch (from the sign changes of Δφ and Δ(H a) along the arc)."""
+    """The folds of a branch (from the sign changes of Δφ and Δ(H a) along the arc).
+
+    Each segment between crossed pinches is searched on its own.
+    """
+    return [f for run in _segments(points) for f in _segment_folds(run)]
+
+
+def _segment_folds(points):
     s = np.array([p.arclength for p in points])
     values = {"phi": np.array([p.state.phi for p in points]),
               "h_times_a": np.array([p.state.h_times_a for p in points])}
@@ -657,12 +869,18 @@ def identity_errors(points, h_floor=0.02):
     |ΔA − ∫ 2H dV| / |∫ 2H dV|. Folds need no special care: s, not V, is the variable.
     Steps with |H a| < ``h_floor`` at their middle are left out (there ΔA and the integral
     both vanish and the ratio says nothing). With coarse steps the error is the
-    interpolation's; it falls as the steps are refined.
+    interpolation's; it falls as the steps are refined. A step across a pinch (to the next
+    segment) is a jump between two branches and is left out.
 
     Returns
     -------
     list of (h_times_a at the step's midpoint, relative error)
     """
+    return [e for run in _segments(points) if len(run) > 1
+            for e in _segment_identity(run, h_floor)]
+
+
+def _segment_identity(points, h_floor):
     s = np.array([p.arclength for p in points])
     h = np.array([p.state.h_times_a for p in points])
     vol = np.array([abs(np.linalg.det(p.state.series.lattice())) for p in points])

@@ -250,3 +250,86 @@ def test_cmc_cli_rejects_a_silly_step(capsys):
 
     assert main(["cmc", "ht", "--omega0", "0.5", "--scan", "-0.1", "0.1", "--ds", "0"]) == 2
     assert "--ds must lie in" in capsys.readouterr().err
+
+
+def _near_pinch_series():
+    """The 12-term B companion of tests/data/ht_b_near_pinch_12.csv (see its header)."""
+    from pathlib import Path
+
+    path = Path(__file__).parents[1] / "data" / "ht_b_near_pinch_12.csv"
+    header = {}
+    rows = []
+    for line in path.read_text().splitlines():
+        if line.startswith("# c_over_a") or line.startswith("# h_times_a"):
+            key, value = line[2:].split("=")
+            header[key.strip()] = float(value.split()[0])
+        elif line and not line.startswith(("#", "h,")):
+            rows.append(line.split(","))
+    terms = {t.hkl: t for t in cosine_basis("p6mmm", header["c_over_a"], n_terms=12)}
+    hkl = [tuple(int(v) for v in r[:3]) for r in rows]
+    coef = [float(r[4]) for r in rows]
+    series = FourierSeries("p6mmm", header["c_over_a"], [terms[k] for k in hkl[1:]], coef[1:],
+                           coef[0])
+    return series, header["h_times_a"]
+
+
+def test_follow_arc_crosses_the_pinch_onto_the_triangular_mesh():
+    # From two B companions whose tube on the 6-fold axis narrows below NECK_LIMIT, the arc
+    # must cross the pinch (cross_neck) and go on along the triangular mesh M1: χ = −4, T a
+    # layer, H' a labyrinth (the voxel/mesh classification, independent of the solver), T's
+    # tube cut, the spread within the 1 % bound, back down in H·a (the way B came up), and
+    # along the M1 segment the exact identity dA/dV_T = 2H to the issue's 1 % (measured
+    # ≤ 7e-4; cubic interpolation along the arc, which passes M1's φ maximum near
+    # H·a = 0.91).
+    from phasefit.levelsets import NECK_LIMIT, follow_arc, narrowest_neck, neck_at
+
+    series, h = _near_pinch_series()
+    last = solve_cmc(series, h_times_a=h)
+    prev = solve_cmc(last.series, h_times_a=h - 0.05)
+    neck = narrowest_neck(last.series)
+    assert neck.site == "6h" and neck.side == "plus" and neck.width < NECK_LIMIT
+    assert neck_at(prev.series, "6h").width > neck.width
+    points = follow_arc(prev, last, 0.0, 3.0, steps=4, ds=1.0)
+    assert [p.segment for p in points] == [1, 1, 1, 1]
+    assert points[0].state.h_times_a == pytest.approx(h, abs=1e-3)
+    for p in points:
+        assert (p.chi_per_cell, p.side_plus_dim, p.side_minus_dim, p.label) == (-4, 2, 3, "M1")
+        assert p.state.converged and p.state.h_spread < 0.01
+        assert neck_at(p.state.series, "6h").value < 0          # T's tube is cut
+    hs = [p.state.h_times_a for p in points]
+    assert hs == sorted(hs, reverse=True) and hs[-1] < h - 0.05
+    errors = identity_errors(points)
+    assert len(errors) == 3 and max(e for _, e in errors) < 1e-2
+
+
+def test_identity_check_leaves_out_the_step_across_a_pinch():
+    # Two synthetic segments with A = 2 H V + A_k exactly (H constant on each): within a
+    # segment the check reports ~0; the jump of A between them is not a step of either branch
+    # and must not be checked (it would be an error of order 1).
+    series = _planes(0.0)
+    pts = []
+    for segment, (h, offset) in enumerate([(0.9, 0.0), (0.8, 0.3)]):
+        for i in range(4):
+            v = 0.1 + 0.01 * i + 0.1 * segment
+            st = CMCState(series, h, 0.0, 0.0, v / abs(np.linalg.det(series.lattice())), 0.0,
+                          2 * h * v + offset, True, 1, 0.0)
+            pts.append(BranchPoint(st, -6, "B", 3, 3, arclength=float(len(pts)),
+                                   segment=segment))
+    errors = [e for _, e in identity_errors(pts)]
+    assert len(errors) == 6 and max(errors) < 1e-9
+    joined = [BranchPoint(p.state, -6, "B", 3, 3, p.arclength) for p in pts]
+    assert max(e for _, e in identity_errors(joined)) > 0.5
+
+
+@pytest.mark.parametrize("argv, message", [
+    (["cmc", "ht", "--omega0", "0.3", "--scan", "0", "1", "--label", "M1"],
+     "--label goes with --h-times-a"),
+    (["cmc", "ht", "--omega0", "0.3", "--h-times-a", "0.9", "--label", "M9"],
+     "unknown --label 'M9'"),
+])
+def test_cmc_cli_rejects_a_bad_label(argv, message, capsys):
+    from phasefit.cli.main import main
+
+    assert main(argv) == 2
+    err = capsys.readouterr().err
+    assert message in err and "Traceback" not in err
