@@ -52,8 +52,6 @@ def _cmd_cmc(args):
         if args.label not in labels:
             raise PhasefitError(f"unknown --label {args.label!r}; the types are "
                                 f"{', '.join(labels)}")
-    if args.ds is None:
-        args.ds = 2.0 if args.label is not None else 0.5
     if not 0.01 <= args.ds <= 2.0:
         raise PhasefitError(f"--ds must lie in [0.01, 2], got {args.ds:g}")
     if args.terms > 120:
@@ -74,7 +72,7 @@ def _cmd_cmc(args):
 
     cell = args.cell.replace("-", "_")
     if args.label is not None:
-        state, path = companion(series, args.h_times_a, args.label, steps=args.steps or 40,
+        state, path = companion(series, args.h_times_a, args.label, steps=args.steps or 60,
                                 ds=args.ds, progress=tick)
         bar.close()
         return _report_one(args, fam, series, cell, state, path[-1].arclength, out, path)
@@ -275,11 +273,10 @@ def register(sub, parser_class, family_help):
                    "across pinches")
     s.add_argument("--steps", type=positive_int, default=None,
                    help="at most this many steps in each direction of --scan (default 20), "
-                   "or along the path of --label (default 40)")
-    s.add_argument("--ds", type=finite_float, default=None,
+                   "or along the path of --label (default 60)")
+    s.add_argument("--ds", type=finite_float, default=0.5,
                    help="largest arclength step in the scaled (phi/0.01, H a/0.1) plane "
-                   "(default 0.5, with --label 2; steps are shortened where the branch "
-                   "bends)")
+                   "(default 0.5; steps are shortened where the branch bends)")
     s.add_argument("--cell", choices=("fixed", "constant-phi"), default="fixed",
                    help="hold c/a (default), or hold the minimal member's phi and let c/a "
                    "vary")

@@ -73,6 +73,10 @@ S_PHI, S_C, S_H = 0.01, 0.05, 0.1
 NECK_LIMIT = 0.08
 #: Width of the gap that :func:`cross_neck` opens (units of a).
 NECK_GAP = 0.1
+#: Gauss-Newton iterations allowed for one arclength step. Converged steps take 3-9; a step
+#: that overshoots wanders off for all its iterations (measured at 24 terms: over 10 minutes),
+#: and a shorter one is cheaper.
+ARC_ITERATIONS = 15
 
 
 def starting_series(family, omega0, n_terms=24, edge_length=0.01):
@@ -389,13 +393,15 @@ def solve_cmc(series, h_times_a=None, arclength=None, cell="fixed", phi=None,
     # The result is measured afresh: the iterations' quadratures start each nearest point from
     # the last one, and Newton can then settle on a point that is near but not the nearest
     # (measured: area off by 3.6e-5 relative on one branch step, the two widths' check at
-    # 7e-6 instead of ~1e-8).
-    final = fitting_quadrature(current, width=min(width, solve_width))
-    h_final = mean_curvature(current, final.points)
+    # 7e-6 instead of ~1e-8). Not for a solve that did not converge: it is no result, and an
+    # iterate that wandered off may need the narrowest width (minutes at 24 terms).
+    if converged:
+        final = fitting_quadrature(current, width=min(width, solve_width))
+        h_final = mean_curvature(current, final.points)
+    else:
+        final, h_final = m[0], m[1]
     return _state(current, final, h_final, converged, it,
                   minimal=h_times_a is not None and float(h_times_a) == 0.0)
-
-
 
 
 def cross_neck(state, towards, gap=NECK_GAP, first_step=0.02, width=DEFAULT_WIDTH,
@@ -403,12 +409,13 @@ def cross_neck(state, towards, gap=NECK_GAP, first_step=0.02, width=DEFAULT_WIDT
     """Step across the pinch of the narrowest neck onto the branch of the other topology.
 
     A branch that runs into a pinch ends there for the solver (the quadrature's tube no longer
-    fits the neck). The branch of the other topology meets it at the pinched surface, where
-    both end in H a like the two halves of a fold, so at an H a short of the pinch both
-    exist. The neck is cut (:func:`.necks.open_neck`) and the problem solved again at the
-    same H a (and the same c/a, resp. φ): the result is the companion across the transition.
-    Its neighbour at H a + ``towards`` · ``first_step`` gives the secant for
-    :func:`follow_arc`; away from the pinch is back the way the first branch came in H a.
+    fits the neck). The branch of the other topology meets it at the pinched surface. Where
+    both approach the pinch from the same side in H a, as H'-T's B and M1 do (measured: both
+    from below), both exist at an H a short of the pinch. So the neck is cut
+    (:func:`.necks.open_neck`) and the problem solved again at the same H a (and the same
+    c/a, resp. φ): the result is the companion across the transition. Its neighbour at
+    H a + ``towards`` · ``first_step`` gives the secant for :func:`follow_arc`, which steps
+    back the way the first branch came in H a, away from the pinch.
 
     Parameters
     ----------
@@ -417,7 +424,7 @@ def cross_neck(state, towards, gap=NECK_GAP, first_step=0.02, width=DEFAULT_WIDT
     towards : {1.0, -1.0}
         Direction in H a of the neighbour.
     gap : float
-        Width of the cut (units of a) in the starting guess.
+        Width of the cut (units of a) in the starting guess; if that fails, twice as wide.
     first_step : float
         |Δ(H a)| of the neighbour.
     width, cell, phi
@@ -443,12 +450,17 @@ def cross_neck(state, towards, gap=NECK_GAP, first_step=0.02, width=DEFAULT_WIDT
         return (new.solver_converged
                 and np.sign(neck_at(new.series, neck.site).value) != np.sign(neck.value))
 
-    across = solve_cmc(open_neck(state.series, neck, gap), h_times_a=state.h_times_a, **opts)
-    if cut(across):
-        beyond = solve_cmc(across.series, h_times_a=across.h_times_a + towards * first_step,
-                           **opts)
-        if cut(beyond):
-            return across, beyond
+    for wider in (1.0, 2.0):                # a wider cut if the first one closes or fails
+        try:
+            across = solve_cmc(open_neck(state.series, neck, wider * gap),
+                               h_times_a=state.h_times_a, **opts)
+            if cut(across):
+                beyond = solve_cmc(across.series,
+                                   h_times_a=across.h_times_a + towards * first_step, **opts)
+                if cut(beyond):
+                    return across, beyond
+        except PhasefitError:
+            continue
     raise PhasefitError(f"no companion found across the neck at {neck.site} "
                         f"(H·a = {state.h_times_a:+.4f})")
 
@@ -674,7 +686,8 @@ def follow_arc(prev, last, h_min, h_max, steps=40, ds=0.5, progress=None, width=
         trial = with_coefficients(last.series, guess, c_guess if free_cell else None)
         try:
             new = solve_cmc(trial, arclength=(x(last), last.h_times_a, t[0], t[1], scale,
-                                              S_H, step), **opts)
+                                              S_H, step), max_iterations=ARC_ITERATIONS,
+                            **opts)
         except PhasefitError:
             new = None
         # a step must land near the predicted point: a converged solve far off the arc
@@ -699,7 +712,7 @@ def follow_arc(prev, last, h_min, h_max, steps=40, ds=0.5, progress=None, width=
     return points
 
 
-def companion(series, h_times_a, label, steps=40, ds=1.0, h_span=2.0, progress=None,
+def companion(series, h_times_a, label, steps=60, ds=0.5, h_span=2.0, progress=None,
               width=DEFAULT_WIDTH, neck_limit=NECK_LIMIT):
     """The companion of a given topology at H a on the branch of a minimal member.
 

@@ -14,9 +14,9 @@ through p, narrowed in those directions) or the wall's half-thickness (f(p) < 0)
 
 :func:`open_neck` subtracts a multiple of a kernel peaked at p so that f(p) changes sign: the
 tube is cut (and the other side joins up through the gap), with a gap of a chosen width along
-the direction in which the tube ran. A constant-mean-
-curvature solve from there (:func:`.cmc.cross_neck`) lands on the branch of the other
-topology, which meets the first one at the pinched surface.
+the direction in which the tube ran. A constant-mean-curvature solve from there
+(:func:`.cmc.cross_neck`) lands on the branch of the other topology, which meets the first
+one at the pinched surface.
 
 Lengths in units of a.
 """
@@ -112,14 +112,15 @@ def neck_at(series, site):
     raise ValueError(f"no symmetry point {site!r} in {series.group.key}")
 
 
-def open_neck(series, neck, gap):
+def open_neck(series, neck, gap, blur=0.08):
     """The series with the neck cut by a gap: a change concentrated about the neck's point.
 
-    The change is a multiple of the kernel K(r) = Σ_j t_j(p) t_j(r) / m_j (m_j the number of
-    waves of term j): the projection on the series' terms of a point source at p. Shifting
-    the constant instead would move the whole surface and thin every other strut with it
-    (measured on a 12-term H'-T companion: the quadrature then needs half the width, 4× the
-    nodes, and the solve from it takes 13× longer).
+    The change is a multiple of the kernel K(r) = Σ_j t_j(p) t_j(r) e^(−(|k_j| b)²/2) / m_j
+    (m_j the number of waves of term j): the projection on the series' terms of a Gaussian
+    bump of width b at p, the same for any number of terms. Shifting the constant instead
+    would move the whole surface and thin every other strut with it (measured on a 12-term
+    H'-T companion: the quadrature then needs half the width, 4× the nodes, and the solve
+    from it takes 13× longer).
 
     Parameters
     ----------
@@ -129,6 +130,8 @@ def open_neck(series, neck, gap):
     gap : float
         Width of the new gap along the direction in which the tube (or wall) ran, units of a;
         in the quadratic estimate the new surface crosses that direction at ±gap/2.
+    blur : float
+        Width b of the bump, units of a.
 
     Returns
     -------
@@ -138,7 +141,8 @@ def open_neck(series, neck, gap):
     if not np.isfinite(neck.width):
         raise ValueError(f"f has an extremum at {neck.site}, not a neck")
     p = neck.point
-    kernel = np.array([np.cos(t.k @ p).sum() / len(t.k) for t in series.terms])
+    kernel = np.array([np.cos(t.k @ p).sum() / len(t.k) * np.exp(-0.5 * (t.norm * blur) ** 2)
+                       for t in series.terms])
     k_value, _, k_hess = FourierSeries(series.group, series.c_over_a, series.terms,
                                        kernel).derivatives(p)
     # the steepest of the directions along which the tube ran (curvature of f's sign there)
