@@ -74,8 +74,7 @@ NECK_LIMIT = 0.08
 #: Width of the gap that :func:`cross_neck` opens (units of a).
 NECK_GAP = 0.1
 #: Gauss-Newton iterations allowed for one arclength step. Converged steps take 3-9; a step
-#: that overshoots wanders off for all its iterations (measured at 24 terms: over 10 minutes),
-#: and a shorter one is cheaper.
+#: that wanders off is stopped earlier still (see ``_wandered``), and a shorter one is cheaper.
 ARC_ITERATIONS = 15
 
 
@@ -390,6 +389,9 @@ def solve_cmc(series, h_times_a=None, arclength=None, cell="fixed", phi=None,
         if it >= 3 and settled and np.all(np.abs(cv) < 1e-4):
             converged = True
             break
+        if arclength is not None and _wandered(arclength, m[0].phi_plus, c_over_a, -h0,
+                                               free_cell):
+            break
     # The result is measured afresh: the iterations' quadratures start each nearest point from
     # the last one, and Newton can then settle on a point that is near but not the nearest
     # (measured: area off by 3.6e-5 relative on one branch step, the two widths' check at
@@ -463,6 +465,18 @@ def cross_neck(state, towards, gap=NECK_GAP, first_step=0.02, width=DEFAULT_WIDT
             continue
     raise PhasefitError(f"no companion found across the neck at {neck.site} "
                         f"(H·a = {state.h_times_a:+.4f})")
+
+
+def _wandered(arclength, phi, c_over_a, h_times_a, free_cell):
+    """Whether an arclength iterate has left the step's neighbourhood (4 steps away).
+
+    :func:`follow_arc` refuses a result more than two steps from where it started; an
+    iterate that far off has found another part of the branch, or none (measured at 24
+    terms: steps of 0.25 that ran to H a = −1.1 for all their iterations).
+    """
+    x_p, h_p, _, _, s_x, s_h, ds = arclength
+    x = c_over_a if free_cell else phi
+    return float(np.hypot((x - x_p) / s_x, (h_times_a - h_p) / s_h)) > 4.0 * abs(ds)
 
 
 @dataclass
