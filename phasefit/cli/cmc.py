@@ -67,8 +67,8 @@ def _cmd_cmc(args):
     bar = tqdm(desc=f"{fam.name} CMC steps", unit="step", disable=args.json)
 
     def tick(point):
+        bar.set_postfix_str(f"H·a {point.state.h_times_a:+.3f} {point.label}", refresh=False)
         bar.update()
-        bar.set_postfix_str(f"H·a {point.state.h_times_a:+.3f} {point.label}")
 
     cell = args.cell.replace("-", "_")
     if args.label is not None:
@@ -154,7 +154,8 @@ def _report_one(args, fam, series, cell, state, arclength, out, path=()):
               f"{args.terms} Fourier terms; H in units of 1/a, positive towards "
               f"{fam.labyrinths[1]}; spread bound {SPREAD_BOUND:.0%}")
         if path:
-            print(f"  path: {len(path)} points from the minimal member, types "
+            print(f"  path: {len(path)} points from the minimal member with "
+                  f"{len(path[0].state.series.terms)} terms, types "
                   f"{' -> '.join(_types(path))}")
             for a, b in zip(path, path[1:]):
                 if a.segment != b.segment:
@@ -205,7 +206,7 @@ def _picture(path, fam, point):
         f"{fam.labyrinths[1]}), c/a = {s.c_over_a:.4f}, {point.label}, chi/cell "
         f"{point.chi_per_cell}\n{fam.labyrinths[1]} (plus side) orange, "
         f"{fam.labyrinths[0]} blue; " + (f"std(H)·a {s.h_std_times_a:.1e}" if s.minimal
-                                        else f"H spread {s.h_spread:.1%}")))
+                                        else f"H spread {s.h_spread:.2%}")))
     fig.savefig(path, dpi=110, metadata={"Software": None})
     plt.close(fig)
 

@@ -54,10 +54,10 @@ from .necks import narrowest_neck, neck_at, open_neck
 from .quadrature import (DEFAULT_WIDTH, SPACING, fitting_quadrature, surface_quadrature,
                          symmetric_grid)
 
-__all__ = ["SPREAD_BOUND", "S_PHI", "S_C", "S_H", "NECK_LIMIT", "CMCState", "BranchPoint",
-           "Fold", "curvature_jacobian", "solve_cmc", "cross_neck", "cmc_branch", "follow_arc",
-           "companion", "branch_folds", "identity_errors", "classify_state", "starting_series",
-           "with_coefficients"]
+__all__ = ["SPREAD_BOUND", "S_PHI", "S_C", "S_H", "NECK_LIMIT", "PATH_TERMS", "CMCState",
+           "BranchPoint", "Fold", "curvature_jacobian", "solve_cmc", "cross_neck",
+           "cmc_branch", "follow_arc", "companion", "branch_folds", "identity_errors",
+           "classify_state", "starting_series", "with_coefficients"]
 
 #: Largest accepted std(H)/|mean H| over the surface.
 SPREAD_BOUND = 0.01
@@ -726,16 +726,27 @@ def follow_arc(prev, last, h_min, h_max, steps=40, ds=0.5, progress=None, width=
     return points
 
 
+#: Terms of the level function along the path of :func:`companion` (the result gets all).
+PATH_TERMS = 16
+
+
 def companion(series, h_times_a, label, steps=60, ds=0.5, h_span=2.0, progress=None,
-              width=DEFAULT_WIDTH, neck_limit=NECK_LIMIT):
+              width=DEFAULT_WIDTH, neck_limit=NECK_LIMIT, path_terms=PATH_TERMS):
     """The companion of a given topology at H a on the branch of a minimal member.
 
     The arc at fixed c/a is followed from the minimal member towards the sign of
     ``h_times_a`` (:func:`follow_arc`, across pinches) until two neighbouring points of type
-    ``label`` bracket ``h_times_a``; the companion is then solved at ``h_times_a`` from the
-    nearer of the two. This is how the meshes are reached: e.g. for H'-T at ω0 = 0.3 the
+    ``label`` bracket ``h_times_a``, or the arc on that type moves away from it (a pinch
+    crossed short of ``h_times_a``); the companion is then solved at ``h_times_a`` from the
+    nearest point of that type. This is how the meshes are reached: e.g. for H'-T at ω0 = 0.3 the
     genus-4 branch runs up in H a until T's tube on the 6-fold axis pinches, and the
     triangular mesh M1 runs back down from there.
+
+    The path is followed with the first ``path_terms`` terms only, and the companion found
+    there is extended by zeros and solved again with all of them. The path only has to
+    reach the right branch, and with fewer terms its steps are cheaper and fail less: with
+    24 terms, arclength steps near H·a = 0.13 on the ω0 = 0.3 branch kept failing and being
+    retaken shorter, at minutes each; with 16 the whole path takes about 100 s.
 
     Parameters
     ----------
@@ -755,13 +766,15 @@ def companion(series, h_times_a, label, steps=60, ds=0.5, h_span=2.0, progress=N
         Called with each BranchPoint of the path.
     width, neck_limit
         As in :func:`follow_arc`.
+    path_terms : int or None
+        Terms along the path (None: all).
 
     Returns
     -------
     state : CMCState
-        The companion.
+        The companion, with all the terms of ``series``.
     path : list of BranchPoint
-        The points followed from the minimal member.
+        The points followed from the minimal member (with ``path_terms`` terms).
 
     Raises
     ------
@@ -770,7 +783,11 @@ def companion(series, h_times_a, label, steps=60, ds=0.5, h_span=2.0, progress=N
     """
     h = float(h_times_a)
     sign = 1.0 if h >= 0 else -1.0
-    zero = solve_cmc(series, h_times_a=0.0, width=width)
+    n = len(series.terms) if path_terms is None else min(path_terms, len(series.terms))
+    # the basis is ordered by |k|, so the first n terms are the n-term basis
+    walk = FourierSeries(series.group, series.c_over_a, series.terms[:n],
+                         series.coefficients[:n], series.constant)
+    zero = solve_cmc(walk, h_times_a=0.0, width=width)
     first = solve_cmc(zero.series, h_times_a=sign * 0.02, width=width)
     path = [_point(zero, 0.0), _point(first, sign * abs(first.h_times_a) / S_H)]
     if progress:
@@ -783,6 +800,12 @@ def companion(series, h_times_a, label, steps=60, ds=0.5, h_span=2.0, progress=N
             if (a.label == b.label == label and a.segment == b.segment
                     and (a.state.h_times_a - h) * (b.state.h_times_a - h) <= 0):
                 return a, b
+        # on the wanted type but moving away from h (a pinch crossed short of it): the
+        # companion lies back towards the pinch, close to the nearest point
+        if len(run) >= 2 and run[-2].label == run[-1].label == label and \
+                run[-2].segment == run[-1].segment and \
+                abs(run[-1].state.h_times_a - h) > abs(run[-2].state.h_times_a - h):
+            return (run[-2],)
         return None
 
     if bracket([]) is None:
@@ -797,8 +820,11 @@ def companion(series, h_times_a, label, steps=60, ds=0.5, h_span=2.0, progress=N
                             f"member's branch within {steps} steps (types met: {seen}; "
                             f"H·a {min(p.state.h_times_a for p in path):+.3f} to "
                             f"{max(p.state.h_times_a for p in path):+.3f})")
-    near = min(found, key=lambda p: abs(p.state.h_times_a - h))
-    state = solve_cmc(near.state.series, h_times_a=h, width=width)
+    near = min(found, key=lambda p: abs(p.state.h_times_a - h)).state.series
+    start = FourierSeries(series.group, series.c_over_a, series.terms,
+                          np.concatenate([near.coefficients,
+                                          np.zeros(len(series.terms) - n)]), near.constant)
+    state = solve_cmc(start, h_times_a=h, width=width)
     if classify_state(state)[3] != label:
         raise PhasefitError(f"the solve at H·a = {h:+g} left the {label} branch")
     return state, path
