@@ -239,9 +239,13 @@ def _plot_branch(path, fam, points, c_over_a):
 
     h = [p.state.h_times_a for p in points]
     fig, (a1, a2) = plt.subplots(2, 1, figsize=(6, 6), sharex=True)
-    a1.plot(h, [p.state.phi for p in points], "o-")
+    # one line per segment: the step across a pinch is a jump between branches
+    for seg in sorted({p.segment for p in points}):
+        run = [p for p in points if p.segment == seg]
+        hs = [p.state.h_times_a for p in run]
+        a1.plot(hs, [p.state.phi for p in run], "o-", color=f"C{seg}")
+        a2.plot(hs, [p.state.sigma for p in run], "o-", color=f"C{seg}")
     a1.set_ylabel(f"phi ({fam.labyrinths[1]})")
-    a2.plot(h, [p.state.sigma for p in points], "o-")
     a2.set_ylabel("sigma = S/V^(2/3)")
     a2.set_xlabel("H a (positive towards " + fam.labyrinths[1] + ")")
     if any(p.state.c_over_a != c_over_a for p in points):
@@ -251,7 +255,8 @@ def _plot_branch(path, fam, points, c_over_a):
     for p in points:
         a1.annotate(p.label, (p.state.h_times_a, p.state.phi), fontsize=7,
                     color="k" if p.state.converged else "r")
-    a1.set_title(f"{fam.name} CMC companions from c/a = {c_over_a:.4g} (red: not converged)")
+    a1.set_title(f"{fam.name} CMC companions from c/a = {c_over_a:.4g}\n(red labels: not "
+                 "converged; a new colour after each pinch crossed)", fontsize=10)
     fig.tight_layout()
     fig.savefig(path, dpi=110, metadata={"Software": None})
     plt.close(fig)
