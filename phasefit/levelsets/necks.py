@@ -119,8 +119,8 @@ def open_neck(series, neck, gap, blur=0.08):
     (m_j the number of waves of term j): the projection on the series' terms of a Gaussian
     bump of width b at p, the same for any number of terms. Shifting the constant instead
     would move the whole surface and thin every other strut with it (measured on a 12-term
-    H'-T companion: the quadrature then needs half the width, 4× the nodes, and the solve
-    from it takes 13× longer).
+    H'-T companion: the quadrature then needs half the width and 4× the nodes, and the
+    solve from it takes over 10× longer).
 
     Parameters
     ----------
