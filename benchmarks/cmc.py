@@ -30,7 +30,7 @@ sys.path.insert(0, str(Path(__file__).resolve().parent))
 from _machine import describe  # noqa: E402
 
 from phasefit.levelsets import (S_H, S_PHI, branch_folds, cmc_branch, companion,  # noqa: E402
-                                identity_errors, solve_cmc, starting_series)
+                                crossings, identity_errors, solve_cmc, starting_series)
 from phasefit.minimal import compute_member  # noqa: E402
 
 ROOT = Path(__file__).resolve().parent.parent
@@ -125,10 +125,9 @@ def mesh_figure(terms):
     print(f"\nfigure 10: H'-T omega0 = 0.3, c/a = {series.c_over_a:.5f} fixed, {terms} terms; "
           "the arc from the minimal member across pinches until M1 reaches H a = +0.9:")
     state, path = companion(series, 0.9, "M1", progress=lambda pt: show(pt, t0))
-    for a, b in zip(path, path[1:]):
-        if a.segment != b.segment:
-            print(f"  pinch crossed at H a = {a.state.h_times_a:+.4f}: {a.label} (phi "
-                  f"{a.state.phi:.5f}) -> {b.label} (phi {b.state.phi:.5f})")
+    for a, b in crossings(path):
+        print(f"  pinch crossed at H a = {a.state.h_times_a:+.4f}: {a.label} (phi "
+              f"{a.state.phi:.5f}) -> {b.label} (phi {b.state.phi:.5f})")
     print(f"  M1 at H a = {state.h_times_a:+.5f}: phi(T) {state.phi:.6f}  sigma "
           f"{state.sigma:.6f}  H spread {state.h_spread:.2e} [bound 1e-2]  "
           f"{'converged' if state.converged else 'NOT converged'}  "

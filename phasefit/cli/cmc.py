@@ -36,8 +36,8 @@ def _cmd_cmc(args):
     from tqdm import tqdm
 
     from ..families import get_family
-    from ..levelsets import NECK_LIMIT, branch_folds, cmc_branch, companion, identity_errors, \
-        region_labels, solve_cmc, starting_series
+    from ..levelsets import NECK_LIMIT, branch_folds, cmc_branch, companion, crossings, \
+        identity_errors, region_labels, solve_cmc, starting_series
 
     fam = get_family(args.family)
     if not 0.0 < args.omega0 < 1.0:
@@ -121,9 +121,8 @@ def _cmd_cmc(args):
         print(f"{fam.name} omega0 = {args.omega0:g}, {_cell_text(cell, series, points[0].state)}"
               f", {args.terms} Fourier terms; H in units of 1/a, positive towards "
               f"{fam.labyrinths[1]}")
-        for a, b in zip(points, points[1:]):
-            if a.segment != b.segment:
-                print("  " + _crossing_line(a, b))
+        for a, b in crossings(points):
+            print("  " + _crossing_line(a, b))
         for p in points:
             print("  " + _line(fam, p))
         for f in folds:
@@ -142,7 +141,7 @@ def _cmd_cmc(args):
 
 def _report_one(args, fam, series, cell, state, arclength, out, path=()):
     """Print (and with --out write) one companion; the exit status."""
-    from ..levelsets import SPREAD_BOUND, BranchPoint, classify_state
+    from ..levelsets import SPREAD_BOUND, BranchPoint, classify_state, crossings
 
     chi, plus, minus, label = classify_state(state)
     point = BranchPoint(state, chi, label, plus, minus, arclength)
@@ -157,9 +156,8 @@ def _report_one(args, fam, series, cell, state, arclength, out, path=()):
             print(f"  path: {len(path)} points from the minimal member with "
                   f"{len(path[0].state.series.terms)} terms, types "
                   f"{' -> '.join(_types(path))}")
-            for a, b in zip(path, path[1:]):
-                if a.segment != b.segment:
-                    print("  " + _crossing_line(a, b))
+            for a, b in crossings(path):
+                print("  " + _crossing_line(a, b))
         print("  " + _line(fam, point))
     if out is not None:
         out.mkdir(parents=True, exist_ok=True)

@@ -12,7 +12,7 @@ scikit-image, scipy and matplotlib are imported only inside the functions that n
 """
 
 from .cmc import (NECK_LIMIT, PATH_TERMS, S_C, S_H, S_PHI, SPREAD_BOUND, BranchPoint, CMCState, Fold,
-                  branch_folds, classify_state, cmc_branch, companion, cross_neck,
+                  branch_folds, classify_state, cmc_branch, companion, cross_neck, crossings,
                   curvature_jacobian, follow_arc, identity_errors, solve_cmc, starting_series)
 from .curvature import (CurvatureDistribution, cotangent_mean_curvature, curvature_distribution,
                         mean_curvature, numerator_g, patch_average, to_labyrinth_convention,
@@ -35,7 +35,8 @@ from .topology import (EXACT_EDGE_PATTERN, REGIONS, SS_EXTRA_STAR, Classificatio
 
 __all__ = [
     "NECK_LIMIT", "PATH_TERMS", "S_C", "S_H", "S_PHI", "SPREAD_BOUND", "BranchPoint", "CMCState", "Fold",
-    "branch_folds", "classify_state", "cmc_branch", "companion", "cross_neck", "follow_arc",
+    "branch_folds", "classify_state", "cmc_branch", "companion", "cross_neck", "crossings",
+    "follow_arc",
     "Neck", "narrowest_neck", "neck_at", "necks", "open_neck",
     "curvature_jacobian", "identity_errors", "solve_cmc", "starting_series",
     "SurfaceQuadrature", "closest_points", "surface_quadrature", "symmetric_grid", "topology_label",

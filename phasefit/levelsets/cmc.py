@@ -56,7 +56,7 @@ from .quadrature import (DEFAULT_WIDTH, SPACING, fitting_quadrature, surface_qua
 
 __all__ = ["SPREAD_BOUND", "S_PHI", "S_C", "S_H", "NECK_LIMIT", "PATH_TERMS", "CMCState",
            "BranchPoint", "Fold", "curvature_jacobian", "solve_cmc", "cross_neck",
-           "cmc_branch", "follow_arc", "companion", "branch_folds", "identity_errors",
+           "cmc_branch", "follow_arc", "companion", "crossings", "branch_folds", "identity_errors",
            "classify_state", "starting_series", "with_coefficients"]
 
 #: Largest accepted std(H)/|mean H| over the surface.
@@ -530,7 +530,8 @@ def _coefficients(state):
 
 
 def cmc_branch(series, h_min, h_max, steps=40, ds=0.5, first_step=0.02, progress=None,
-               width=DEFAULT_WIDTH, cell="fixed", stop_at_h_fold=False, neck_limit=NECK_LIMIT):
+               width=DEFAULT_WIDTH, cell="fixed", stop_at_h_fold=False, neck_limit=NECK_LIMIT,
+               until=None):
     """The companions from the minimal member in both directions of the arc.
 
     At fixed c/a (``cell="fixed"``, the arclength in (φ, H a)), or at the minimal member's
@@ -555,6 +556,9 @@ def cmc_branch(series, h_min, h_max, steps=40, ds=0.5, first_step=0.02, progress
     cell : {"fixed", "constant_phi"}
     neck_limit : float or None
         Cross a pinch where a neck gets thinner than this (see :func:`follow_arc`).
+    until : callable, optional
+        Called with a direction's points so far, from the minimal member outwards (the
+        member included); that direction ends when it returns True.
 
     Returns
     -------
@@ -593,10 +597,12 @@ def cmc_branch(series, h_min, h_max, steps=40, ds=0.5, first_step=0.02, progress
         side.append(_point(first, length))
         if progress:
             progress(side[-1])
-        side += follow_arc(zero, first, h_min, h_max, steps=steps - 1, ds=ds, progress=progress,
-                           width=width, cell=cell, phi=opts["phi"],
-                           stop_at_h_fold=stop_at_h_fold, arclength=length, direction=sign,
-                           neck_limit=neck_limit)
+        if until is None or not until([start] + side):
+            side += follow_arc(
+                zero, first, h_min, h_max, steps=steps - 1, ds=ds, progress=progress,
+                width=width, cell=cell, phi=opts["phi"], stop_at_h_fold=stop_at_h_fold,
+                arclength=length, direction=sign, neck_limit=neck_limit,
+                until=None if until is None else (lambda new: until([start] + side + new)))
         sides.append(side)
     return sides[0][::-1] + [start] + sides[1]
 
@@ -737,10 +743,10 @@ def companion(series, h_times_a, label, steps=60, ds=0.5, h_span=2.0, progress=N
     The arc at fixed c/a is followed from the minimal member towards the sign of
     ``h_times_a`` (:func:`follow_arc`, across pinches) until two neighbouring points of type
     ``label`` bracket ``h_times_a``, or the arc on that type moves away from it (a pinch
-    crossed short of ``h_times_a``); the companion is then solved at ``h_times_a`` from the
-    nearest point of that type. This is how the meshes are reached: e.g. for H'-T at ω0 = 0.3 the
-    genus-4 branch runs up in H a until T's tube on the 6-fold axis pinches, and the
-    triangular mesh M1 runs back down from there.
+    crossed short of ``h_times_a``): :func:`cmc_branch` in one direction. The companion is
+    then solved at ``h_times_a`` from the nearest point of that type. This is how the meshes
+    are reached: e.g. for H'-T at ω0 = 0.3 the genus-4 branch runs up in H a until T's tube
+    on the 6-fold axis pinches, and the triangular mesh M1 runs back down from there.
 
     The path is followed with the first ``path_terms`` terms only, and the companion found
     there is extended by zeros and solved again with all of them. The path only has to
@@ -774,7 +780,7 @@ def companion(series, h_times_a, label, steps=60, ds=0.5, h_span=2.0, progress=N
     state : CMCState
         The companion, with all the terms of ``series``.
     path : list of BranchPoint
-        The points followed from the minimal member (with ``path_terms`` terms).
+        The points followed, from the minimal member outwards (with ``path_terms`` terms).
 
     Raises
     ------
@@ -782,20 +788,13 @@ def companion(series, h_times_a, label, steps=60, ds=0.5, h_span=2.0, progress=N
         If no point of that type reaches ``h_times_a`` within ``steps``.
     """
     h = float(h_times_a)
-    sign = 1.0 if h >= 0 else -1.0
     n = len(series.terms) if path_terms is None else min(path_terms, len(series.terms))
     # the basis is ordered by |k|, so the first n terms are the n-term basis
     walk = FourierSeries(series.group, series.c_over_a, series.terms[:n],
                          series.coefficients[:n], series.constant)
-    zero = solve_cmc(walk, h_times_a=0.0, width=width)
-    first = solve_cmc(zero.series, h_times_a=sign * 0.02, width=width)
-    path = [_point(zero, 0.0), _point(first, sign * abs(first.h_times_a) / S_H)]
-    if progress:
-        for p in path:
-            progress(p)
 
-    def bracket(points):
-        run = path + points
+    def bracket(run):
+        # run: the points from the minimal member outwards
         for a, b in zip(run[:-1], run[1:]):
             if (a.label == b.label == label and a.segment == b.segment
                     and (a.state.h_times_a - h) * (b.state.h_times_a - h) <= 0):
@@ -808,12 +807,13 @@ def companion(series, h_times_a, label, steps=60, ds=0.5, h_span=2.0, progress=N
             return (run[-2],)
         return None
 
-    if bracket([]) is None:
-        path += follow_arc(zero, first, min(0.0, h) - h_span, max(0.0, h) + h_span, steps=steps,
-                           ds=ds, progress=progress, width=width, arclength=path[-1].arclength,
-                           direction=sign, neck_limit=neck_limit,
-                           until=lambda points: bracket(points) is not None)
-    found = bracket([])
+    # one direction only: towards h (the positive one for h = 0)
+    limits = (0.0, h + h_span) if h >= 0 else (h - h_span, 0.0)
+    path = cmc_branch(walk, *limits, steps=steps, ds=ds, progress=progress, width=width,
+                      neck_limit=neck_limit, until=lambda run: bracket(run) is not None)
+    if h < 0:
+        path = path[::-1]
+    found = bracket(path)
     if found is None:
         seen = ", ".join(sorted({p.label for p in path}))
         raise PhasefitError(f"no companion of type {label} reaches H·a = {h:+g} on this "
@@ -870,6 +870,11 @@ class Fold:
     kind: str
     h_times_a: float
     phi: float
+
+
+def crossings(points):
+    """The pinches crossed along a branch: (last point before, first point after) pairs."""
+    return [(a, b) for a, b in zip(points[:-1], points[1:]) if a.segment != b.segment]
 
 
 def _segments(points):
