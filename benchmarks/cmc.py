@@ -1,14 +1,15 @@
 """Benchmark of the constant-mean-curvature companions (issue #12 item 7), Fourier solver.
 
-Run:  python benchmarks/cmc.py [--terms 24] [--compare] [--branch] [--path] [--mesh] [--quick]
+Run:  python benchmarks/cmc.py [--terms 24] [--ss-terms 36] [--compare] [--branch] [--path] [--mesh] [--quick]
 
 Targets (issue #12): one CMC step at 24 terms <= 30 s on 2 cores; at H = 0 the solver
 returns the exact member's φ and σ to <= 1e-3; the companions agree with an independent
 computation to <= 5e-4 in φ and <= 2e-4 relative in σ for |H a| <= 0.2; dA/dV = 2H to
 <= 1 % along the branch, through the folds.
 
-Printed: the machine; the H = 0 solves (H'-T right branch at c/a = 0.80, S'-S'' right branch
-at c/a = 0.70) against the exact members (boundary integrals); the time of one arclength
+Printed: the machine; the H = 0 solves (H'-T right branch at c/a = 0.80, 24 terms; S'-S''
+right branch at c/a = 0.70, 36 terms) against the exact members (boundary integrals); the
+time of one arclength
 step; with --compare the fixed-H companions against the independent reference points of
 tests/data/cmc_reference.csv (discrete area at fixed volume, benchmarks/cmc_reference.py);
 with --branch both fixed-c/a branches with their folds against the issue's statements and
@@ -51,7 +52,9 @@ def show(point, t0):
 
 def main():
     p = argparse.ArgumentParser(description=__doc__.splitlines()[0])
-    p.add_argument("--terms", type=int, default=24)
+    p.add_argument("--terms", type=int, default=24, help="Fourier terms for H'-T")
+    p.add_argument("--ss-terms", type=int, default=36, help="Fourier terms for S'-S'' (24 "
+                   "leave std(H) a = 4e-3 at H = 0, too much for the 1 %% bound below |H a| 0.4)")
     p.add_argument("--compare", action="store_true", help="against the reference CSV (~15 min)")
     p.add_argument("--branch", action="store_true", help="fixed-c/a branches (~20 min)")
     p.add_argument("--path", action="store_true", help="c/a-free path to H a = +-0.9 (~30 min)")
@@ -65,13 +68,14 @@ def main():
           "dA/dV = 2H to 1 %")
     cases = CASES[:1] if args.quick else CASES
     zeros = {}
+    terms = {"ht": args.terms, "ss": args.ss_terms}
     for fam, omega0, c_over_a, _ in cases:
         exact = compute_member(fam, omega0)
-        series = starting_series(fam, omega0, args.terms)
+        series = starting_series(fam, omega0, terms[fam])
         t = time.perf_counter()
         zero = solve_cmc(series, h_times_a=0.0)
         zeros[fam] = zero
-        print(f"\n{fam} omega0 = {omega0} (c/a = {series.c_over_a:.6f}), {args.terms} terms: "
+        print(f"\n{fam} omega0 = {omega0} (c/a = {series.c_over_a:.6f}), {terms[fam]} terms: "
               f"H = 0 from the series fit in {time.perf_counter() - t:.1f} s "
               f"({zero.iterations} iterations), std(H)·a = {zero.h_std_times_a:.1e}")
         print(f"  phi   {zero.phi:.10f}  exact {exact.phi:.10f}  diff {zero.phi - exact.phi:+.1e}")
@@ -95,7 +99,7 @@ def main():
     if args.branch:
         for fam, omega0, c_over_a, statement in cases:
             t0 = time.perf_counter()
-            print(f"\n{fam} branch at c/a = {c_over_a} ({args.terms} terms):")
+            print(f"\n{fam} branch at c/a = {c_over_a} ({terms[fam]} terms):")
             points = cmc_branch(zeros[fam].series, -0.5, 0.45, steps=30,
                                 progress=lambda pt: show(pt, t0))
             for f in branch_folds(points):
@@ -156,8 +160,9 @@ def compare(cases, zeros):
                 last = st
                 dphi, dsig = st.phi - float(r["phi"]), st.sigma / float(r["sigma"]) - 1
                 worst_phi, worst_sigma = max(worst_phi, abs(dphi)), max(worst_sigma, abs(dsig))
-                print(f"  {fam} H a {h:+.2f}: dphi {dphi:+.1e} (reference's error "
-                      f"{float(r['phi_error']):.0e}), dsigma/sigma {dsig:+.1e}, spread "
+                print(f"  {fam} ({len(st.series.coefficients)} terms) H a {h:+.2f}: dphi "
+                      f"{dphi:+.1e} (reference's error {float(r['phi_error']):.0e}), "
+                      f"dsigma/sigma {dsig:+.1e}, spread "
                       f"{st.h_spread:.1e} {'ok' if st.converged else 'NOT converged'} "
                       f"({time.perf_counter() - t:.0f} s)", flush=True)
     print(f"  largest |dphi| {worst_phi:.1e} [target 5e-4], |dsigma|/sigma {worst_sigma:.1e} "

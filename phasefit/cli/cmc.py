@@ -36,8 +36,8 @@ def _cmd_cmc(args):
     from tqdm import tqdm
 
     from ..families import get_family
-    from ..levelsets import NECK_LIMIT, branch_folds, cmc_branch, companion, crossings, \
-        identity_errors, region_labels, solve_cmc, starting_series
+    from ..levelsets import DEFAULT_TERMS, NECK_LIMIT, branch_folds, cmc_branch, companion, \
+        crossings, identity_errors, region_labels, solve_cmc, starting_series
 
     fam = get_family(args.family)
     if not 0.0 < args.omega0 < 1.0:
@@ -54,6 +54,8 @@ def _cmd_cmc(args):
                                 f"{', '.join(labels)}")
     if not 0.01 <= args.ds <= 2.0:
         raise PhasefitError(f"--ds must lie in [0.01, 2], got {args.ds:g}")
+    if args.terms is None:
+        args.terms = DEFAULT_TERMS[fam.key]
     if args.terms > 120:
         raise PhasefitError("at most 120 Fourier terms")
     out = _out_dir(args)
@@ -284,8 +286,8 @@ def register(sub, parser_class, family_help):
     s.add_argument("--cell", choices=("fixed", "constant-phi"), default="fixed",
                    help="hold c/a (default), or hold the minimal member's phi and let c/a "
                    "vary")
-    s.add_argument("--terms", type=positive_int, default=24,
-                   help="Fourier terms of the level function (default 24)")
+    s.add_argument("--terms", type=positive_int, default=None,
+                   help="Fourier terms of the level function (default 24 for ht, 36 for ss)")
     s.add_argument("--json", action="store_true", help="print JSON")
     s.add_argument("--out", help="write the result into this folder")
     s.add_argument("--force", action="store_true", help="write into an existing folder")

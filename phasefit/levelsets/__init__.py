@@ -11,9 +11,10 @@ integrals of a level surface (:mod:`.quadrature`), the necks where a surface pin
 scikit-image, scipy and matplotlib are imported only inside the functions that need them.
 """
 
-from .cmc import (NECK_LIMIT, PATH_TERMS, S_C, S_H, S_PHI, SPREAD_BOUND, BranchPoint, CMCState, Fold,
-                  branch_folds, classify_state, cmc_branch, companion, cross_neck, crossings,
-                  curvature_jacobian, follow_arc, identity_errors, solve_cmc, starting_series)
+from .cmc import (DEFAULT_TERMS, NECK_LIMIT, PATH_TERMS, S_C, S_H, S_PHI, SPREAD_BOUND,
+                  BranchPoint, CMCState, Fold, branch_folds, classify_state, cmc_branch,
+                  companion, cross_neck, crossings, curvature_jacobian, follow_arc,
+                  identity_errors, solve_cmc, starting_series)
 from .curvature import (CurvatureDistribution, cotangent_mean_curvature, curvature_distribution,
                         mean_curvature, numerator_g, patch_average, to_labyrinth_convention,
                         vertex_normals)
@@ -34,7 +35,7 @@ from .topology import (EXACT_EDGE_PATTERN, REGIONS, SS_EXTRA_STAR, Classificatio
                        topology_label)
 
 __all__ = [
-    "NECK_LIMIT", "PATH_TERMS", "S_C", "S_H", "S_PHI", "SPREAD_BOUND", "BranchPoint", "CMCState", "Fold",
+    "DEFAULT_TERMS", "NECK_LIMIT", "PATH_TERMS", "S_C", "S_H", "S_PHI", "SPREAD_BOUND", "BranchPoint", "CMCState", "Fold",
     "branch_folds", "classify_state", "cmc_branch", "companion", "cross_neck", "crossings",
     "follow_arc",
     "Neck", "narrowest_neck", "neck_at", "necks", "open_neck",

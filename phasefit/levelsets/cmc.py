@@ -18,6 +18,13 @@ leaves the surface unchanged) is fixed by holding the largest coefficient.
 A truncated series cannot have exactly constant H; the area-weighted spread std(H)/|mean H|
 says how close it is, and a solution above :data:`SPREAD_BOUND` is reported as not converged.
 
+Interior floor
+--------------
+E only sees f near its zero set. With many terms nothing in it keeps f from sinking to zero
+deep inside a labyrinth, where a spurious pocket would then appear. One-sided rows hold
+s·f(x) ≥ τ at grid points well inside each side (:func:`interior_floor`, τ a tenth of what
+a linear f would have there); they are zero at any solution that keeps them.
+
 Continuation
 ------------
 At fixed c/a the branch folds close to H = 0 (φ has an extremum, then H does), so it is
@@ -48,16 +55,17 @@ from dataclasses import dataclass, field
 import numpy as np
 
 from ..errors import PhasefitError
+from ..families import get_family
 from .curvature import mean_curvature
 from .fourier import FourierSeries, Term
 from .necks import narrowest_neck, neck_at, open_neck
 from .quadrature import (DEFAULT_WIDTH, SPACING, fitting_quadrature, surface_quadrature,
                          symmetric_grid)
 
-__all__ = ["SPREAD_BOUND", "S_PHI", "S_C", "S_H", "NECK_LIMIT", "PATH_TERMS", "CMCState",
-           "BranchPoint", "Fold", "curvature_jacobian", "solve_cmc", "cross_neck",
+__all__ = ["SPREAD_BOUND", "S_PHI", "S_C", "S_H", "NECK_LIMIT", "PATH_TERMS", "DEFAULT_TERMS",
+           "CMCState", "BranchPoint", "Fold", "curvature_jacobian", "solve_cmc", "cross_neck",
            "cmc_branch", "follow_arc", "companion", "crossings", "branch_folds", "identity_errors",
-           "classify_state", "starting_series", "with_coefficients"]
+           "classify_state", "interior_floor", "starting_series", "with_coefficients"]
 
 #: Largest accepted std(H)/|mean H| over the surface.
 SPREAD_BOUND = 0.01
@@ -76,12 +84,26 @@ NECK_GAP = 0.1
 #: Gauss-Newton iterations allowed for one arclength step. Converged steps take 3-9; a step
 #: that wanders off is stopped earlier still (see ``_wandered``), and a shorter one is cheaper.
 ARC_ITERATIONS = 15
+#: Fourier terms by default, as the 1 % spread bound needs them near H = 0 (measured at H = 0
+#: on the right branches: std(H)·a 8e-5 for H'-T with 24 terms; S'-S'' 4.2e-3 with 24,
+#: 3e-4 with 36, so that |H a| ≥ 0.04 meets the bound).
+DEFAULT_TERMS = {"ht": 24, "ss": 36}
+#: The interior floor (:func:`interior_floor`): grid spacing and least distance from the
+#: surface (units of a), τ / (d g), and the weight of a shortfall in the solver's merit
+#: (units 1/f²; a shortfall of 1e-3 then costs 1e-2, far above E at any usable solution, so
+#: the floor acts as a wall).
+FLOOR_SPACING, FLOOR_DISTANCE, FLOOR_FRACTION, FLOOR_WEIGHT = 0.05, 0.06, 0.1, 1e4
 
 
-def starting_series(family, omega0, n_terms=24, edge_length=0.01):
-    """The N-term Fourier level function of the exact member (plus side = second labyrinth)."""
+def starting_series(family, omega0, n_terms=None, edge_length=0.01):
+    """The N-term Fourier level function of the exact member (plus side = second labyrinth).
+
+    ``n_terms`` defaults to :data:`DEFAULT_TERMS` of the family.
+    """
     from .series import exact_samples, fit_level_function
 
+    if n_terms is None:
+        n_terms = DEFAULT_TERMS[get_family(family).key]
     return fit_level_function(exact_samples(family, omega0, edge_length), n_terms)
 
 
@@ -237,8 +259,60 @@ def _state(series, q, h, converged, iterations, minimal=False):
                     minimal=minimal)
 
 
+def interior_floor(series, quadrature, spacing=FLOOR_SPACING, distance=FLOOR_DISTANCE,
+                   fraction=FLOOR_FRACTION):
+    """Points well inside the two sides, and the least |f| each must keep.
+
+    The curvature residual only sees f near its zero set, so nothing in it holds f up deep
+    inside a labyrinth. With many terms Gauss-Newton lets f there sink towards zero while E
+    still falls (measured, 36-term S'-S'': f at the 4-fold axis site (½, ½, 0), 0.117 a from
+    the surface, fell from 0.08 to 3e-4 in eight iterations, the surface unchanged), and a
+    spurious pocket is about to form. The floor asks s·f(x) ≥ τ = ``fraction`` · d(x) · g,
+    with d the distance from the surface and g the rms |∇f| on it: a tenth of what a
+    linear f would have there. The 36-term fits of the exact surfaces keep 0.71 of it at
+    least. τ is set by the geometry, not by the start's f, so solves chained along a branch
+    cannot wear it down. The floor is one-sided: a solution that keeps it is not changed.
+
+    Parameters
+    ----------
+    series : FourierSeries
+        The solve's start.
+    quadrature : SurfaceQuadrature
+        Its quadrature: the nodes give d (to within their spacing, ~0.01 a), the weights g.
+    spacing : float
+        Grid spacing (a symmetric grid: every symmetry point of the cell is on it), units of a.
+    distance : float
+        Least d of a point, units of a.
+    fraction : float
+        τ / (d g).
+
+    Returns
+    -------
+    fractional : (P, 3) ndarray
+        The points in fractional coordinates (the same points for any c/a).
+    sign : (P,) ndarray
+        The side of each point (sign of f).
+    floor : (P,) ndarray
+        τ, the least value of sign · f at each point.
+    """
+    from scipy.spatial import cKDTree
+
+    grid = symmetric_grid(series.group, series.c_over_a, spacing)
+    # the nodes of the cell and its 26 neighbours: the nearest node may lie across a face
+    shifts = np.stack(np.meshgrid(*[[-1, 0, 1]] * 3, indexing="ij"), -1).reshape(-1, 3)
+    nodes = (quadrature.points[None] + (shifts @ grid.lattice)[:, None]).reshape(-1, 3)
+    d = cKDTree(nodes).query(grid.points)[0]
+    slope = np.linalg.norm(series.derivatives(quadrature.points)[1], axis=1)
+    g = np.sqrt(quadrature.mean(slope ** 2))
+    inside = d >= distance
+    fractional = grid.points[inside] @ np.linalg.inv(grid.lattice)
+    return (fractional, np.sign(series(grid.points[inside])),
+            fraction * d[inside] * g)
+
+
 def solve_cmc(series, h_times_a=None, arclength=None, cell="fixed", phi=None,
-              width=DEFAULT_WIDTH, max_iterations=30, tol=1e-2, solve_width=SOLVE_WIDTH):
+              width=DEFAULT_WIDTH, max_iterations=30, tol=1e-2, solve_width=SOLVE_WIDTH,
+              floor=True):
     """Coefficients whose zero set has (as nearly as N terms allow) constant H.
 
     Parameters
@@ -267,6 +341,9 @@ def solve_cmc(series, h_times_a=None, arclength=None, cell="fixed", phi=None,
         Stop when an iteration lowers E by less than the fraction ``tol`` or moves φ, H a,
         c/a and the area by less than 1e-8 (after the third), and the constraints hold to 1e-4
         (φ to 1e-6; the quadrature's φ is smooth only to ~1e-7 under tiny changes).
+    floor : bool
+        Keep the sign of f well inside both sides (:func:`interior_floor`). Off only for a
+        start whose interior is known to be wrong: a cut neck (:func:`cross_neck`).
 
     Returns
     -------
@@ -289,6 +366,9 @@ def solve_cmc(series, h_times_a=None, arclength=None, cell="fixed", phi=None,
     free_h = arclength is not None
     c_over_a = series.c_over_a
     current = series
+    floor_frac, floor_sign, floor_min = (interior_floor(series, first) if floor else
+                                         (np.zeros((0, 3)), np.zeros(0), np.zeros(0)))
+    floor_root = np.sqrt(FLOOR_WEIGHT)
 
     def measure(cand, previous=None):
         grid = base_grid.stretched(cand.c_over_a)
@@ -298,10 +378,19 @@ def solve_cmc(series, h_times_a=None, arclength=None, cell="fixed", phi=None,
     def pieces(cand, m, h0):
         q, h, dh, speed, volume = m
         sw = np.sqrt(q.weights)
-        r = sw * (h - h0)
-        cols = [sw[:, None] * dh[:, free]]
+        # the interior floor's rows, only where it is short: zero columns for H0 and c/a
+        # (stretching at fixed coefficients keeps f at fractional coordinates)
+        x = floor_frac @ cand.lattice()
+        short = floor_min - floor_sign * cand(x)
+        on = short > 0
+        waves = np.cos(x[on] @ cand._k.T) @ _wave_to_term(cand)
+        t = np.column_stack([np.ones(int(on.sum())), waves])
+        r = np.concatenate([sw * (h - h0), floor_root * short[on]])
+        cols = [np.vstack([sw[:, None] * dh[:, free],
+                           -floor_root * floor_sign[on, None] * t[:, free]])]
+        extra = np.zeros((int(on.sum()), 1))
         if free_h:
-            cols.append(-sw[:, None])
+            cols.append(np.vstack([-sw[:, None], extra]))
         if free_cell:
             # Stretching Z at fixed coefficients keeps the surface (in fractional
             # coordinates) and φ; only the metric, hence H, changes.
@@ -310,7 +399,8 @@ def solve_cmc(series, h_times_a=None, arclength=None, cell="fixed", phi=None,
             stretched = with_coefficients(cand, np.concatenate([[cand.constant],
                                                                  cand.coefficients]),
                                            cand.c_over_a + dc)
-            cols.append((sw * (mean_curvature(stretched, y) - h) / dc)[:, None])
+            cols.append(np.vstack([(sw * (mean_curvature(stretched, y) - h) / dc)[:, None],
+                                   extra]))
         jac = np.hstack(cols)
         n = jac.shape[1]
         dphi = np.zeros(n)
@@ -454,8 +544,10 @@ def cross_neck(state, towards, gap=NECK_GAP, first_step=0.02, width=DEFAULT_WIDT
 
     for wider in (1.0, 2.0):                # a wider cut if the first one closes or fails
         try:
+            # no interior floor: beyond the cut the old channel retracts, and f changes sign
+            # there (measured: on H'-T's 6-fold axis next to the cut, from +0.04 to −0.07)
             across = solve_cmc(open_neck(state.series, neck, wider * gap),
-                               h_times_a=state.h_times_a, **opts)
+                               h_times_a=state.h_times_a, floor=False, **opts)
             if cut(across):
                 beyond = solve_cmc(across.series,
                                    h_times_a=across.h_times_a + towards * first_step, **opts)

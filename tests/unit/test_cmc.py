@@ -333,3 +333,61 @@ def test_cmc_cli_rejects_a_bad_label(argv, message, capsys):
     assert main(argv) == 2
     err = capsys.readouterr().err
     assert message in err and "Traceback" not in err
+
+
+def test_interior_floor_lies_deep_inside_and_leaves_the_fit_alone():
+    # The floor's points must be at least FLOOR_DISTANCE from the surface. interior_floor
+    # measures that from the quadrature's nodes; the check here measures it from the exact
+    # surface instead (the piece mesh's vertices under the point group and lattice shifts).
+    # Tolerance 0.01 a: the nodes' spacing (half the width, 0.01 a) plus the 36-term fit's
+    # distance from the exact surface (below 1e-3 a). The fit keeps s·f ≥ 0.71 d g (measured),
+    # far above the floor's 0.1 d g, so a good level function is left as it is.
+    import itertools
+
+    from scipy.spatial import cKDTree
+
+    from phasefit.levelsets import exact_samples, get_group, point_group
+    from phasefit.levelsets.cmc import FLOOR_DISTANCE, interior_floor
+    from phasefit.levelsets.quadrature import fitting_quadrature
+
+    omega0 = 0.771393713348
+    ser = starting_series("ss", omega0, 36)
+    frac, sign, tau = interior_floor(ser, fitting_quadrature(ser))
+    x = frac @ ser.lattice()
+    exact = exact_samples("ss", omega0).vertices
+    images = np.concatenate([exact @ m.T for m in point_group(get_group(ser.group))])
+    shifts = np.array(list(itertools.product((-1, 0, 1), repeat=3))) @ ser.lattice()
+    tree = cKDTree((images[None] + shifts[:, None]).reshape(-1, 3))
+    assert tree.query(x)[0].min() > FLOOR_DISTANCE - 0.01
+    assert np.all(sign * ser(x) >= tau) and np.all(tau > 0)
+    # the 4-fold axis site in the mirror plane Z = 0 lies in S'' (the plus side), 0.117 a deep
+    site = np.all(np.isclose(frac % 1.0, [0.5, 0.5, 0.0]), axis=1)
+    assert site.sum() == 1 and sign[site] == 1.0
+
+
+def test_ss_companion_from_36_terms_agrees_with_the_independent_reference():
+    # Reference: tests/data/cmc_reference.csv, the discrete area minimisation at fixed volume
+    # (its own error here 6e-6 in φ, 9e-7 in σ). Tolerances: the issue's 5e-4 in φ and 2e-4
+    # relative in σ (measured 1.3e-6 and 3e-8). H·a = +0.10 is next to this branch's φ minimum
+    # (+0.106), 1.8e-3 below the minimal member's φ, so a solver that stayed at H = 0 fails.
+    # 36 terms meet the 1 % spread bound here (measured 0.57 %; 24 terms leave std(H)·a 4.2e-3
+    # at H = 0 already, 4 % of this H). The
+    # solver's interior floor must hold at the result (one-sided rows: a wall, not a bias).
+    import csv
+    from pathlib import Path
+
+    from phasefit.levelsets.cmc import interior_floor
+    from phasefit.levelsets.quadrature import fitting_quadrature
+    from phasefit.minimal import compute_member
+
+    text = (Path(__file__).parent.parent / "data" / "cmc_reference.csv").read_text()
+    rows = list(csv.DictReader(ln for ln in text.splitlines() if not ln.startswith("#")))
+    ref = next(r for r in rows if r["family"] == "ss" and float(r["h_times_a"]) == 0.10)
+    ser = starting_series("ss", float(ref["omega0"]), 36)
+    st = solve_cmc(ser, h_times_a=0.10)
+    assert st.converged and st.h_spread < 0.01
+    assert abs(st.phi - float(ref["phi"])) < 5e-4
+    assert abs(st.sigma / float(ref["sigma"]) - 1) < 2e-4
+    assert st.phi < compute_member("ss", float(ref["omega0"])).phi - 1e-3
+    frac, sign, tau = interior_floor(ser, fitting_quadrature(ser))
+    assert np.all(sign * st.series(frac @ st.series.lattice()) >= 0.99 * tau)
