@@ -339,9 +339,10 @@ def test_interior_floor_lies_deep_inside_and_leaves_the_fit_alone():
     # The floor's points must be at least FLOOR_DISTANCE from the surface. interior_floor
     # measures that from the quadrature's nodes; the check here measures it from the exact
     # surface instead (the piece mesh's vertices under the point group and lattice shifts).
-    # Tolerance 0.01 a: the nodes' spacing (half the width, 0.01 a) plus the 36-term fit's
-    # distance from the exact surface (below 1e-3 a). The fit keeps s·f ≥ 0.71 d g (measured),
-    # far above the floor's 0.1 d g, so a good level function is left as it is.
+    # Tolerance 0.015 a: the nodes lie 0.01 a apart (the nearest one may be up to 0.007 a
+    # further than the surface), and the 36-term fit is up to 7.9e-3 a from the exact surface
+    # (measured; least distance found 0.053 a). The fit keeps s·f ≥ 0.71 d g (measured), far
+    # above the floor's 0.1 d g, so a good level function is left as it is.
     import itertools
 
     from scipy.spatial import cKDTree
@@ -358,7 +359,7 @@ def test_interior_floor_lies_deep_inside_and_leaves_the_fit_alone():
     images = np.concatenate([exact @ m.T for m in point_group(get_group(ser.group))])
     shifts = np.array(list(itertools.product((-1, 0, 1), repeat=3))) @ ser.lattice()
     tree = cKDTree((images[None] + shifts[:, None]).reshape(-1, 3))
-    assert tree.query(x)[0].min() > FLOOR_DISTANCE - 0.01
+    assert tree.query(x)[0].min() > FLOOR_DISTANCE - 0.015
     assert np.all(sign * ser(x) >= tau) and np.all(tau > 0)
     # the 4-fold axis site in the mirror plane Z = 0 lies in S'' (the plus side), 0.117 a deep
     site = np.all(np.isclose(frac % 1.0, [0.5, 0.5, 0.0]), axis=1)
@@ -371,8 +372,8 @@ def test_ss_companion_from_36_terms_agrees_with_the_independent_reference():
     # relative in σ (measured 1.3e-6 and 3e-8). H·a = +0.10 is next to this branch's φ minimum
     # (+0.106), 1.8e-3 below the minimal member's φ, so a solver that stayed at H = 0 fails.
     # 36 terms meet the 1 % spread bound here (measured 0.57 %; 24 terms leave std(H)·a 4.2e-3
-    # at H = 0 already, 4 % of this H). The
-    # solver's interior floor must hold at the result (one-sided rows: a wall, not a bias).
+    # at H = 0 already, 4 % of this H). The solver's interior floor must hold at the result
+    # (one-sided rows: a wall, not a bias).
     import csv
     from pathlib import Path
 
