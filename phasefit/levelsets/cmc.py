@@ -772,6 +772,17 @@ def follow_arc(prev, last, h_min, h_max, steps=40, ds=0.5, progress=None, width=
         return (neck is not None and neck.width < neck_limit
                 and neck_at(a.series, neck.site).width > neck.width)
 
+    def arc_solve(start, condition):
+        try:
+            return solve_cmc(start, arclength=condition, max_iterations=ARC_ITERATIONS, **opts)
+        except PhasefitError:
+            return None
+
+    def far(last, new, step):
+        # a step must land near the predicted point: a solve far off the arc (another
+        # branch, or garbage past a topological transition) is refused
+        return new is None or np.linalg.norm(secant(last, new)) > 2 * step
+
     points, length = [], arclength
     step = first_step(prev, last)
     while len(points) < steps and h_min <= last.h_times_a <= h_max and last.solver_converged:
@@ -795,17 +806,16 @@ def follow_arc(prev, last, h_min, h_max, steps=40, ds=0.5, progress=None, width=
         t /= gap
         guess = _coefficients(last) + (_coefficients(last) - _coefficients(prev)) * step / gap
         c_guess = last.c_over_a + (last.c_over_a - prev.c_over_a) * step / gap
-        trial = with_coefficients(last.series, guess, c_guess if free_cell else None)
-        try:
-            new = solve_cmc(trial, arclength=(x(last), last.h_times_a, t[0], t[1], scale,
-                                              S_H, step), max_iterations=ARC_ITERATIONS,
-                            **opts)
-        except PhasefitError:
-            new = None
-        # a step must land near the predicted point: a converged solve far off the arc
-        # (another branch, or garbage past a topological transition) is refused
-        off = new is not None and np.linalg.norm(secant(last, new)) > 2 * step
-        if new is None or not new.solver_converged or off:
+        condition = (x(last), last.h_times_a, t[0], t[1], scale, S_H, step)
+        new = arc_solve(with_coefficients(last.series, guess, c_guess if free_cell else None),
+                        condition)
+        if far(last, new, step):
+            # The secant extrapolates the coefficients' drift along directions that barely
+            # move the surface (measured, 36-term S'-S'': f at the site (½, ½, 0) 0.011 →
+            # 0.026 in the guess, and the solve ran off to H a = −1.2), so the step is taken
+            # once more from ``last`` itself before it is shortened.
+            new = arc_solve(last.series, condition)
+        if far(last, new, step) or not new.solver_converged:
             step /= 2.0
             if step < ds / 8.0:
                 break
