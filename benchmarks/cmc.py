@@ -55,8 +55,10 @@ def main():
     p.add_argument("--terms", type=int, default=24, help="Fourier terms for H'-T")
     p.add_argument("--ss-terms", type=int, default=36, help="Fourier terms for S'-S'' (24 "
                    "leave std(H) a = 4e-3 at H = 0, too much for the 1 %% bound below |H a| 0.4)")
-    p.add_argument("--compare", action="store_true", help="against the reference CSV (~15 min)")
-    p.add_argument("--branch", action="store_true", help="fixed-c/a branches (~20 min)")
+    p.add_argument("--compare", action="store_true",
+                   help="against the reference CSV (~30 min: 20 fixed-H solves per family)")
+    p.add_argument("--branch", action="store_true",
+                   help="fixed-c/a branches (~20 min for H'-T, an hour or more for S'-S'')")
     p.add_argument("--path", action="store_true", help="c/a-free path to H a = +-0.9 (~30 min)")
     p.add_argument("--mesh", action="store_true", help="figure 10: across the pinch to M1 at "
                    "H a = +0.9 (~15 min at 24 terms)")
