@@ -21,7 +21,7 @@ from .curvature import (CurvatureDistribution, cotangent_mean_curvature, curvatu
 from .discrete_cmc import (BranchExtremum, DiscreteBranch, DiscreteBranchPoint, DiscreteCMC,
                            ReferencePoint, discrete_branch, discrete_cmc, reference_points)
 from .fourier import (GROUPS, FourierSeries, SpaceGroup, Term, cosine_basis, get_group,
-                      point_group, three_term_series)
+                      lattice_images, point_group, three_term_series)
 from .necks import Neck, narrowest_neck, neck_at, necks, open_neck
 from .pictures import SIDE_COLOURS, draw_level_surface, render_block, render_regions
 from .series import (BAND, ExactSamples, SeriesError, distance_to_level, exact_samples,
@@ -48,7 +48,8 @@ __all__ = [
     "SIDE_COLOURS", "draw_level_surface", "render_block", "render_regions",
     "CurvatureDistribution", "cotangent_mean_curvature", "curvature_distribution",
     "mean_curvature", "numerator_g", "patch_average", "to_labyrinth_convention", "vertex_normals",
-    "GROUPS", "FourierSeries", "SpaceGroup", "Term", "cosine_basis", "get_group", "point_group",
+    "GROUPS", "FourierSeries", "SpaceGroup", "Term", "cosine_basis", "get_group", "lattice_images",
+    "point_group",
     "three_term_series", "DIMENSION_NAMES", "CellSamples", "LevelMesh", "SurfaceSummary",
     "analyse_surface", "cubical_euler", "periodic_mesh", "sample_cell", "side_components",
     "volume_fraction",

@@ -57,7 +57,7 @@ import numpy as np
 from ..errors import PhasefitError
 from ..families import get_family
 from .curvature import mean_curvature
-from .fourier import FourierSeries, Term
+from .fourier import FourierSeries, Term, lattice_images
 from .necks import narrowest_neck, neck_at, open_neck
 from .quadrature import (DEFAULT_WIDTH, SPACING, fitting_quadrature, surface_quadrature,
                          symmetric_grid)
@@ -298,10 +298,7 @@ def interior_floor(series, quadrature, spacing=FLOOR_SPACING, distance=FLOOR_DIS
     from scipy.spatial import cKDTree
 
     grid = symmetric_grid(series.group, series.c_over_a, spacing)
-    # the nodes of the cell and its 26 neighbours: the nearest node may lie across a face
-    shifts = np.stack(np.meshgrid(*[[-1, 0, 1]] * 3, indexing="ij"), -1).reshape(-1, 3)
-    nodes = (quadrature.points[None] + (shifts @ grid.lattice)[:, None]).reshape(-1, 3)
-    d = cKDTree(nodes).query(grid.points)[0]
+    d = cKDTree(lattice_images(quadrature.points, grid.lattice)).query(grid.points)[0]
     slope = np.linalg.norm(series.derivatives(quadrature.points)[1], axis=1)
     g = np.sqrt(quadrature.mean(slope ** 2))
     inside = d >= distance
@@ -383,8 +380,7 @@ def solve_cmc(series, h_times_a=None, arclength=None, cell="fixed", phi=None,
         x = floor_frac @ cand.lattice()
         short = floor_min - floor_sign * cand(x)
         on = short > 0
-        waves = np.cos(x[on] @ cand._k.T) @ _wave_to_term(cand)
-        t = np.column_stack([np.ones(int(on.sum())), waves])
+        t = np.column_stack([np.ones(int(on.sum()))] + [term(x[on]) for term in cand.terms])
         r = np.concatenate([sw * (h - h0), floor_root * short[on]])
         cols = [np.vstack([sw[:, None] * dh[:, free],
                            -floor_root * floor_sign[on, None] * t[:, free]])]

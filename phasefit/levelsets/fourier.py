@@ -30,8 +30,8 @@ import numpy as np
 
 from ..errors import PhasefitError
 
-__all__ = ["GROUPS", "SpaceGroup", "get_group", "point_group", "Term", "cosine_basis",
-           "FourierSeries", "three_term_series"]
+__all__ = ["GROUPS", "SpaceGroup", "get_group", "point_group", "lattice_images", "Term",
+           "cosine_basis", "FourierSeries", "three_term_series"]
 
 _SQ3 = np.sqrt(3.0)
 
@@ -133,6 +133,13 @@ def point_group(group):
     if len(ops) != expected:      # a wrong generator would silently give another group
         raise RuntimeError(f"point group closure gave {len(ops)} operations, expected {expected}")
     return np.array(ops)
+
+
+def lattice_images(points, lattice):
+    """``points`` (M, 3) translated into the cell and its 26 neighbours: (27 M, 3), the images
+    of each translation together, so a nearest-point search near a face sees across it."""
+    shifts = np.array(list(np.ndindex(3, 3, 3))) - 1
+    return (np.asarray(points)[None] + (shifts @ lattice)[:, None]).reshape(-1, 3)
 
 
 @dataclass(frozen=True)

@@ -88,7 +88,7 @@ def _volume_targets(samples, n=14):
     normal: positive in the second labyrinth)."""
     from scipy.spatial import cKDTree
 
-    from .fourier import get_group, point_group
+    from .fourier import get_group, lattice_images, point_group
 
     fam = get_family(samples.family)
     g = get_group(_group_of(fam))
@@ -96,9 +96,8 @@ def _volume_targets(samples, n=14):
     ops = point_group(g)
     pts = np.concatenate([samples.points @ m.T for m in ops])
     nrm = np.concatenate([samples.normals @ m.T for m in ops])
-    shifts = np.array(list(np.ndindex(3, 3, 3))) - 1
-    pts = np.concatenate([pts + t @ lat for t in shifts])
-    nrm = np.tile(nrm, (len(shifts), 1))
+    pts = lattice_images(pts, lat)
+    nrm = np.tile(nrm, (27, 1))
     axes = [(np.arange(n) + 0.5) / n] * 3
     y = np.stack(np.meshgrid(*axes, indexing="ij"), -1).reshape(-1, 3) @ lat
     d, i = cKDTree(pts).query(y)

@@ -12,6 +12,24 @@ from phasefit.levelsets import (FourierSeries, closest_points, cosine_basis, cur
                                 surface_quadrature, symmetric_grid, topology_label)
 from phasefit.levelsets.cmc import BranchPoint, CMCState
 
+SS_OMEGA0 = 0.771393713348      # S'-S'' right branch at c/a = 0.70, as in the reference CSV
+
+
+def _reference_rows(family):
+    """tests/data/cmc_reference.csv (the independent discrete minimiser), one family's rows."""
+    import csv
+    from pathlib import Path
+
+    text = (Path(__file__).parent.parent / "data" / "cmc_reference.csv").read_text()
+    return [r for r in csv.DictReader(ln for ln in text.splitlines() if not ln.startswith("#"))
+            if r["family"] == family]
+
+
+@pytest.fixture(scope="module")
+def ss_series_36():
+    """The 36-term Fourier level function of the S'-S'' member (3-4 s to fit)."""
+    return starting_series("ss", SS_OMEGA0, 36)
+
 
 def _planes(beta, c_over_a=0.8):
     """f = cos(2π Z / c) − β: two planes per cell at Z = ±c arccos(β)/(2π)."""
@@ -100,12 +118,7 @@ def test_companion_agrees_with_the_independent_reference():
     # Tolerances: the issue's 5e-4 in φ and 2e-4 relative in σ; twelve terms are enough at
     # H·a = −0.04 (measured 2e-6 and 5e-9, though the spread is 11 %: not converged by the
     # 1 % bound, and reported so). The sign of H is tested with it: φ rises here.
-    import csv
-    from pathlib import Path
-
-    text = (Path(__file__).parent.parent / "data" / "cmc_reference.csv").read_text()
-    rows = list(csv.DictReader(ln for ln in text.splitlines() if not ln.startswith("#")))
-    ref = next(r for r in rows if r["family"] == "ht" and float(r["h_times_a"]) == -0.04)
+    ref = next(r for r in _reference_rows("ht") if float(r["h_times_a"]) == -0.04)
     ser = starting_series("ht", float(ref["omega0"]), n_terms=12, edge_length=0.02)
     st = solve_cmc(ser, h_times_a=-0.04)
     assert st.solver_converged
@@ -122,14 +135,9 @@ def test_follow_arc_lands_on_the_independent_branch():
     # error ~1e-7), to the issue's 5e-4 in φ and 2e-4 relative in σ, ds = 0.2 further on
     # (the first step is no longer than the two points' spacing, 0.21 here). Measured at
     # H·a = 0.138: 2.8e-5 and 2.7e-6 relative; twelve terms leave a spread of 4.5 %.
-    import csv
-    from pathlib import Path
-
     from phasefit.levelsets import S_H, S_PHI, follow_arc
 
-    text = (Path(__file__).parent.parent / "data" / "cmc_reference.csv").read_text()
-    rows = [r for r in csv.DictReader(ln for ln in text.splitlines() if not ln.startswith("#"))
-            if r["family"] == "ht" and float(r["h_times_a"]) >= 0.0]
+    rows = [r for r in _reference_rows("ht") if float(r["h_times_a"]) >= 0.0]
     ser = starting_series("ht", 0.526452772191, n_terms=12, edge_length=0.02)
     prev = solve_cmc(ser, h_times_a=0.10)
     last = solve_cmc(prev.series, h_times_a=0.12)
@@ -335,7 +343,7 @@ def test_cmc_cli_rejects_a_bad_label(argv, message, capsys):
     assert message in err and "Traceback" not in err
 
 
-def test_interior_floor_lies_deep_inside_and_leaves_the_fit_alone():
+def test_interior_floor_lies_deep_inside_and_leaves_the_fit_alone(ss_series_36):
     # The floor's points must be at least FLOOR_DISTANCE from the surface. interior_floor
     # measures that from the quadrature's nodes; the check here measures it from the exact
     # surface instead (the piece mesh's vertices under the point group and lattice shifts).
@@ -343,22 +351,18 @@ def test_interior_floor_lies_deep_inside_and_leaves_the_fit_alone():
     # further than the surface), and the 36-term fit is up to 7.9e-3 a from the exact surface
     # (measured; least distance found 0.053 a). The fit keeps s·f ≥ 0.71 d g (measured), far
     # above the floor's 0.1 d g, so a good level function is left as it is.
-    import itertools
-
     from scipy.spatial import cKDTree
 
-    from phasefit.levelsets import exact_samples, get_group, point_group
+    from phasefit.levelsets import exact_samples, lattice_images, point_group
     from phasefit.levelsets.cmc import FLOOR_DISTANCE, interior_floor
     from phasefit.levelsets.quadrature import fitting_quadrature
 
-    omega0 = 0.771393713348
-    ser = starting_series("ss", omega0, 36)
+    ser = ss_series_36
     frac, sign, tau = interior_floor(ser, fitting_quadrature(ser))
     x = frac @ ser.lattice()
-    exact = exact_samples("ss", omega0).vertices
-    images = np.concatenate([exact @ m.T for m in point_group(get_group(ser.group))])
-    shifts = np.array(list(itertools.product((-1, 0, 1), repeat=3))) @ ser.lattice()
-    tree = cKDTree((images[None] + shifts[:, None]).reshape(-1, 3))
+    exact = exact_samples("ss", SS_OMEGA0).vertices
+    images = np.concatenate([exact @ m.T for m in point_group(ser.group)])
+    tree = cKDTree(lattice_images(images, ser.lattice()))
     assert tree.query(x)[0].min() > FLOOR_DISTANCE - 0.015
     assert np.all(sign * ser(x) >= tau) and np.all(tau > 0)
     # the 4-fold axis site in the mirror plane Z = 0 lies in S'' (the plus side), 0.117 a deep
@@ -366,7 +370,7 @@ def test_interior_floor_lies_deep_inside_and_leaves_the_fit_alone():
     assert site.sum() == 1 and sign[site] == 1.0
 
 
-def test_ss_companion_from_36_terms_agrees_with_the_independent_reference():
+def test_ss_companion_from_36_terms_agrees_with_the_independent_reference(ss_series_36):
     # Reference: tests/data/cmc_reference.csv, the discrete area minimisation at fixed volume
     # (its own error here 6e-6 in φ, 9e-7 in σ). Tolerances: the issue's 5e-4 in φ and 2e-4
     # relative in σ (measured 1.3e-6 and 3e-8). H·a = +0.10 is next to this branch's φ minimum
@@ -374,21 +378,17 @@ def test_ss_companion_from_36_terms_agrees_with_the_independent_reference():
     # 36 terms meet the 1 % spread bound here (measured 0.57 %; 24 terms leave std(H)·a 4.2e-3
     # at H = 0 already, 4 % of this H). The solver's interior floor must hold at the result
     # (one-sided rows: a wall, not a bias).
-    import csv
-    from pathlib import Path
-
     from phasefit.levelsets.cmc import interior_floor
     from phasefit.levelsets.quadrature import fitting_quadrature
     from phasefit.minimal import compute_member
 
-    text = (Path(__file__).parent.parent / "data" / "cmc_reference.csv").read_text()
-    rows = list(csv.DictReader(ln for ln in text.splitlines() if not ln.startswith("#")))
-    ref = next(r for r in rows if r["family"] == "ss" and float(r["h_times_a"]) == 0.10)
-    ser = starting_series("ss", float(ref["omega0"]), 36)
+    ref = next(r for r in _reference_rows("ss") if float(r["h_times_a"]) == 0.10)
+    assert float(ref["omega0"]) == SS_OMEGA0
+    ser = ss_series_36
     st = solve_cmc(ser, h_times_a=0.10)
     assert st.converged and st.h_spread < 0.01
     assert abs(st.phi - float(ref["phi"])) < 5e-4
     assert abs(st.sigma / float(ref["sigma"]) - 1) < 2e-4
-    assert st.phi < compute_member("ss", float(ref["omega0"])).phi - 1e-3
+    assert st.phi < compute_member("ss", SS_OMEGA0).phi - 1e-3
     frac, sign, tau = interior_floor(ser, fitting_quadrature(ser))
     assert np.all(sign * st.series(frac @ st.series.lattice()) >= 0.99 * tau)
