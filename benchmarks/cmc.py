@@ -30,8 +30,8 @@ import numpy as np
 sys.path.insert(0, str(Path(__file__).resolve().parent))
 from _machine import describe  # noqa: E402
 
-from phasefit.levelsets import (S_H, S_PHI, branch_folds, cmc_branch, companion,  # noqa: E402
-                                crossings, identity_errors, solve_cmc, starting_series)
+from phasefit.cmc import (S_H, S_PHI, branch_folds, cmc_branch, companion,  # noqa: E402
+                          crossings, identity_errors, solve_cmc, starting_series)
 from phasefit.minimal import compute_member  # noqa: E402
 
 ROOT = Path(__file__).resolve().parent.parent
@@ -89,7 +89,7 @@ def main():
     gap = np.linalg.norm(t)
     coef = np.concatenate([[first.series.constant], first.series.coefficients])
     coef0 = np.concatenate([[zero.series.constant], zero.series.coefficients])
-    from phasefit.levelsets.cmc import with_coefficients
+    from phasefit.cmc.fourier_solve import with_coefficients
     guess = with_coefficients(first.series, coef + (coef - coef0) * 0.5 / gap)
     t0 = time.perf_counter()
     step = solve_cmc(guess, arclength=(first.phi, first.h_times_a, *(t / gap), S_PHI, S_H, 0.5))

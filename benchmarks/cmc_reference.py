@@ -27,7 +27,7 @@ import numpy as np
 sys.path.insert(0, str(Path(__file__).resolve().parent))
 from _machine import describe  # noqa: E402
 
-from phasefit.levelsets import discrete_branch, discrete_cmc, reference_points  # noqa: E402
+from phasefit.cmc import discrete_branch, discrete_cmc, reference_points  # noqa: E402
 from phasefit.minimal import compute_member  # noqa: E402
 
 CASES = [

@@ -36,8 +36,9 @@ def _cmd_cmc(args):
     from tqdm import tqdm
 
     from ..families import get_family
-    from ..levelsets import DEFAULT_TERMS, NECK_LIMIT, branch_folds, cmc_branch, companion, \
-        crossings, identity_errors, region_labels, solve_cmc, starting_series
+    from ..cmc import DEFAULT_TERMS, NECK_LIMIT, branch_folds, cmc_branch, companion, crossings, \
+        identity_errors, solve_cmc, starting_series
+    from ..levelsets import region_labels
 
     fam = get_family(args.family)
     if not 0.0 < args.omega0 < 1.0:
@@ -143,7 +144,7 @@ def _cmd_cmc(args):
 
 def _report_one(args, fam, series, cell, state, arclength, out, path=()):
     """Print (and with --out write) one companion; the exit status."""
-    from ..levelsets import SPREAD_BOUND, BranchPoint, classify_state, crossings
+    from ..cmc import SPREAD_BOUND, BranchPoint, classify_state, crossings
 
     chi, plus, minus, label = classify_state(state)
     point = BranchPoint(state, chi, label, plus, minus, arclength)

@@ -7,10 +7,10 @@ benchmarks/cmc.py; these tests use few terms and closed forms.
 import numpy as np
 import pytest
 
-from phasefit.levelsets import (FourierSeries, closest_points, cosine_basis, curvature_jacobian,
-                                identity_errors, mean_curvature, solve_cmc, starting_series,
+from phasefit.cmc import curvature_jacobian, identity_errors, solve_cmc, starting_series
+from phasefit.cmc.fourier_solve import BranchPoint, CMCState
+from phasefit.levelsets import (FourierSeries, closest_points, cosine_basis, mean_curvature,
                                 surface_quadrature, symmetric_grid, topology_label)
-from phasefit.levelsets.cmc import BranchPoint, CMCState
 
 SS_OMEGA0 = 0.771393713348      # S'-S'' right branch at c/a = 0.70, as in the reference CSV
 
@@ -114,7 +114,7 @@ def test_minimal_member_from_twelve_terms():
 
 def test_companion_agrees_with_the_independent_reference():
     # Reference: tests/data/cmc_reference.csv, the discrete area minimisation at fixed volume
-    # on refined exact meshes (phasefit.levelsets.discrete_cmc; its own error ~1e-6 here).
+    # on refined exact meshes (phasefit.cmc, the exact-mesh solver; its own error ~1e-6 here).
     # Tolerances: the issue's 5e-4 in φ and 2e-4 relative in σ; twelve terms are enough at
     # H·a = −0.04 (measured 2e-6 and 5e-9, though the spread is 11 %: not converged by the
     # 1 % bound, and reported so). The sign of H is tested with it: φ rises here.
@@ -135,7 +135,7 @@ def test_follow_arc_lands_on_the_independent_branch():
     # error ~1e-7), to the issue's 5e-4 in φ and 2e-4 relative in σ, ds = 0.2 further on
     # (the first step is no longer than the two points' spacing, 0.21 here). Measured at
     # H·a = 0.138: 2.8e-5 and 2.7e-6 relative; twelve terms leave a spread of 4.5 %.
-    from phasefit.levelsets import S_H, S_PHI, follow_arc
+    from phasefit.cmc import S_H, S_PHI, follow_arc
 
     rows = [r for r in _reference_rows("ht") if float(r["h_times_a"]) >= 0.0]
     ser = starting_series("ht", 0.526452772191, n_terms=12, edge_length=0.02)
@@ -157,7 +157,7 @@ def test_follow_arc_lands_on_the_independent_branch():
 
 
 def test_step_control_shortens_steps_through_a_bend():
-    from phasefit.levelsets.cmc import TURN, next_step
+    from phasefit.cmc.fourier_solve import TURN, next_step
 
     straight = np.array([1.0, 0.0])
     # a straight stretch lengthens the step by 1.5, never beyond ds
@@ -222,7 +222,7 @@ def test_stretching_the_cell_keeps_the_function_of_fractional_coordinates():
     # The c/a-free path changes c/a at fixed coefficients: the level function must then be the
     # same function of the fractional coordinates (Miller indices kept), so φ is unchanged
     # (closed-form reason: a uniform stretch of Z maps the cell onto the cell).
-    from phasefit.levelsets.cmc import with_coefficients
+    from phasefit.cmc.fourier_solve import with_coefficients
 
     ser = starting_series("ht", 0.5, n_terms=6, edge_length=0.03)
     vec = np.concatenate([[ser.constant], ser.coefficients])
@@ -237,7 +237,7 @@ def test_branch_folds_on_a_synthetic_loop():
     # A circle in (φ, H a) traversed by arclength: φ = φ0 + 0.01 sin s, H a = 0.2 (1 − cos s)
     # − 0.1: φ has its maximum at s = π/2 (H a = 0.1), H a its maximum at s = π (φ = φ0).
     # The parabola through three points about each turn locates it to O(Δs³).
-    from phasefit.levelsets import branch_folds
+    from phasefit.cmc import branch_folds
 
     series = _planes(0.0)
     pts = []
@@ -289,7 +289,7 @@ def test_follow_arc_crosses_the_pinch_onto_the_triangular_mesh():
     # along the M1 segment the exact identity dA/dV_T = 2H to the issue's 1 % (measured
     # ≤ 7e-4; cubic interpolation along the arc, which passes M1's φ maximum near
     # H·a = 0.91).
-    from phasefit.levelsets import NECK_LIMIT, follow_arc, narrowest_neck, neck_at
+    from phasefit.cmc import NECK_LIMIT, follow_arc, narrowest_neck, neck_at
 
     series, h = _near_pinch_series()
     last = solve_cmc(series, h_times_a=h)
@@ -354,8 +354,8 @@ def test_interior_floor_lies_deep_inside_and_leaves_the_fit_alone(ss_series_36):
     from scipy.spatial import cKDTree
 
     from phasefit.levelsets import exact_samples, lattice_images, point_group
-    from phasefit.levelsets.cmc import FLOOR_DISTANCE, interior_floor
-    from phasefit.levelsets.quadrature import fitting_quadrature
+    from phasefit.cmc.fourier_solve import FLOOR_DISTANCE, interior_floor
+    from phasefit.levelsets import fitting_quadrature
 
     ser = ss_series_36
     frac, sign, tau = interior_floor(ser, fitting_quadrature(ser))
@@ -378,8 +378,8 @@ def test_ss_companion_from_36_terms_agrees_with_the_independent_reference(ss_ser
     # 36 terms meet the 1 % spread bound here (measured 0.57 %; 24 terms leave std(H)·a 4.2e-3
     # at H = 0 already, 4 % of this H). The solver's interior floor must hold at the result
     # (one-sided rows: a wall, not a bias).
-    from phasefit.levelsets.cmc import interior_floor
-    from phasefit.levelsets.quadrature import fitting_quadrature
+    from phasefit.cmc.fourier_solve import interior_floor
+    from phasefit.levelsets import fitting_quadrature
     from phasefit.minimal import compute_member
 
     ref = next(r for r in _reference_rows("ss") if float(r["h_times_a"]) == 0.10)

@@ -3,7 +3,7 @@
 A topological transition of a level surface f = 0 happens where a critical point of f crosses
 the zero level: a tube of one side pinches off there (a neck), or a wall between two parts
 of one side breaks through. In a symmetric series the likely places are the symmetry points
-of the cell (the sites of :func:`.topology.critical_points` at Z = 0 and Z = c/2), where
+of the cell (the sites of :func:`phasefit.levelsets.critical_points` at Z = 0 and Z = c/2), where
 ∇f = 0 for every series of the group. Near such a point p
 
     f(p + x) ≈ f(p) + ½ Σ_i λ_i x_i²        (λ_i the eigenvalues of the Hessian),
@@ -15,7 +15,7 @@ through p, narrowed in those directions) or the wall's half-thickness (f(p) < 0)
 :func:`open_neck` subtracts a multiple of a kernel peaked at p so that f(p) changes sign: the
 tube is cut (and the other side joins up through the gap), with a gap of a chosen width along
 the direction in which the tube ran. A constant-mean-curvature solve from there
-(:func:`.cmc.cross_neck`) lands on the branch of the other topology, which meets the first
+(:func:`.fourier_solve.cross_neck`) lands on the branch of the other topology, which meets the first
 one at the pinched surface.
 
 Lengths in units of a.
@@ -25,8 +25,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from .fourier import FourierSeries
-from .topology import critical_points
+from ..levelsets import FourierSeries, critical_points
 
 __all__ = ["Neck", "necks", "narrowest_neck", "neck_at", "open_neck"]
 
@@ -38,7 +37,7 @@ class Neck:
     Attributes
     ----------
     site : str
-        Name of the symmetry point, as in :func:`.topology.critical_points` (e.g. ``"6h"``:
+        Name of the symmetry point, as in :func:`phasefit.levelsets.critical_points` (e.g. ``"6h"``:
         the 6-fold axis at Z = c/2).
     point : (3,) ndarray
         Its Cartesian position, units of a.

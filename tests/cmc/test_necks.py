@@ -1,4 +1,4 @@
-"""Necks at the symmetry points and how they are cut (phasefit.levelsets.necks).
+"""Necks at the symmetry points and how they are cut (phasefit.cmc.necks).
 
 Reference values: on the three-term surfaces t1 + α t2 = β the surface's crossing of an axis
 through a symmetry point is a root of a cosine sum, found here by root finding (brentq);
@@ -9,8 +9,8 @@ import numpy as np
 import pytest
 from scipy.optimize import brentq
 
-from phasefit.levelsets import classify, narrowest_neck, neck_at, necks, open_neck, \
-    three_term_series
+from phasefit.cmc import narrowest_neck, neck_at, necks, open_neck
+from phasefit.levelsets import classify, three_term_series
 
 C_OVER_A = 0.8
 

@@ -2,15 +2,15 @@
 
 The model
 ---------
-A level function f = a0 + Σ_j a_j t_j (the first N terms of :func:`.fourier.cosine_basis`,
+A level function f = a0 + Σ_j a_j t_j (the first N terms of :func:`phasefit.levelsets.cosine_basis`,
 at the member's fixed c/a) starts from the Fourier series of the exact minimal surface
-(:func:`.series.fit_level_function`, plus side = the second-listed labyrinth). A companion
+(:func:`phasefit.levelsets.fit_level_function`, plus side = the second-listed labyrinth). A companion
 with mean curvature H0 minimises
 
     E(a, H0) = ∫_S (H − H0)² dA
 
 over the coefficients (Gauss-Newton with Levenberg damping; the surface integral by the
-spectrally accurate quadrature of :mod:`.quadrature`). The Jacobian is analytic: for a change
+spectrally accurate quadrature of :mod:`phasefit.levelsets.quadrature`). The Jacobian is analytic: for a change
 δa_j the surface point y moves along the normal by −t_j(y)/|∇f| and H changes there by
 ∂H/∂a_j + (n·∇H)(−t_j/|∇f|), with the third derivatives of f in ∇H. The gauge (f → λ f
 leaves the surface unchanged) is fixed by holding the largest coefficient.
@@ -42,7 +42,7 @@ reaches the triangular mesh M1 (:func:`companion`).
 
 Sign convention
 ---------------
-Internally H is that of :mod:`.curvature` (½ ∇·(∇f/|∇f|), positive when curved around the
+Internally H is that of :mod:`phasefit.levelsets.curvature` (½ ∇·(∇f/|∇f|), positive when curved around the
 minus side); results are in the issue's convention (H·a > 0 when the mean-curvature vector
 points into the second-listed labyrinth S'' / T, the plus side): h_times_a = −H a. Then
 dA/dV_T = 2H exactly for a CMC surface, with V_T the second labyrinth's volume.
@@ -56,11 +56,9 @@ import numpy as np
 
 from ..errors import PhasefitError
 from ..families import get_family
-from .curvature import mean_curvature
-from .fourier import FourierSeries, Term, lattice_images
+from ..levelsets import (DEFAULT_WIDTH, SPACING, FourierSeries, Term, fitting_quadrature,
+                         lattice_images, mean_curvature, surface_quadrature, symmetric_grid)
 from .necks import narrowest_neck, neck_at, open_neck
-from .quadrature import (DEFAULT_WIDTH, SPACING, fitting_quadrature, surface_quadrature,
-                         symmetric_grid)
 
 __all__ = ["SPREAD_BOUND", "S_PHI", "S_C", "S_H", "NECK_LIMIT", "PATH_TERMS", "DEFAULT_TERMS",
            "CMCState", "BranchPoint", "Fold", "curvature_jacobian", "solve_cmc", "cross_neck",
@@ -100,7 +98,7 @@ def starting_series(family, omega0, n_terms=None, edge_length=0.01):
 
     ``n_terms`` defaults to :data:`DEFAULT_TERMS` of the family.
     """
-    from .series import exact_samples, fit_level_function
+    from ..levelsets import exact_samples, fit_level_function
 
     if n_terms is None:
         n_terms = DEFAULT_TERMS[get_family(family).key]
@@ -127,7 +125,7 @@ def curvature_jacobian(series, y):
     Returns
     -------
     h : (M,) ndarray
-        H (convention of :mod:`.curvature`), units of 1/a.
+        H (convention of :mod:`phasefit.levelsets.curvature`), units of 1/a.
     dh : (M, N + 1) ndarray
         dH/da at the moving surface point; column 0 is the constant a0.
     normal_speed : (M, N + 1) ndarray
@@ -192,7 +190,7 @@ class CMCState:
         Whether the Gauss-Newton iteration converged.
     iterations : int
     quadrature_check : float
-        The larger of the quadrature's own area and φ checks (see :mod:`.quadrature`).
+        The larger of the quadrature's own area and φ checks (see :mod:`phasefit.levelsets.quadrature`).
     chi_estimate : float
         χ per cell from the quadrature's Gauss-Bonnet check (an integer when resolved).
     minimal : bool
@@ -577,7 +575,7 @@ class BranchPoint:
     chi_per_cell : int or None
         Euler characteristic of the surface per primitive cell (marching-cubes mesh).
     label : str
-        Topology type (:func:`.topology.topology_label`).
+        Topology type (:func:`phasefit.levelsets.topology_label`).
     side_plus_dim, side_minus_dim : int or None
         Connectivity dimensions of the second (plus) and first (minus) labyrinth.
     arclength : float
@@ -599,8 +597,7 @@ class BranchPoint:
 
 def classify_state(state, spacing=0.025):
     """χ per cell, side dimensions and label of a solved companion (voxels and mesh)."""
-    from .surface import analyse_surface
-    from .topology import topology_label
+    from ..levelsets import analyse_surface, topology_label
 
     s = analyse_surface(state.series, state.series.lattice(), spacing=spacing)
     chi = s.chi_mesh if s.consistent else None
@@ -859,7 +856,7 @@ def companion(series, h_times_a, label, steps=60, ds=0.5, h_span=2.0, progress=N
     h_times_a : float
         The wanted H·a (issue's convention).
     label : str
-        The wanted topology type (:func:`.topology.topology_label`), e.g. ``"M1"``.
+        The wanted topology type (:func:`phasefit.levelsets.topology_label`), e.g. ``"M1"``.
     steps : int
         At most this many arclength steps.
     ds : float

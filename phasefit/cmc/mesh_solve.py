@@ -49,7 +49,7 @@ from two meshes (edge lengths h and 2h) estimates and removes it.
 
 Validation
 ----------
-``tests/unit/test_discrete_cmc.py``: a sphere (known answer H = +1/R, the sign convention),
+``tests/cmc/test_mesh_solver.py``: a sphere (known answer H = +1/R, the sign convention),
 exact derivatives against finite differences, the H = 0 limit (the exact member, O(h²)),
 ΔA = ∫ λ dV_T along a branch through a fold, the cotangent-Laplacian H of a solved mesh, and
 the folds of both branches. ``benchmarks/cmc_reference.py``: the folds of issue #12 item 7

@@ -1,4 +1,4 @@
-"""The independent discrete CMC reference (phasefit.levelsets.discrete_cmc).
+"""The independent discrete CMC reference (phasefit.cmc, the exact-mesh solver).
 
 References: a sphere (closed form H = 1/R, the issue's sign convention), the exact minimal
 member (phasefit.minimal, H = 0), the identity dA/dV_T = 2H (calculus of the constrained
@@ -8,8 +8,8 @@ problem), finite differences of the exact derivatives, and mesh refinement (O(hÂ
 import numpy as np
 import pytest
 
-from phasefit.levelsets import discrete_branch, discrete_cmc
-from phasefit.levelsets.discrete_cmc import (
+from phasefit.cmc import discrete_branch, discrete_cmc
+from phasefit.cmc.mesh_solve import (
     _curvature_spread,
     _newton,
     _Problem,
@@ -206,7 +206,7 @@ def test_both_targets_is_an_error():
 
 def test_bad_edge_lengths_are_errors():
     from phasefit.errors import PhasefitError
-    from phasefit.levelsets import reference_points
+    from phasefit.cmc import reference_points
 
     with pytest.raises(PhasefitError, match="edge_length"):
         discrete_cmc(*HT, edge_length=0.0005)
@@ -243,7 +243,7 @@ def test_shipped_reference_points_agree_with_coarse_meshes():
     import csv
     from pathlib import Path
 
-    from phasefit.levelsets import reference_points
+    from phasefit.cmc import reference_points
 
     path = Path(__file__).resolve().parents[1] / "data" / "cmc_reference.csv"
     with open(path) as fh:
