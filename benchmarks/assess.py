@@ -27,7 +27,7 @@ from _machine import describe  # noqa: E402
 from phasefit import compute_member  # noqa: E402
 from phasefit.inference.assess import AssessOptions, assess_sample  # noqa: E402
 from phasefit.cli.main import main as cli_main  # noqa: E402
-from phasefit.inference.samples import Sample  # noqa: E402
+from phasefit.inference.samples_csv import Sample  # noqa: E402
 
 
 def draw(rng, family=None):

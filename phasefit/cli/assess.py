@@ -7,7 +7,7 @@ from pathlib import Path
 
 from .._version import __version__
 from ..errors import PhasefitError
-from .arguments import (finite_float, jobs_value, positive_int, probability, seed_value, steps,
+from .argument_types import (finite_float, jobs_value, positive_int, probability, seed_value, steps,
                         walkers)
 
 

@@ -4,7 +4,8 @@ import json
 from pathlib import Path
 
 from ..errors import PhasefitError
-from .arguments import OMEGA0_HELP, finite_float, json_float, positive_int, print_json
+from .argument_types import OMEGA0_HELP, finite_float, positive_int
+from .output import json_float, print_json
 
 
 def _as_dict(fam, omega0, point, terms):

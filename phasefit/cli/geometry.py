@@ -6,15 +6,8 @@ from pathlib import Path
 from ..errors import PhasefitError
 from ..families import FAMILIES, get_family
 from ..minimal import QUANTITIES, compute_member
-from .arguments import (
-    OMEGA0_HELP,
-    UNITS_NOTE,
-    finite_float,
-    json_float,
-    positive_int,
-    print_json,
-    seed_value,
-)
+from .argument_types import OMEGA0_HELP, finite_float, positive_int, seed_value
+from .output import UNITS_NOTE, json_float, print_json
 
 _LABELS = {
     "omega0": "omega0", "c_over_a": "c/a", "z_a": "Z_A", "x_b": "X_B", "y_c": "Y_C",

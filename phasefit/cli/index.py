@@ -5,7 +5,7 @@ import re
 from pathlib import Path
 
 from ..errors import PhasefitError
-from .arguments import finite_float, positive_int
+from .argument_types import finite_float, positive_int
 
 
 def _series_axis(results):

@@ -7,7 +7,8 @@ from pathlib import Path
 import numpy as np
 
 from ..errors import PhasefitError
-from .arguments import edge_length, finite_float, positive_int, print_json
+from .argument_types import edge_length, finite_float, positive_int
+from .output import print_json
 
 _DIM = {0: "pockets", 1: "channels", 2: "layers", 3: "labyrinth", None: "empty"}
 

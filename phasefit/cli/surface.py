@@ -6,7 +6,7 @@ import numpy as np
 
 from ..errors import PhasefitError
 from ..families import get_family
-from .arguments import OMEGA0_HELP, edge_length, finite_float, positive_int
+from .argument_types import OMEGA0_HELP, edge_length, finite_float, positive_int
 
 
 def _cmd_surface(args):

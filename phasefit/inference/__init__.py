@@ -1,8 +1,8 @@
 """Judging measured samples against the families.
 
-Reading and validating the samples CSV (:mod:`.samples`), the statistical model with its exact
-grid posterior (:mod:`.likelihood`), the emcee ensemble sampler (:mod:`.sampler`), the
-calibrated p-value (:mod:`.calibration`), what to measure next (:mod:`.decision`), the
+Reading and validating the samples CSV (:mod:`.samples_csv`), the statistical model with its exact
+grid posterior (:mod:`.likelihood`), the emcee ensemble sampler (:mod:`.mcmc`), the
+calibrated p-value (:mod:`.calibration`), what to measure next (:mod:`.next_measurement`), the
 assessment of one sample: verdict, modes, packing (:mod:`.assess`), and of many samples,
 locally or on a Dask cluster (:mod:`.batch`).
 """
@@ -14,7 +14,7 @@ from .batch import SampleFailure, assess_many, assess_one, sample_seed
 from .calibration import bootstrap_p_value
 from .likelihood import (MODES, OMEGA0_PRIORS, FamilyModel, GridPosterior, ModeProposal,
                          Observation, with_model_error)
-from .samples import (CELL_COLUMNS, COLUMNS, LENGTH_UNITS, RowError, Sample, SampleFile,
+from .samples_csv import (CELL_COLUMNS, COLUMNS, LENGTH_UNITS, RowError, Sample, SampleFile,
                       read_samples, tanford_chain, with_peak_cells)
 
 __all__ = [

@@ -22,7 +22,7 @@ For each sample and each family with the sample's symmetry:
    under the other ω0 prior, flagged when a mode probability moves by more than 0.1 (or the
    Bayes factor by more than a factor 2);
 6. what to measure next when the two leading candidates are not decided
-   (:mod:`phasefit.inference.decision`).
+   (:mod:`phasefit.inference.next_measurement`).
 
 Lengths are in nm throughout.
 """
@@ -35,9 +35,9 @@ from scipy.stats import truncnorm
 from ..errors import OutOfRangeError
 from ..families import get_family
 from .calibration import bootstrap_p_value
-from .decision import next_measurement
+from .next_measurement import next_measurement
 from .likelihood import MODES, OMEGA0_PRIORS, FamilyModel, ModeProposal, Observation
-from .sampler import run_ensemble
+from .mcmc import run_ensemble
 
 __all__ = ["AssessOptions", "FamilyResult", "SampleAssessment", "assess_sample",
            "assess_family", "VERDICTS", "check_sample", "check_options", "LIMITS",
@@ -489,7 +489,7 @@ def assess_family(sample, family, options=AssessOptions(), seed=None):
 
     Parameters
     ----------
-    sample : phasefit.inference.samples.Sample
+    sample : phasefit.inference.Sample
         Validated sample (lengths in nm).
     family : str
         Family key.

@@ -5,7 +5,7 @@ f = 0 in one primitive cell — mesh, area, σ, volume fractions, Euler characte
 side connectivity (:mod:`.surface`) —, the three-term topology diagram from Morse theory
 (:mod:`.topology`), the mean curvature of a level surface (:mod:`.curvature`) and pictures
 of one surface per region (:mod:`.pictures`), Fourier level functions of the exact
-surfaces with their error (:mod:`.series`) and spectrally accurate area, volume and surface
+surfaces with their error (:mod:`.exact_series`) and spectrally accurate area, volume and surface
 integrals of a level surface (:mod:`.quadrature`). The constant-mean-curvature companions
 built on them are :mod:`phasefit.cmc`.
 scikit-image, scipy and matplotlib are imported only inside the functions that need them.
@@ -17,7 +17,7 @@ from .curvature import (CurvatureDistribution, cotangent_mean_curvature, curvatu
 from .fourier import (GROUPS, FourierSeries, SpaceGroup, Term, cosine_basis, get_group,
                       lattice_images, point_group, three_term_series)
 from .pictures import SIDE_COLOURS, draw_level_surface, render_block, render_regions
-from .series import (BAND, ExactSamples, SeriesError, distance_to_level, exact_samples,
+from .exact_series import (BAND, ExactSamples, SeriesError, distance_to_level, exact_samples,
                      fit_level_function, plot_series_errors, series_errors)
 from .surface import (DIMENSION_NAMES, CellSamples, LevelMesh, SurfaceSummary, analyse_surface,
                       cubical_euler, periodic_mesh, sample_cell, side_components, volume_fraction)

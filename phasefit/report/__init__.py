@@ -1,10 +1,10 @@
 """What a person reads: terminal text, JSON and summary.md (:mod:`.summary`), the report
 folder with its staging, manifest, lock and file names (:mod:`.folder`), the report's plots
-(:mod:`.plots`), and the paper's figures 4-7 (:mod:`.figures`). matplotlib and corner are
+(:mod:`.plots`), and the paper's figures 4-7 (:mod:`.paper_figures`). matplotlib and corner are
 imported only inside the plotting functions.
 """
 
-from .figures import write_paper_figures
+from .paper_figures import write_paper_figures
 from .plots import plot_corner, plot_omega0_modes, plot_plane, plot_trace
 from .folder import (
     MANIFEST,

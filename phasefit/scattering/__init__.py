@@ -29,7 +29,7 @@ from .lattices import (
 from .peaks import FittedPeaks, fit_peaks, pseudo_voigt
 from .plots import plot_indexing, plot_profile, plot_series
 from .results import CRITERION, assess_row, family_cells, sample_record, summary_text
-from .series import Result, Task, analyse, analyse_all, read_tasks
+from .profile_series import Result, Task, analyse, analyse_all, read_tasks
 from .synthetic import synthetic_peaks, synthetic_profile
 
 __all__ = ["DECISION_DELTA", "Indexing", "Solution", "index_peaks", "refine", "PeakList",

@@ -10,7 +10,7 @@ import numpy as np
 import pytest
 
 from phasefit import compute_member, landmarks, omega0_for_c_over_a
-from phasefit.report.figures import HYDE_SIGMA_GENUS4
+from phasefit.report.paper_figures import HYDE_SIGMA_GENUS4
 
 
 def _printed(value, printed, decimals):

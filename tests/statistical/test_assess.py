@@ -10,7 +10,7 @@ from phasefit import compute_member
 from phasefit.inference.assess import AssessOptions, assess_family, assess_sample
 from phasefit.cli.main import main
 from phasefit.inference.likelihood import FamilyModel, Observation
-from phasefit.inference.samples import Sample
+from phasefit.inference.samples_csv import Sample
 
 
 def synthetic(family, omega0, apolar, a=10.0, a_err=0.03, c_err=0.03, phi_err=0.01,

@@ -13,7 +13,7 @@ from phasefit.cli.main import main
 from phasefit.inference import evidence_in_words
 from phasefit.inference.assess import AssessOptions, _packing, assess_family, assess_sample
 from phasefit.inference.likelihood import FamilyModel, Observation
-from phasefit.inference.samples import Sample
+from phasefit.inference.samples_csv import Sample
 from phasefit.mesh import load_distance_table
 from phasefit.minimal import landmarks
 

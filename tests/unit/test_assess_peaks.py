@@ -20,7 +20,7 @@ import pytest
 from phasefit import compute_member
 from phasefit.cli.main import main
 from phasefit.inference.likelihood import FamilyModel, Observation
-from phasefit.inference.samples import read_samples
+from phasefit.inference.samples_csv import read_samples
 from phasefit.scattering import LATTICES, family_cells, get_lattice, index_peaks, synthetic_peaks
 
 FAST = ["--walkers", "16", "--max-steps", "1000", "--calibration-sims", "50", "--no-plots"]

@@ -5,7 +5,7 @@ import json
 import pytest
 
 from phasefit.cli.main import main
-from phasefit.inference.samples import read_samples, tanford_chain
+from phasefit.inference.samples_csv import read_samples, tanford_chain
 
 HEADER = "sample,lattice,a,a_err,c,c_err,phi_apolar,phi_err"
 GOOD = "G1,tetragonal,10.0,0.05,7.5,0.05,0.45,0.02"

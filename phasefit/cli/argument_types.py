@@ -1,24 +1,13 @@
-"""Argument types and output helpers shared by the command modules."""
+"""Argument types of the command-line options (argparse ``type=`` callables) and shared help texts."""
 
 import argparse
-import json
 import math
 
-__all__ = ["OMEGA0_HELP", "finite_float", "positive_int", "probability", "seed_value", "edge_length", "walkers",
-           "steps", "jobs_value", "json_float", "print_json", "UNITS_NOTE"]
+__all__ = ["OMEGA0_HELP", "finite_float", "positive_int", "probability", "seed_value", "edge_length",
+           "walkers", "steps", "jobs_value"]
 
 #: The --omega0 help: the range actually served (the families' accurate range), not (0, 1).
 OMEGA0_HELP = "family parameter omega0, in [0.0001, 0.9999] (the accurate range)"
-UNITS_NOTE = "all quantities dimensionless; lengths in units of the lattice constant a"
-
-
-def json_float(x):
-    """``x`` as a JSON number; None (null) for None, NaN and ±inf, which JSON cannot hold."""
-    return None if x is None or not math.isfinite(x) else float(x)
-
-
-def print_json(obj):
-    print(json.dumps(obj, indent=2))
 
 
 def finite_float(text):
