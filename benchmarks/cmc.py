@@ -1,8 +1,8 @@
-"""Benchmark of the constant-mean-curvature companions (issue #12 item 7), Fourier solver.
+"""Benchmark of the constant-mean-curvature companions (the Fourier level-set solver).
 
 Run:  python benchmarks/cmc.py [--terms 24] [--ss-terms 36] [--compare] [--branch] [--path] [--mesh] [--quick]
 
-Targets (issue #12): one CMC step at 24 terms <= 30 s on 2 cores; at H = 0 the solver
+Targets: one CMC step at 24 terms <= 30 s on 2 cores; at H = 0 the solver
 returns the exact member's φ and σ to <= 1e-3; the companions agree with an independent
 computation to <= 5e-4 in φ and <= 2e-4 relative in σ for |H a| <= 0.2; dA/dV = 2H to
 <= 1 % along the branch, through the folds.
@@ -12,7 +12,7 @@ right branch at c/a = 0.70, 36 terms) against the exact members (boundary integr
 time of one arclength
 step; with --compare the fixed-H companions against the independent reference points of
 tests/data/cmc_reference.csv (discrete area at fixed volume, benchmarks/cmc_reference.py);
-with --branch both fixed-c/a branches with their folds against the issue's statements and
+with --branch both fixed-c/a branches with their folds against the reference values and
 the dA/dV identity; with --path the c/a-free path at constant φ from H'-T, with c/a along
 it; with --mesh figure 10: the fixed-c/a arc of the left-branch member ω0 = 0.3 across the
 pinch of T's tube onto the triangular mesh M1, to H a = +0.9 (the paper's H = -0.9/a),
@@ -35,7 +35,7 @@ from phasefit.cmc import (S_H, S_PHI, branch_folds, cmc_branch, companion,  # no
 from phasefit.minimal import compute_member  # noqa: E402
 
 ROOT = Path(__file__).resolve().parent.parent
-CASES = [  # family, omega0 (right branch), c/a, the issue's statements
+CASES = [  # family, omega0 (right branch), c/a, the reference values (an independent minimiser)
     ("ht", 0.526452772191, 0.80, "phi max phi0 + 0.001 at H a = -0.061; H a >= -0.151; "
      "phi min at H a = +0.35"),
     ("ss", 0.771393713348, 0.70, "phi min at H a = +0.106; H a ends at -0.444"),
@@ -89,7 +89,7 @@ def main():
     gap = np.linalg.norm(t)
     coef = np.concatenate([[first.series.constant], first.series.coefficients])
     coef0 = np.concatenate([[zero.series.constant], zero.series.coefficients])
-    from phasefit.cmc.fourier_solve import with_coefficients
+    from phasefit.cmc import with_coefficients
     guess = with_coefficients(first.series, coef + (coef - coef0) * 0.5 / gap)
     t0 = time.perf_counter()
     step = solve_cmc(guess, arclength=(first.phi, first.h_times_a, *(t / gap), S_PHI, S_H, 0.5))
@@ -107,7 +107,7 @@ def main():
             for f in branch_folds(points):
                 print(f"  fold: {f.quantity} {f.kind} at H a = {f.h_times_a:+.4f}, "
                       f"phi = {f.phi:.6f} (phi - phi0 = {f.phi - zeros[fam].phi:+.5f})")
-            print(f"  issue: {statement}")
+            print(f"  reference: {statement}")
             errors = identity_errors(points)
             if errors:
                 print(f"  dA/dV = 2H: largest relative error {max(e for _, e in errors):.2e} "

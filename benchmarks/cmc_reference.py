@@ -1,13 +1,13 @@
-"""Independent CMC reference (issue #12 item 7): discrete area at fixed volume, refined meshes.
+"""Independent CMC reference (the exact-mesh solver): discrete area at fixed volume, refined meshes.
 
 Run:  python benchmarks/cmc_reference.py [reference.csv] [--quick] [--force]
 
 (about 10 minutes on 2 cores; --quick uses meshes twice as coarse, about 2 minutes)
 
-Prints the machine, the two branches of the issue (H'-T right branch at c/a = 0.80, S'-S''
+Prints the machine, the two fixed-c/a branches (H'-T right branch at c/a = 0.80, S'-S''
 right branch at c/a = 0.70: H·a, φ, σ per step on the finest mesh), the positions of the
-extrema of φ and H·a on every mesh with their h² extrapolation against the issue's
-statements, the check dA/dV_T = 2H, the cotangent mean curvature of a solved mesh, the
+extrema of φ and H·a on every mesh with their h² extrapolation against the values of an
+independent minimiser, the check dA/dV_T = 2H, the cotangent mean curvature of a solved mesh, the
 refinement study (H = 0 limit; φ, σ at fixed H·a on each mesh) and the timings. With a CSV
 path it writes the reference points for |H·a| <= 0.2 on both branches (before the first fold
 in H on each side) that the Fourier solver is compared against.
@@ -31,7 +31,7 @@ from phasefit.cmc import discrete_branch, discrete_cmc, reference_points  # noqa
 from phasefit.minimal import compute_member  # noqa: E402
 
 CASES = [
-    # family, omega0, c/a, the issue's statements {extremum kind: H·a}; "H·a ends at −0.444"
+    # family, omega0, c/a, an independent minimiser's values {extremum kind: H·a}; "H·a ends at −0.444"
     # of S'-S'' is read as the branch's minimum of H·a (a fold in H: beyond it H·a rises again)
     ("ht", 0.526452772191, 0.80, {"phi_max": -0.061, "h_min": -0.151, "phi_min": +0.35}),
     ("ss", 0.771393713348, 0.70, {"phi_min": +0.106, "h_min": -0.444}),
@@ -63,7 +63,7 @@ def branch_report(family, omega0, c_over_a, statements, edges):
             print(f"    {e.kind:8s} s = {e.s:+.5f}  H·a = {e.h_times_a:+.6f}  "
                   f"phi = {e.phi:.7f} (phi - phi0 = {e.phi - exact.phi:+.6f})  "
                   f"sigma = {e.sigma:.7f}")
-    print("extrema vs the issue (h² extrapolation from the two finest meshes; "
+    print("extrema vs the reference (h² extrapolation from the two finest meshes; "
           "error estimate = |extrapolated - finest|):")
     h1, h2 = edges[-2], edges[-1]
     for kind, stated in statements.items():
@@ -72,12 +72,12 @@ def branch_report(family, omega0, c_over_a, statements, edges):
             ex = [e for e in branches[h].extrema if e.kind == kind]
             found.append(ex[0] if ex else None)
         if None in found:
-            print(f"    {kind:10s} issue {stated:+.3f}   ours: not reached on both finest "
+            print(f"    {kind:10s} reference {stated:+.3f}   ours: not reached on both finest "
                   "meshes")
             continue
         hx = _richardson(found[0].h_times_a, found[1].h_times_a, (h1 / h2) ** 2)
         dphi = _richardson(found[0].phi, found[1].phi, (h1 / h2) ** 2) - exact.phi
-        print(f"    {kind:10s} issue H·a = {stated:+.3f}   ours H·a = {hx:+.5f} "
+        print(f"    {kind:10s} reference H·a = {stated:+.3f}   ours H·a = {hx:+.5f} "
               f"(± {abs(hx - found[1].h_times_a):.1e}), phi - phi0 = {dphi:+.6f}")
     fine = branches[edges[-1]]
     print(f"branch on the finest mesh (h = {edges[-1]} a): s, H·a, phi, sigma")
@@ -154,10 +154,10 @@ def main(argv=None):
         stamp = datetime.datetime.now(datetime.timezone.utc).strftime("%Y-%m-%d %H:%M UTC")
         with open(args.csv, "w", newline="") as fh:
             fh.write(
-                "# Independent discrete CMC reference points (issue #12 item 7), written by\n"
+                "# Independent discrete CMC reference points (exact-mesh solver), written by\n"
                 f"# benchmarks/cmc_reference.py, phasefit {phasefit.__version__}, {stamp}.\n"
                 "# Method: area at fixed second-labyrinth volume on the exact piece mesh\n"
-                "# (phasefit.levelsets.reference_points: Newton with exact sparse Hessians, one\n"
+                "# (phasefit.cmc.reference_points: Newton with exact sparse Hessians, one\n"
                 "# Newton solve at fixed H per mesh), phi and sigma by differences from the exact\n"
                 "# member, Richardson in h^2 from the two finest meshes (edge_lengths, units of\n"
                 "# a); phi_error, sigma_error: the larger of the change of the extrapolation\n"

@@ -1,33 +1,40 @@
 """Constant-mean-curvature (CMC) companions of the S'-S'' and H'-T minimal surfaces.
 
-Two independent solvers of the same problem — the surfaces of constant mean curvature H at the
+Two independent solvers of one problem — the surfaces of constant mean curvature H in the
 minimal member's cell (fixed a and c), with H·a > 0 when the mean-curvature vector points into
 the second-listed labyrinth (S'' resp. T):
 
-* the exact-mesh solver (:mod:`.mesh_solve`): area at fixed labyrinth volume on the exact
-  piece mesh of :func:`phasefit.mesh.piece_mesh`, Newton with exact sparse Hessians, branches
-  through folds and Richardson-extrapolated reference points;
-* the Fourier level-set solver (:mod:`.fourier_solve`): a level function f = Σ a_j t_j whose
-  zero set has constant H, by Gauss-Newton on ∫ (H − H0)² dA; arclength branches and the
-  crossing of a pinch onto the branch of the next topology (:mod:`.necks`).
+* the exact-mesh solver: area at fixed labyrinth volume on the exact piece mesh of
+  :func:`phasefit.mesh.piece_mesh` (:mod:`.mesh_problem`), Newton with exact sparse Hessians and
+  pseudo-arclength steps (:mod:`.mesh_newton`), whole branches with their folds
+  (:mod:`.mesh_branch`), one companion at a given H·a or φ (:mod:`.mesh_solve`) and
+  Richardson-extrapolated reference points (:mod:`.mesh_reference`);
+* the Fourier level-set solver: a level function whose zero set has constant H
+  (:mod:`.fourier_problem`), Gauss-Newton on ∫ (H − H0)² dA (:mod:`.fourier_solve`), arclength
+  branches and companions of a given topology (:mod:`.fourier_branch`), the folds, pinches and
+  dA/dV_T = 2H along a branch (:mod:`.fourier_folds`), and the necks where a surface pinches,
+  crossed onto the branch of the next topology (:mod:`.necks`).
 
-The level-set machinery (bases, quadrature, topology) is :mod:`phasefit.levelsets`.
+The level-set machinery (bases, quadrature, topology, curvature) is :mod:`phasefit.levelsets`.
 """
 
-from .fourier_solve import (DEFAULT_TERMS, NECK_LIMIT, PATH_TERMS, S_C, S_H, S_PHI, SPREAD_BOUND,
-                            BranchPoint, CMCState, Fold, branch_folds, classify_state, cmc_branch,
-                            companion, cross_neck, crossings, curvature_jacobian, follow_arc,
-                            identity_errors, solve_cmc, starting_series)
-from .mesh_solve import (BranchExtremum, DiscreteBranch, DiscreteBranchPoint, DiscreteCMC,
-                         ReferencePoint, discrete_branch, discrete_cmc, reference_points)
-from .necks import Neck, narrowest_neck, neck_at, necks, open_neck
+from .fourier_branch import (NECK_LIMIT, PATH_TERMS, BranchPoint, classify_state, cmc_branch,
+                             companion, follow_arc)
+from .fourier_folds import Fold, branch_folds, crossings, identity_errors
+from .fourier_problem import (DEFAULT_TERMS, SPREAD_BOUND, CMCState, curvature_jacobian,
+                              starting_series, with_coefficients)
+from .fourier_solve import S_C, S_H, S_PHI, solve_cmc
+from .mesh_branch import BranchExtremum, DiscreteBranch, DiscreteBranchPoint, discrete_branch
+from .mesh_reference import ReferencePoint, reference_points
+from .mesh_solve import DiscreteCMC, discrete_cmc
+from .necks import Neck, cross_neck, narrowest_neck, neck_at, necks, open_neck
 
 __all__ = [
-    "DEFAULT_TERMS", "NECK_LIMIT", "PATH_TERMS", "S_C", "S_H", "S_PHI", "SPREAD_BOUND",
-    "BranchPoint", "CMCState", "Fold", "branch_folds", "classify_state", "cmc_branch",
-    "companion", "cross_neck", "crossings", "curvature_jacobian", "follow_arc",
-    "identity_errors", "solve_cmc", "starting_series",
-    "BranchExtremum", "DiscreteBranch", "DiscreteBranchPoint", "DiscreteCMC", "ReferencePoint",
-    "discrete_branch", "discrete_cmc", "reference_points",
-    "Neck", "narrowest_neck", "neck_at", "necks", "open_neck",
+    "NECK_LIMIT", "PATH_TERMS", "BranchPoint", "classify_state", "cmc_branch", "companion",
+    "follow_arc", "Fold", "branch_folds", "crossings", "identity_errors",
+    "DEFAULT_TERMS", "SPREAD_BOUND", "CMCState", "curvature_jacobian", "starting_series",
+    "with_coefficients", "S_C", "S_H", "S_PHI", "solve_cmc",
+    "BranchExtremum", "DiscreteBranch", "DiscreteBranchPoint", "discrete_branch",
+    "ReferencePoint", "reference_points", "DiscreteCMC", "discrete_cmc",
+    "Neck", "cross_neck", "narrowest_neck", "neck_at", "necks", "open_neck",
 ]

@@ -15,8 +15,8 @@ through p, narrowed in those directions) or the wall's half-thickness (f(p) < 0)
 :func:`open_neck` subtracts a multiple of a kernel peaked at p so that f(p) changes sign: the
 tube is cut (and the other side joins up through the gap), with a gap of a chosen width along
 the direction in which the tube ran. A constant-mean-curvature solve from there
-(:func:`.fourier_solve.cross_neck`) lands on the branch of the other topology, which meets the first
-one at the pinched surface.
+(:func:`cross_neck`) lands on the branch of the other topology, which meets the first one at
+the pinched surface.
 
 Lengths in units of a.
 """
@@ -25,9 +25,11 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from ..levelsets import FourierSeries, critical_points
+from ..errors import PhasefitError
+from ..levelsets import DEFAULT_WIDTH, FourierSeries, critical_points
+from .fourier_solve import solve_cmc
 
-__all__ = ["Neck", "necks", "narrowest_neck", "neck_at", "open_neck"]
+__all__ = ["Neck", "necks", "narrowest_neck", "neck_at", "open_neck", "cross_neck"]
 
 
 @dataclass(frozen=True)
@@ -155,3 +157,70 @@ def open_neck(series, neck, gap, blur=0.08):
     s = (neck.value + q * lam[j]) / (k_value + q * float(u @ k_hess @ u))
     return FourierSeries(series.group, series.c_over_a, series.terms,
                          series.coefficients - s * kernel, series.constant)
+
+
+#: Width of the gap that :func:`cross_neck` opens (units of a).
+NECK_GAP = 0.1
+
+
+def cross_neck(state, towards, gap=NECK_GAP, first_step=0.02, width=DEFAULT_WIDTH,
+               cell="fixed", phi=None):
+    """Step across the pinch of the narrowest neck onto the branch of the other topology.
+
+    A branch that runs into a pinch ends there for the solver (the quadrature's tube no longer
+    fits the neck). The branch of the other topology meets it at the pinched surface. Where
+    both approach the pinch from the same side in H a, as H'-T's B and M1 do (measured: both
+    from below), both exist at an H a short of the pinch. So the neck is cut
+    (:func:`open_neck`) and the problem solved again at the same H a (and the same
+    c/a, resp. φ): the result is the companion across the transition. Its neighbour at
+    H a + ``towards`` · ``first_step`` gives the secant for :func:`.fourier_branch.follow_arc`,
+    which steps back the way the first branch came in H a, away from the pinch.
+
+    Parameters
+    ----------
+    state : CMCState
+        A companion with a narrow neck at a symmetry point (:func:`narrowest_neck`).
+    towards : {1.0, -1.0}
+        Direction in H a of the neighbour.
+    gap : float
+        Width of the cut (units of a) in the starting guess; if that fails, twice as wide.
+    first_step : float
+        |Δ(H a)| of the neighbour.
+    width, cell, phi
+        As in :func:`.fourier_solve.solve_cmc`.
+
+    Returns
+    -------
+    across, beyond : CMCState
+        The companion across the pinch at the same H a, and its neighbour.
+
+    Raises
+    ------
+    PhasefitError
+        If the surface has no neck, or a solve does not converge or closes the neck again.
+    """
+    neck = narrowest_neck(state.series)
+    if neck is None:
+        raise PhasefitError("the surface has no neck at a symmetry point to cross")
+    opts = dict(width=width, cell=cell, phi=phi)
+
+    def cut(new):
+        # converged, and the neck's site still on the other side
+        return (new.solver_converged
+                and np.sign(neck_at(new.series, neck.site).value) != np.sign(neck.value))
+
+    for wider in (1.0, 2.0):                # a wider cut if the first one closes or fails
+        try:
+            # no interior floor: beyond the cut the old channel retracts, and f changes sign
+            # there (measured: on H'-T's 6-fold axis next to the cut, from +0.04 to −0.07)
+            across = solve_cmc(open_neck(state.series, neck, wider * gap),
+                               h_times_a=state.h_times_a, floor=False, **opts)
+            if cut(across):
+                beyond = solve_cmc(across.series,
+                                   h_times_a=across.h_times_a + towards * first_step, **opts)
+                if cut(beyond):
+                    return across, beyond
+        except PhasefitError:
+            continue
+    raise PhasefitError(f"no companion found across the neck at {neck.site} "
+                        f"(H·a = {state.h_times_a:+.4f})")

@@ -1,4 +1,4 @@
-"""The surface quadrature and the CMC solver of phasefit.levelsets (issue #12 item 7).
+"""The surface quadrature (phasefit.levelsets) and the Fourier level-set CMC solver (phasefit.cmc).
 
 The slow accuracy figures (24-48 terms, whole branches, the independent minimiser) are in
 benchmarks/cmc.py; these tests use few terms and closed forms.
@@ -7,8 +7,8 @@ benchmarks/cmc.py; these tests use few terms and closed forms.
 import numpy as np
 import pytest
 
-from phasefit.cmc import curvature_jacobian, identity_errors, solve_cmc, starting_series
-from phasefit.cmc.fourier_solve import BranchPoint, CMCState
+from phasefit.cmc import (BranchPoint, CMCState, curvature_jacobian, identity_errors, solve_cmc,
+                          starting_series)
 from phasefit.levelsets import (FourierSeries, closest_points, cosine_basis, mean_curvature,
                                 surface_quadrature, symmetric_grid, topology_label)
 
@@ -98,8 +98,8 @@ def test_jacobian_matches_finite_differences():
 
 
 def test_minimal_member_from_twelve_terms():
-    # Reference: the exact member's φ and σ (boundary integrals, phasefit.compute_member). The issue
-    # asks for 1e-3 at H = 0; twelve terms already give far better (measured 3e-6, 5e-8).
+    # Reference: the exact member's φ and σ (boundary integrals, phasefit.compute_member). The
+    # target is 1e-3 at H = 0; twelve terms already give far better (measured 3e-6, 5e-8).
     import phasefit
 
     ser = starting_series("ht", 0.526452772191, n_terms=12, edge_length=0.02)
@@ -115,7 +115,7 @@ def test_minimal_member_from_twelve_terms():
 def test_companion_agrees_with_the_independent_reference():
     # Reference: tests/data/cmc_reference.csv, the discrete area minimisation at fixed volume
     # on refined exact meshes (phasefit.cmc, the exact-mesh solver; its own error ~1e-6 here).
-    # Tolerances: the issue's 5e-4 in φ and 2e-4 relative in σ; twelve terms are enough at
+    # Tolerances: the accuracy target, 5e-4 in φ and 2e-4 relative in σ; twelve terms are enough at
     # H·a = −0.04 (measured 2e-6 and 5e-9, though the spread is 11 %: not converged by the
     # 1 % bound, and reported so). The sign of H is tested with it: φ rises here.
     ref = next(r for r in _reference_rows("ht") if float(r["h_times_a"]) == -0.04)
@@ -132,7 +132,7 @@ def test_follow_arc_lands_on_the_independent_branch():
     # One pseudo-arclength step from two fixed-H companions (H·a = +0.10, +0.12; 12 terms)
     # must land on the branch of tests/data/cmc_reference.csv (the discrete minimiser; φ and σ
     # interpolated at the step's H by the cubic through the neighbouring reference points,
-    # error ~1e-7), to the issue's 5e-4 in φ and 2e-4 relative in σ, ds = 0.2 further on
+    # error ~1e-7), to the accuracy target, 5e-4 in φ and 2e-4 relative in σ, ds = 0.2 further on
     # (the first step is no longer than the two points' spacing, 0.21 here). Measured at
     # H·a = 0.138: 2.8e-5 and 2.7e-6 relative; twelve terms leave a spread of 4.5 %.
     from phasefit.cmc import S_H, S_PHI, follow_arc
@@ -157,7 +157,7 @@ def test_follow_arc_lands_on_the_independent_branch():
 
 
 def test_step_control_shortens_steps_through_a_bend():
-    from phasefit.cmc.fourier_solve import TURN, next_step
+    from phasefit.cmc.fourier_branch import TURN, next_step
 
     straight = np.array([1.0, 0.0])
     # a straight stretch lengthens the step by 1.5, never beyond ds
@@ -222,7 +222,7 @@ def test_stretching_the_cell_keeps_the_function_of_fractional_coordinates():
     # The c/a-free path changes c/a at fixed coefficients: the level function must then be the
     # same function of the fractional coordinates (Miller indices kept), so φ is unchanged
     # (closed-form reason: a uniform stretch of Z maps the cell onto the cell).
-    from phasefit.cmc.fourier_solve import with_coefficients
+    from phasefit.cmc import with_coefficients
 
     ser = starting_series("ht", 0.5, n_terms=6, edge_length=0.03)
     vec = np.concatenate([[ser.constant], ser.coefficients])
@@ -286,7 +286,7 @@ def test_follow_arc_crosses_the_pinch_onto_the_triangular_mesh():
     # must cross the pinch (cross_neck) and go on along the triangular mesh M1: χ = −4, T a
     # layer, H' a labyrinth (the voxel/mesh classification, independent of the solver), T's
     # tube cut, the spread within the 1 % bound, back down in H·a (the way B came up), and
-    # along the M1 segment the exact identity dA/dV_T = 2H to the issue's 1 % (measured
+    # along the M1 segment the exact identity dA/dV_T = 2H to the target 1 % (measured
     # ≤ 7e-4; cubic interpolation along the arc, which passes M1's φ maximum near
     # H·a = 0.91).
     from phasefit.cmc import NECK_LIMIT, follow_arc, narrowest_neck, neck_at
@@ -354,7 +354,7 @@ def test_interior_floor_lies_deep_inside_and_leaves_the_fit_alone(ss_series_36):
     from scipy.spatial import cKDTree
 
     from phasefit.levelsets import exact_samples, lattice_images, point_group
-    from phasefit.cmc.fourier_solve import FLOOR_DISTANCE, interior_floor
+    from phasefit.cmc.fourier_problem import FLOOR_DISTANCE, interior_floor
     from phasefit.levelsets import fitting_quadrature
 
     ser = ss_series_36
@@ -372,13 +372,13 @@ def test_interior_floor_lies_deep_inside_and_leaves_the_fit_alone(ss_series_36):
 
 def test_ss_companion_from_36_terms_agrees_with_the_independent_reference(ss_series_36):
     # Reference: tests/data/cmc_reference.csv, the discrete area minimisation at fixed volume
-    # (its own error here 6e-6 in φ, 9e-7 in σ). Tolerances: the issue's 5e-4 in φ and 2e-4
+    # (its own error here 6e-6 in φ, 9e-7 in σ). Tolerances: the accuracy target, 5e-4 in φ and 2e-4
     # relative in σ (measured 1.3e-6 and 3e-8). H·a = +0.10 is next to this branch's φ minimum
     # (+0.106), 1.8e-3 below the minimal member's φ, so a solver that stayed at H = 0 fails.
     # 36 terms meet the 1 % spread bound here (measured 0.57 %; 24 terms leave std(H)·a 4.2e-3
     # at H = 0 already, 4 % of this H). The solver's interior floor must hold at the result
     # (one-sided rows: a wall, not a bias).
-    from phasefit.cmc.fourier_solve import interior_floor
+    from phasefit.cmc.fourier_problem import interior_floor
     from phasefit.levelsets import fitting_quadrature
     from phasefit.minimal import compute_member
 

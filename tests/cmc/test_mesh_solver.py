@@ -1,6 +1,6 @@
 """The independent discrete CMC reference (phasefit.cmc, the exact-mesh solver).
 
-References: a sphere (closed form H = 1/R, the issue's sign convention), the exact minimal
+References: a sphere (closed form H = 1/R, the labyrinth sign convention), the exact minimal
 member (phasefit.minimal, H = 0), the identity dA/dV_T = 2H (calculus of the constrained
 problem), finite differences of the exact derivatives, and mesh refinement (O(h²)).
 """
@@ -9,16 +9,11 @@ import numpy as np
 import pytest
 
 from phasefit.cmc import discrete_branch, discrete_cmc
-from phasefit.cmc.mesh_solve import (
-    _curvature_spread,
-    _newton,
-    _Problem,
-    _problem,
-    _vertex_normals,
-)
+from phasefit.cmc.mesh_newton import newton
+from phasefit.cmc.mesh_problem import MeshProblem, PieceProblem, curvature_spread, vertex_normals
 from phasefit.minimal import compute_member
 
-HT = ("ht", 0.526452772191)          # right branch, c/a = 0.80 (issue #12 item 7)
+HT = ("ht", 0.526452772191)          # right branch, c/a = 0.80
 SS = ("ss", 0.771393713348)          # right branch, c/a = 0.70
 
 
@@ -55,25 +50,25 @@ def test_sphere_sign_and_value():
     H > 0). Tolerance 1e-3: the icosphere (level 3, edge ~0.08) is O(h²) ~ 1e-3 off a
     sphere in curvature; the relative spread of the vertex radii measures the same."""
     x0, faces = _icosphere(3)
-    n = _vertex_normals(x0, faces)
+    n = vertex_normals(x0, faces)
     assert np.all(np.einsum("ij,ij->i", n, x0) < 0)    # normals into T (the inside)
-    prob = _Problem(x0, faces, n)
+    prob = MeshProblem(x0, faces, n)
     assert prob.volume0 == pytest.approx(4 / 3 * np.pi, rel=0.02)
     target = 1.2 * prob.volume0
-    u, lam, vt, _, res = _newton(prob, np.zeros(prob.nv), 0.0, target, "volume")
+    u, lam, vt, _, res = newton(prob, np.zeros(prob.nv), 0.0, target, "volume")
     assert prob.volume(u) == pytest.approx(target, rel=1e-13)
     assert res < 1e-12
     radius = np.linalg.norm(prob.positions(u), axis=1)
     r_eq = (3 * target / (4 * np.pi)) ** (1 / 3)
     assert np.std(radius) / r_eq < 1e-3
     assert lam / 2 == pytest.approx(1 / r_eq, rel=1e-3)
-    assert lam > 0                                         # the issue's sign convention
+    assert lam > 0                                         # the labyrinth sign convention
 
 
 def test_exact_derivatives_match_finite_differences():
     """Gradient and Hessian of A and V_T on the H'-T piece against central differences
     (step 1e-6 a: truncation ~1e-12 relative to the O(1) entries, rounding ~1e-10)."""
-    prob = _problem(*HT, 0.04)
+    prob = PieceProblem(*HT, 0.04)
     rng = np.random.default_rng(7)
     u = 1e-3 * rng.normal(size=prob.nv)
     du = rng.normal(size=prob.nv)
@@ -95,7 +90,7 @@ def test_piece_volume_is_piece_phi():
     written independently with the exact derivatives): agreement to rounding."""
     from phasefit.mesh import piece_phi
 
-    prob = _problem(*SS, 0.04)
+    prob = PieceProblem(*SS, 0.04)
     assert prob.raw(np.zeros(prob.nv))[0] == pytest.approx(piece_phi(prob.mesh), abs=1e-14)
 
 
@@ -135,10 +130,10 @@ def test_area_derivative_is_twice_h_along_the_branch():
 
 def test_branch_folds_of_ht_at_c_over_a_080():
     """The H'-T right-branch member at c/a = 0.80: a maximum of φ at H·a < 0 followed by a
-    minimum of H·a (issue #12 item 7: −0.061 and −0.151, from its independent minimiser). On
+    minimum of H·a (−0.061 and −0.151 from an independent minimiser). On
     the coarse mesh (h = 0.04 a) these sit at −0.0715 and −0.1608 (the benchmark's
     refinement moves them to −0.0611 and −0.1508 at h = 0.005 a), so ±0.015 around the
-    issue's values; the order and kinds of the folds are exact statements."""
+    reference values; the order and kinds of the folds are exact statements."""
     branch = discrete_branch(*HT, edge_length=0.04, s_limit=1.1, sides=("positive",))
     kinds = [e.kind for e in branch.extrema if e.s > 0]
     assert kinds[:2] == ["phi_max", "h_min"]
@@ -154,8 +149,8 @@ def test_rebasing_continues_the_ss_branch_to_its_fold_in_h():
     """S'-S'' right branch at c/a = 0.70 (h = 0.04 a): on the fixed normal lines of the exact
     mesh the triangles near B collapse at H·a ≈ −0.345 (the lines converge; the surface's
     Gaussian curvature stays bounded, curvature radius ~0.06 a). With tangential
-    redistribution the branch goes on past a maximum of φ to a minimum of H·a — the issue's
-    "H·a ends at −0.444" (its independent minimiser). At this coarse mesh the minimum sits at
+    redistribution the branch goes on past a maximum of φ to a minimum of H·a — the
+    "H·a ends at −0.444" of an independent minimiser. At this coarse mesh the minimum sits at
     −0.474 (−0.465 at 0.02 a, −0.454 at 0.01 a in the benchmark), hence ±0.04; each rebase
     must change H·a by less than 0.02 (measured <= 0.010 at 0.04 a, <= 0.0013 at 0.01 a)."""
     fixed = discrete_branch(*SS, edge_length=0.04, s_limit=2.45, rebase=False,
@@ -228,9 +223,9 @@ def test_curvature_spread_sign_on_sphere():
     """The cotangent estimate alone, on a unit sphere with normals into T: +1 (closed form)
     within the O(h²) ~ 1e-2 of a level-3 icosphere."""
     x0, faces = _icosphere(3)
-    prob = _Problem(x0, faces, _vertex_normals(x0, faces))
+    prob = MeshProblem(x0, faces, vertex_normals(x0, faces))
     prob.interior = np.ones(prob.nv, bool)
-    lo, median, hi = _curvature_spread(prob, np.zeros(prob.nv))
+    lo, median, hi = curvature_spread(prob, np.zeros(prob.nv))
     assert median == pytest.approx(1.0, abs=1e-2)
 
 
