@@ -1,11 +1,11 @@
-"""Benchmark of `phasefit assess` (issue #3): speed, and calibration of the MCMC intervals.
+"""Benchmark of `phasefit assess`: speed, and calibration of the MCMC intervals.
 
 Run:  python benchmarks/assess.py [--calibration N] [--p-values N]
 
 Targets (2-core machine): per sample and family, with --no-plots, converged and including the
 p-value calibration (1000 bootstrap simulations), <= 2 s; a batch of 100 samples <= 2 min.
 Calibration: over draws from the prior, the 68 % and 95 % MCMC intervals of ω0 cover the
-truth at their nominal rates within sampling error. p-values (issue #8): under data simulated
+truth at their nominal rates within sampling error. p-values: under data simulated
 from the model (300 per family, ω0 uniform in [0.02, 0.98] and, separately, c/a within 0.01
 of the maximum; errors 0.1 nm and 0.02) the calibrated p falls below 0.05 / 0.2 / 0.5 at
 those rates (binomial 3 sigma at N = 300: 0.038 / 0.069 / 0.087); the chi2_1 p beside it.

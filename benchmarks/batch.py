@@ -1,6 +1,6 @@
-"""Benchmark of batch assessment (issue #9): memory, local processes, a Dask cluster.
+"""Benchmark of batch assessment: memory, local processes, a Dask cluster.
 
-Run:  python benchmarks/batch.py                 # the issue's sizes (100 to 10,000 rows; long)
+Run:  python benchmarks/batch.py                 # the full sizes (100 to 10,000 rows; long)
       python benchmarks/batch.py --quick         # a couple of minutes
 
 Targets: (1) peak RSS flat from 100 to 10,000 rows (``--no-plots``, small ``--max-steps``);

@@ -1,4 +1,4 @@
-"""Benchmark of the exact geometry (issue #2): speed and accuracy.
+"""Benchmark of the exact geometry: speed and accuracy.
 
 Run:  python benchmarks/geometry.py [--mpmath]
 

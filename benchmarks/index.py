@@ -1,8 +1,8 @@
-"""Indexing (issue #11): per-profile cost, a 1000-profile series on 2 processes, accuracy.
+"""Benchmark of indexing: per-profile cost, a 1000-profile series on 2 processes, accuracy.
 
 Run:  python benchmarks/index.py [--profiles 20] [--series 1000] [--draws 10] [--skip-series]
 
-Targets (issue #11): peak fitting + indexing against all twelve candidates <= 0.2 s per
+Targets: peak fitting + indexing against all twelve candidates <= 0.2 s per
 profile on one core; a 1000-profile series with `phasefit index DIR --jobs 2` <= 2 min on
 2 cores. Also printed: for synthetic peak lists of every candidate (10 lines, one dropped,
 one unrelated peak, q_err = 0.002 1/nm) how often the true lattice ranks first, how often

@@ -1,4 +1,4 @@
-"""Benchmark of §3 (issue #12): level surfaces, topology diagram, curvature, series.
+"""Benchmark of the paper's §3: level surfaces, topology diagram, curvature, series.
 
 Run:  python benchmarks/levelsets.py [--quick]
 

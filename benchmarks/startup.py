@@ -1,4 +1,4 @@
-"""Start-up time of the fast commands (issue #7): `phasefit --help`, `phasefit family`.
+"""Start-up time of the fast commands: `phasefit --help`, `phasefit family`.
 
 Run:  python benchmarks/startup.py [--runs 9]
 

@@ -1,4 +1,4 @@
-"""Benchmark of the surface meshes (issue #4): speed and accuracy.
+"""Benchmark of the surface meshes: speed and accuracy.
 
 Run:  python benchmarks/surface.py
 

@@ -48,7 +48,8 @@ VERDICTS = ("consistent", "inconsistent", "not applicable")
 _MODE_MIN_MASS = 1e-3
 #: Grid probability from which a mode gets its own results.
 REPORTED_MODE_MASS = 0.01
-#: Prior sensitivity is flagged above these changes (issue #8).
+#: Prior sensitivity under the other ω0 prior is flagged above these changes: a mode
+#: probability shifted by more than 0.1, or the Bayes factor changed by more than a factor 2.
 PRIOR_SHIFT_FLAG = 0.1
 BAYES_FACTOR_SHIFT_FLAG = 2.0
 #: Posterior draws per reported mode (from the exact grid) for its packing quantiles.

@@ -3,9 +3,9 @@
 The statistic is χ²_min, the χ² of a, c and φ_apolar minimised over ω0, a and the assignment
 k (:meth:`phasefit.inference.likelihood.FamilyModel.best_fit`). Its χ²₁ reference is only
 asymptotic: the families are curves that end, turn at the c/a maximum and come in two
-assignments, so the null distribution of χ²_min is not χ²₁ (issue #8 measured rejection rates
-of 0.03-0.04 at a nominal 0.05). The calibrated p-value instead refers χ²_min to its
-distribution under the best-fitting member itself:
+assignments, so the null distribution of χ²_min is not χ²₁ (the χ²₁ p-value's measured
+rejection rates were 0.03-0.04 at a nominal 0.05). The calibrated p-value instead refers
+χ²_min to its distribution under the best-fitting member itself:
 
 1. draw ``n_sims`` data sets (a, c) ~ N((a*, a* (c/a)*), Σ) and φ ~ N(φ*, σ_φ) from the best
    fit (ω0*, a*, k*), with the same errors (model error included) as the measurement;

@@ -6,7 +6,7 @@ Sign convention
 H > 0 where the surface is curved around the minus side {f < 0} (its mean-curvature vector
 points into the minus side); for f = |r|² − R² it is +1/R, for a cylinder f = x² + y² − R²
 +1/(2R), for a plane 0. With the second-listed labyrinth (S'' / T) on the plus side (as in
-:mod:`.topology`), the issue's convention — H·a > 0 when the mean-curvature vector points into
+:mod:`.topology`), the labyrinth convention — H·a > 0 when the mean-curvature vector points into
 the second-listed labyrinth — is the negative of this H (:func:`to_labyrinth_convention`).
 
 The discrete check
@@ -49,7 +49,7 @@ def mean_curvature(derivatives, points):
 
 
 def to_labyrinth_convention(h):
-    """H in the issue's convention (positive towards the second-listed labyrinth = plus side)."""
+    """H in the labyrinth convention (positive towards the second-listed labyrinth = plus side)."""
     return -np.asarray(h)
 
 

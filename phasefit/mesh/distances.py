@@ -4,7 +4,7 @@ For every point of a labyrinth, the distance to the (whole, periodic) surface; i
 value is the radius of the largest sphere that fits in the labyrinth, the reach a surfactant
 chain anchored at the interface needs to fill it. All lengths in units of a.
 
-Two methods (issue #4), on the exact mesh of :mod:`phasefit.mesh.meshing`:
+Two methods, on the exact mesh of :mod:`phasefit.mesh.meshing`:
 
 * **nearest points** - for points on a grid in the basic prism (the surface's symmetry makes
   the prism representative), the closest point on the mesh among the 12 triangles with the

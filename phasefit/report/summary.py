@@ -25,7 +25,7 @@ __all__ = ["format_sample", "assessment_json", "provenance", "plot_files", "samp
            "markdown_lines"]
 
 UNIT = "nm"
-#: Floor of the MCMC-grid tolerance (issue #3: mode probabilities within 0.02); the
+#: Floor of the MCMC-grid tolerance (target: mode probabilities within 0.02); the
 #: tolerance used is max(0.02, 4 Monte Carlo errors), ``diagnostics["grid_tolerance"]``.
 GRID_TOLERANCE = 0.02
 
@@ -255,7 +255,7 @@ def provenance(options, input_path=None):
 
 
 def assessment_json(assessments, options, input_path=None, skipped=()):
-    """The JSON object of issue #3: ``phasefit_version``, ``unit``, ``samples`` (+ provenance)."""
+    """The summary.json object: ``phasefit_version``, ``unit``, ``samples`` (+ provenance)."""
     out = {"phasefit_version": __version__, "unit": UNIT,
            "samples": [a.as_dict() for a in assessments],
            "provenance": provenance(options, input_path)}

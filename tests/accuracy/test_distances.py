@@ -1,4 +1,4 @@
-"""Distances inside the labyrinths (issue #4): two methods, symmetry, the shipped tables."""
+"""Distances inside the labyrinths: two methods, symmetry, the shipped tables."""
 
 import numpy as np
 import pytest

@@ -1,4 +1,4 @@
-"""Meshes of the exact surfaces (issue #4): independent checks of area, volume and topology.
+"""Meshes of the exact surfaces: independent checks of area, volume and topology.
 
 References: σ and φ from phasefit.compute_member (boundary quadrature, ~1e-14); the mesh is
 built from the exact parametrization, so its errors are the O(h²) errors of flat triangles,
@@ -17,7 +17,7 @@ MEMBERS = [("ss", 0.01), ("ss", 0.5), ("ss", 0.99), ("ht", 0.01), ("ht", 0.5), (
 
 @pytest.mark.parametrize("family, omega0", MEMBERS)
 def test_mesh_area_and_volume_at_default_resolution(family, omega0):
-    # Issue #4: σ (from the mesh area) and φ (from the mesh-enclosed volume) within 1e-4.
+    # Target: σ (from the mesh area) and φ (from the mesh-enclosed volume) within 1e-4.
     m = compute_member(family, omega0)
     mesh = piece_mesh(family, omega0)
     assert abs(piece_sigma(mesh) / m.sigma - 1) < 1e-4

@@ -34,7 +34,7 @@ def test_table_rows_are_exact_members(family):
 @pytest.mark.parametrize("family", ["ss", "ht"])
 def test_spline_between_nodes_meets_target(family):
     # Midpoints (in logit ω0) of every 7th interval inside [0.01, 0.99], against the exact
-    # computation. Target 1e-8 (issue #2); measured ~2e-13.
+    # computation. Target 1e-8 (docs/surfaces.md); measured ~2e-13.
     t = load_table(family)
     u = np.log(t.omega0 / (1 - t.omega0))
     mid = 1 / (1 + np.exp(-0.5 * (u[1:] + u[:-1])))

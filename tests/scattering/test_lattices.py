@@ -26,7 +26,7 @@ CUBIC = {
 }
 
 
-def test_names_are_the_issue_names():
+def test_names_are_the_documented_names():
     assert LATTICE_NAMES == ("tetragonal", "hexagonal", "lamellar", "hex2d", "rect2d",
                              "cubic-Ia3d", "cubic-Pn3m", "cubic-Im3m", "cubic-Pm3n",
                              "cubic-Fd3m", "rhombohedral", "tetragonal-I")

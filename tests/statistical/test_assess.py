@@ -59,7 +59,7 @@ def test_recovery_of_truth(family, omega0, apolar, branch):
 def test_mcmc_agrees_with_exact_grid_on_a_four_mode_posterior(seed):
     # Large errors leave all four modes (2 branches x 2 assignments) populated; walkers start
     # in equal numbers in each, so agreement with the grid shows genuine mode mixing.
-    # Requirement (issue #3): mode probabilities within 0.02 of the exact grid.
+    # Requirement: mode probabilities within 0.02 of the exact grid.
     s = synthetic("ss", 0.75, "second", a_err=0.05, c_err=0.05, phi_err=0.1)
     res = assess_family(s, "ss", AssessOptions(seed=seed))
     grid_probs = [m["probability_grid"] for m in res.modes]

@@ -109,8 +109,8 @@ def _log_evidence_2d(family, s, prior):
 @pytest.mark.parametrize("prior", ["uniform", "logit"])
 def test_bayes_factor_matches_independent_quadrature(prior):
     # A sample both families fit (c/a 0.78, below both maxima): the Bayes factor is of order 1
-    # and depends on the shape of each posterior, not only on a misfit. Requirement (issue
-    # #8): the log Bayes factor within 0.01 (1 %) of the independent evidence; the grid
+    # and depends on the shape of each posterior, not only on a misfit. Requirement: the
+    # log Bayes factor within 0.01 (1 %) of the independent evidence; the grid
     # (20001 nodes, trapezoid) and the quadrature each reach ~1e-6 here.
     s = _sample("ss", 10.9, 8.55, 0.47, lattice="unknown")
     res = assess_sample(s, AssessOptions(seed=0, omega0_prior=prior, calibration_sims=50))
@@ -186,7 +186,7 @@ def test_model_error_must_be_non_negative(tmp_path, capsys):
 
 # -- per-mode results do not depend on the seed ---------------------------------------------------
 def test_per_mode_results_are_stable_across_seeds():
-    # The issue's example: a = 10.0 ± 0.1, c = 7.0 ± 0.1, phi = 0.45 ± 0.02, tetragonal; the
+    # An example: a = 10.0 ± 0.1, c = 7.0 ± 0.1, phi = 0.45 ± 0.02, tetragonal; the
     # pooled omega0 q16 once jumped between 0.34 and 0.72 over seeds. Per mode, omega0 comes
     # from the exact grid (identical for every seed) and the packing from 4000 grid draws per
     # mode: its quantiles move by ~2 % of their 16-84 % spread between seeds (binomial error of
@@ -245,7 +245,7 @@ def test_evidence_words_follow_kass_raftery():
 
 # -- what to measure next ----------------------------------------------------------------------
 def test_next_measurement_decides_at_the_suggested_error_and_not_at_twice_it():
-    # Example S7 (two S'-S'' modes at 2 : 1). Requirement (issue #10): simulate the suggested
+    # Example S7 (two S'-S'' modes at 2 : 1). Requirement: simulate the suggested
     # error: a sample measured exactly at the leading mode's prediction with that phi error,
     # run through the whole assessment, gives the two modes odds >= 20 : 1; with twice the
     # error it does not.

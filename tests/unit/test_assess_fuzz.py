@@ -1,4 +1,4 @@
-"""Property-based fuzzing of `phasefit assess` (issue #9): numbers, names and encodings.
+"""Property-based fuzzing of `phasefit assess`: numbers, names and encodings.
 
 Whatever the file holds, the command ends with exit status 0, 1 or 2, never with an
 exception (in this process an escaping exception is a traceback for a user), and writes

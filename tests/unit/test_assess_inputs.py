@@ -1,5 +1,5 @@
-"""No input reaches a traceback (issue #9, findings 6, 9, 11) and the CSV quirks and small
-messages of issue #10, each through the CLI."""
+"""No input reaches a traceback (extreme numbers, the row splitter, numbers, encodings and
+seeds), and spreadsheet CSV quirks and small messages, each through the CLI."""
 
 import json
 
@@ -33,7 +33,7 @@ def assess(capsys, tmp_path, body, *extra, encoding="utf-8", raw=None):
     return code, captured.out, captured.err, out
 
 
-# -- finding 6: numbers outside what the model represents -------------------------------------
+# -- numbers outside what the model represents -------------------------------------------------
 @pytest.mark.parametrize("cells, fragments", [
     ("1e308,1e306,1e308,1e306", ["'a'", "outside the lengths", "1e+308 nm"]),       # Overflow
     ("1e-308,1e-309,1e-308,1e-309", ["'a'", "outside the lengths"]),                 # LinAlgError
@@ -61,7 +61,7 @@ def test_phi_error_floor_and_chain_carbons_bound(capsys, tmp_path):
 
 
 def test_keep_going_reports_the_hopeless_row_and_completes_the_others(capsys, tmp_path):
-    # Finding 6: one such row killed a whole --keep-going batch.
+    # Formerly one such row killed a whole --keep-going batch.
     body = (f"{HEADER}\n{GOOD}\nB1,tetragonal,1e308,1e306,1e308,1e306,0.45,0.02\n"
             f"G2,hexagonal,10.0,0.05,7.5,0.05,0.45,0.02\n")
     code, out, err, report = assess(capsys, tmp_path, body, "--keep-going")
@@ -90,7 +90,7 @@ def test_too_few_steps_is_a_usage_error(capsys, tmp_path, steps):
     assert code == 2 and "at least 20 steps" in err and "Traceback" not in err
 
 
-# -- finding 9: the row splitter ---------------------------------------------------------------
+# -- the row splitter --------------------------------------------------------------------------
 def test_quoted_newline_is_an_error_on_the_right_line(capsys, tmp_path):
     body = f'{HEADER}\n{GOOD}\n"B\n1",tetragonal,10,0.05,7.5,0.05,0.45,0.02\nX,tetragonal,abc,0.05,7.5,0.05,0.45,0.02\n'
     code, _, err, _ = assess(capsys, tmp_path, body)
@@ -108,7 +108,7 @@ def test_line_separators_inside_a_quoted_name_do_not_split_the_row(capsys, tmp_p
     assert [s["sample"] for s in summary["samples"]] == ["G1"]   # no phantom sample "1"
 
 
-# -- finding 11: numbers, encodings, seeds -----------------------------------------------------
+# -- numbers, encodings, seeds -----------------------------------------------------------------
 @pytest.mark.parametrize("text", ["1_2.0149", "１０.0", "10.0\u0663", "0x10", "1e", "."])
 def test_only_plain_ascii_numbers(capsys, tmp_path, text):
     code, _, err, _ = assess(capsys, tmp_path, f'{HEADER}\nB1,tetragonal,"{text}",0.05,7.5,0.05,'
@@ -131,7 +131,7 @@ def test_a_samples_result_depends_on_its_name_not_its_row(capsys, tmp_path):
     assert sample_seed(0, "G1") != sample_seed(0, "G0") != sample_seed(1, "G0")
 
 
-# -- issue #10: CSV quirks and small messages --------------------------------------------------
+# -- CSV quirks and small messages -------------------------------------------------------------
 def test_spreadsheet_quirks(capsys, tmp_path):
     # Two trailing empty header cells (and empty cells under them) are not columns.
     code, _, err, _ = assess(capsys, tmp_path, f"{HEADER},,\n{GOOD},,\n")
@@ -152,7 +152,7 @@ def test_empty_lattice_cell_says_missing(capsys, tmp_path):
 
 
 def test_no_trace_plot_advice_without_plots(capsys, tmp_path):
-    # Issue #10: "check the trace plot" was printed under --no-plots. The MCMC-grid warning is
+    # "check the trace plot" was once printed under --no-plots. The MCMC-grid warning is
     # forced here (the difference set above its tolerance) so that the advice has a place.
     from phasefit.inference import assess_sample
     from phasefit.report import format_sample
@@ -189,7 +189,7 @@ def test_omega0_help_and_c_over_a_maximum_digits(capsys):
 
 
 def test_tables_build_never_rewrites_the_package_by_default(capsys):
-    # Finding 11: `tables build --force` without --out rewrote the installed tables.
+    # Formerly `tables build --force` without --out rewrote the installed tables.
     for command in ("build", "distances"):
         code = main(["tables", command, "--force", "--quiet"])
         err = capsys.readouterr().err
@@ -197,7 +197,7 @@ def test_tables_build_never_rewrites_the_package_by_default(capsys):
 
 
 def test_summary_md_links_and_table_survive_any_sample_name(capsys, tmp_path):
-    # Review finding: a '|' in a name split its table row, and a non-ASCII name linked to a
+    # A '|' in a name once split its table row, and a non-ASCII name linked to a
     # heading anchor that GitHub spells differently. Every link must reach an anchor that
     # exists, and every table row keep its 8 cells.
     import re

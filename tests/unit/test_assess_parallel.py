@@ -1,4 +1,4 @@
-"""`assess --jobs N` and `--scheduler ADDRESS` (issue #9): the same bytes as one process.
+"""`assess --jobs N` and `--scheduler ADDRESS`: the same bytes as one process.
 
 The reference is the run with ``--jobs 1`` (samples in this process, in file order): a
 sample's seed comes from the run seed and its name only, so local worker processes and a

@@ -1,4 +1,4 @@
-"""The command-line contract of issue #2, run in-process through main([...])."""
+"""The command-line contract, run in-process through main([...])."""
 
 import json
 
@@ -80,7 +80,7 @@ def test_missing_subcommand_and_option(capsys):
 
 
 def test_no_command_prints_usage(capsys):
-    # issue #10: `phasefit` alone printed nothing useful; now the usage and every command.
+    # `phasefit` alone once printed nothing useful; now the usage and every command.
     code, out, err = run(capsys)
     assert code == 2 and out == ""
     assert err.startswith("usage: phasefit")

@@ -1,7 +1,8 @@
-"""The report folder is phasefit's own (issue #9, findings 1-5 and 10), through the CLI.
+"""The report folder is phasefit's own, through the CLI.
 
-Each test is one of the issue's reproductions; the assertion is the safe outcome: the user's
-files untouched, the previous report intact, one clear message.
+Each test reproduces a way a report folder was once damaged or a run failed late; the
+assertion is the safe outcome: the user's files untouched, the previous report intact, one
+clear message.
 """
 
 import json
@@ -46,7 +47,7 @@ def leftovers(parent):
 
 
 def test_force_refuses_a_folder_of_user_files(capsys, tmp_path):
-    # Finding 1: `mkdir u; echo mine > u/summary.md; assess --out u --force` replaced it.
+    # Formerly `mkdir u; echo mine > u/summary.md; assess --out u --force` replaced it.
     user = tmp_path / "u"
     user.mkdir()
     (user / "summary.md").write_text("mine")
@@ -58,7 +59,7 @@ def test_force_refuses_a_folder_of_user_files(capsys, tmp_path):
 
 
 def test_force_refuses_the_current_and_the_home_folder(capsys, tmp_path, monkeypatch):
-    # Finding 1: `--out . --force` replaced ./summary.md and ./summary.json.
+    # Formerly `--out . --force` replaced ./summary.md and ./summary.json.
     monkeypatch.chdir(tmp_path)
     (tmp_path / "summary.md").write_text("mine")
     path = csv(tmp_path, ["S1"])
@@ -74,7 +75,7 @@ def test_force_refuses_the_current_and_the_home_folder(capsys, tmp_path, monkeyp
 
 
 def test_symlinks_in_a_report_folder_are_refused_not_followed(capsys, tmp_path):
-    # Finding 2: rep/summary.md -> ../outside/precious.txt and rep/chains -> ../outside;
+    # Symlinks rep/summary.md -> ../outside/precious.txt and rep/chains -> ../outside;
     # even a manifest that lists those names does not make them replaceable.
     outside = tmp_path / "outside"
     outside.mkdir()
@@ -91,7 +92,7 @@ def test_symlinks_in_a_report_folder_are_refused_not_followed(capsys, tmp_path):
 
 
 def test_symlinked_or_dangling_out_is_refused_before_sampling(capsys, tmp_path):
-    # Finding 10: a dangling-symlink --out failed only after the whole MCMC.
+    # Formerly a dangling-symlink --out failed only after the whole MCMC.
     link = tmp_path / "dangling"
     link.symlink_to(tmp_path / "nowhere")
     code, out, err = run(capsys, csv(tmp_path, ["S1"]), "--out", link, *FAST)
@@ -105,8 +106,8 @@ def test_empty_out_is_an_error(capsys, tmp_path):
 
 
 def test_rerun_replaces_the_whole_report_and_is_byte_identical(capsys, tmp_path):
-    # Finding 4 (a smaller rerun left the old chains) and finding 11 (the date in
-    # summary.json): the same seed gives byte-identical results; a smaller rerun leaves only
+    # Formerly a smaller rerun left the old chains, and the date in summary.json made runs
+    # differ. Now the same seed gives byte-identical results; a smaller rerun leaves only
     # its own files.
     rep = tmp_path / "rep"
     big = csv(tmp_path, ["S1", "S2"], "big.csv")
@@ -128,7 +129,7 @@ def test_rerun_replaces_the_whole_report_and_is_byte_identical(capsys, tmp_path)
 
 
 def test_a_tampered_report_is_refused_and_left_intact(capsys, tmp_path):
-    # Finding 4: a `chains` regular file made the rewrite fail half-way. Now the run is
+    # Formerly a `chains` regular file made the rewrite fail half-way. Now the run is
     # refused before sampling (a file phasefit did not write), and the report is untouched.
     rep = tmp_path / "rep"
     assert run(capsys, csv(tmp_path, ["S1"]), "--out", rep, *FAST)[0] == 0
@@ -157,7 +158,7 @@ def _staged_chains(parent):
 
 @pytest.mark.parametrize("jobs", ["1", "2"])
 def test_ctrl_c_one_line_exit_130_previous_report_intact(tmp_path, jobs):
-    # Findings 4 and 6: Ctrl-C left a new summary beside old chains and printed a traceback.
+    # Formerly Ctrl-C left a new summary beside old chains and printed a traceback.
     # With --jobs 2 the worker processes must end too, without a word.
     rep = tmp_path / "rep"
     cmd = [sys.executable, "-m", "phasefit", "assess", "--out", str(rep), *FAST]
@@ -183,7 +184,7 @@ def test_ctrl_c_one_line_exit_130_previous_report_intact(tmp_path, jobs):
 
 
 def test_second_run_on_the_same_folder_is_refused(capsys, tmp_path):
-    # Finding 3: two runs on one --out both exited 0 with interleaved chain files.
+    # Formerly two runs on one --out both exited 0 with interleaved chain files.
     rep = tmp_path / "rep"
     path = csv(tmp_path, [f"S{i}" for i in range(30)])
     first = subprocess.Popen([sys.executable, "-m", "phasefit", "assess", str(path), "--out",
@@ -207,8 +208,8 @@ def test_second_run_on_the_same_folder_is_refused(capsys, tmp_path):
 
 
 def test_colliding_and_long_names_get_distinct_files_listed_in_the_summary(capsys, tmp_path):
-    # Finding 5 (`s/1` and `s_1`, `Å1` and `Ø1` lost a chain) and finding 10 (a
-    # 250-character name failed after the MCMC).
+    # Formerly names such as `s/1` and `s_1`, or `Å1` and `Ø1`, lost a chain, and a
+    # 250-character name failed after the MCMC.
     long = "L" * 250
     names = ["s/1", "s_1", "Å1", "Ø1", long]
     rep = tmp_path / "rep"

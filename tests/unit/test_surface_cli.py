@@ -130,7 +130,7 @@ def test_render_colours_the_side_facing_the_viewer():
 @pytest.mark.parametrize("family, omega0", [("ss", 0.05), ("ss", 0.6), ("ss", 0.95),
                                             ("ht", 0.05), ("ht", 0.45), ("ht", 0.95)])
 def test_piece_view_sees_the_piece_whole(family, omega0):
-    # Issue #10: H'-T pieces were drawn almost edge-on (azimuth 60° runs along the prism face
+    # H'-T pieces were once drawn almost edge-on (azimuth 60° runs along the prism face
     # PQ). The projected piece must be a region, not a sliver: its projected bounding box no
     # flatter than 1 : 2.5, and no prism face within 20° of edge-on.
     from phasefit.mesh.render import _view_basis, piece_view
@@ -182,7 +182,7 @@ def test_exports_carry_their_provenance(tmp_path, capsys, ext):
     ("ht", 0.3, 0.008), ("ht", 0.3, 0.0035),      # the last above the measured range: modelled
 ])
 def test_size_estimate_within_factor_2_of_the_real_mesh(family, omega0, edge):
-    # Issue #9, finding 7: the old estimate said 42 triangles per cell where the real mesh had
+    # An earlier estimate said 42 triangles per cell where the real mesh had
     # 8,896. The reference is the mesh itself (piece_mesh, then the 4n pieces of the cell).
     from phasefit.mesh import cell_mesh, estimated_triangles, piece_mesh
 
@@ -192,7 +192,7 @@ def test_size_estimate_within_factor_2_of_the_real_mesh(family, omega0, edge):
 
 
 def test_size_guard_refuses_the_memory_killer(tmp_path, capsys):
-    # The issue's case: 50^3 cells at edge length 0.5 a (1.1e9 triangles, 23 GB before).
+    # 50^3 cells at edge length 0.5 a: 1.1e9 triangles, which once took 23 GB before failing.
     code = main(["surface", "ss", "--omega0", "0.6", "--cells", "50", "50", "50",
                  "--edge-length", "0.5", "--out", str(tmp_path / "x.stl")])
     err = capsys.readouterr().err
