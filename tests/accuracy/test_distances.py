@@ -8,7 +8,8 @@ from phasefit.mesh.distances import (DISTANCE_COLUMNS, SurfaceDistance, labyrint
                                 load_distance_table)
 
 
-@pytest.mark.parametrize("family, omega0", [("ss", 0.3), ("ht", 0.6)])
+# One member per property here; benchmarks/distances.py sweeps both families across the range.
+@pytest.mark.parametrize("family, omega0", [("ss", 0.3)])
 def test_nearest_points_and_voxel_transform_agree(family, omega0):
     # The voxel maximum sits on a grid of voxel centres and is biased low by up to
     # ~√3/2 voxel plus the half-voxel interface correction: agreement within 1.5 voxels,
@@ -62,7 +63,7 @@ def test_shipped_distance_table(family):
         t("max_first", 0.995)
 
 
-@pytest.mark.parametrize("family, omega0", [("ss", 0.3), ("ss", 0.8), ("ht", 0.6), ("ht", 0.15)])
+@pytest.mark.parametrize("family, omega0", [("ss", 0.8), ("ht", 0.15)])
 def test_distance_table_between_the_nodes(family, omega0):
     # Interpolation (PCHIP in logit ω0) against a fresh computation between the nodes.
     # Measured ≤ 2e-4 a over every 5th interval of both tables (provenance: "~3e-4 a");

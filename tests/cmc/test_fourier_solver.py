@@ -12,17 +12,9 @@ from phasefit.cmc import (BranchPoint, CMCState, curvature_jacobian, identity_er
 from phasefit.levelsets import (FourierSeries, closest_points, cosine_basis, mean_curvature,
                                 surface_quadrature, symmetric_grid, topology_label)
 
+from . import reference_rows
+
 SS_OMEGA0 = 0.771393713348      # S'-S'' right branch at c/a = 0.70, as in the reference CSV
-
-
-def _reference_rows(family):
-    """tests/data/cmc_reference.csv (the independent discrete minimiser), one family's rows."""
-    import csv
-    from pathlib import Path
-
-    text = (Path(__file__).parent.parent / "data" / "cmc_reference.csv").read_text()
-    return [r for r in csv.DictReader(ln for ln in text.splitlines() if not ln.startswith("#"))
-            if r["family"] == family]
 
 
 @pytest.fixture(scope="module")
@@ -118,7 +110,7 @@ def test_companion_agrees_with_the_independent_reference():
     # Tolerances: the accuracy target, 5e-4 in φ and 2e-4 relative in σ; twelve terms are enough at
     # H·a = −0.04 (measured 2e-6 and 5e-9, though the spread is 11 %: not converged by the
     # 1 % bound, and reported so). The sign of H is tested with it: φ rises here.
-    ref = next(r for r in _reference_rows("ht") if float(r["h_times_a"]) == -0.04)
+    ref = next(r for r in reference_rows("ht") if float(r["h_times_a"]) == -0.04)
     ser = starting_series("ht", float(ref["omega0"]), n_terms=12, edge_length=0.02)
     st = solve_cmc(ser, h_times_a=-0.04)
     assert st.solver_converged
@@ -137,7 +129,7 @@ def test_follow_arc_lands_on_the_independent_branch():
     # H·a = 0.138: 2.8e-5 and 2.7e-6 relative; twelve terms leave a spread of 4.5 %.
     from phasefit.cmc import S_H, S_PHI, follow_arc
 
-    rows = [r for r in _reference_rows("ht") if float(r["h_times_a"]) >= 0.0]
+    rows = [r for r in reference_rows("ht") if float(r["h_times_a"]) >= 0.0]
     ser = starting_series("ht", 0.526452772191, n_terms=12, edge_length=0.02)
     prev = solve_cmc(ser, h_times_a=0.10)
     last = solve_cmc(prev.series, h_times_a=0.12)
@@ -382,7 +374,7 @@ def test_ss_companion_from_36_terms_agrees_with_the_independent_reference(ss_ser
     from phasefit.levelsets import fitting_quadrature
     from phasefit.minimal import compute_member
 
-    ref = next(r for r in _reference_rows("ss") if float(r["h_times_a"]) == 0.10)
+    ref = next(r for r in reference_rows("ss") if float(r["h_times_a"]) == 0.10)
     assert float(ref["omega0"]) == SS_OMEGA0
     ser = ss_series_36
     st = solve_cmc(ser, h_times_a=0.10)

@@ -13,6 +13,8 @@ from phasefit.cmc.mesh_newton import newton
 from phasefit.cmc.mesh_problem import MeshProblem, PieceProblem, curvature_spread, vertex_normals
 from phasefit.minimal import compute_member
 
+from . import REFERENCE_CSV, reference_rows
+
 HT = ("ht", 0.526452772191)          # right branch, c/a = 0.80
 SS = ("ss", 0.771393713348)          # right branch, c/a = 0.70
 
@@ -235,16 +237,10 @@ def test_shipped_reference_points_agree_with_coarse_meshes():
     0.01 a) at three of its points. Tolerance 1.5e-4 in φ and 2e-5 relative in σ: the
     coarse pair's own extrapolation error, measured 3e-5..8e-5 (φ) and <= 6e-6 (σ) against
     the finer meshes; the file's stated errors are below 2e-5 and 2e-6 relative."""
-    import csv
-    from pathlib import Path
-
     from phasefit.cmc import reference_points
 
-    path = Path(__file__).resolve().parents[1] / "data" / "cmc_reference.csv"
-    with open(path) as fh:
-        header = [line for line in fh if line.startswith("#")]
-    with open(path) as fh:
-        rows = list(csv.DictReader(line for line in fh if not line.startswith("#")))
+    header = [ln for ln in REFERENCE_CSV.read_text().splitlines() if ln.startswith("#")]
+    rows = reference_rows()
     assert any("Units" in line for line in header) and any("phasefit" in line for line in header)
     assert {r["family"] for r in rows} == {"ss", "ht"}
     assert all(abs(float(r["h_times_a"])) <= 0.2 for r in rows)
