@@ -1,11 +1,24 @@
-"""``phasefit cmc``: constant-mean-curvature companions of a member at its fixed c/a."""
+"""``phasefit cmc``: constant-mean-curvature companions of a member at its fixed c/a.
+
+One companion at a given H·a comes from the exact-mesh solver by default (seconds, with its
+Richardson error estimate); the Fourier level-set solver does what only it can: branches
+(``--scan``), companions of another topology across a pinch (``--label``) and the cell at
+constant φ (``--cell constant-phi``).
+"""
 
 import json
 from pathlib import Path
 
 from ..errors import PhasefitError
-from .argument_types import OMEGA0_HELP, finite_float, positive_int
+from .argument_types import OMEGA0_HELP, edge_length, finite_float, positive_int
 from .output import json_float, print_json
+
+
+#: Default edge length of the exact-mesh solver's finer mesh (units of a); the coarser one is
+#: twice it. Measured against the refined reference (tests/data/cmc_reference.csv, H·a = −0.1,
+#: +0.1, +0.2 on both families): the extrapolated φ within 2.2e-5 and σ within 2e-6 relative
+#: (0.01 a: φ within 6e-5), in 4-15 s of CPU.
+MESH_EDGE_LENGTH = 0.007
 
 
 def _as_dict(fam, omega0, point, terms):
@@ -13,7 +26,73 @@ def _as_dict(fam, omega0, point, terms):
     return {"family": fam.key, "omega0": omega0, "c_over_a": s.c_over_a,
             "h_times_a": s.h_times_a, "terms": terms, "h_spread": json_float(s.h_spread),
             "phi": s.phi, "sigma": s.sigma, "chi_per_cell": point.chi_per_cell,
-            "label": point.label, "converged": s.converged}
+            "label": point.label, "converged": s.converged, "solver": "fourier"}
+
+
+def _solver(args):
+    """The solver a request needs: the exact mesh for one companion at fixed c/a."""
+    fourier_only = [name for name, given in (("--scan", args.scan is not None),
+                                             ("--label", args.label is not None),
+                                             ("--cell constant-phi", args.cell != "fixed"))
+                    if given]
+    if args.solver == "mesh" and fourier_only:
+        raise PhasefitError(f"{', '.join(fourier_only)} needs --solver fourier (the exact-mesh "
+                            "solver gives one companion at fixed c/a on the minimal member's "
+                            "branch)")
+    if args.solver is not None:
+        return args.solver
+    return "fourier" if fourier_only else "mesh"
+
+
+def _mesh_companion(args, fam, out):
+    """One companion by the exact-mesh solver: print (and with --out write) it; exit status."""
+    from tqdm import tqdm
+
+    from ..cmc import discrete_cmc
+    from ..levelsets import topology_label
+    from ..mesh import cell_mesh, euler_characteristic, write_mesh
+
+    edge = args.edge_length
+    if not 0.002 <= edge <= 0.125:
+        raise PhasefitError(f"--edge-length must lie in [0.002, 0.125] (units of a; the "
+                            f"coarser mesh has twice it), got {edge:g}")
+    bar = tqdm(total=2, desc=f"{fam.name} CMC (exact mesh)", unit="mesh",
+               disable=None if args.json else False)
+    c = discrete_cmc(fam.key, args.omega0, h_times_a=args.h_times_a, edge_length=edge,
+                     progress=lambda: bar.update())
+    bar.close()
+    cell = cell_mesh(c.mesh)
+    chi = int(euler_characteristic(cell))
+    # The vertices move on fixed lines and a triangle that would turn over ends the
+    # continuation, so both sides keep the minimal member's connectivity (labyrinths).
+    label = topology_label(fam.space_group, chi, 3, 3)
+    result = {"family": fam.key, "omega0": args.omega0, "c_over_a": c.c_over_a,
+              "h_times_a": c.h_times_a, "terms": None, "h_spread": None,
+              "phi": c.phi_extrapolated, "sigma": c.sigma_extrapolated, "chi_per_cell": chi,
+              "label": label, "converged": True, "solver": "mesh", "edge_length": edge,
+              "phi_error_estimate": c.phi_error, "sigma_error_estimate": c.sigma_error,
+              "phi_finest_mesh": c.phi, "sigma_finest_mesh": c.sigma,
+              "curvature_percentiles_times_a": [float(x) for x in c.curvature_spread]}
+    if args.json:
+        print_json(result)
+    else:
+        lo, mid, hi = c.curvature_spread
+        print(f"{fam.name} omega0 = {args.omega0:g}, c/a = {c.c_over_a:.6g} (fixed), exact-mesh "
+              f"solver (edge lengths {edge:g} a and {2 * edge:g} a, Richardson in h²); H in "
+              f"units of 1/a, positive towards {fam.labyrinths[1]}")
+        print(f"  H·a {c.h_times_a:+.5f}  phi({fam.labyrinths[1]}) {c.phi_extrapolated:.7f}  "
+              f"sigma {c.sigma_extrapolated:.7f}  chi/cell {chi}  {label}")
+        print(f"  Richardson error estimates (finer mesh): phi {c.phi_error:.1e}, sigma "
+              f"{c.sigma_error:.1e}")
+        print(f"  cotangent H·a at the vertices (5/50/95 %): {lo:+.4f} {mid:+.4f} {hi:+.4f}")
+    if out is not None:
+        out.mkdir(parents=True, exist_ok=True)
+        (out / "cmc.json").write_text(json.dumps(result, indent=2) + "\n")
+        write_mesh(cell, out / "cell.stl")
+        if not args.json:
+            print(f"wrote {out}/cmc.json and {out}/cell.stl (the unit cell's companion, "
+                  "lengths in units of a)")
+    return 0
 
 
 def _out_dir(args):
@@ -46,6 +125,8 @@ def _cmd_cmc(args):
         raise PhasefitError(f"--omega0 must lie in (0, 1), got {args.omega0:g}")
     if (args.h_times_a is None) == (args.scan is None):
         raise PhasefitError("give --h-times-a H (one companion) or --scan HMIN HMAX (a branch)")
+    if _solver(args) == "mesh":
+        return _mesh_companion(args, fam, _out_dir(args))
     if args.label is not None:
         labels = sorted(set(region_labels(fam.space_group)) | {"B"})
         if args.h_times_a is None or args.cell != "fixed":
@@ -68,7 +149,7 @@ def _cmd_cmc(args):
     else:
         h_min, h_max = min(0.0, args.h_times_a), max(0.0, args.h_times_a)
         steps = 40
-    bar = tqdm(desc=f"{fam.name} CMC steps", unit="step", disable=args.json)
+    bar = tqdm(desc=f"{fam.name} CMC steps", unit="step", disable=None if args.json else False)
 
     def tick(point):
         bar.set_postfix_str(f"H·a {point.state.h_times_a:+.3f} {point.label}", refresh=False)
@@ -267,7 +348,7 @@ def _plot_branch(path, fam, points, c_over_a):
 def register(sub, parser_class, family_help):
     """Add ``cmc`` to the subparsers ``sub``."""
     s = sub.add_parser("cmc", help="constant-mean-curvature companions of a member at its "
-                       "fixed c/a (Fourier level surfaces)")
+                       "fixed c/a")
     s.add_argument("family", help=family_help)
     s.add_argument("--omega0", type=finite_float, required=True, help=OMEGA0_HELP)
     s.add_argument("--h-times-a", type=finite_float, dest="h_times_a",
@@ -288,8 +369,16 @@ def register(sub, parser_class, family_help):
     s.add_argument("--cell", choices=("fixed", "constant-phi"), default="fixed",
                    help="hold c/a (default), or hold the minimal member's phi and let c/a "
                    "vary")
+    s.add_argument("--solver", choices=("mesh", "fourier"), default=None,
+                   help="mesh: the exact-mesh solver, one companion at --h-times-a in seconds "
+                   "with its error estimate (the default for that); fourier: Fourier level "
+                   "surfaces, needed for --scan, --label and --cell constant-phi (minutes)")
+    s.add_argument("--edge-length", type=edge_length, default=MESH_EDGE_LENGTH,
+                   help=f"mesh solver: edge length of the finer mesh, units of a, in "
+                   f"[0.002, 0.125] (default {MESH_EDGE_LENGTH}; the coarser one has twice it)")
     s.add_argument("--terms", type=positive_int, default=None,
-                   help="Fourier terms of the level function (default 24 for ht, 36 for ss)")
+                   help="fourier solver: terms of the level function (default 24 for ht, 36 "
+                   "for ss)")
     s.add_argument("--json", action="store_true", help="print JSON")
     s.add_argument("--out", help="write the result into this folder")
     s.add_argument("--force", action="store_true", help="write into an existing folder")

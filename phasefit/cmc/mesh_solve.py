@@ -129,7 +129,7 @@ def _solve_target(prob, kind, target, step=0.01, max_step=0.02, min_step=1e-4):
 
 
 def discrete_cmc(family, omega0, h_times_a=None, volume_fraction=None, edge_length=0.02,
-                 refine=True):
+                 refine=True, progress=None):
     """The discrete CMC companion of a member at its own cell (fixed c/a).
 
     Parameters
@@ -148,6 +148,8 @@ def discrete_cmc(family, omega0, h_times_a=None, volume_fraction=None, edge_leng
     refine : bool
         Also solve on a mesh of twice the edge length and report the Richardson estimates
         (``*_error``, ``*_extrapolated``).
+    progress : callable, optional
+        Called with no argument after each mesh's solve.
 
     Returns
     -------
@@ -175,6 +177,8 @@ def discrete_cmc(family, omega0, h_times_a=None, volume_fraction=None, edge_leng
             target = prob.member.phi
         u, lam, vt, it, res = _solve_target(prob, kind, float(target))
         results.append((prob, u, lam, it, res))
+        if progress is not None:
+            progress()
     prob, u, lam, it, res = results[0]
     fine = np.array([lam / 2.0, prob.phi(u), prob.sigma(u)])
     if refine:
