@@ -2,10 +2,9 @@
 
 import json
 import re
-from pathlib import Path
 
 from ..errors import PhasefitError
-from .argument_types import finite_float, positive_int
+from .argument_types import finite_float, jobs_value
 
 
 def _series_axis(results):
@@ -21,7 +20,10 @@ def _series_axis(results):
     return nums, "number in the sample name"
 
 
-def _write_report(out, results, payload):
+def _write_report(folder, results, payload):
+    """index.json, peaks.csv, fitted_peaks.csv (profiles) and the figures, into the staged
+    report ``folder``; figure names from :func:`~phasefit.report.file_stems` (distinct for
+    any two sample names, at most 80 characters)."""
     import csv
 
     import matplotlib
@@ -29,11 +31,20 @@ def _write_report(out, results, payload):
     matplotlib.use("Agg")
     import matplotlib.pyplot as plt
 
-    from ..scattering import plot_indexing, plot_profile, plot_series
+    from ..report import file_stems
+    from ..scattering import plot_indexing, plot_profile, plot_series, spreadsheet_cell
 
-    out.mkdir(parents=True, exist_ok=True)
-    (out / "index.json").write_text(json.dumps(payload, indent=2), encoding="utf-8")
-    with open(out / "peaks.csv", "w", newline="", encoding="utf-8") as fh:
+    many = len(results) > 20          # a long series: the series figure, not one per sample
+    stems = file_stems([r.indexing.sample for r in results])
+    figures = {}
+    for r in ([] if many else results):
+        stem = stems[r.indexing.sample]
+        names = [f"{stem}_indexing.png"] + ([f"{stem}_profile.png"] if r.task.is_profile else [])
+        figures[r.indexing.sample] = names
+    with open(folder.path("index.json"), "w", encoding="utf-8") as fh:
+        json.dump({**payload, "files": figures}, fh, indent=2)
+    cell = spreadsheet_cell
+    with open(folder.path("peaks.csv"), "w", newline="", encoding="utf-8") as fh:
         w = csv.writer(fh)
         w.writerow(["sample", "lattice", "q_nm^-1", "q_err_nm^-1", "h", "k", "l",
                     "q_calc_nm^-1", "residual_sigma"])
@@ -43,53 +54,56 @@ def _write_report(out, results, payload):
             for i in range(len(ix.q)):
                 if s is not None and s.indexed[i]:
                     h = list(s.hkl[i])
-                    w.writerow([ix.sample, s.lattice.name, f"{ix.q[i]:.6g}", f"{ix.q_err[i]:.3g}",
-                                *h, f"{s.q_calc[i]:.6g}",
+                    w.writerow([cell(ix.sample), s.lattice.name, f"{ix.q[i]:.6g}",
+                                f"{ix.q_err[i]:.3g}", *h, f"{s.q_calc[i]:.6g}",
                                 f"{(ix.q[i] - s.q_calc[i]) / ix.q_err[i]:.2f}"])
                 else:
-                    w.writerow([ix.sample, "", f"{ix.q[i]:.6g}", f"{ix.q_err[i]:.3g}", "", "", "",
-                                "", ""])
+                    w.writerow([cell(ix.sample), "", f"{ix.q[i]:.6g}", f"{ix.q_err[i]:.3g}",
+                                "", "", "", "", ""])
     fitted = [r for r in results if r.fitted is not None]
     if fitted:
-        with open(out / "fitted_peaks.csv", "w", newline="", encoding="utf-8") as fh:
+        with open(folder.path("fitted_peaks.csv"), "w", newline="", encoding="utf-8") as fh:
             w = csv.writer(fh)
             w.writerow(["sample", "q_nm^-1", "q_err_nm^-1", "fwhm_nm^-1", "fwhm_err_nm^-1",
                         "area", "area_err", "eta", "flags"])
             for r in fitted:
                 f = r.fitted
                 for i in range(len(f)):
-                    w.writerow([r.indexing.sample, f"{f.q[i]:.6g}", f"{f.q_err[i]:.3g}",
+                    w.writerow([cell(r.indexing.sample), f"{f.q[i]:.6g}", f"{f.q_err[i]:.3g}",
                                 f"{f.fwhm[i]:.4g}", f"{f.fwhm_err[i]:.3g}", f"{f.area[i]:.4g}",
                                 f"{f.area_err[i]:.3g}", f"{f.eta[i]:.3f}", f.flags[i]])
     meta = {"Software": None}
-    many = len(results) > 20          # a long series: the series figure, not one per sample
     for r in ([] if many else results):
-        stem = re.sub(r"[^A-Za-z0-9_.-]+", "_", r.indexing.sample)
+        names = figures[r.indexing.sample]
         fig = plot_indexing(r)
-        fig.savefig(out / f"{stem}_indexing.png", dpi=110, metadata=meta)
+        fig.savefig(folder.path(names[0]), dpi=110, metadata=meta)
         plt.close(fig)
         if r.task.is_profile:
             fig = plot_profile(r)
-            fig.savefig(out / f"{stem}_profile.png", dpi=110, metadata=meta)
+            fig.savefig(folder.path(names[1]), dpi=110, metadata=meta)
             plt.close(fig)
     if len(results) > 1:
         x, label = _series_axis(results)
         fig = plot_series(results, x, label)
-        fig.savefig(out / "series.png", dpi=110, metadata=meta)
+        fig.savefig(folder.path("series.png"), dpi=110, metadata=meta)
         plt.close(fig)
 
 
 def _cmd_index(args):
+    from ..report import OutputFile, ReportFolder
     from ..scattering import (CRITERION, analyse_all, assess_row, parse_lattices, read_tasks,
                               sample_record, summary_text, write_assess_rows)
 
     lattices = parse_lattices(args.lattice)
-    out = Path(args.out) if args.out else None
-    if out is not None and out.exists() and not args.force:
-        raise PhasefitError(f"{out} already exists; pass --force to overwrite")
-    to_assess = Path(args.to_assess) if args.to_assess else None
-    if to_assess is not None and to_assess.exists() and not args.force:
-        raise PhasefitError(f"{to_assess} already exists; pass --force to overwrite")
+    # Every check that can fail comes before any work: the outputs, then every input.
+    folder = ReportFolder(args.out, args.force).check() if args.out is not None else None
+    to_assess = None
+    if args.to_assess is not None:
+        to_assess = OutputFile(args.to_assess, args.force, "--to-assess").check()
+        if folder is not None and folder.out.resolve() in to_assess.out.resolve().parents:
+            raise PhasefitError(f"--to-assess {to_assess.out} lies inside the report folder "
+                                f"{folder.out}, which is replaced as a whole; write it "
+                                f"elsewhere")
     tasks = read_tasks(args.inputs, args.q_unit)          # every input read before any output
     # The bar goes to stderr and only on a terminal, so it never mixes with --json output.
     results = analyse_all(tasks, [lat.name for lat in lattices], args.min_snr, args.jobs)
@@ -104,15 +118,19 @@ def _cmd_index(args):
         print("lengths in nm, q in 1/nm; " + CRITERION)
     if to_assess is not None:
         rows = [row for row in (assess_row(r.indexing) for r in results) if row]
-        write_assess_rows(to_assess, rows, overwrite=args.force)
+        with to_assess.staging():
+            write_assess_rows(to_assess.stage, rows, overwrite=True)
         if not args.json:
-            print(f"wrote {to_assess}: {len(rows)} tetragonal/hexagonal sample(s) for assess "
-                  f"(fill in phi_apolar or phi_polar and phi_err)")
-    if out is not None:
-        _write_report(out, results, payload)
+            print(f"wrote {to_assess.out}: {len(rows)} tetragonal/hexagonal sample(s) for "
+                  f"assess (fill in phi_apolar or phi_polar and phi_err)")
+    if folder is not None:
+        run_info = {"command": "index", "inputs": [str(i) for i in args.inputs],
+                    "lattice": args.lattice, "min_snr": args.min_snr, "jobs": args.jobs}
+        with folder.staging(run_info):
+            _write_report(folder, results, payload)
         if not args.json:
-            print(f"wrote report {out}/ (index.json, peaks.csv, fitted_peaks.csv for profiles, "
-                  f"figures)")
+            print(f"wrote report {folder.out}/ (index.json, peaks.csv, fitted_peaks.csv for "
+                  f"profiles, figures, manifest)")
     return 0
 
 
@@ -128,13 +146,16 @@ def register(sub, parser_class, family_help):
                         "hexagonal, lamellar, hex2d, rect2d, cubic-Ia3d, cubic-Pn3m, "
                         "cubic-Im3m, cubic-Pm3n, cubic-Fd3m, rhombohedral, tetragonal-I")
     s.add_argument("--json", action="store_true", help="print the results as JSON")
-    s.add_argument("--out", help="write a report folder (index.json, peaks.csv, figures)")
-    s.add_argument("--jobs", type=positive_int, default=1, help="worker processes (default 1)")
+    s.add_argument("--out", help="write a report folder (index.json, peaks.csv, figures, "
+                   "phasefit-manifest.json); staged and renamed into place when complete")
+    s.add_argument("--jobs", type=jobs_value, default=1, help="worker processes, 1 to 4 x the "
+                   "cores of this machine (default 1)")
     s.add_argument("--to-assess", metavar="FILE",
                    help="write assess input rows for samples indexed tetragonal or hexagonal")
     s.add_argument("--q-unit", help="q unit of profiles whose header does not name it: "
                    "nm^-1 or A^-1")
     s.add_argument("--min-snr", type=finite_float, default=5.0,
                    help="peak detection threshold in profiles: prominence / sigma (default 5)")
-    s.add_argument("--force", action="store_true", help="overwrite existing output")
+    s.add_argument("--force", action="store_true", help="replace an existing report folder "
+                   "(only one phasefit wrote) and an existing --to-assess file")
     s.set_defaults(func=_cmd_index)

@@ -5,7 +5,8 @@ One sample per CSV row. Columns (case-insensitive names):
 ============== ======== ==================================================================
 column         required meaning
 ============== ======== ==================================================================
-sample         yes      text id, unique
+sample         yes      text id, unique (a leading ' before = + - @, as spreadsheet-safe
+                        files have it, is dropped)
 lattice        yes      tetragonal / P4/mmm / 123, hexagonal / P6/mmm / 191, unknown
                         (both families judged), or any other lattice (not applicable)
 a, a_err       yes      lattice constant a and its 1-sigma error (> 0)
@@ -251,6 +252,9 @@ def read_samples(path, default_unit="nm", cell_from_peaks=False):
             continue
         record = {h: cell.strip() for h, cell in zip(header, cells) if h in COLUMNS}
         sid = record["sample"]
+        if sid[:1] == "'" and sid[1:2] in ("=", "+", "-", "@"):
+            # A spreadsheet-safe cell (index --to-assess writes them): the name without "'".
+            sid = record["sample"] = sid[1:]
         where = f"{path}, line {line}" + (f" (sample {sid!r})" if sid else "")
         try:
             if not sid:

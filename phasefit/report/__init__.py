@@ -8,6 +8,7 @@ from .paper_figures import write_paper_figures
 from .plots import plot_corner, plot_omega0_modes, plot_plane, plot_trace
 from .folder import (
     MANIFEST,
+    OutputFile,
     ReportFolder,
     SampleWriter,
     SpilledList,
@@ -22,5 +23,5 @@ from .summary import UNIT, assessment_json, format_sample
 __all__ = [
     "write_paper_figures", "plot_corner", "plot_omega0_modes", "plot_plane", "plot_trace", "UNIT",
     "assessment_json", "check_output_folder", "format_sample", "write_report", "MANIFEST",
-    "ReportFolder", "SampleWriter", "SpilledList", "file_stems", "write_sample_files", "write_summary",
+    "ReportFolder", "OutputFile", "SampleWriter", "SpilledList", "file_stems", "write_sample_files", "write_summary",
 ]

@@ -33,7 +33,7 @@ import numpy as np
 from .._version import __version__
 from ..errors import PhasefitError
 
-__all__ = ["ReportFolder", "MANIFEST", "file_stems", "MAX_STEM", "SpilledList", "SampleWriter",
+__all__ = ["ReportFolder", "OutputFile", "MANIFEST", "file_stems", "MAX_STEM", "SpilledList", "SampleWriter",
            "write_sample_files", "write_summary", "write_report", "check_output_folder"]
 
 #: Name of the manifest that marks a folder as a phasefit report.
@@ -104,7 +104,106 @@ def _refused_place(out):
     return None
 
 
-class ReportFolder:
+class _Staged:
+    """What a report folder and a single output file share: the checks of the place, the
+    lock beside it, staging, commit on success and abort (the previous output untouched) on
+    any error or interrupt. Subclasses make the stage and commit it."""
+
+    #: What the output is called in messages.
+    what = "output"
+
+    def __init__(self, out, force=False, option="--out"):
+        if str(out) == "":
+            raise PhasefitError(f"{option}: expected a name, got an empty string")
+        self.out = Path(out)
+        self.force = force
+        self.option = option
+        self.stage = None
+        self._lock = None
+        self._created = []
+
+    def _check_place(self):
+        """The checks both kinds share: no symlink, writable parent, a short enough name."""
+        out = self.out
+        if out.is_symlink():
+            raise PhasefitError(f"{self.what} {out} is a symbolic link (to "
+                                f"{os.readlink(out)}); phasefit writes only a real "
+                                f"{'folder' if self.is_folder else 'file'} of its own, never "
+                                f"through a link: choose another {self.option}")
+        parent = self.parent
+        if parent.exists() and not parent.is_dir():
+            raise PhasefitError(f"cannot create {self.what} {out}: {parent} is not a folder")
+        existing = parent
+        while not existing.exists():
+            if existing.is_symlink():
+                raise PhasefitError(f"cannot create {self.what} {out}: {existing} is a "
+                                    f"dangling symbolic link")
+            existing = existing.parent
+        if not existing.is_dir():
+            raise PhasefitError(f"cannot create {self.what} {out}: {existing} is not a "
+                                f"folder")
+        if not os.access(existing, os.W_OK | os.X_OK):
+            raise PhasefitError(f"cannot create {self.what} {out}: {existing} is not "
+                                f"writable")
+        if len(out.name.encode("utf-8", "surrogatepass")) > 200:
+            raise PhasefitError(f"{self.what} name {out.name[:40]!r}... is too long "
+                                f"(at most 200 bytes)")
+
+    @property
+    def parent(self):
+        return self.out.absolute().parent
+
+    @property
+    def lock_path(self):
+        return self.parent / f".{self.out.name}.lock"
+
+    def staging(self, run_info=None):
+        """Context manager: lock, stage, and commit on success (abort on any exception)."""
+        return _Staging(self, run_info or {})
+
+    def _begin(self):
+        from filelock import FileLock, Timeout
+
+        missing = [p for p in [self.parent, *self.parent.parents] if not p.exists()]
+        self.parent.mkdir(parents=True, exist_ok=True)
+        self._created = missing            # removed again if the run fails
+        lock = FileLock(str(self.lock_path), timeout=0)
+        try:
+            lock.acquire()
+        except Timeout:
+            raise PhasefitError(f"another phasefit run is writing {self.out} (lock "
+                                f"{self.lock_path}); wait for it to finish or choose another "
+                                f"{self.option}") from None
+        self._lock = lock
+        try:
+            self.check()         # again, now under the lock: the place may have changed
+            self._make_stage()
+            umask = os.umask(0)
+            os.umask(umask)
+            mode = 0o777 if self.is_folder else 0o666
+            os.chmod(self.stage, mode & ~umask)     # mkdtemp's/mkstemp's 0700/0600 is not ours
+        except BaseException:
+            self._release()
+            raise
+
+    def _remove_created(self):
+        # A failed run into a new folder tree leaves no empty folders (nor their lock file:
+        # no other run can have been waiting on a lock in a folder this run created).
+        if self._created:
+            self.lock_path.unlink(missing_ok=True)
+            for folder in self._created:
+                try:
+                    folder.rmdir()
+                except OSError:
+                    break
+
+    def _release(self):
+        if self._lock is not None:
+            self._lock.release()
+            self._lock = None
+
+
+class ReportFolder(_Staged):
     """A report folder being written: check, then stage, then commit (or abort).
 
     Parameters
@@ -119,50 +218,29 @@ class ReportFolder:
     removes it (leaving any previous report untouched) on any error or interrupt.
     """
 
-    def __init__(self, out, force=False):
-        if str(out) == "":
-            raise PhasefitError("--out: expected a folder name, got an empty string")
-        self.out = Path(out)
-        self.force = force
-        self.stage = None
+    what = "report folder"
+    is_folder = True
+
+    def __init__(self, out, force=False, option="--out"):
+        super().__init__(out, force, option)
         self._files = []
-        self._lock = None
-        self._created = []
 
     # -- checks -------------------------------------------------------------------------
     def check(self):
         """Every check that can fail, before any work: raises PhasefitError saying why."""
         out = self.out
-        if out.is_symlink():
-            raise PhasefitError(f"report folder {out} is a symbolic link (to "
-                                f"{os.readlink(out)}); phasefit writes only into a real "
-                                f"folder of its own: choose another --out")
+        self._check_place()
         why = _refused_place(out)
         if why:
             raise PhasefitError(f"refusing to use {out} as the report folder: {why}")
-        parent = self.parent
-        if parent.exists() and not parent.is_dir():
-            raise PhasefitError(f"cannot create report folder {out}: {parent} is not a folder")
-        existing = parent
-        while not existing.exists():
-            existing = existing.parent
-        if not existing.is_dir():
-            raise PhasefitError(f"cannot create report folder {out}: {existing} is not a "
-                                f"folder")
-        if not os.access(existing, os.W_OK | os.X_OK):
-            raise PhasefitError(f"cannot create report folder {out}: {existing} is not "
-                                f"writable")
-        if len(out.name.encode("utf-8", "surrogatepass")) > 200:
-            raise PhasefitError(f"report folder name {out.name[:40]!r}... is too long "
-                                f"(at most 200 bytes)")
         if out.exists() or os.path.lexists(out):
             if not out.is_dir():
                 raise PhasefitError(f"{out} exists and is not a folder")
             if any(out.iterdir()):
                 if not self.force:
                     raise PhasefitError(f"report folder {out} already exists and is not "
-                                        f"empty; pass --force to replace it or --out to "
-                                        f"choose another")
+                                        f"empty; pass --force to replace it or {self.option} "
+                                        f"to choose another")
                 self._check_replaceable()
         return self
 
@@ -172,7 +250,7 @@ class ReportFolder:
         if manifest.is_symlink() or not manifest.is_file():
             raise PhasefitError(f"refusing to replace {out}: it has no {MANIFEST}, so it is "
                                 f"not a report folder phasefit wrote (it may hold your own "
-                                f"files); choose another --out")
+                                f"files); choose another {self.option}")
         try:
             listed = set(json.loads(manifest.read_text(encoding="utf-8"))["files"])
         except (OSError, ValueError, KeyError, TypeError):
@@ -191,15 +269,7 @@ class ReportFolder:
             more = f" and {len(foreign) - 3} more" if len(foreign) > 3 else ""
             raise PhasefitError(f"refusing to replace {out}: it holds files phasefit did not "
                                 f"write ({', '.join(foreign[:3])}{more}); move them or "
-                                f"choose another --out")
-
-    @property
-    def parent(self):
-        return self.out.absolute().parent
-
-    @property
-    def lock_path(self):
-        return self.parent / f".{self.out.name}.lock"
+                                f"choose another {self.option}")
 
     # -- writing ------------------------------------------------------------------------
     def path(self, relative):
@@ -224,34 +294,8 @@ class ReportFolder:
         """Relative paths written so far (in order)."""
         return list(self._files)
 
-    def staging(self, run_info=None):
-        """Context manager: lock, stage, and commit on success (abort on any exception)."""
-        return _Staging(self, run_info or {})
-
-    def _begin(self):
-        from filelock import FileLock, Timeout
-
-        missing = [p for p in [self.parent, *self.parent.parents] if not p.exists()]
-        self.parent.mkdir(parents=True, exist_ok=True)
-        self._created = missing            # removed again if the run fails
-        lock = FileLock(str(self.lock_path), timeout=0)
-        try:
-            lock.acquire()
-        except Timeout:
-            raise PhasefitError(f"another phasefit run is writing the report folder "
-                                f"{self.out} (lock {self.lock_path}); wait for it to finish "
-                                f"or choose another --out") from None
-        self._lock = lock
-        try:
-            self.check()         # again, now under the lock: the folder may have changed
-            self.stage = Path(tempfile.mkdtemp(prefix=f".{self.out.name}.tmp-",
-                                               dir=self.parent))
-            umask = os.umask(0)
-            os.umask(umask)
-            os.chmod(self.stage, 0o777 & ~umask)     # mkdtemp's 0700 is not a report's mode
-        except BaseException:
-            self._release()
-            raise
+    def _make_stage(self):
+        self.stage = Path(tempfile.mkdtemp(prefix=f".{self.out.name}.tmp-", dir=self.parent))
 
     def _commit(self, run_info):
         # Sorted: the manifest must not depend on the order in which --jobs finished them.
@@ -288,21 +332,49 @@ class ReportFolder:
             shutil.rmtree(self.stage, ignore_errors=True)
             self.stage = None
 
-    def _remove_created(self):
-        # A failed run into a new folder tree leaves no empty folders (nor their lock file:
-        # no other run can have been waiting on a lock in a folder this run created).
-        if self._created:
-            self.lock_path.unlink(missing_ok=True)
-            for folder in self._created:
-                try:
-                    folder.rmdir()
-                except OSError:
-                    break
 
-    def _release(self):
-        if self._lock is not None:
-            self._lock.release()
-            self._lock = None
+class OutputFile(_Staged):
+    """One output file (a mesh, a picture, ``--to-assess`` rows) written as a report is:
+    checked before any work, staged beside its place (``.<name>.tmp-<random><suffix>``),
+    fsynced and renamed over it only when complete (one atomic ``rename``), under the lock
+    ``.<name>.lock``; an error or interrupt removes the stage and leaves a previous file as
+    it was. Never written through a symbolic link (dangling or not), never over a folder;
+    an existing file is replaced only with ``force``.
+
+    ``with OutputFile(out, force).check().staging() as f: write(f.stage)``.
+    """
+
+    what = "output file"
+    is_folder = False
+
+    def check(self):
+        out = self.out
+        self._check_place()
+        if out.is_dir():
+            raise PhasefitError(f"{out} is a folder; {self.option} names a file")
+        if os.path.lexists(out):
+            if not out.is_file():
+                raise PhasefitError(f"{out} exists and is not a regular file")
+            if not self.force:
+                raise PhasefitError(f"{out} already exists; pass --force to overwrite")
+        return self
+
+    def _make_stage(self):
+        fd, name = tempfile.mkstemp(prefix=f".{self.out.name}.tmp-", suffix=self.out.suffix,
+                                    dir=self.parent)
+        os.close(fd)
+        self.stage = Path(name)
+
+    def _commit(self, run_info):
+        with open(self.stage, "rb+") as fh:
+            os.fsync(fh.fileno())        # the data on disk before the name points at it
+        os.replace(self.stage, self.out)
+        self.stage = None
+
+    def _abort(self):
+        if self.stage is not None:
+            self.stage.unlink(missing_ok=True)
+            self.stage = None
 
 
 def _exchange(a, b):

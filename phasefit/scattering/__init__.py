@@ -15,6 +15,7 @@ from .io import (
     is_peak_list,
     read_peak_list,
     read_profile,
+    spreadsheet_cell,
     write_assess_rows,
 )
 from .lattices import (
@@ -34,7 +35,7 @@ from .synthetic import synthetic_peaks, synthetic_profile
 
 __all__ = ["DECISION_DELTA", "Indexing", "Solution", "index_peaks", "refine", "PeakList",
            "Profile", "expand_inputs", "is_peak_list", "read_peak_list", "read_profile",
-           "write_assess_rows", "LATTICE_NAMES", "LATTICES", "Lattice", "absent", "get_lattice",
+           "spreadsheet_cell", "write_assess_rows", "LATTICE_NAMES", "LATTICES", "Lattice", "absent", "get_lattice",
            "lines", "parse_lattices", "FittedPeaks", "fit_peaks", "pseudo_voigt",
            "plot_indexing", "plot_profile", "plot_series", "CRITERION", "assess_row",
            "family_cells", "sample_record", "summary_text", "Result", "Task", "analyse",

@@ -33,7 +33,7 @@ from ..errors import DataFormatError
 
 __all__ = ["PeakList", "Profile", "read_peak_list", "read_profile", "is_peak_list",
            "expand_inputs", "Q_UNITS", "D_UNITS", "parse_q_unit", "write_assess_rows",
-           "ASSESS_COLUMNS"]
+           "ASSESS_COLUMNS", "spreadsheet_cell", "FORMULA_START"]
 
 #: q units and their size in 1/nm.
 Q_UNITS = {"nm^-1": 1.0, "nm-1": 1.0, "1/nm": 1.0, "nm⁻¹": 1.0, "a^-1": 10.0, "a-1": 10.0,
@@ -302,6 +302,19 @@ def expand_inputs(paths):
     return out
 
 
+#: Characters that make a spreadsheet read a cell as a formula (and tab/CR, which some
+#: spreadsheets strip before looking).
+FORMULA_START = ("=", "+", "-", "@", "\t", "\r")
+
+
+def spreadsheet_cell(text):
+    """A text cell that a spreadsheet shows as text: one beginning with ``= + - @`` (or a
+    tab or carriage return) gets a leading ``'`` (the OWASP advice against CSV formula
+    injection); ``assess`` drops that ``'`` again when it reads a sample name."""
+    text = str(text)
+    return "'" + text if text.startswith(FORMULA_START) else text
+
+
 ASSESS_COLUMNS = ("sample", "lattice", "a", "a_err", "c", "c_err", "ac_corr", "unit",
                   "phi_apolar", "phi_err", "notes")
 
@@ -309,7 +322,8 @@ ASSESS_COLUMNS = ("sample", "lattice", "a", "a_err", "c", "c_err", "ac_corr", "u
 def write_assess_rows(path, rows, overwrite=False):
     """Write ``assess`` input rows (dicts with ASSESS_COLUMNS keys; lengths in nm) as CSV.
 
-    The volume-fraction columns are left empty for the user to fill.
+    The volume-fraction columns are left empty for the user to fill; the text cells
+    (sample, notes) are spreadsheet-safe (:func:`spreadsheet_cell`).
     """
     path = Path(path)
     if path.exists() and not overwrite:
@@ -318,4 +332,5 @@ def write_assess_rows(path, rows, overwrite=False):
         w = csv.writer(fh)
         w.writerow(ASSESS_COLUMNS)
         for r in rows:
-            w.writerow(["" if r.get(c) is None else r.get(c) for c in ASSESS_COLUMNS])
+            w.writerow(["" if r.get(c) is None else spreadsheet_cell(r.get(c))
+                        if c in ("sample", "notes") else r.get(c) for c in ASSESS_COLUMNS])
