@@ -4,7 +4,8 @@ Every error a user can cause derives from :class:`PhasefitError`; the CLI turns 
 one-line message and a non-zero exit status.
 """
 
-__all__ = ["PhasefitError", "UnknownFamilyError", "OutOfRangeError", "DataFormatError"]
+__all__ = ["PhasefitError", "UnknownFamilyError", "OutOfRangeError", "DataFormatError",
+           "WorkerDiedError"]
 
 
 class PhasefitError(Exception):
@@ -25,3 +26,8 @@ class OutOfRangeError(PhasefitError, ValueError):
 
 class DataFormatError(PhasefitError, ValueError):
     """Input data (a file or a table) that does not have the expected form."""
+
+
+class WorkerDiedError(PhasefitError):
+    """A local worker process died (killed, out of memory, a crash): the run ends, exit
+    status 1, and nothing is replaced."""

@@ -71,11 +71,11 @@ def steps(text):
 
 
 def jobs_value(text):
-    value = positive_int(text)
-    import os
+    """--jobs of every command: 1 to 4 x the cores of this machine."""
+    from ..processes import max_jobs
 
-    cores = os.cpu_count() or 1
-    if value > 4 * cores:
-        raise argparse.ArgumentTypeError(f"expected at most {4 * cores} jobs on this machine "
-                                         f"({cores} cores), got {text!r}")
+    value = positive_int(text)
+    if value > max_jobs():
+        raise argparse.ArgumentTypeError(f"expected at most {max_jobs()} jobs on this machine "
+                                         f"(4 x its cores), got {text!r}")
     return value

@@ -3,7 +3,8 @@
 Each command module (:mod:`.geometry`, :mod:`.assess`, :mod:`.surface`) registers its
 subcommands; each subcommand parses its options, calls the library and prints the result.
 :class:`~phasefit.errors.PhasefitError` becomes a one-line message on stderr and exit status 2;
-Ctrl-C becomes "phasefit: interrupted" and exit status 130.
+Ctrl-C becomes "phasefit: interrupted" and exit status 130; a worker process that died
+becomes one line and exit status 1.
 Only the modules a command needs are imported, so ``phasefit --help`` stays fast.
 """
 
@@ -12,7 +13,7 @@ import signal
 import sys
 
 from .._version import __version__
-from ..errors import PhasefitError
+from ..errors import PhasefitError, WorkerDiedError
 from ..families import FAMILY_NAMES
 from . import assess, cmc, geometry, index, levelsets, surface
 
@@ -61,6 +62,10 @@ def main(argv=None) -> int:
     except _Terminated:
         print("phasefit: terminated", file=sys.stderr)
         return 143
+    except WorkerDiedError as exc:
+        # Not the input's fault: exit status 1; any report being written was discarded.
+        print(f"phasefit: error: {exc}; nothing was replaced", file=sys.stderr)
+        return 1
     except (PhasefitError, _UsageError) as exc:
         print(f"phasefit: error: {exc}", file=sys.stderr)
         return 2

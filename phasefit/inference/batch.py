@@ -10,12 +10,12 @@ finish, keeping only a few samples in flight, so memory does not grow with the b
 """
 
 import hashlib
-import signal
 from dataclasses import dataclass
 
 import numpy as np
 
 from ..errors import PhasefitError
+from ..processes import in_processes
 from .assess import AssessOptions, assess_sample
 
 __all__ = ["sample_seed", "assess_one", "assess_many", "SampleFailure"]
@@ -55,9 +55,6 @@ _FINISH = None     # a worker process's ``finish`` (set once, by the pool's init
 
 
 def _init_worker(finish):
-    # Ctrl-C reaches the whole process group: the parent alone handles it (and ends the
-    # workers), so a worker never prints a traceback.
-    signal.signal(signal.SIGINT, signal.SIG_IGN)
     global _FINISH
     _FINISH = finish
 
@@ -88,7 +85,8 @@ def assess_many(samples, options=AssessOptions(), jobs=1, scheduler=None, finish
     options : AssessOptions
         Settings (``options.seed`` is the run seed).
     jobs : int
-        Local worker processes (1: in this process); not used with ``scheduler``.
+        Local worker processes (1: in this process); not used with ``scheduler``. A worker
+        that dies raises :class:`~phasefit.errors.WorkerDiedError`.
     scheduler : str, optional
         Address of a running Dask distributed scheduler (``tcp://host:8786``) to run the
         samples on instead (needs the ``phasefit[dask]`` extra).
@@ -102,18 +100,10 @@ def assess_many(samples, options=AssessOptions(), jobs=1, scheduler=None, finish
         for index, sample in enumerate(samples):
             yield index, _finished(assess_one(sample, options), finish)
     else:
-        import multiprocessing
-
-        # "spawn": a fresh interpreter per worker, never a fork of this (threaded) process.
-        pool = multiprocessing.get_context("spawn").Pool(jobs, initializer=_init_worker,
-                                                         initargs=(finish,))
-        try:
-            tasks = ((i, s, options) for i, s in enumerate(samples))
-            yield from pool.imap_unordered(_indexed, tasks)
-            pool.close()
-            pool.join()
-        finally:
-            pool.terminate()
+        # Worker processes that die end the run (WorkerDiedError), never hang it.
+        tasks = ((i, s, options) for i, s in enumerate(samples))
+        yield from in_processes(_indexed, tasks, jobs, ordered=False,
+                                initializer=_init_worker, initargs=(finish,))
 
 
 def _on_dask(samples, options, address):

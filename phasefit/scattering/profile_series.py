@@ -2,7 +2,8 @@
 
 Each task is self-contained (the data, the candidate names, the detection threshold) and its
 result is plain data, so a series of thousands of profiles spreads over processes with
-:class:`concurrent.futures.ProcessPoolExecutor`; results come back in input order.
+:func:`phasefit.processes.in_processes` (a worker that dies ends the run with one line);
+results come back in input order.
 """
 
 from dataclasses import dataclass
@@ -10,6 +11,7 @@ from dataclasses import dataclass
 import numpy as np
 
 from ..errors import PhasefitError
+from ..processes import in_processes
 from .indexing import index_peaks
 from .io import expand_inputs, is_peak_list, read_peak_list, read_profile
 from .lattices import get_lattice
@@ -91,13 +93,11 @@ def analyse_all(tasks, lattice_names, min_snr=5.0, jobs=1, progress=True):
                 out.append(_run(a))
                 bar.update()
         else:
-            from concurrent.futures import ProcessPoolExecutor
-
+            # Worker processes that die end the run (WorkerDiedError), never hang it.
             chunk = max(1, min(32, len(args) // (4 * jobs)))
-            with ProcessPoolExecutor(max_workers=jobs) as pool:
-                for r in pool.map(_run, args, chunksize=chunk):
-                    out.append(r)
-                    bar.update()
+            for r in in_processes(_run, args, jobs, ordered=True, chunk=chunk):
+                out.append(r)
+                bar.update()
     finally:
         bar.close()
     return out
