@@ -4,7 +4,7 @@ import argparse
 import math
 
 __all__ = ["OMEGA0_HELP", "finite_float", "positive_int", "probability", "seed_value", "edge_length",
-           "walkers", "steps", "jobs_value"]
+           "walkers", "steps", "jobs_value", "ranged_float", "ranged_int", "scheduler_address"]
 
 #: The --omega0 help: the range actually served (the families' accurate range), not (0, 1).
 OMEGA0_HELP = "family parameter omega0, in [0.0001, 0.9999] (the accurate range)"
@@ -79,3 +79,51 @@ def jobs_value(text):
         raise argparse.ArgumentTypeError(f"expected at most {max_jobs()} jobs on this machine "
                                          f"(4 x its cores), got {text!r}")
     return value
+
+
+def ranged_float(low, high, what="a number", low_open=False):
+    """An argparse type: a finite number in [low, high] (``(low, high]`` with
+    ``low_open``); the range is in the message (and should be in the option's help)."""
+    left = "(" if low_open else "["
+
+    def parse(text):
+        value = finite_float(text)
+        if not ((low < value) if low_open else (low <= value)) or not value <= high:
+            raise argparse.ArgumentTypeError(f"expected {what} in {left}{low:g}, {high:g}], "
+                                             f"got {text!r}")
+        return value
+
+    parse.__name__ = "number"
+    return parse
+
+
+def ranged_int(low, high, what="a whole number"):
+    """An argparse type: a whole number in [low, high] (exact: Python integers)."""
+
+    def parse(text):
+        try:
+            value = int(text)
+        except ValueError:
+            raise argparse.ArgumentTypeError(f"expected a whole number, got {text!r}") from None
+        if not low <= value <= high:
+            raise argparse.ArgumentTypeError(f"expected {what} in [{low}, {high}], got "
+                                             f"{text!r}")
+        return value
+
+    parse.__name__ = "whole number"
+    return parse
+
+
+def scheduler_address(text):
+    """--scheduler: ``tcp://HOST:PORT`` (a Dask distributed scheduler), checked before any
+    connection: HOST a host name, an IPv4 address or a bracketed IPv6 address, PORT 1-65535.
+    Other protocols (tls, ucx, inproc, ...) need settings phasefit does not take."""
+    import re
+
+    match = re.fullmatch(r"tcp://(\[[0-9A-Fa-f:.]+\]|[A-Za-z0-9](?:[A-Za-z0-9.-]{0,251}"
+                         r"[A-Za-z0-9])?):([0-9]{1,5})", text)
+    if match is None or not 1 <= int(match.group(2)) <= 65535:
+        shown = text if len(text) <= 60 else text[:60] + "..."
+        raise argparse.ArgumentTypeError(f"expected a Dask scheduler address tcp://HOST:PORT "
+                                         f"(PORT 1-65535), got {shown!r}")
+    return text

@@ -7,8 +7,8 @@ from pathlib import Path
 
 from .._version import __version__
 from ..errors import PhasefitError
-from .argument_types import (finite_float, jobs_value, positive_int, probability, seed_value, steps,
-                        walkers)
+from .argument_types import (finite_float, jobs_value, positive_int, probability,
+                             scheduler_address, seed_value, steps, walkers)
 
 
 def _model_error(text):
@@ -223,8 +223,10 @@ def register(sub, parser_class, family_help):
                    help="cap on the kept steps per run (default 20000)")
     s.add_argument("--jobs", type=jobs_value, default=1, help="samples assessed at once on "
                    "this many local processes (default 1); results do not depend on it")
-    s.add_argument("--scheduler", metavar="ADDRESS", help="run the samples on an existing "
-                   "Dask distributed cluster (e.g. tcp://host:8786; needs phasefit[dask])")
+    s.add_argument("--scheduler", metavar="ADDRESS", type=scheduler_address,
+                   help="run the samples on an existing Dask distributed cluster: "
+                   "tcp://HOST:PORT, PORT 1-65535 (e.g. tcp://host:8786; needs phasefit[dask]; "
+                   "10 s to connect)")
     s.add_argument("--omega0-prior", choices=("uniform", "logit"), default="uniform",
                    dest="omega0_prior",
                    help="prior of omega0 on [1e-4, 0.9999]: uniform (default) or uniform in "

@@ -4,8 +4,15 @@ import json
 from pathlib import Path
 
 from ..errors import PhasefitError
-from .argument_types import OMEGA0_HELP, finite_float, positive_int
+from .argument_types import OMEGA0_HELP, finite_float, positive_int, ranged_float, ranged_int
 from .output import json_float, print_json
+
+
+#: |H·a| beyond which no companion exists (the surface would have to be a sphere of radius
+#: well under the cell); the range of --h-times-a and --scan.
+H_MAX = 10.0
+#: Most arclength steps of --steps (each a Newton solve of seconds).
+MAX_STEPS = 10000
 
 
 def _as_dict(fam, omega0, point, terms):
@@ -270,18 +277,19 @@ def register(sub, parser_class, family_help):
                        "fixed c/a (Fourier level surfaces)")
     s.add_argument("family", help=family_help)
     s.add_argument("--omega0", type=finite_float, required=True, help=OMEGA0_HELP)
-    s.add_argument("--h-times-a", type=finite_float, dest="h_times_a",
-                   help="mean curvature H·a of the companion (positive: the surface bulges "
-                   "around the second-listed labyrinth)")
-    s.add_argument("--scan", type=finite_float, nargs=2, metavar=("HMIN", "HMAX"),
-                   help="follow the branch by arclength while HMIN <= H·a <= HMAX")
+    s.add_argument("--h-times-a", type=ranged_float(-H_MAX, H_MAX, "H·a"), dest="h_times_a",
+                   help=f"mean curvature H·a of the companion, in [-{H_MAX:g}, {H_MAX:g}] "
+                   f"(positive: the surface bulges around the second-listed labyrinth)")
+    s.add_argument("--scan", type=ranged_float(-H_MAX, H_MAX, "H·a"), nargs=2,
+                   metavar=("HMIN", "HMAX"), help=f"follow the branch by arclength while HMIN "
+                   f"<= H·a <= HMAX, each in [-{H_MAX:g}, {H_MAX:g}]")
     s.add_argument("--label", metavar="TYPE",
                    help="with --h-times-a: the companion of this topology type (e.g. M1, the "
                    "triangular mesh), followed from the minimal member along its branch and "
                    "across pinches")
-    s.add_argument("--steps", type=positive_int, default=None,
-                   help="at most this many steps in each direction of --scan (default 20), "
-                   "or along the path of --label (default 60)")
+    s.add_argument("--steps", type=ranged_int(1, MAX_STEPS, "a number of steps"), default=None,
+                   help=f"at most this many steps (1 to {MAX_STEPS}) in each direction of "
+                   f"--scan (default 20), or along the path of --label (default 60)")
     s.add_argument("--ds", type=finite_float, default=0.5,
                    help="largest arclength step in the scaled (phi/0.01, H a/0.1) plane "
                    "(default 0.5; steps are shortened where the branch bends)")

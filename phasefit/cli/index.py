@@ -4,7 +4,12 @@ import json
 import re
 
 from ..errors import PhasefitError
-from .argument_types import finite_float, jobs_value
+from .argument_types import jobs_value, ranged_float
+from .output import printable
+
+
+#: The range of --min-snr.
+MIN_SNR_RANGE = (1.0, 1e4)
 
 
 def _series_axis(results):
@@ -114,7 +119,7 @@ def _cmd_index(args):
         print(json.dumps(payload, indent=2))
     else:
         for r in results:
-            print(summary_text(r))
+            print(printable(summary_text(r)))          # names from files: no ESC reaches the terminal
         print("lengths in nm, q in 1/nm; " + CRITERION)
     if to_assess is not None:
         rows = [row for row in (assess_row(r.indexing) for r in results) if row]
@@ -154,8 +159,11 @@ def register(sub, parser_class, family_help):
                    help="write assess input rows for samples indexed tetragonal or hexagonal")
     s.add_argument("--q-unit", help="q unit of profiles whose header does not name it: "
                    "nm^-1 or A^-1")
-    s.add_argument("--min-snr", type=finite_float, default=5.0,
-                   help="peak detection threshold in profiles: prominence / sigma (default 5)")
+    s.add_argument("--min-snr", type=ranged_float(MIN_SNR_RANGE[0], MIN_SNR_RANGE[1],
+                                                  "a signal-to-noise ratio"),
+                   default=5.0, help=f"peak detection threshold in profiles: prominence / "
+                   f"sigma, in [{MIN_SNR_RANGE[0]:g}, {MIN_SNR_RANGE[1]:g}] (default 5; below "
+                   f"1 the noise itself is found as peaks)")
     s.add_argument("--force", action="store_true", help="replace an existing report folder "
                    "(only one phasefit wrote) and an existing --to-assess file")
     s.set_defaults(func=_cmd_index)

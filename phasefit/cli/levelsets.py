@@ -2,15 +2,52 @@
 pictures of one surface per region) and ``series`` (Fourier level functions of the exact
 surfaces and their error)."""
 
+import math
 from pathlib import Path
 
 import numpy as np
 
 from ..errors import PhasefitError
-from .argument_types import edge_length, finite_float, positive_int
+from .argument_types import edge_length, finite_float, positive_int, ranged_float
 from .output import print_json
 
 _DIM = {0: "pockets", 1: "channels", 2: "layers", 3: "labyrinth", None: "empty"}
+
+
+#: Memory of ``series`` per triangle of the exact member's unit cell (bytes): every triangle
+#: centre and normal in the 27 cells around the primitive cell, for the nearest-point search
+#: (measured: 278 MB at --edge-length 0.01, 866 MB at 0.005 for ss at omega0 0.5).
+SERIES_BYTES_PER_TRIANGLE = 27 * 72
+#: The most memory ``series`` may plan to use (bytes).
+SERIES_MAX_BYTES = 2 * 2 ** 30
+
+
+def _check_series_size(fam, omega0, edge):
+    """Refuse, before any allocation, a --edge-length whose meshes would not fit."""
+    from ..mesh import estimated_triangles
+
+    triangles = math.ceil(estimated_triangles(fam, omega0, edge, cells=1))
+    need = triangles * SERIES_BYTES_PER_TRIANGLE                     # exact integers
+    if need > SERIES_MAX_BYTES:
+        # The count grows as 1/edge^2: the smallest edge length that fits (rounded up).
+        fits = edge * math.sqrt(need / SERIES_MAX_BYTES)
+        fits = math.ceil(fits * 10000) / 10000
+        raise PhasefitError(f"--edge-length {edge:g} would need about {need / 2 ** 30:.3g} GiB "
+                            f"({triangles} triangles per cell; limit "
+                            f"{SERIES_MAX_BYTES / 2 ** 30:g} GiB); use --edge-length {fits:g} "
+                            f"or larger")
+
+
+def _png_target(name, force, option):
+    from ..report import OutputFile
+
+    return OutputFile(name, force, option).check()
+
+
+def _save_png(fig, target, dpi):
+    """The figure into its output file: staged, renamed over it only when complete."""
+    with target.staging():
+        fig.savefig(target.stage, dpi=dpi, metadata={"Software": None})
 
 
 def _cmd_topology(args):
@@ -25,12 +62,12 @@ def _cmd_topology(args):
                             "surface per region, or --alpha A --beta B for one point")
     if args.json and not point:
         raise PhasefitError("--json needs --alpha and --beta (the diagram is a picture)")
-    for name in (args.out, args.pictures):
+    targets = {}
+    for option, name in (("--out", args.out), ("--pictures", args.pictures)):
         if name is not None:
             if Path(name).suffix.lower() != ".png":
                 raise PhasefitError(f"{name}: pictures are written as PNG; use a .png file name")
-            if Path(name).exists() and not args.force:
-                raise PhasefitError(f"{name} already exists; pass --force to overwrite")
+            targets[option] = _png_target(name, args.force, option)
     out = Path(args.out) if args.out is not None else None
     if point:
         c = classify(group, args.alpha, args.beta)
@@ -56,7 +93,7 @@ def _cmd_topology(args):
         import matplotlib.pyplot as plt
 
         fig = plot_diagram(group, alpha_max=args.alpha_max)
-        fig.savefig(out, dpi=120, metadata={"Software": None})
+        _save_png(fig, targets["--out"], 120)
         plt.close(fig)
         if not args.json:
             print(f"wrote {out}: {group.symbol} topology diagram of t1 + alpha t2 = beta, "
@@ -70,7 +107,7 @@ def _cmd_topology(args):
         from ..levelsets import render_regions
 
         fig = render_regions(group, c_over_a=args.c_over_a)
-        fig.savefig(args.pictures, dpi=110, metadata={"Software": None})
+        _save_png(fig, targets["--pictures"], 110)
         plt.close(fig)
         if not args.json:
             print(f"wrote {args.pictures}: one {group.symbol} three-term surface per region "
@@ -88,13 +125,14 @@ def _cmd_series(args):
     fam = get_family(args.family)
     terms = sorted(set(args.terms))
     out = Path(args.out) if args.out is not None else None
+    target = None
     if out is not None:
         if out.suffix.lower() != ".png":
             raise PhasefitError(f"{out}: the plot is written as PNG; use a .png file name")
-        if out.exists() and not args.force:
-            raise PhasefitError(f"{out} already exists; pass --force to overwrite")
+        target = _png_target(out, args.force, "--out")
     if max(terms) > 200:
         raise PhasefitError("at most 200 Fourier terms")
+    _check_series_size(fam, args.omega0, args.edge_length)
     s = exact_samples(fam, args.omega0, args.edge_length)
     rows = []
     for n in tqdm(terms, desc=f"{fam.name} series", unit="fit", disable=args.json):
@@ -122,7 +160,7 @@ def _cmd_series(args):
         import matplotlib.pyplot as plt
 
         fig = plot_series_errors(rows, title=f"{fam.name}, omega0 = {args.omega0:g}")
-        fig.savefig(out, dpi=120, metadata={"Software": None})
+        _save_png(fig, target, 120)
         plt.close(fig)
         if not args.json:
             print(f"wrote {out}")
@@ -138,11 +176,13 @@ def register(sub, parser_class, family_help):
     s.add_argument("--beta", type=finite_float, help="beta = -a0/a1")
     s.add_argument("--json", action="store_true", help="one point as JSON")
     s.add_argument("--out", help="write the diagram to this PNG file")
-    s.add_argument("--alpha-max", type=finite_float, default=4.0, dest="alpha_max",
-                   help="right edge of the diagram (default 4)")
+    s.add_argument("--alpha-max", type=ranged_float(0, 100, "alpha", low_open=True),
+                   default=4.0, dest="alpha_max",
+                   help="right edge of the diagram, in (0, 100] (default 4)")
     s.add_argument("--pictures", help="write one surface per region (figure 9) to this PNG")
-    s.add_argument("--c-over-a", type=finite_float, default=0.8, dest="c_over_a",
-                   help="c/a of the pictures (default 0.8; the topology does not depend on it)")
+    s.add_argument("--c-over-a", type=ranged_float(0.05, 20, "c/a"), default=0.8,
+                   dest="c_over_a", help="c/a of the pictures, in [0.05, 20] (default 0.8; the "
+                   "topology does not depend on it)")
     s.add_argument("--force", action="store_true", help="overwrite an existing file")
     s.set_defaults(func=_cmd_topology)
 
@@ -153,7 +193,8 @@ def register(sub, parser_class, family_help):
     s.add_argument("--terms", type=positive_int, nargs="+", default=[3, 8, 16, 24, 32],
                    help="numbers of cosine terms (default 3 8 16 24 32)")
     s.add_argument("--edge-length", type=edge_length, default=0.01, dest="edge_length",
-                   help="edge length of the exact piece mesh sampled, units of a (default 0.01)")
+                   help="edge length of the exact piece mesh sampled, units of a, in (0, 0.5] "
+                   "and coarse enough for 2 GiB (about 0.0032 and up; default 0.01)")
     s.add_argument("--json", action="store_true", help="the table as JSON")
     s.add_argument("--out", help="write the error plot to this PNG file")
     s.add_argument("--force", action="store_true", help="overwrite an existing file")

@@ -16,6 +16,7 @@ from .._version import __version__
 from ..errors import PhasefitError, WorkerDiedError
 from ..families import FAMILY_NAMES
 from . import assess, cmc, geometry, index, levelsets, surface
+from .output import printable
 
 __all__ = ["main", "build_parser"]
 
@@ -64,10 +65,10 @@ def main(argv=None) -> int:
         return 143
     except WorkerDiedError as exc:
         # Not the input's fault: exit status 1; any report being written was discarded.
-        print(f"phasefit: error: {exc}; nothing was replaced", file=sys.stderr)
+        print(printable(f"phasefit: error: {exc}; nothing was replaced"), file=sys.stderr)
         return 1
     except (PhasefitError, _UsageError) as exc:
-        print(f"phasefit: error: {exc}", file=sys.stderr)
+        print(printable(f"phasefit: error: {exc}"), file=sys.stderr)
         return 2
     except BrokenPipeError:
         # The reader (e.g. `head`) stopped early: exit quietly, as command-line tools do.
@@ -77,7 +78,8 @@ def main(argv=None) -> int:
         return 0
     except OSError as exc:
         where = f" {exc.filename}" if exc.filename else ""
-        print(f"phasefit: error: cannot write or read{where}: {exc.strerror or exc}", file=sys.stderr)
+        print(printable(f"phasefit: error: cannot write or read{where}: "
+                        f"{exc.strerror or exc}"), file=sys.stderr)
         return 2
     finally:
         if previous is not None:

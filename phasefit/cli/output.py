@@ -3,7 +3,7 @@
 import json
 import math
 
-__all__ = ["json_float", "print_json", "UNITS_NOTE"]
+__all__ = ["json_float", "print_json", "UNITS_NOTE", "printable"]
 
 #: Said beside every table of dimensionless geometry the commands print.
 UNITS_NOTE = "all quantities dimensionless; lengths in units of the lattice constant a"
@@ -12,6 +12,20 @@ UNITS_NOTE = "all quantities dimensionless; lengths in units of the lattice cons
 def json_float(x):
     """``x`` as a JSON number; None (null) for None, NaN and ±inf, which JSON cannot hold."""
     return None if x is None or not math.isfinite(x) else float(x)
+
+
+def printable(text):
+    """``text`` safe for a terminal: control characters (ESC, CR, BEL, ...; all of Unicode
+    category Cc but newline and tab) and line separators shown as ``\\xNN``/``\\uNNNN``
+    escapes, so that no name in the input can move the cursor or recolour the screen."""
+    import unicodedata
+
+    def esc(ch):
+        if ch in "\n\t" or unicodedata.category(ch) not in ("Cc", "Zl", "Zp"):
+            return ch
+        return repr(ch)[1:-1] if ord(ch) < 0x100 else f"\\u{ord(ch):04x}"
+
+    return "".join(map(esc, text))
 
 
 def print_json(obj):

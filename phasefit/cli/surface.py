@@ -1,18 +1,26 @@
 """Surface commands: ``surface`` (mesh files) and ``render`` (pictures)."""
 
+import math
 from pathlib import Path
-
-import numpy as np
 
 from ..errors import PhasefitError
 from ..families import get_family
-from .argument_types import OMEGA0_HELP, edge_length, finite_float, positive_int
+from .argument_types import OMEGA0_HELP, edge_length, finite_float, ranged_float, ranged_int
+
+
+#: The range of --a (in its unit): beyond it the coordinates leave float precision (or
+#: overflow to inf, or underflow to 0) in the exported files.
+A_RANGE = (1e-6, 1e6)
+#: Largest number of cells along one axis.
+MAX_CELLS = 1000
 
 
 def _cmd_surface(args):
+    from ..report import OutputFile
     from ..inference import LENGTH_UNITS
     from ..mesh import (
         MAX_TRIANGLES,
+        MESH_FORMATS,
         cell_mesh,
         estimated_triangles,
         piece_mesh,
@@ -29,9 +37,11 @@ def _cmd_surface(args):
     if args.piece and args.cells != [1, 1, 1]:
         raise PhasefitError("--piece and --cells exclude each other")
     out = Path(args.out)
-    if out.exists() and not args.force:
-        raise PhasefitError(f"{out} already exists; pass --force to overwrite")
-    cells = 1 if args.piece else int(np.prod(args.cells))
+    if out.suffix.lower().lstrip(".") not in MESH_FORMATS:
+        raise PhasefitError(f"unknown mesh format {out.suffix or '(none)'!r} for {out}; "
+                            f"use .stl, .obj or .ply")
+    target = OutputFile(out, args.force).check()        # before any meshing
+    cells = 1 if args.piece else math.prod(args.cells)       # exact: Python integers
     estimate = estimated_triangles(fam, args.omega0, args.edge_length, cells)
     if estimate > MAX_TRIANGLES:
         raise PhasefitError(f"that mesh would have about {estimate:.2g} triangles (limit "
@@ -43,7 +53,8 @@ def _cmd_surface(args):
     if args.a is not None:
         mesh = mesh.scaled(args.a, args.unit)
         unit = args.unit
-    write_mesh(mesh, out, overwrite=args.force)
+    with target.staging():            # staged beside it, renamed over it only when complete
+        write_mesh(mesh, target.stage, overwrite=True)
     what = "basic piece" if args.piece else f"{' x '.join(map(str, args.cells))} unit cell(s)"
     print(f"wrote {out}: {fam.name} omega0 = {mesh.omega0:g}, {what}, {len(mesh.vertices)} "
           f"vertices, {len(mesh.faces)} triangles; lengths in {'units of a' if unit == 'a' else unit}"
@@ -60,14 +71,16 @@ def _cmd_render(args):
 
     from ..mesh import render_member
 
+    from ..report import OutputFile
+
     out = Path(args.out)
     if out.suffix.lower() != ".png":
         raise PhasefitError(f"{out}: the picture is written as PNG; use a .png file name")
-    if out.exists() and not args.force:
-        raise PhasefitError(f"{out} already exists; pass --force to overwrite")
+    target = OutputFile(out, args.force).check()
     fam = get_family(args.family)
     fig = render_member(fam, args.omega0)
-    fig.savefig(out, dpi=120, metadata={"Software": None})
+    with target.staging():
+        fig.savefig(target.stage, dpi=120, metadata={"Software": None})
     plt.close(fig)
     print(f"wrote {out}: {fam.name} omega0 = {args.omega0:g}, the piece in its prism and "
           f"2 x 2 x 1 unit cells seen along c; lengths in units of a")
@@ -79,10 +92,14 @@ def register(sub, parser_class, family_help):
     s = sub.add_parser("surface", help="exact triangle mesh of a member (STL, OBJ or PLY)")
     s.add_argument("family", help=family_help)
     s.add_argument("--omega0", type=finite_float, required=True, help=OMEGA0_HELP)
-    s.add_argument("--a", type=finite_float, help="cell length a (default: lengths in units of a)")
+    s.add_argument("--a", type=ranged_float(A_RANGE[0], A_RANGE[1], "a cell length"),
+                   help=f"cell length a, in [{A_RANGE[0]:g}, {A_RANGE[1]:g}] (in --unit; "
+                   f"default: lengths in units of a)")
     s.add_argument("--unit", default="nm", help="unit of --a: nm (default) or A")
-    s.add_argument("--cells", type=positive_int, nargs=3, default=[1, 1, 1],
-                   metavar=("NX", "NY", "NZ"), help="block of unit cells (default 1 1 1)")
+    s.add_argument("--cells", type=ranged_int(1, MAX_CELLS, "a number of cells"), nargs=3,
+                   default=[1, 1, 1], metavar=("NX", "NY", "NZ"),
+                   help=f"block of unit cells, each 1 to {MAX_CELLS} (default 1 1 1; the mesh "
+                   f"must stay under the triangle limit)")
     s.add_argument("--piece", action="store_true", help="only the basic piece in its prism")
     s.add_argument("--edge-length", type=edge_length, default=None, dest="edge_length",
                    help="target triangle edge length in units of a (default 0.004)")

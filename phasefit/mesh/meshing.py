@@ -31,6 +31,8 @@ about the axis through Q for H'-T) and the mirror z = 0. Coincident vertices are
 
 from dataclasses import dataclass, field, replace
 
+import math
+
 import numpy as np
 
 from ..families import get_family
@@ -547,4 +549,5 @@ def estimated_triangles(family, omega0, edge_length=None, cells=1):
         per_piece = _piece_triangle_count(fam, omega0, h)
     else:
         per_piece = _piece_triangle_count(fam, omega0, 0.5) + from_area
-    return float(per_piece) * 4 * fam.n * cells
+    # Exact integers: a product of cells never wraps around (as int64 would at 2**64).
+    return math.ceil(per_piece) * 4 * fam.n * int(cells)

@@ -352,6 +352,8 @@ class OutputFile(_Staged):
         self._check_place()
         if out.is_dir():
             raise PhasefitError(f"{out} is a folder; {self.option} names a file")
+        if not self.parent.is_dir():
+            raise PhasefitError(f"cannot write {out}: folder {self.parent} does not exist")
         if os.path.lexists(out):
             if not out.is_file():
                 raise PhasefitError(f"{out} exists and is not a regular file")

@@ -19,6 +19,10 @@ integration (pyFAI ``.dat``): ``#`` header lines, the last of which names the co
 
 All positions are returned in 1/nm. Every problem raises :class:`DataFormatError` naming
 the file, the line, the column and what was wrong.
+
+Ranges (checked on reading, before any numerics): a peak's q (from d: 2 pi / d) lies in
+[1e-4, 1e3] 1/nm (d from 6.3e-3 to 6.3e4 nm), its error q_err in [1e-9, 1] x q. A profile's
+points have |I| / sigma at most 1e12 (sigma > 0). A CSV field is at most 131,072 characters.
 """
 
 import csv
@@ -41,6 +45,13 @@ Q_UNITS = {"nm^-1": 1.0, "nm-1": 1.0, "1/nm": 1.0, "nm⁻¹": 1.0, "a^-1": 10.0,
            "angstrom^-1": 10.0, "1/angstrom": 10.0}
 #: d units and their size in nm.
 D_UNITS = {"nm": 1.0, "a": 0.1, "å": 0.1, "angstrom": 0.1, "\u212b": 0.1}
+
+#: The q range of a peak (1/nm) and the range of its relative error q_err / q.
+Q_RANGE = (1e-4, 1e3)
+REL_ERR_RANGE = (1e-9, 1.0)
+#: Largest |I| / sigma of a profile point: beyond it sigma is not an error of I (and the
+#: squared residuals of the fit overflow).
+MAX_SNR = 1e12
 
 _PEAK_COLUMNS = ("sample", "q", "d", "q_err", "d_err", "unit", "intensity", "hkl")
 PROFILE_SUFFIXES = (".dat", ".txt", ".chi", ".csv", ".xy")
@@ -137,8 +148,14 @@ def read_peak_list(path):
     """
     path = Path(path)
     text = _read_text(path)
-    rows = [(i + 1, r) for i, r in enumerate(csv.reader(text.splitlines()))
-            if any(c.strip() for c in r) and not r[0].lstrip().startswith("#")]
+    rows = []
+    reader = csv.reader(text.splitlines())
+    try:
+        for i, r in enumerate(reader):
+            if any(c.strip() for c in r) and not r[0].lstrip().startswith("#"):
+                rows.append((i + 1, r))
+    except csv.Error as exc:
+        raise DataFormatError(f"{_where(path, reader.line_num)}: not valid CSV ({exc})") from None
     if not rows:
         raise DataFormatError(f"{path}: the file is empty; expected a header line with the "
                               f"columns sample, q (or d), q_err (or d_err), unit")
@@ -178,7 +195,16 @@ def read_peak_list(path):
             q, qe = x * scale, xe * scale
         else:
             d, de = x * scale, xe * scale
-            q, qe = 2 * math.pi / d, 2 * math.pi * de / d ** 2
+            q, qe = 2 * math.pi / d, 2 * math.pi / d * (de / d)     # no overflow in d ** 2
+        if not Q_RANGE[0] <= q <= Q_RANGE[1]:
+            raise DataFormatError(f"{_where(path, line, kind)}: q = {q:.3g} 1/nm is outside "
+                                  f"[{Q_RANGE[0]:g}, {Q_RANGE[1]:g}] 1/nm (d from "
+                                  f"{2 * math.pi / Q_RANGE[1]:.2g} to "
+                                  f"{2 * math.pi / Q_RANGE[0]:.2g} nm)")
+        if not REL_ERR_RANGE[0] * q <= qe <= REL_ERR_RANGE[1] * q:
+            raise DataFormatError(f"{_where(path, line, kind + '_err')}: the relative error "
+                                  f"{qe / q:.3g} is outside [{REL_ERR_RANGE[0]:g}, "
+                                  f"{REL_ERR_RANGE[1]:g}]")
         inten = math.nan
         if rec.get("intensity"):
             inten = _number(rec["intensity"], path, line, "intensity")
@@ -272,6 +298,12 @@ def read_profile(path, q_unit=None):
         if len(bad):
             raise DataFormatError(f"{_where(path, lines[bad[0]], name)}: expected a value > 0, "
                                   f"got {arr[bad[0], col]:g}")
+    with np.errstate(over="ignore"):
+        bad = np.nonzero(~(np.abs(arr[:, 1]) <= MAX_SNR * arr[:, 2]))[0]
+    if len(bad):
+        raise DataFormatError(f"{_where(path, lines[bad[0]], 'sigma')}: |I| / sigma = "
+                              f"{abs(arr[bad[0], 1]) / arr[bad[0], 2]:.3g} is above "
+                              f"{MAX_SNR:g}; sigma must be the error of I")
     order = np.argsort(arr[:, 0])
     if np.any(np.diff(arr[order, 0]) == 0):
         raise DataFormatError(f"{path}: repeated q values")

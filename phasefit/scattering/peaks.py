@@ -23,6 +23,8 @@ from ..errors import PhasefitError
 __all__ = ["pseudo_voigt", "FittedPeaks", "find_peaks_profile", "fit_peaks"]
 
 _G = 4 * np.log(2)
+#: Median sigma(I) outside this range: the profile is fitted in units of sigma (see fit_peaks).
+UNIT_RANGE = (1e-30, 1e30)
 
 
 def pseudo_voigt(q, center, fwhm, eta):
@@ -136,6 +138,17 @@ def fit_peaks(q, I, sigma, min_snr=5.0, smooth=7, window=3.0):
     q, I, sigma = (np.asarray(v, float) for v in (q, I, sigma))
     if not (q.shape == I.shape == sigma.shape) or q.ndim != 1:
         raise PhasefitError("q, I and sigma must be 1D arrays of one length")
+    if not (np.all(np.isfinite(q)) and np.all(np.isfinite(I)) and np.all(sigma > 0)
+            and np.all(np.isfinite(sigma))):
+        raise PhasefitError("q and I must be finite and sigma finite and > 0")
+    # An intensity scale far from 1 (I and sigma near 1e-300 or 1e300) would under- or
+    # overflow the Jacobian's products: such a profile is fitted in units of a power of two
+    # near its median sigma (exact), the areas scaled back. Others are fitted as they are.
+    unit = 1.0
+    median = float(np.median(sigma))
+    if not UNIT_RANGE[0] <= median <= UNIT_RANGE[1]:
+        unit = 2.0 ** round(np.log2(median))
+        I, sigma = I / unit, sigma / unit
     idx, w0 = find_peaks_profile(q, I, sigma, min_snr, smooth)
     rows = []
     # Groups: consecutive peaks whose windows overlap are fitted together.
@@ -187,7 +200,7 @@ def fit_peaks(q, I, sigma, min_snr=5.0, smooth=7, window=3.0):
             err = np.sqrt(np.clip(np.diag(cov)[3 + 4 * j: 7 + 4 * j], 0, None))
             if not a > 3 * err[2]:
                 continue                  # not a significant peak
-            rows.append([c, err[0], w, err[1], a, err[2], e, chi2_red, edge])
+            rows.append([c, err[0], w, err[1], a * unit, err[2] * unit, e, chi2_red, edge])
     if not rows:
         empty = np.zeros(0)
         return FittedPeaks(empty, empty, empty, empty, empty, empty, empty, [], empty)

@@ -24,7 +24,7 @@ HEADER = "sample,lattice,a,a_err,c,c_err,phi_apolar,phi_err"
 
 
 def workers_of(pid):
-    """PIDs of the multiprocessing "spawn" workers whose parent is ``pid``."""
+    """PIDs of the worker processes of ``pid``: its children but the resource tracker."""
     found = []
     for entry in Path("/proc").iterdir():
         if not entry.name.isdigit():
@@ -35,7 +35,7 @@ def workers_of(pid):
         except OSError:
             continue
         ppid = int(stat.rsplit(")", 1)[1].split()[1])
-        if ppid == pid and b"spawn_main" in cmdline:
+        if ppid == pid and b"resource_tracker" not in cmdline:
             found.append(int(entry.name))
     return found
 

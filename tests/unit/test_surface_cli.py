@@ -53,8 +53,8 @@ def test_piece_option_and_units_of_a(tmp_path, capsys):
 
 
 @pytest.mark.parametrize("argv, fragment", [
-    (["--cells", "0", "1", "1"], "whole number >= 1"),
-    (["--a", "-3"], "positive"),
+    (["--cells", "0", "1", "1"], "[1, 1000]"),
+    (["--a", "-3"], "[1e-06, 1e+06]"),
     (["--unit", "furlong", "--a", "2"], "unknown unit"),
     (["--piece", "--cells", "2", "1", "1"], "exclude"),
     (["--omega0", "1.2"], "(0, 1)"),
