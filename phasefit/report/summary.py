@@ -370,7 +370,7 @@ def markdown_lines(assessments, data, threshold, plots, stems):
     prov = data["provenance"]
     lines = ["# phasefit assessment", "",
              f"phasefit {__version__}; lengths in nm, volumes nm³, areas nm²; input "
-             f"`{prov['input']}`; seed {prov['seed']}; p-value threshold {threshold:g} "
+             f"{_md_name(str(prov['input']))}; seed {prov['seed']}; p-value threshold {threshold:g} "
              f"(calibrated by {prov['calibration_sims']} bootstrap simulations); ω0 prior "
              f"{prov['omega0_prior']}; model error c/a {prov['model_error_c_over_a']:g}, "
              f"φ_apolar {prov['model_error_phi']:g}.", "",
@@ -403,7 +403,7 @@ def markdown_lines(assessments, data, threshold, plots, stems):
     if data.get("skipped_rows"):
         lines += ["", f"**{len(data['skipped_rows'])} row(s) of the input were not assessed "
                       f"(--keep-going):**", ""]
-        lines += [f"- {e['error']}" for e in data["skipped_rows"]]
+        lines += [f"- {_md_name(e['error'])}" for e in data["skipped_rows"]]
     for a in assessments:
         yield from lines
         lines = []
@@ -412,10 +412,10 @@ def markdown_lines(assessments, data, threshold, plots, stems):
         # and collide for names that differ only in punctuation; the file stem is unique.
         lines += ["", f'<a id="sample-{stems[s.sample]}"></a>', "",
                   f"## Sample {_md_name(s.sample)}", "",
-                  f"Input line {s.line}, lattice {s.lattice}: {_cell_text(s, '±')}, "
+                  f"Input line {s.line}, lattice {_md_name(s.lattice)}: {_cell_text(s, '±')}, "
                   f"φ_apolar = {s.phi_apolar:.4f} ± {s.phi_err:.2g}.", ""]
         if a.verdict is not None:
-            lines += [f"**{a.verdict.upper()}**: {a.reason}.", ""]
+            lines += [f"**{a.verdict.upper()}**: {_md_name(a.reason)}.", ""]
             continue
         for r in a.results:
             lines += _md_family(r, threshold)
@@ -428,16 +428,21 @@ def markdown_lines(assessments, data, threshold, plots, stems):
         if plots:
             for caption, path in plot_files(a, stems[s.sample]):
                 lines += [f"![{_md_name(s.sample)}: {caption}]({path})", ""]
-        lines += ["<details><summary>terminal text</summary>", "", "```",
-                  format_sample(a, threshold, plots), "```", "", "</details>"]
+        text = format_sample(a, threshold, plots)
+        # A fence longer than any run of backticks in the text: user text cannot close it.
+        fence = "`" * max(3, 1 + max((len(m) for m in re.findall(r"`+", text)), default=0))
+        lines += ["<details><summary>terminal text</summary>", "", fence, text, fence, "",
+                  "</details>"]
     lines += ["", "## Provenance", "", "```json", json.dumps(prov, indent=2), "```", ""]
     yield from lines
 
 
 def _md_name(name):
-    """A sample name as Markdown text: punctuation that would start a table cell, a link,
-    emphasis or HTML is escaped."""
-    return re.sub(r"([\\`*_{}\[\]<>()#|!])", r"\\\1", name)
+    """User-given text (a sample name, a lattice, a file name, a row error) as Markdown
+    text: punctuation that would start a table cell, a link, emphasis, code or HTML is
+    escaped, ``&`` as an entity, and a line break becomes a space."""
+    text = re.sub(r"[\r\n\u2028\u2029]+", " ", name).replace("&", "&amp;")
+    return re.sub(r"([\\`*_{}\[\]<>()#|!~])", r"\\\1", text)
 
 
 def sample_figures(assessment, stem):
