@@ -10,15 +10,19 @@ import json
 from pathlib import Path
 
 from ..errors import PhasefitError
-from .argument_types import OMEGA0_HELP, edge_length, finite_float, positive_int
+from .argument_types import OMEGA0_HELP, finite_float, positive_int, ranged_float, ranged_int
 from .output import json_float, print_json
-
 
 #: Default edge length of the exact-mesh solver's finer mesh (units of a); the coarser one is
 #: twice it. Measured against the refined reference (tests/data/cmc_reference.csv, H·a = −0.1,
 #: +0.1, +0.2 on both families): the extrapolated φ within 2.2e-5 and σ within 2e-6 relative
 #: (0.01 a: φ within 6e-5), in 4-15 s of CPU.
 MESH_EDGE_LENGTH = 0.007
+#: |H·a| beyond which no companion exists (the surface would have to be a sphere of radius
+#: well under the cell); the range of --h-times-a and --scan.
+H_MAX = 10.0
+#: Most arclength steps of --steps (each a Newton solve of seconds).
+MAX_STEPS = 10000
 
 
 def _as_dict(fam, omega0, point, terms):
@@ -53,9 +57,6 @@ def _mesh_companion(args, fam, out):
     from ..mesh import cell_mesh, euler_characteristic, write_mesh
 
     edge = args.edge_length
-    if not 0.002 <= edge <= 0.125:
-        raise PhasefitError(f"--edge-length must lie in [0.002, 0.125] (units of a; the "
-                            f"coarser mesh has twice it), got {edge:g}")
     bar = tqdm(total=2, desc=f"{fam.name} CMC (exact mesh)", unit="mesh",
                disable=None if args.json else False)
     c = discrete_cmc(fam.key, args.omega0, h_times_a=args.h_times_a, edge_length=edge,
@@ -351,18 +352,19 @@ def register(sub, parser_class, family_help):
                        "fixed c/a")
     s.add_argument("family", help=family_help)
     s.add_argument("--omega0", type=finite_float, required=True, help=OMEGA0_HELP)
-    s.add_argument("--h-times-a", type=finite_float, dest="h_times_a",
-                   help="mean curvature H·a of the companion (positive: the surface bulges "
-                   "around the second-listed labyrinth)")
-    s.add_argument("--scan", type=finite_float, nargs=2, metavar=("HMIN", "HMAX"),
-                   help="follow the branch by arclength while HMIN <= H·a <= HMAX")
+    s.add_argument("--h-times-a", type=ranged_float(-H_MAX, H_MAX, "H·a"), dest="h_times_a",
+                   help=f"mean curvature H·a of the companion, in [-{H_MAX:g}, {H_MAX:g}] "
+                   f"(positive: the surface bulges around the second-listed labyrinth)")
+    s.add_argument("--scan", type=ranged_float(-H_MAX, H_MAX, "H·a"), nargs=2,
+                   metavar=("HMIN", "HMAX"), help=f"follow the branch by arclength while HMIN "
+                   f"<= H·a <= HMAX, each in [-{H_MAX:g}, {H_MAX:g}]")
     s.add_argument("--label", metavar="TYPE",
                    help="with --h-times-a: the companion of this topology type (e.g. M1, the "
                    "triangular mesh), followed from the minimal member along its branch and "
                    "across pinches")
-    s.add_argument("--steps", type=positive_int, default=None,
-                   help="at most this many steps in each direction of --scan (default 20), "
-                   "or along the path of --label (default 60)")
+    s.add_argument("--steps", type=ranged_int(1, MAX_STEPS, "a number of steps"), default=None,
+                   help=f"at most this many steps (1 to {MAX_STEPS}) in each direction of "
+                   f"--scan (default 20), or along the path of --label (default 60)")
     s.add_argument("--ds", type=finite_float, default=0.5,
                    help="largest arclength step in the scaled (phi/0.01, H a/0.1) plane "
                    "(default 0.5; steps are shortened where the branch bends)")
@@ -373,7 +375,8 @@ def register(sub, parser_class, family_help):
                    help="mesh: the exact-mesh solver, one companion at --h-times-a in seconds "
                    "with its error estimate (the default for that); fourier: Fourier level "
                    "surfaces, needed for --scan, --label and --cell constant-phi (minutes)")
-    s.add_argument("--edge-length", type=edge_length, default=MESH_EDGE_LENGTH,
+    s.add_argument("--edge-length", type=ranged_float(0.002, 0.125, "an edge length (units of a)"),
+                   default=MESH_EDGE_LENGTH,
                    help=f"mesh solver: edge length of the finer mesh, units of a, in "
                    f"[0.002, 0.125] (default {MESH_EDGE_LENGTH}; the coarser one has twice it)")
     s.add_argument("--terms", type=positive_int, default=None,

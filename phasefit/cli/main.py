@@ -3,7 +3,8 @@
 Each command module (:mod:`.geometry`, :mod:`.assess`, :mod:`.surface`) registers its
 subcommands; each subcommand parses its options, calls the library and prints the result.
 :class:`~phasefit.errors.PhasefitError` becomes a one-line message on stderr and exit status 2;
-Ctrl-C becomes "phasefit: interrupted" and exit status 130.
+Ctrl-C becomes "phasefit: interrupted" and exit status 130; a worker process that died
+becomes one line and exit status 1.
 Only the modules a command needs are imported, so ``phasefit --help`` stays fast.
 """
 
@@ -12,9 +13,10 @@ import signal
 import sys
 
 from .._version import __version__
-from ..errors import PhasefitError
+from ..errors import PhasefitError, WorkerDiedError
 from ..families import FAMILY_NAMES
 from . import assess, cmc, geometry, index, levelsets, surface
+from .output import printable
 
 __all__ = ["main", "build_parser"]
 
@@ -61,8 +63,12 @@ def main(argv=None) -> int:
     except _Terminated:
         print("phasefit: terminated", file=sys.stderr)
         return 143
+    except WorkerDiedError as exc:
+        # Not the input's fault: exit status 1; any report being written was discarded.
+        print(printable(f"phasefit: error: {exc}; nothing was replaced"), file=sys.stderr)
+        return 1
     except (PhasefitError, _UsageError) as exc:
-        print(f"phasefit: error: {exc}", file=sys.stderr)
+        print(printable(f"phasefit: error: {exc}"), file=sys.stderr)
         return 2
     except BrokenPipeError:
         # The reader (e.g. `head`) stopped early: exit quietly, as command-line tools do.
@@ -72,7 +78,8 @@ def main(argv=None) -> int:
         return 0
     except OSError as exc:
         where = f" {exc.filename}" if exc.filename else ""
-        print(f"phasefit: error: cannot write or read{where}: {exc.strerror or exc}", file=sys.stderr)
+        print(printable(f"phasefit: error: cannot write or read{where}: "
+                        f"{exc.strerror or exc}"), file=sys.stderr)
         return 2
     finally:
         if previous is not None:
