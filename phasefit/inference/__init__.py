@@ -9,7 +9,7 @@ locally or on a Dask cluster (:mod:`.batch`).
 
 from .assess import (LIMITS, VERDICTS, AssessOptions, FamilyResult, SampleAssessment,
                      assess_family, assess_sample, check_options, check_sample,
-                     evidence_in_words)
+                     evidence_in_words, ratio_text)
 from .batch import SampleFailure, assess_many, assess_one, sample_seed
 from .calibration import bootstrap_p_value
 from .likelihood import (MODES, OMEGA0_PRIORS, FamilyModel, GridPosterior, ModeProposal,
@@ -19,7 +19,8 @@ from .samples_csv import (CELL_COLUMNS, COLUMNS, LENGTH_UNITS, RowError, Sample,
 
 __all__ = [
     "LIMITS", "VERDICTS", "AssessOptions", "FamilyResult", "SampleAssessment", "assess_family",
-    "assess_sample", "check_options", "check_sample", "evidence_in_words", "SampleFailure",
+    "assess_sample", "check_options", "check_sample", "evidence_in_words", "ratio_text",
+    "SampleFailure",
     "assess_many", "assess_one", "sample_seed", "bootstrap_p_value", "MODES", "OMEGA0_PRIORS",
     "FamilyModel", "GridPosterior", "ModeProposal", "Observation", "with_model_error",
     "COLUMNS", "LENGTH_UNITS", "RowError", "Sample", "SampleFile", "read_samples",

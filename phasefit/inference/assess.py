@@ -41,7 +41,7 @@ from .mcmc import run_ensemble
 
 __all__ = ["AssessOptions", "FamilyResult", "SampleAssessment", "assess_sample",
            "assess_family", "VERDICTS", "check_sample", "check_options", "LIMITS",
-           "evidence_in_words", "REPORTED_MODE_MASS", "PRIOR_SHIFT_FLAG",
+           "evidence_in_words", "ratio_text", "REPORTED_MODE_MASS", "PRIOR_SHIFT_FLAG",
            "BAYES_FACTOR_SHIFT_FLAG"]
 
 VERDICTS = ("consistent", "inconsistent", "not applicable")
@@ -66,6 +66,18 @@ def evidence_in_words(odds):
     if odds >= 3:
         return "positive"
     return "not worth more than a bare mention"
+
+
+#: Ratios up to this are written out ("22.4 : 1"), larger ones as powers of ten.
+_PLAIN_RATIO_MAX = 1000.0
+
+
+def ratio_text(log10_ratio):
+    """A ratio >= 1 given by its log10, as text: ``"22.4 : 1"`` up to 1000, above it
+    ``"10^12.35 : 1"`` (a float would print 1e+300 for every ratio beyond its range)."""
+    if log10_ratio < np.log10(_PLAIN_RATIO_MAX):
+        return f"{10.0 ** log10_ratio:.3g} : 1"
+    return f"10^{log10_ratio:.2f} : 1"
 
 
 #: The numbers the model represents faithfully (lengths in nm). Outside them the arithmetic
@@ -254,6 +266,36 @@ class SampleAssessment:
         return float((self.log_evidence["ss"] - self.log_evidence["ht"]) / np.log(10))
 
     @property
+    def bayes_factor_statement(self):
+        """The Bayes factor in words, or why there are none (both families judged), else
+        None.
+
+        Returns
+        -------
+        dict
+            ``favoured`` (family name), ``odds`` (text, e.g. ``"10^12.35 : 1"``),
+            ``evidence`` (Kass & Raftery words, or None) and ``withheld`` (None, or why no
+            words are given: a Bayes factor only ranks the families, so when the favoured
+            one is rejected by the data it says nothing about the sample).
+        """
+        lg = self.bayes_factor_log10
+        if lg is None:
+            return None
+        favoured = "ss" if lg > 0 else "ht"
+        other = "ht" if favoured == "ss" else "ss"
+        rejected = {r.family for r in self.results if r.verdict == "inconsistent"}
+        name = get_family(favoured).name
+        withheld = None
+        if rejected >= {"ss", "ht"}:
+            withheld = "both families are rejected; no comparison"
+        elif favoured in rejected:
+            withheld = (f"the favoured family, {name}, is rejected while "
+                        f"{get_family(other).name} is consistent; no comparison")
+        return {"favoured": name, "odds": ratio_text(abs(lg)),
+                "evidence": None if withheld else evidence_in_words(10.0 ** min(abs(lg), 300)),
+                "withheld": withheld}
+
+    @property
     def bayes_factor_other_prior(self):
         """The Bayes factor under the other ω0 prior, and whether it moved by > ×2."""
         lg = self.bayes_factor_log10
@@ -283,9 +325,11 @@ class SampleAssessment:
         if lg is not None:
             d["bayes_factor_ss_ht"] = 10.0 ** lg if abs(lg) < 300 else None
             d["log10_bayes_factor_ss_ht"] = lg
-            favoured = "S'-S''" if lg > 0 else "H'-T"
-            d["bayes_factor_evidence"] = (f"{evidence_in_words(10.0 ** min(abs(lg), 300))} "
-                                          f"for {favoured}")
+            st = self.bayes_factor_statement
+            d["bayes_factor_evidence"] = (f"none: {st['withheld']}" if st["withheld"] else
+                                          f"{st['evidence']} for {st['favoured']}")
+            d["bayes_factor_odds"] = f"{st['odds']} for {st['favoured']}"
+            d["bayes_factor_withheld"] = st["withheld"]
             d["bayes_factor_scale"] = "Kass & Raftery 1995"
             d["bayes_factor_other_prior"] = self.bayes_factor_other_prior
         if self.results:

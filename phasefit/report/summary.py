@@ -76,11 +76,11 @@ KASS_RAFTERY = ("Kass & Raftery scale: < 3 not worth more than a bare mention, 3
 
 
 def _odds_text(odds):
-    from ..inference import evidence_in_words
+    from ..inference import evidence_in_words, ratio_text
 
     if not np.isfinite(odds):
-        return "> 1e300 : 1, very strong"
-    return f"{odds:.3g} : 1, {evidence_in_words(odds)}"
+        return "> 10^300 : 1, very strong"
+    return f"{ratio_text(np.log10(odds))}, {evidence_in_words(odds)}"
 
 
 def _p_value_text(r):
@@ -213,19 +213,18 @@ def format_sample(assessment, threshold=0.05, plots=True):
 
 
 def _bayes_lines(assessment):
-    from ..inference import evidence_in_words
-
     lg = assessment.bayes_factor_log10
     if lg is None:
         return []
-    favoured = "S'-S''" if lg > 0 else "H'-T"
-    odds = 10.0 ** min(abs(lg), 300)
+    st = assessment.bayes_factor_statement
     other = assessment.bayes_factor_other_prior
     flag = ("FLAGGED: it changes by more than a factor 2" if other["flagged"]
             else "within a factor 2")
     peaks = " with the peak evidence" if assessment.sample.peak_cells else ""
-    return [f"  Bayes factor S'-S'' : H'-T = 10^{lg:.2f}, i.e. {odds:.3g} : 1 for {favoured}: "
-            f"{evidence_in_words(odds)} evidence (exact grid evidence{peaks}, Kass & Raftery)",
+    words = (f"; {st['withheld']} (exact grid evidence{peaks})" if st["withheld"] else
+             f": {st['evidence']} evidence (exact grid evidence{peaks}, Kass & Raftery)")
+    return [f"  Bayes factor S'-S'' : H'-T = 10^{lg:.2f}, i.e. {st['odds']} for "
+            f"{st['favoured']}{words}",
             f"    with the {other['prior']} omega0 prior: 10^"
             f"{other['log10_bayes_factor_ss_ht']:.2f}, {flag}"]
 

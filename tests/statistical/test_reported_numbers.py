@@ -10,8 +10,9 @@ from scipy.stats import norm
 
 from phasefit import compute_member
 from phasefit.cli.main import main
-from phasefit.inference import evidence_in_words
-from phasefit.inference.assess import AssessOptions, _packing, assess_family, assess_sample
+from phasefit.inference import evidence_in_words, ratio_text
+from phasefit.inference.assess import (AssessOptions, SampleAssessment, _packing, assess_family,
+                                       assess_sample)
 from phasefit.inference.likelihood import FamilyModel, Observation
 from phasefit.inference.samples_csv import Sample
 from phasefit.mesh import load_distance_table
@@ -241,6 +242,57 @@ def test_evidence_words_follow_kass_raftery():
     assert evidence_in_words(19) == "positive"
     assert evidence_in_words(21) == "strong"
     assert evidence_in_words(151) == "very strong"
+
+
+def test_large_ratios_are_written_as_powers_of_ten():
+    # Reference: the arithmetic itself (10^2 = 100; 10^110058483.94 has no float, which once
+    # printed it as 1e+300).
+    assert ratio_text(2.0) == "100 : 1"
+    assert ratio_text(0.5) == "3.16 : 1"
+    assert ratio_text(110058483.9372) == "10^110058483.94 : 1"
+
+
+#: Few steps and simulations: these tests read verdicts and texts, not sampled numbers.
+_QUICK = AssessOptions(seed=0, walkers=16, max_steps=200, calibration_sims=20)
+
+
+def test_no_evidence_words_when_both_families_are_rejected():
+    # c/a = 1.3 (the cell of the shipped profiles) with 0.001 nm errors lies far above both
+    # families' c/a maxima (0.7826 and 0.8229, landmarks): both are rejected, and the log
+    # Bayes factor is a difference of two huge misfits, not evidence for either.
+    from phasefit.report import format_sample
+
+    s = _sample("ss", 10.0, 13.0, 0.45, a_err=0.001, c_err=0.001, lattice="unknown")
+    res = assess_sample(s, _QUICK)
+    assert [r.verdict for r in res.results] == ["inconsistent", "inconsistent"]
+    assert landmarks("ht").c_over_a_max.value < 1.3
+    d = res.as_dict()
+    assert abs(d["log10_bayes_factor_ss_ht"]) > 300
+    assert d["bayes_factor_evidence"] == "none: both families are rejected; no comparison"
+    assert d["bayes_factor_withheld"] == "both families are rejected; no comparison"
+    assert d["bayes_factor_odds"].startswith("10^")
+    line = next(t for t in format_sample(res).splitlines() if "Bayes factor" in t)
+    assert "both families are rejected; no comparison" in line
+    for words in ("strong", "positive", "bare mention", "1e+300"):
+        assert words not in line, words
+
+
+def test_no_evidence_words_when_the_favoured_family_is_rejected():
+    # Stand-in results (only family and verdict are read): the Bayes factor favours S'-S''
+    # by 10^(10 / ln 10), but the data reject S'-S'' and not H'-T.
+    from types import SimpleNamespace
+
+    results = [SimpleNamespace(family="ss", verdict="inconsistent"),
+               SimpleNamespace(family="ht", verdict="consistent")]
+    st = SampleAssessment(sample=None, results=results,
+                          log_evidence={"ss": 10.0, "ht": 0.0}).bayes_factor_statement
+    assert st["evidence"] is None and st["favoured"] == "S'-S''"
+    assert st["withheld"].startswith("the favoured family, S'-S'', is rejected")
+    results[0].verdict = "consistent"
+    st = SampleAssessment(sample=None, results=results,
+                          log_evidence={"ss": 10.0, "ht": 0.0}).bayes_factor_statement
+    assert st["withheld"] is None and st["evidence"] == evidence_in_words(np.exp(10.0))
+    assert st["odds"] == ratio_text(10.0 / np.log(10))
 
 
 # -- what to measure next ----------------------------------------------------------------------
