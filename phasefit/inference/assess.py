@@ -672,10 +672,12 @@ def assess_sample(sample, options=AssessOptions(), seed=None):
     """
     check_options(options)
     if not sample.applicable:
+        what = f": {sample.lattice_meaning}" if sample.lattice_meaning else ""
         return SampleAssessment(
             sample=sample, results=[], verdict="not applicable",
-            reason=(f"neither family has this symmetry (lattice "
-                    f"{sample.lattice!r}; S'-S'' is tetragonal P4/mmm, H'-T hexagonal P6/mmm)"))
+            reason=(f"neither family has this symmetry (lattice {sample.lattice!r}{what}; "
+                    f"S'-S'' needs primitive tetragonal P4/mmm, H'-T primitive hexagonal "
+                    f"P6/mmm)"))
     # With peak cells (assess --peaks) each family is judged on its own indexed cell, and
     # the peaks' evidence for that cell enters the family's evidence (an added log term).
     check_sample(sample)

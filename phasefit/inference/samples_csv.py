@@ -7,7 +7,10 @@ column         required meaning
 ============== ======== ==================================================================
 sample         yes      text id, unique
 lattice        yes      tetragonal / P4/mmm / 123, hexagonal / P6/mmm / 191, unknown
-                        (both families judged), or any other lattice (not applicable)
+                        (both families judged), or another lattice (not applicable): a
+                        name or symbol ``phasefit index`` prints, a space-group symbol or
+                        number, or a word of OTHER_LATTICE_WORDS (:func:`lattice_meaning`);
+                        any other name is a row error
 a, a_err       yes      lattice constant a and its 1-sigma error (> 0)
 c, c_err       yes      lattice constant c and its 1-sigma error (> 0)
 ac_corr        no       correlation of the a and c errors, in (-1, 1); default 0
@@ -44,7 +47,7 @@ from ..errors import DataFormatError, PhasefitError, UnknownFamilyError
 from ..families import get_family
 
 __all__ = ["Sample", "RowError", "read_samples", "tanford_chain", "with_peak_cells", "COLUMNS",
-           "LENGTH_UNITS", "CELL_COLUMNS"]
+           "LENGTH_UNITS", "CELL_COLUMNS", "lattice_meaning", "OTHER_LATTICE_WORDS"]
 
 COLUMNS = ("sample", "lattice", "a", "a_err", "c", "c_err", "ac_corr", "phi_apolar",
            "phi_polar", "phi_err", "unit", "chain_carbons", "chain_volume", "chain_length")
@@ -56,9 +59,18 @@ CELL_COLUMNS = ("a", "a_err", "c", "c_err", "ac_corr")
 LENGTH_UNITS = {"nm": 1.0, "a": 0.1, "å": 0.1, "angstrom": 0.1, "angstroms": 0.1,
                 "\u212b": 0.1}
 
-# Lattices that are certainly neither family; any other unrecognised name that is close to a
-# valid one is treated as a typo (an error), the rest as "not applicable".
-_VALID_LATTICE_WORDS = ("tetragonal", "hexagonal", "unknown", "p4/mmm", "p6/mmm")
+#: Lattice words that name no space group but certainly neither family's lattice (judged not
+#: applicable); besides them, every name and symbol ``phasefit index`` prints, space-group
+#: symbols and numbers are read (:func:`lattice_meaning`).
+OTHER_LATTICE_WORDS = ("cubic", "columnar", "rectangular", "oblique", "orthorhombic",
+                       "monoclinic", "triclinic", "trigonal")
+#: Crystal-system words that may precede a space-group symbol ("cubic Ia3d").
+_SYSTEM_WORDS = ("tetragonal", "hexagonal", "cubic", "rhombohedral", "trigonal",
+                 "orthorhombic", "monoclinic", "triclinic")
+_CENTRING = {"p": "primitive", "i": "body-centred", "f": "face-centred", "c": "base-centred",
+             "a": "base-centred", "b": "base-centred"}
+#: A Hermann-Mauguin symbol: a centring letter, then digits, mirrors/glides, bars, screws.
+_SPACE_GROUP = re.compile(r"[pifcabr](?=.*\d)[0-9mnabcdge/_\-]+", re.ASCII)
 
 
 def tanford_chain(n_carbons):
@@ -104,6 +116,9 @@ class Sample:
         ac_corr above are None (the CSV's values are not used).
     peaks_source : str or None
         Where the peaks came from (the ``--peaks`` path).
+    lattice_meaning : str or None
+        What the lattice name means (:func:`lattice_meaning`), e.g. ``"body-centred
+        tetragonal (I4/mmm)"``.
     """
 
     sample: str
@@ -124,6 +139,7 @@ class Sample:
     unit_given: str = "nm"
     peak_cells: dict = None
     peaks_source: str = None
+    lattice_meaning: str = None
 
     @property
     def applicable(self):
@@ -152,21 +168,135 @@ class RowError:
         return self.message
 
 
-def _lattice_families(text):
-    word = text.strip().lower()
-    if word == "unknown":
-        return ("ss", "ht")
+def _key(text):
+    """A lattice name as looked up: lower case, one space between words, a Unicode minus as
+    '-' and combining overbars dropped (``Ia3\u0305d`` -> ``ia3d``)."""
+    text = unicodedata.normalize("NFC", text).replace("\u2212", "-").replace("\u0305", "")
+    return " ".join(text.lower().split())
+
+
+def _index_lattice_meaning(lat):
+    """What a lattice of ``phasefit index`` is, in words: ``body-centred tetragonal (I4/mmm)``."""
+    if lat.dim == 1:
+        return "lamellar (one-dimensional)"
+    if lat.dim == 2:
+        shape = "hexagonal" if lat.metric == "hex2d" else "centred rectangular"
+        return f"two-dimensional {shape} ({lat.symbol})"
+    if lat.symbol.lower().startswith("r"):
+        return f"rhombohedral ({lat.symbol})"
+    return f"{_CENTRING[lat.symbol[0].lower()]} {lat.metric} ({lat.symbol})"
+
+
+def _vocabulary():
+    """Every lattice name read: key (see :func:`_key`) -> (family keys, meaning)."""
+    from ..scattering import LATTICES
+
+    words = {"unknown": (("ss", "ht"), "unknown: both families judged")}
+    for lat in LATTICES:
+        try:
+            fam = get_family(lat.symbol)
+            entry = ((fam.key,), f"primitive {fam.lattice} ({fam.space_group})")
+        except UnknownFamilyError:
+            entry = ((), _index_lattice_meaning(lat))
+        symbol = lat.symbol.split(" (")[0]          # "R-3m (hexagonal setting)" -> "R-3m"
+        # Cubic symbols also in the older notation without the bar (Ia3d, Pn3m, ...).
+        old = symbol.replace("-", "") if lat.metric == "cubic" else symbol
+        for name in (lat.name, lat.symbol, symbol, old, f"{lat.name} ({lat.symbol})"):
+            words[_key(name)] = entry
+            words[_key(name).replace(" ", "")] = entry
+    for word in OTHER_LATTICE_WORDS:
+        words[word] = ((), word)
+    return words
+
+
+_WORDS = {}
+
+
+def lattice_meaning(text):
+    """The families a lattice name is judged under, and what the name means.
+
+    Read are: the family names (``tetragonal``, ``P4/mmm``, ``123``, ``hexagonal``,
+    ``P6/mmm``, ``191``, ...), ``unknown`` (both families), every lattice name and symbol
+    ``phasefit index`` prints, alone or as ``name (symbol)`` (``tetragonal-I``,
+    ``hexagonal (P6/mmm)``, ``R-3m (hexagonal setting)``), the words in
+    :data:`OTHER_LATTICE_WORDS`, any Hermann-Mauguin space-group symbol (``Ia3d``, ``Im-3m``),
+    a crystal-system word before one (``cubic Pn3m``) and space-group numbers 1-230.
+
+    Returns
+    -------
+    families : tuple of str
+        Family keys; empty for a lattice that is neither P4/mmm nor P6/mmm (not applicable).
+    meaning : str
+        E.g. ``"body-centred tetragonal (I4/mmm)"``.
+
+    Raises
+    ------
+    ValueError
+        For any other name, with the names it may have meant.
+    """
+    if not _WORDS:
+        _WORDS.update(_vocabulary())
+    key = _key(text)
+    if key in _WORDS:
+        return _WORDS[key]
     try:
-        return (get_family(word).key,)
+        fam = get_family(key)
+        return (fam.key,), f"primitive {fam.lattice} ({fam.space_group})"
     except UnknownFamilyError:
         pass
-    # Strict cutoff: 'tetragnal' is a typo, 'I4/mmm' (another tetragonal group) is not.
-    close = difflib.get_close_matches(word, _VALID_LATTICE_WORDS, n=1, cutoff=0.85)
-    if close or not word:
-        hint = f" (did you mean {close[0]!r}?)" if close else ""
-        raise ValueError(f"unrecognised lattice {text!r}{hint}; expected tetragonal, P4/mmm, "
-                         f"123, hexagonal, P6/mmm, 191, unknown, or another lattice name")
-    return ()
+    bare = key.replace(" ", "")
+    if bare in _WORDS:
+        return _WORDS[bare]
+    if bare.isascii() and bare.isdigit() and 1 <= int(bare) <= 230:
+        return (), f"space group No. {int(bare)}"
+    if _SPACE_GROUP.fullmatch(bare):
+        return (), f"space group {text.strip()}"
+    first, _, rest = text.strip().replace("-", " ", 1).partition(" ")
+    first = first.lower()
+    if first in _SYSTEM_WORDS and rest.strip():
+        try:
+            families, meaning = lattice_meaning(rest)
+        except ValueError:
+            families, meaning = None, None
+        if families:
+            if get_family(families[0]).lattice != first:
+                raise ValueError(f"lattice {text!r}: {rest.strip()} is not {first}")
+            return families, meaning
+        if meaning is not None:
+            return families, meaning if first in meaning else f"{first}, {meaning}"
+    raise ValueError(f"unrecognised lattice {text!r}{_did_you_mean(key)}; expected "
+                     f"tetragonal / P4/mmm / 123, hexagonal / P6/mmm / 191, unknown (both "
+                     f"families judged), or another lattice (judged not applicable): a name "
+                     f"'phasefit index' prints ({', '.join(_index_names())}), a space-group "
+                     f"symbol or number (e.g. I4/mmm, 229), or "
+                     f"{', '.join(OTHER_LATTICE_WORDS)}")
+
+
+def _index_names():
+    from ..scattering import LATTICE_NAMES
+
+    return [n for n in LATTICE_NAMES if n not in ("tetragonal", "hexagonal")]
+
+
+def _did_you_mean(key):
+    """' (did you mean ...?)' for a name that starts one or more known names or is close to
+    one, else ''."""
+    from ..scattering import get_lattice
+
+    names = ["tetragonal", "hexagonal", "unknown", *_index_names(), *OTHER_LATTICE_WORDS]
+    close = [n for n in names if len(key) >= 2 and n.lower().startswith(key)] or \
+        difflib.get_close_matches(key, [n.lower() for n in names], n=1, cutoff=0.75)
+    if not close:
+        return ""
+    shown = {n.lower(): n for n in names}
+
+    def one(name):
+        name = shown[name.lower()]
+        if name in ("unknown", *OTHER_LATTICE_WORDS) or name == get_lattice(name).symbol:
+            return repr(name)
+        return f"{name!r} ({get_lattice(name).symbol})"
+
+    return f" (did you mean {' or '.join(one(n) for n in close)}?)"
 
 
 def read_samples(path, default_unit="nm", cell_from_peaks=False):
@@ -382,9 +512,10 @@ def _parse_row(record, line, default_unit, cell_from_peaks=False):
     scale = LENGTH_UNITS[unit]
     if not record["lattice"]:
         raise ValueError("column 'lattice': missing value; expected tetragonal, P4/mmm, 123, "
-                         "hexagonal, P6/mmm, 191, unknown, or another lattice name")
+                         "hexagonal, P6/mmm, 191, unknown, or another lattice (a name "
+                         "'phasefit index' prints, a space-group symbol or number)")
     try:
-        families = _lattice_families(record["lattice"])
+        families, meaning = lattice_meaning(record["lattice"])
     except ValueError as exc:
         raise ValueError(f"column 'lattice': {exc}") from None
     no_cell = cell_from_peaks and not any(record.get(k, "") for k in CELL_COLUMNS)
@@ -434,7 +565,7 @@ def _parse_row(record, line, default_unit, cell_from_peaks=False):
                   families=families, a=_scaled(a, scale), a_err=_scaled(a_err, scale),
                   c=_scaled(c, scale), c_err=_scaled(c_err, scale), ac_corr=corr, phi_apolar=phi_apolar, phi_err=phi_err,
                   phi_given=given, chain_volume=v, chain_length=l_max, chain_source=source,
-                  unit_given=unit_text)
+                  unit_given=unit_text, lattice_meaning=meaning)
 
 
 def _scaled(length, scale):

@@ -6,6 +6,7 @@ import pytest
 
 from phasefit.cli.main import main
 from phasefit.inference.samples_csv import read_samples, tanford_chain
+from phasefit.scattering import LATTICES
 
 HEADER = "sample,lattice,a,a_err,c,c_err,phi_apolar,phi_err"
 GOOD = "G1,tetragonal,10.0,0.05,7.5,0.05,0.45,0.02"
@@ -160,3 +161,56 @@ def test_other_lattices_are_not_applicable(capsys, tmp_path):
     for s in data["samples"]:
         assert s["verdict"] == "not applicable" and s["reason"].startswith("neither family")
         assert s["results"] == []
+
+
+def _index_names():
+    """Every lattice name `phasefit index` prints: the names in its text and JSON, the
+    symbols in its JSON, and 'name (symbol)' as its verdict writes a decided lattice."""
+    for lat in LATTICES:
+        yield from ((lat.name, lat), (lat.symbol, lat), (f"{lat.name} ({lat.symbol})", lat))
+
+
+def test_every_lattice_name_index_prints_is_read_with_its_meaning(tmp_path):
+    # Reference: the candidate table of `index` (phasefit.scattering.LATTICES): a name means
+    # S'-S'' exactly when its space group is P4/mmm, H'-T when it is P6/mmm, and else
+    # neither (I4/mmm, R-3m, the cubics, the 2D and 1D lattices).
+    names = list(_index_names())
+    rows = [f'N{i},"{name}",10,0.05,7.5,0.05,0.45,0.02' for i, (name, _) in enumerate(names)]
+    samples, errors = read_samples(write(tmp_path, "\n".join([HEADER, *rows]) + "\n"))
+    assert not errors
+    expected = {"P4/mmm": ("ss",), "P6/mmm": ("ht",)}
+    for s, (name, lat) in zip(samples, names):
+        assert s.lattice == name
+        assert s.families == expected.get(lat.symbol, ()), name
+        assert lat.symbol in s.lattice_meaning, name
+
+
+def test_body_centred_tetragonal_is_not_applicable_and_says_why(capsys, tmp_path):
+    # 'tetragonal-I' is how `index` names I4/mmm (body-centred), not the P4/mmm of S'-S''.
+    path = write(tmp_path, f"{HEADER}\nI2,tetragonal-I,10,0.05,7.5,0.05,0.45,0.02\n"
+                           f"R2,rhombohedral,10,0.05,30,0.05,0.5,0.02\n")
+    code, out, err, _ = assess(capsys, tmp_path, path, "--json")
+    assert code == 0, err
+    first, second = json.loads(out)["samples"]
+    assert first["verdict"] == second["verdict"] == "not applicable"
+    assert "body-centred tetragonal (I4/mmm)" in first["reason"]
+    assert "primitive tetragonal P4/mmm" in first["reason"]
+    assert "rhombohedral (R-3m" in second["reason"]
+
+
+@pytest.mark.parametrize("word, hints", [
+    ("tet", ["'tetragonal' (P4/mmm)", "'tetragonal-I' (I4/mmm)"]),
+    ("hex", ["'hexagonal' (P6/mmm)", "'hex2d' (p6mm)"]),
+    ("foo", []),
+])
+def test_unknown_lattice_names_are_row_errors(capsys, tmp_path, word, hints):
+    # Abbreviations are not guessed ('hex' may be the 3D P6/mmm or the 2D columnar p6mm).
+    path = write(tmp_path, f"{HEADER}\n{GOOD}\nB1,{word},10,0.05,7.5,0.05,0.45,0.02\n")
+    code, out, err, report = assess(capsys, tmp_path, path)
+    assert code == 2 and out == "" and not report.exists()
+    line = next(t for t in err.splitlines() if "line 3" in t)
+    assert "(sample 'B1')" in line and "column 'lattice'" in line
+    assert f"unrecognised lattice {word!r}" in line
+    for hint in hints:
+        assert hint in line, hint
+    assert ("did you mean" in line) == bool(hints)
