@@ -41,7 +41,8 @@ from .mcmc import run_ensemble
 
 __all__ = ["AssessOptions", "FamilyResult", "SampleAssessment", "assess_sample",
            "assess_family", "VERDICTS", "check_sample", "check_options", "LIMITS",
-           "evidence_in_words", "ratio_text", "REPORTED_MODE_MASS", "PRIOR_SHIFT_FLAG",
+           "evidence_in_words", "ratio_text", "value_with_error", "p_value_text",
+           "REPORTED_MODE_MASS", "PRIOR_SHIFT_FLAG",
            "BAYES_FACTOR_SHIFT_FLAG"]
 
 VERDICTS = ("consistent", "inconsistent", "not applicable")
@@ -70,6 +71,27 @@ def evidence_in_words(odds):
 
 #: Ratios up to this are written out ("22.4 : 1"), larger ones as powers of ten.
 _PLAIN_RATIO_MAX = 1000.0
+
+
+def value_with_error(value, err, pm="+/-"):
+    """``"1.300000 +/- 0.000056"``: the error to two significant digits and the value to the
+    same decimal place, so that neither prints as a rounded zero."""
+    if not (np.isfinite(err) and err > 0):
+        return f"{value:.6g} {pm} {err:.2g}"
+    decimals = max(0, 1 - int(np.floor(np.log10(err))))
+    return f"{value:.{decimals}f} {pm} {err:.{decimals}f}"
+
+
+def p_value_text(calib, threshold, pm="+/-"):
+    """The calibrated p in words, ``"p = 0.04995 +/- 0.007"``, with as many digits as it takes
+    to show on which side of ``threshold`` p lies (0.04995 is not printed as 0.05 beside an
+    inconsistent verdict at 0.05); an upper bound when no simulation reached the χ²."""
+    if calib["n_exceeding"] == 0:
+        return f"p < {1.0 / (calib['n_simulations'] + 1):.2g}"
+    p, digits = calib["p_value"], 3
+    while digits < 17 and (float(f"{p:.{digits}g}") >= threshold) != (p >= threshold):
+        digits += 1
+    return f"p = {p:.{digits}g} {pm} {calib['mc_error']:.1g}"
 
 
 def ratio_text(log10_ratio):
@@ -352,17 +374,10 @@ def _observation(sample):
                        phi_err=sample.phi_err)
 
 
-def _p_text(calib):
-    """The calibrated p in words (an upper bound when no simulation reached the χ²)."""
-    if calib["n_exceeding"] == 0:
-        return f"p < {1.0 / (calib['n_simulations'] + 1):.2g}"
-    return f"p = {calib['p_value']:.3g} +/- {calib['mc_error']:.1g}"
-
-
 def _reason(model, fit, threshold, name, calib):
     r, r_err = model.obs.c_over_a
     p = calib["p_value"]
-    stats = (f"best-fit chi2 = {fit['chi2']:.2f}, calibrated {_p_text(calib)} "
+    stats = (f"best-fit chi2 = {fit['chi2']:.2f}, calibrated {p_value_text(calib, threshold)} "
              f"({calib['n_simulations']} bootstrap simulations; chi2_1 p = "
              f"{fit['p_value']:.3g})")
     excess = (r - model.c_over_a_max) / r_err
@@ -370,13 +385,13 @@ def _reason(model, fit, threshold, name, calib):
              "(--calibration-sims) would sharpen the verdict"
              if abs(p - threshold) < 2 * calib["mc_error"] else "")
     if p >= threshold:
-        note = (f"; note: the measured c/a = {r:.4f} +/- {r_err:.4f} lies {excess:.1f} standard "
+        note = (f"; note: the measured c/a = {value_with_error(r, r_err)} lies {excess:.1f} standard "
                 f"errors above the {name} maximum {model.c_over_a_max:.4f}, within what the "
                 f"threshold allows") if excess > 1 else ""
         return (f"a {name} member fits a, c and phi_apolar together: {stats} >= "
                 f"{threshold:g}{note}{close}")
     if excess > 1:
-        return (f"measured c/a = {r:.4f} +/- {r_err:.4f} exceeds the {name} maximum "
+        return (f"measured c/a = {value_with_error(r, r_err)} exceeds the {name} maximum "
                 f"{model.c_over_a_max:.4f} by {excess:.1f} standard errors: no {name} minimal "
                 f"surface is this elongated ({stats}){close}")
     part = "phi_apolar" if fit["chi2_phi"] > fit["chi2_lattice"] else "c/a"

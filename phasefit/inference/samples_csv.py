@@ -27,7 +27,10 @@ With ``cell_from_peaks=True`` (``assess --peaks``) the columns a, a_err, c, c_er
 may be absent or empty: each family's cell then comes from the indexing of the sample's peaks
 (:func:`with_peak_cells`), and values given in them are checked as usual but not used.
 
-Column names are case-insensitive. A column that looks like a misspelling of one of these
+Column names are case-insensitive. A length column may name its unit in the header, in
+round or square brackets: ``a (nm)``, ``c [Å]``, ``chain_volume (nm^3)``; that column is then
+in that unit whatever ``unit`` or ``--unit`` say (a row whose ``unit`` cell says otherwise is
+an error). A column that looks like a misspelling of one of these
 (e.g. ``phi_er``) is an error; any other extra column (``notes``, ...) is ignored and listed
 in :attr:`SampleFile.ignored_columns`. Every problem is reported with the file, the line,
 the sample id, the column and what was expected. No numerics here: the output is a list of validated :class:`Sample` objects, all
@@ -366,6 +369,7 @@ def read_samples(path, default_unit="nm", cell_from_peaks=False):
     # Spreadsheets often add empty header cells at the end: unnamed, empty columns.
     while header and header[-1] == "":
         header.pop()
+    header, header_units = _header_units(path, header, header_line)
     _check_header(path, header, header_line, cell_from_peaks)
     ignored = [h for h in header if h not in COLUMNS]
     if len(rows) == 1:
@@ -394,7 +398,8 @@ def read_samples(path, default_unit="nm", cell_from_peaks=False):
                 raise ValueError(f"column 'sample': duplicate id {sid!r} (first on line "
                                  f"{seen[sid]})")
             seen[sid] = line
-            samples.append(_parse_row(record, line, default_unit, cell_from_peaks))
+            samples.append(_parse_row(record, line, default_unit, cell_from_peaks,
+                                      header_units))
         except ValueError as exc:
             errors.append(RowError(line, sid or None, f"{where}, {exc}"))
     return SampleFile(samples, errors, ignored)
@@ -440,6 +445,56 @@ class SampleFile(tuple):
         return self
 
 
+#: Columns that are lengths (their unit may be given in the header: ``a (nm)``, ``a [Å]``).
+_LENGTH_COLUMNS = ("a", "a_err", "c", "c_err", "chain_length")
+_HEADER_UNIT = re.compile(r"(.*?)\s*[(\[]\s*([^()\[\]]*?)\s*[)\]]")
+
+
+def _header_units(path, header, line):
+    """Column names with a unit in brackets split off: ``a (nm)`` -> ``a`` in nm.
+
+    Returns the names and ``{column: (size of its length unit in nm, header text)}``; a
+    unit on a known column that is not a length (``phi_apolar (%)``) or an unknown unit is
+    an error. Other columns keep their full header text.
+    """
+    names, units = [], {}
+    for text in header:
+        m = _HEADER_UNIT.fullmatch(text)
+        name = m.group(1) if m else text
+        if not m or name not in COLUMNS:
+            names.append(text)
+            continue
+        unit = m.group(2).replace("\u212b", "å")
+        where = f"{path}, line {line}, column {text!r}"
+        if name == "chain_volume":
+            base = re.sub(r"(\^3|3|³)$", "", unit)
+            if base == unit or base not in LENGTH_UNITS:
+                raise DataFormatError(f"{where}: unknown volume unit {m.group(2)!r}; expected "
+                                      f"nm^3 or A^3")
+        elif name in _LENGTH_COLUMNS:
+            base = unit
+            if base not in LENGTH_UNITS:
+                raise DataFormatError(f"{where}: unknown length unit {m.group(2)!r}; expected "
+                                      f"nm or A (angstrom)")
+        else:
+            raise DataFormatError(f"{where}: {name!r} takes no unit (a unit in the header is "
+                                  f"read only for the lengths {', '.join(_LENGTH_COLUMNS)} "
+                                  f"and for chain_volume); name the column {name!r}")
+        names.append(name)
+        units[name] = (LENGTH_UNITS[base], text)
+    return names, units
+
+
+def _lookalikes(column, unknown):
+    """Unknown header columns that may have been meant as ``column``: one starts the other,
+    or they are close."""
+    bare = {h: _HEADER_UNIT.fullmatch(h).group(1) if _HEADER_UNIT.fullmatch(h) else h
+            for h in unknown}
+    out = [h for h, b in bare.items() if b and (b.startswith(column) or column.startswith(b))]
+    return out or [h for h, b in bare.items()
+                   if difflib.get_close_matches(column, [b], n=1, cutoff=0.6)]
+
+
 def _check_header(path, header, line=1, cell_from_peaks=False):
     if len(header) == 1 and any(sep in header[0] for sep in ";\t"):
         sep = "semicolons" if ";" in header[0] else "tabs"
@@ -461,11 +516,19 @@ def _check_header(path, header, line=1, cell_from_peaks=False):
     missing = [c for c in _REQUIRED if c not in header
                and not (cell_from_peaks and c in CELL_COLUMNS)]
     if missing:
-        raise DataFormatError(f"{path}, line {line}: missing column {', '.join(map(repr, missing))}")
+        hints = [f"{h!r} is not read: name it {c!r} if that is what it holds"
+                 for c in missing for h in _lookalikes(c, unknown)]
+        hint = f" ({'; '.join(hints)})" if hints else ""
+        raise DataFormatError(f"{path}, line {line}: missing column "
+                              f"{', '.join(map(repr, missing))}{hint}")
     has = [c for c in ("phi_apolar", "phi_polar") if c in header]
     if len(has) != 1:
+        near = sorted({h for c in ("phi_apolar", "phi_polar") for h in _lookalikes(c, unknown)})
+        hint = (f"; column {', '.join(map(repr, near))} is not read: did you mean 'phi_apolar' "
+                f"(volume fraction of the apolar region) or 'phi_polar' (of the polar one)?"
+                if near and not has else "")
         raise DataFormatError(f"{path}, line {line}: give exactly one of the columns 'phi_apolar' "
-                              f"and 'phi_polar' (found {len(has)})")
+                              f"and 'phi_polar' (found {len(has)}){hint}")
 
 
 #: A plain decimal number: ASCII digits only (float() would also take "1_2.0149" and
@@ -503,13 +566,19 @@ def _number(record, column, *, positive=False, open_unit=False, open_corr=False,
     return value
 
 
-def _parse_row(record, line, default_unit, cell_from_peaks=False):
+def _parse_row(record, line, default_unit, cell_from_peaks=False, header_units=None):
     unit_text = record.get("unit", "") or default_unit
     unit = unit_text.strip().lower()
     if unit not in LENGTH_UNITS:
         raise ValueError(f"column 'unit': unknown unit {unit_text!r}; expected nm or "
                          f"A / Å / angstrom")
-    scale = LENGTH_UNITS[unit]
+    header_units = header_units or {}
+    for column, (size, text) in header_units.items():
+        if record.get("unit") and LENGTH_UNITS[unit] != size:
+            raise ValueError(f"column 'unit': {record['unit']!r} contradicts the unit in the "
+                             f"header {text!r}")
+    scales = {c: header_units.get(c, (LENGTH_UNITS[unit], None))[0]
+              for c in (*_LENGTH_COLUMNS, "chain_volume")}
     if not record["lattice"]:
         raise ValueError("column 'lattice': missing value; expected tetragonal, P4/mmm, 123, "
                          "hexagonal, P6/mmm, 191, unknown, or another lattice (a name "
@@ -559,11 +628,13 @@ def _parse_row(record, line, default_unit, cell_from_peaks=False):
         v, l_max = tanford_chain(n_c)
         source = f"chain_carbons = {int(n_c)} (Tanford)"
     elif v is not None:
-        v, l_max = v * scale ** 3, l_max * scale
+        v, l_max = v * scales["chain_volume"] ** 3, l_max * scales["chain_length"]
         source = "chain_volume, chain_length"
     return Sample(sample=record["sample"], line=line, lattice=record["lattice"],
-                  families=families, a=_scaled(a, scale), a_err=_scaled(a_err, scale),
-                  c=_scaled(c, scale), c_err=_scaled(c_err, scale), ac_corr=corr, phi_apolar=phi_apolar, phi_err=phi_err,
+                  families=families, a=_scaled(a, scales["a"]),
+                  a_err=_scaled(a_err, scales["a_err"]), c=_scaled(c, scales["c"]),
+                  c_err=_scaled(c_err, scales["c_err"]), ac_corr=corr, phi_apolar=phi_apolar,
+                  phi_err=phi_err,
                   phi_given=given, chain_volume=v, chain_length=l_max, chain_source=source,
                   unit_given=unit_text, lattice_meaning=meaning)
 

@@ -83,13 +83,10 @@ def _odds_text(odds):
     return f"{ratio_text(np.log10(odds))}, {evidence_in_words(odds)}"
 
 
-def _p_value_text(r):
-    cal = r.p_value_calibration
-    if cal["n_exceeding"] == 0:
-        p = f"p < {1.0 / (cal['n_simulations'] + 1):.2g}"
-    else:
-        p = f"p = {r.p_value:.3g} +/- {cal['mc_error']:.1g}"
-    return f"calibrated {p}"
+def _p_value_text(r, threshold, pm="+/-"):
+    from ..inference import p_value_text
+
+    return p_value_text(r.p_value_calibration, threshold, pm)
 
 
 def _cell_text(s, pm="+/-"):
@@ -98,8 +95,10 @@ def _cell_text(s, pm="+/-"):
         return f"a, c from the peaks in {s.peaks_source}: each family's own indexed cell"
     if s.a is None:
         return "no a, c given"
-    return (f"a = {s.a:.4g} {pm} {s.a_err:.2g} nm, c = {s.c:.4g} {pm} {s.c_err:.2g} nm, "
-            f"c/a = {s.c / s.a:.4f}")
+    from ..inference import value_with_error
+
+    return (f"a = {value_with_error(s.a, s.a_err, pm)} nm, c = "
+            f"{value_with_error(s.c, s.c_err, pm)} nm, c/a = {s.c / s.a:.4f}")
 
 
 def _peak_cell_line(r, pm="+/-"):
@@ -110,9 +109,12 @@ def _peak_cell_line(r, pm="+/-"):
     best = cell.get("best_lattice")
     rank = ("" if best is None else "; the best lattice of the peaks" if best == cell["lattice"]
             else f"; {cell['delta_score']:.1f} in score behind the peaks' best lattice, {best}")
+    from ..inference import value_with_error
+
     return (f"cell from the peaks, indexed as {cell['lattice']} ({cell['space_group']}): "
-            f"a = {cell['a']:.5g} {pm} {cell['a_err']:.2g} nm, c = {cell['c']:.5g} {pm} "
-            f"{cell['c_err']:.2g} nm (corr {cell['ac_corr']:+.2f}), c/a = "
+            f"a = {value_with_error(cell['a'], cell['a_err'], pm)} nm, c = "
+            f"{value_with_error(cell['c'], cell['c_err'], pm)} nm (corr "
+            f"{cell['ac_corr']:+.2f}), c/a = "
             f"{cell['c'] / cell['a']:.4f}; ln peak evidence {cell['log_peak_evidence']:.2f} "
             f"added to this family's log evidence{rank}")
 
@@ -196,7 +198,8 @@ def format_sample(assessment, threshold=0.05, plots=True):
     for r in assessment.results:
         fam = get_family(r.family)
         lines += [
-            f"  {fam.name} ({fam.space_group}): {r.verdict.upper()} ({_p_value_text(r)}; "
+            f"  {fam.name} ({fam.space_group}): {r.verdict.upper()} (calibrated "
+            f"{_p_value_text(r, threshold)}; "
             f"threshold {threshold:g})",
             f"    {r.reason}",
             *([f"    {_peak_cell_line(r)}"] if r.cell_from_peaks else []),
@@ -301,21 +304,14 @@ _MD_PACKING = (("cell volume V (nm³)", "cell_volume"),
                ("t / l_max", "thickness_over_chain_length"))
 
 
-def _md_p(r):
-    """The calibrated p for Markdown: a bound when no simulation reached the χ²."""
-    cal = r.p_value_calibration
-    if cal["n_exceeding"] == 0:
-        return f"p < {1.0 / (cal['n_simulations'] + 1):.2g}"
-    return f"p = {r.p_value:.3g} ± {cal['mc_error']:.1g}"
-
-
 def _md_family(r, threshold):
     fam = get_family(r.family)
     reported = r.reported_modes
     rejected = r.verdict == "inconsistent"
     lines = [f"### {fam.name} ({fam.space_group}): **{r.verdict.upper()}**", "",
              f"{r.reason}.", "",
-             f"Calibrated {_md_p(r)} (parametric bootstrap from the best-fit member; "
+             f"Calibrated {_p_value_text(r, threshold, '±')} (parametric bootstrap from the "
+             f"best-fit member; "
              f"threshold {threshold:g}). " + _settings_line(r).strip().capitalize() + ".", ""]
     if r.cell_from_peaks:
         text = _peak_cell_line(r, "±")
@@ -391,7 +387,7 @@ def markdown_lines(assessments, data, threshold, plots, stems):
             verdict = ("**inconsistent** (numbers conditional on the rejected model)"
                        if r.verdict == "inconsistent" else r.verdict)
             # "p = 0.35 ± 0.02" -> "0.35 ± 0.02"; a bound keeps its sign: "< 0.001".
-            p_cell = _md_p(r).removeprefix("p = ").removeprefix("p ")
+            p_cell = _p_value_text(r, threshold, "±").removeprefix("p = ").removeprefix("p ")
             lines.append(
                 f"| {link} | {get_family(r.family).name} | {verdict} | {p_cell} | "
                 f"{top['branch']}/{top['labyrinth']} ({top['probability']:.3f}) | "

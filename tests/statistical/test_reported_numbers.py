@@ -10,7 +10,7 @@ from scipy.stats import norm
 
 from phasefit import compute_member
 from phasefit.cli.main import main
-from phasefit.inference import evidence_in_words, ratio_text
+from phasefit.inference import evidence_in_words, p_value_text, ratio_text, value_with_error
 from phasefit.inference.assess import (AssessOptions, SampleAssessment, _packing, assess_family,
                                        assess_sample)
 from phasefit.inference.likelihood import FamilyModel, Observation
@@ -256,14 +256,20 @@ def test_large_ratios_are_written_as_powers_of_ten():
 _QUICK = AssessOptions(seed=0, walkers=16, max_steps=200, calibration_sims=20)
 
 
+@functools.lru_cache(maxsize=None)
+def _both_rejected():
+    """c/a = 1.3 (the cell of the shipped profiles) with 0.001 nm errors: far above both
+    families' c/a maxima (0.7826 and 0.8229, landmarks)."""
+    s = _sample("ss", 10.0, 13.0, 0.45, a_err=0.001, c_err=0.001, lattice="unknown")
+    return s, assess_sample(s, _QUICK)
+
+
 def test_no_evidence_words_when_both_families_are_rejected():
-    # c/a = 1.3 (the cell of the shipped profiles) with 0.001 nm errors lies far above both
-    # families' c/a maxima (0.7826 and 0.8229, landmarks): both are rejected, and the log
-    # Bayes factor is a difference of two huge misfits, not evidence for either.
+    # Both families are rejected, and the log Bayes factor is a difference of two huge
+    # misfits, not evidence for either.
     from phasefit.report import format_sample
 
-    s = _sample("ss", 10.0, 13.0, 0.45, a_err=0.001, c_err=0.001, lattice="unknown")
-    res = assess_sample(s, _QUICK)
+    s, res = _both_rejected()
     assert [r.verdict for r in res.results] == ["inconsistent", "inconsistent"]
     assert landmarks("ht").c_over_a_max.value < 1.3
     d = res.as_dict()
@@ -293,6 +299,38 @@ def test_no_evidence_words_when_the_favoured_family_is_rejected():
                           log_evidence={"ss": 10.0, "ht": 0.0}).bayes_factor_statement
     assert st["withheld"] is None and st["evidence"] == evidence_in_words(np.exp(10.0))
     assert st["odds"] == ratio_text(10.0 / np.log(10))
+
+
+def test_values_and_errors_print_with_the_digits_of_the_error():
+    # Reference: c/a = 1.3 and its first-order error sqrt((0.001/13)^2 + (0.001/10)^2) * 1.3
+    # = 1.64e-4, written out here; at 4 decimals it once printed "1.3000 +/- 0.0000".
+    assert value_with_error(1.3, 1.64e-4) == "1.30000 +/- 0.00016"
+    assert value_with_error(12.0149, 0.03) == "12.015 +/- 0.030"
+    assert value_with_error(1234.0, 56.0) == "1234 +/- 56"
+    s, res = _both_rejected()
+    r_err = 1.3 * np.hypot(0.001 / 13.0, 0.001 / 10.0)
+    for r in res.results:
+        assert f"c/a = {value_with_error(1.3, r_err)} exceeds" in r.reason
+        assert "+/- 0.0000 " not in r.reason
+
+
+def test_p_value_prints_enough_digits_to_show_its_side_of_the_threshold():
+    # Reference: p = (1 + 49) / (1000 + 1) = 0.04995..., below 0.05: three digits would
+    # round it to 0.05 beside an INCONSISTENT verdict at 0.05.
+    calib = {"n_exceeding": 49, "n_simulations": 1000, "p_value": 50 / 1001, "mc_error": 0.0069}
+    assert p_value_text(calib, 0.05) == "p = 0.04995 +/- 0.007"
+    assert p_value_text(calib, 0.01) == "p = 0.05 +/- 0.007"
+    # Through the report: a threshold just above the run's calibrated p.
+    import re
+
+    from phasefit.report import format_sample
+
+    res = assess_sample(_sample("ss", 10.0, 7.0, 0.45), _QUICK)
+    p = res.results[0].p_value
+    assert res.results[0].p_value_calibration["n_exceeding"] > 0
+    line = format_sample(res, threshold=p * (1 + 1e-6)).splitlines()[1]
+    printed = float(re.search(r"calibrated p = ([0-9.e-]+)", line).group(1))
+    assert printed < p * (1 + 1e-6)
 
 
 # -- what to measure next ----------------------------------------------------------------------

@@ -214,3 +214,32 @@ def test_unknown_lattice_names_are_row_errors(capsys, tmp_path, word, hints):
     for hint in hints:
         assert hint in line, hint
     assert ("did you mean" in line) == bool(hints)
+
+
+def test_units_in_the_header_are_read(tmp_path):
+    # Reference: 1 Å = 0.1 nm. The header's unit applies to its column only; the others
+    # follow the row's unit (nm by default).
+    path = write(tmp_path, "sample,lattice,a (nm),a_err (nm),c [Å],c_err [Å],phi_apolar,"
+                           "phi_err,chain_volume (Å^3),chain_length (A)\n"
+                           "X,tetragonal,10,0.05,75,0.5,0.45,0.02,350,16.7\n")
+    (s,), errors = read_samples(path)
+    assert not errors
+    assert (s.a, s.a_err, s.c, s.c_err) == pytest.approx((10.0, 0.05, 7.5, 0.05))
+    assert (s.chain_volume, s.chain_length) == pytest.approx((0.35, 1.67))
+
+
+@pytest.mark.parametrize("header, row, fragments", [
+    (HEADER.replace(",a,", ",a (furlong),"), GOOD, ["line 1", "'a (furlong)'", "unknown length unit"]),
+    (HEADER.replace("phi_apolar", "phi_apolar (%)"), GOOD, ["'phi_apolar (%)'", "takes no unit"]),
+    (HEADER.replace(",a,", ",a (nm),") + ",unit", GOOD + ",A", ["line 2", "'unit'", "contradicts", "'a (nm)'"]),
+    (HEADER.replace("phi_apolar", "phi"), GOOD, ["found 0", "column 'phi' is not read",
+                                                 "did you mean 'phi_apolar'", "'phi_polar'"]),
+    (HEADER.replace("lattice", "lattice_type"), GOOD, ["missing column 'lattice'",
+                                                       "'lattice_type' is not read"]),
+])
+def test_header_units_and_lookalike_columns(capsys, tmp_path, header, row, fragments):
+    path = write(tmp_path, f"{header}\n{row}\n")
+    code, out, err, report = assess(capsys, tmp_path, path)
+    assert code == 2 and out == "" and not report.exists() and "Traceback" not in err
+    for fragment in fragments:
+        assert fragment in err, fragment
