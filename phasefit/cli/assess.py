@@ -111,6 +111,10 @@ def _cmd_assess(args):
               f" of {args.file}", file=sys.stderr)
     if args.peaks is not None:
         samples = _with_peaks(samples, errors, args)
+    for sample in samples:
+        for note in sample.notes:
+            print(f"phasefit: note: {args.file}, line {sample.line} (sample "
+                  f"{sample.sample!r}): {note}", file=sys.stderr)
     valid = []
     for sample in samples:
         try:
@@ -214,7 +218,8 @@ def register(sub, parser_class, family_help):
     s.add_argument("--keep-going", action="store_true",
                    help="assess the valid rows even if some rows are bad (exit status 1)")
     s.add_argument("--unit", default="nm", help="length unit of rows without a 'unit' value: "
-                   "nm (default) or A")
+                   "nm (default) or A; a cell whose largest length lies outside 2-50 nm "
+                   "(lyotropic cells) gets a note naming a likely nm/A mix-up")
     s.add_argument("--threshold", type=probability, default=0.05,
                    help="p-value below which a family is judged inconsistent (default 0.05)")
     s.add_argument("--walkers", type=walkers, default=64, help="emcee walkers, even, >= 8 "

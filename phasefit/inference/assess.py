@@ -38,6 +38,7 @@ from .calibration import bootstrap_p_value
 from .next_measurement import next_measurement
 from .likelihood import MODES, OMEGA0_PRIORS, FamilyModel, ModeProposal, Observation
 from .mcmc import run_ensemble
+from .samples_csv import LYOTROPIC_CELL_NM
 
 __all__ = ["AssessOptions", "FamilyResult", "SampleAssessment", "assess_sample",
            "assess_family", "VERDICTS", "check_sample", "check_options", "LIMITS",
@@ -150,10 +151,11 @@ def check_sample(sample):
     rel = LIMITS["relative_error_min"]
     for col, value, err in (("a", sample.a, sample.a_err), ("c", sample.c, sample.c_err)):
         if not lo <= value <= hi:
+            lyo = LYOTROPIC_CELL_NM
             raise OutOfRangeError(f"column {col!r}: {col} = {value:.3g} nm is outside the "
                                   f"lengths phasefit represents ({lo:g} to {hi:g} nm; "
-                                  f"lyotropic cells are ~3-100 nm): check the value and its "
-                                  f"unit")
+                                  f"lyotropic cells are {lyo[0]:g}-{lyo[1]:g} nm): check the "
+                                  f"value and its unit")
         if not err >= rel * value:
             raise OutOfRangeError(f"column '{col}_err': an error of {err:.3g} nm is below "
                                   f"{rel:g} of {col} = {value:.6g} nm; no lattice constant is "
@@ -331,7 +333,7 @@ class SampleAssessment:
 
     def as_dict(self):
         s = self.sample
-        d = {"sample": s.sample, "lattice": s.lattice,
+        d = {"sample": s.sample, "lattice": s.lattice, "notes": list(s.notes),
              "measured": {"a": s.a, "a_err": s.a_err, "c": s.c, "c_err": s.c_err,
                           "ac_corr": s.ac_corr, "phi_apolar": s.phi_apolar,
                           "phi_err": s.phi_err, "phi_given": s.phi_given}}

@@ -50,13 +50,18 @@ from ..errors import DataFormatError, PhasefitError, UnknownFamilyError
 from ..families import get_family
 
 __all__ = ["Sample", "RowError", "read_samples", "tanford_chain", "with_peak_cells", "COLUMNS",
-           "LENGTH_UNITS", "CELL_COLUMNS", "lattice_meaning", "OTHER_LATTICE_WORDS"]
+           "LENGTH_UNITS", "CELL_COLUMNS", "lattice_meaning", "OTHER_LATTICE_WORDS",
+           "LYOTROPIC_CELL_NM"]
 
 COLUMNS = ("sample", "lattice", "a", "a_err", "c", "c_err", "ac_corr", "phi_apolar",
            "phi_polar", "phi_err", "unit", "chain_carbons", "chain_volume", "chain_length")
 _REQUIRED = ("sample", "lattice", "a", "a_err", "c", "c_err", "phi_err")
 #: The cell columns, which ``assess --peaks`` takes from the peaks instead.
 CELL_COLUMNS = ("a", "a_err", "c", "c_err", "ac_corr")
+
+#: The largest length of a lyotropic cell, max(a, c), in nm: outside it a row gets a note
+#: naming the likely unit mix-up (it is assessed as read).
+LYOTROPIC_CELL_NM = (2.0, 50.0)
 
 #: Accepted length units and their size in nm.
 LENGTH_UNITS = {"nm": 1.0, "a": 0.1, "å": 0.1, "angstrom": 0.1, "angstroms": 0.1,
@@ -122,6 +127,9 @@ class Sample:
     lattice_meaning : str or None
         What the lattice name means (:func:`lattice_meaning`), e.g. ``"body-centred
         tetragonal (I4/mmm)"``.
+    notes : tuple of str
+        Notes on values that are read but implausible: a cell outside
+        :data:`LYOTROPIC_CELL_NM` (a likely nm/Å mix-up); assessed as read.
     """
 
     sample: str
@@ -143,6 +151,7 @@ class Sample:
     peak_cells: dict = None
     peaks_source: str = None
     lattice_meaning: str = None
+    notes: tuple = ()
 
     @property
     def applicable(self):
@@ -630,13 +639,33 @@ def _parse_row(record, line, default_unit, cell_from_peaks=False, header_units=N
     elif v is not None:
         v, l_max = v * scales["chain_volume"] ** 3, l_max * scales["chain_length"]
         source = "chain_volume, chain_length"
+    a_nm, c_nm = _scaled(a, scales["a"]), _scaled(c, scales["c"])
     return Sample(sample=record["sample"], line=line, lattice=record["lattice"],
-                  families=families, a=_scaled(a, scales["a"]),
-                  a_err=_scaled(a_err, scales["a_err"]), c=_scaled(c, scales["c"]),
+                  families=families, a=a_nm, a_err=_scaled(a_err, scales["a_err"]), c=c_nm,
                   c_err=_scaled(c_err, scales["c_err"]), ac_corr=corr, phi_apolar=phi_apolar,
                   phi_err=phi_err,
                   phi_given=given, chain_volume=v, chain_length=l_max, chain_source=source,
-                  unit_given=unit_text, lattice_meaning=meaning)
+                  unit_given=unit_text, lattice_meaning=meaning,
+                  notes=() if no_cell else _size_notes(a_nm, c_nm, scales["a"]))
+
+
+def _size_notes(a, c, scale):
+    """A note when the cell (a, c in nm; given in a unit of ``scale`` nm) lies outside
+    :data:`LYOTROPIC_CELL_NM`, naming the likely nm/Å mix-up."""
+    lo, hi = LYOTROPIC_CELL_NM
+    largest = max(a, c)
+    if lo <= largest <= hi:
+        return ()
+    given, other, factor = ("nm", "A", 0.1) if scale == 1.0 else ("A", "nm", 10.0)
+    cell = f"a = {a:.4g} nm, c = {c:.4g} nm"
+    text = (f"{cell} (read in {given}) is {'larger' if largest > hi else 'smaller'} than "
+            f"lyotropic cells, whose largest length is {lo:g}-{hi:g} nm")
+    if lo <= largest * factor <= hi and (factor < 1) == (largest > hi):
+        return (f"{text}; were the numbers in {'Å' if other == 'A' else 'nm'} (a = "
+                f"{a * factor:.4g} nm, c = {c * factor:.4g} nm)? Then give unit {other} (the "
+                f"'unit' column, --unit {other}, or 'a ({other})' in the header); assessed "
+                f"as read",)
+    return (f"{text}; check the values and their unit; assessed as read",)
 
 
 def _scaled(length, scale):
@@ -685,5 +714,5 @@ def with_peak_cells(sample, cells, source):
             raise ValueError(f"cell of {lattice!r} lacks {', '.join(missing)}")
         out[family] = {**cell, "lattice": lattice, "space_group": fam.space_group,
                        "source": str(source)}
-    return replace(sample, peak_cells=out, peaks_source=str(source),
+    return replace(sample, peak_cells=out, peaks_source=str(source), notes=(),
                    **{k: None for k in CELL_COLUMNS})

@@ -192,6 +192,7 @@ def format_sample(assessment, threshold=0.05, plots=True):
     s = assessment.sample
     lines = [f"sample {s.sample} (line {s.line}; lattice {s.lattice}): {_cell_text(s)}, "
              f"phi_apolar = {s.phi_apolar:.4f} +/- {s.phi_err:.2g}"]
+    lines += [f"  NOTE: {note}" for note in s.notes]
     if assessment.verdict is not None:
         lines.append(f"  {assessment.verdict.upper()}: {assessment.reason}")
         return "\n".join(lines)
@@ -409,6 +410,8 @@ def markdown_lines(assessments, data, threshold, plots, stems):
                   f"## Sample {_md_name(s.sample)}", "",
                   f"Input line {s.line}, lattice {s.lattice}: {_cell_text(s, '±')}, "
                   f"φ_apolar = {s.phi_apolar:.4f} ± {s.phi_err:.2g}.", ""]
+        for note in s.notes:
+            lines += [f"> **Note:** {note}.", ""]
         if a.verdict is not None:
             lines += [f"**{a.verdict.upper()}**: {a.reason}.", ""]
             continue

@@ -243,3 +243,30 @@ def test_header_units_and_lookalike_columns(capsys, tmp_path, header, row, fragm
     assert code == 2 and out == "" and not report.exists() and "Traceback" not in err
     for fragment in fragments:
         assert fragment in err, fragment
+
+
+def test_a_cell_outside_lyotropic_sizes_gets_a_note_naming_the_unit_mix_up(capsys, tmp_path):
+    # a = 100, c = 75 without a unit are read as nm; lyotropic cells' largest length is
+    # 2-50 nm (LYOTROPIC_CELL_NM), and the same numbers in Å (10 nm, 7.5 nm) are inside it.
+    from phasefit.inference.samples_csv import LYOTROPIC_CELL_NM
+
+    lo, hi = LYOTROPIC_CELL_NM
+    assert not lo <= 100 <= hi and lo <= 10 <= hi
+    path = write(tmp_path, f"{HEADER}\nX,tetragonal,100,0.5,75,0.5,0.45,0.02\n{GOOD}\n")
+    code, out, err, _ = assess(capsys, tmp_path, path, "--json", "--max-steps", "20",
+                               "--walkers", "8", "--calibration-sims", "20")
+    assert code == 0, err
+    x, g = json.loads(out)["samples"]
+    assert x["measured"]["a"] == 100 and x["results"]          # noted, not refused
+    (note,) = x["notes"]
+    assert "were the numbers in Å (a = 10 nm, c = 7.5 nm)?" in note and "unit A" in note
+    assert g["notes"] == []
+    assert "line 2 (sample 'X')" in err and "were the numbers in Å" in err
+    # The other way round: 10 and 7.5 given in Å are 1 nm and 0.75 nm.
+    path = write(tmp_path, f"{HEADER},unit\nY,tetragonal,10,0.05,7.5,0.05,0.45,0.02,A\n", "a.csv")
+    (s,), _ = read_samples(path)
+    assert "were the numbers in nm (a = 10 nm, c = 7.5 nm)?" in s.notes[0]
+    # The range is the one --help states.
+    with pytest.raises(SystemExit):
+        main(["assess", "--help"])
+    assert f"{lo:g}-{hi:g} nm" in " ".join(capsys.readouterr().out.split())
