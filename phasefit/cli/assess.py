@@ -21,18 +21,22 @@ def _model_error(text):
 
 
 def _with_peaks(samples, errors, args):
-    """Index the peaks in ``args.peaks`` and give each sample its families' own cells.
+    """Index the peaks in ``args.peaks`` (one or more sources) and give each sample its
+    families' own cells.
 
     Returns the samples to go on with; a row without peaks, or with a family whose lattice
-    does not index them, becomes a row error naming the sample.
+    does not index them, becomes a row error naming the sample. A sample's peaks come from
+    one source: a sample named in two of them is an error (its peaks are not merged).
     """
     from ..inference import RowError, with_peak_cells
     from ..scattering import LATTICE_NAMES, analyse_all, family_cells, read_tasks
 
     try:
-        tasks = read_tasks([args.peaks])
+        tasks = read_tasks(args.peaks)
     except PhasefitError as exc:
         raise PhasefitError(f"--peaks: {exc}") from None
+    peaks = ", ".join(map(str, args.peaks))
+    source = {t.sample: t.source for t in tasks}
     indexed = {r.indexing.sample: r.indexing
                for r in analyse_all(tasks, LATTICE_NAMES, jobs=args.jobs)}
     out, overridden, used = [], [], set()
@@ -43,7 +47,7 @@ def _with_peaks(samples, errors, args):
         where = f"{args.file}, line {sample.line} (sample {sample.sample!r})"
         ix = indexed.get(sample.sample)
         if ix is None:
-            errors.append(RowError(sample.line, sample.sample, f"{where}, --peaks {args.peaks}: "
+            errors.append(RowError(sample.line, sample.sample, f"{where}, --peaks {peaks}: "
                                    f"no peaks for this sample (the peaks name "
                                    f"{len(indexed)} sample(s); names must match exactly)"))
             continue
@@ -52,7 +56,7 @@ def _with_peaks(samples, errors, args):
         cells = {name: {**cell, "best_lattice": best}
                  for name, cell in family_cells(ix).items()}
         try:
-            judged = with_peak_cells(sample, cells, args.peaks)
+            judged = with_peak_cells(sample, cells, source[sample.sample])
         except PhasefitError as exc:
             errors.append(RowError(sample.line, sample.sample, f"{where}, {exc}"))
             continue
@@ -145,7 +149,8 @@ def _cmd_assess(args):
     next_to_print = 0
     run_info = {"command": "assess", "input": str(args.file), "seed": args.seed,
                 "jobs": args.jobs, "scheduler": args.scheduler,
-                **({"peaks": str(args.peaks)} if args.peaks is not None else {})}
+                **({"peaks": ", ".join(map(str, args.peaks))} if args.peaks is not None
+                   else {})}
     with folder.staging(run_info):
         if not args.json:
             print(f"phasefit {__version__} assessment of {args.file} (lengths in nm; seed "
@@ -204,12 +209,14 @@ def register(sub, parser_class, family_help):
     """Add this module's commands to the subparsers ``sub``."""
     s = sub.add_parser("assess", help="judge measured samples (CSV) against both families")
     s.add_argument("file", help="CSV file, one sample per row (see data/examples/template.csv)")
-    s.add_argument("--peaks", metavar="PEAKS",
+    s.add_argument("--peaks", metavar="PEAKS", action="append",
                    help="peak-list CSV (as for 'index'; or profile files' folder): each "
                    "sample's peaks (matched by name) are indexed, and each family is judged "
                    "on its own lattice's cell (a, c, errors, correlation) with the peak "
                    "evidence in the Bayes factor; the CSV's a, c columns may then be absent "
-                   "(values given are not used)")
+                   "(values given are not used). May be given more than once (e.g. a q list "
+                   "and a d list): the sources are read together, each sample's peaks from "
+                   "the one source that names it (a sample in two sources is an error)")
     s.add_argument("--json", action="store_true", help="print the results as JSON on stdout")
     s.add_argument("--out", help="report folder (default reports/<input stem>/)")
     s.add_argument("--force", action="store_true", help="replace an existing report folder (only one phasefit wrote)")

@@ -204,3 +204,30 @@ def test_plane_plot_marks_each_familys_cell(data):
     marks = [line.get_ydata()[0] for line in fig.axes[0].lines if line.get_marker() == "+"]
     expected = [cells[n]["c"] / cells[n]["a"] for n in ("tetragonal", "hexagonal")]
     assert marks == pytest.approx(expected, rel=1e-12)
+
+
+def test_peaks_from_several_sources(data, capsys):
+    # T1's peaks as a q list (nm^-1) and the same peaks as T2's d list in Å (d = 2 pi / q,
+    # 1 Å = 0.1 nm): with --peaks given twice each sample takes its cell from its own
+    # source, and the two cells agree (to the 7 digits of the d list).
+    root, q, e, phi = data
+    d_list = root / "peaks_d.csv"
+    d_list.write_text("sample,d,d_err,unit\n" + "".join(
+        f"T2,{20 * np.pi / x:.7f},{20 * np.pi * y / x ** 2:.7f},Å\n" for x, y in zip(q, e)),
+        encoding="utf-8")
+    path = root / "two.csv"
+    path.write_text(f"sample,lattice,phi_apolar,phi_err\nT1,tetragonal,{_r(phi)},0.01\n"
+                    f"T2,tetragonal,{_r(phi)},0.01\n")
+    code, out, err = _assess(capsys, path, root / "rep_two", "--json", "--peaks",
+                             str(root / "peaks.csv"), "--peaks", str(d_list))
+    assert code == 0, err
+    t1, t2 = (s["results"][0]["cell_from_peaks"] for s in json.loads(out)["samples"])
+    assert t1["source"] == str(root / "peaks.csv") and t2["source"] == str(d_list)
+    for key in ("a", "c"):
+        assert t2[key] == pytest.approx(t1[key], rel=1e-6), key
+    # A sample named in two sources: its peaks are not merged; one line, nothing written.
+    d_list.write_text(d_list.read_text(encoding="utf-8").replace("T2,", "T1,"), encoding="utf-8")
+    code, out, err = _assess(capsys, path, root / "rep_twice", "--peaks",
+                             str(root / "peaks.csv"), "--peaks", str(d_list))
+    assert code == 2 and out == "" and not (root / "rep_twice").exists()
+    assert err.count("\n") == 1 and "--peaks" in err and "'T1' appears twice" in err
