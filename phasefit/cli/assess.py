@@ -94,6 +94,8 @@ def _cmd_assess(args):
         SpilledList,
         file_stems,
         format_sample,
+        overview_lines,
+        overview_row,
         write_summary,
     )
 
@@ -145,7 +147,7 @@ def _cmd_assess(args):
 
     # Samples are written as they finish (chains to disk, then dropped from memory); the
     # text is printed in file order; the folder is renamed into place only at the end.
-    done, failed, files = {}, [], {}
+    done, failed, files, overview = {}, [], {}, []
     next_to_print = 0
     run_info = {"command": "assess", "input": str(args.file), "seed": args.seed,
                 "jobs": args.jobs, "scheduler": args.scheduler,
@@ -184,7 +186,10 @@ def _cmd_assess(args):
                     if not args.json:
                         print(format_sample(finished, args.threshold,
                                             plots=not args.no_plots) + "\n", flush=True)
+                        overview.append(overview_row(finished))
                 next_to_print += 1
+        if overview:
+            print("\n".join(overview_lines(overview, args.threshold)) + "\n", flush=True)
         skipped = sorted(errors + failed, key=lambda e: e.line)
         files = {s.sample: files[s.sample] for s in samples if s.sample in files}  # file order
         write_summary(folder, assessments, options, args.file, skipped, files,

@@ -17,10 +17,11 @@ from .folder import (
     write_sample_files,
     write_summary,
 )
-from .summary import UNIT, assessment_json, format_sample
+from .summary import UNIT, assessment_json, format_sample, overview_lines, overview_row
 
 __all__ = [
     "write_paper_figures", "plot_corner", "plot_omega0_modes", "plot_plane", "plot_trace", "UNIT",
     "assessment_json", "check_output_folder", "format_sample", "write_report", "MANIFEST",
     "ReportFolder", "SampleWriter", "SpilledList", "file_stems", "write_sample_files", "write_summary",
+    "overview_lines", "overview_row",
 ]

@@ -22,7 +22,7 @@ from ..families import FAMILIES, get_family
 from ..minimal import table_filename
 
 __all__ = ["format_sample", "assessment_json", "provenance", "plot_files", "sample_figures",
-           "markdown_lines"]
+           "markdown_lines", "overview_row", "overview_lines", "OVERVIEW_COLUMNS"]
 
 UNIT = "nm"
 #: Floor of the MCMC-grid tolerance (issue #3: mode probabilities within 0.02); the
@@ -233,6 +233,52 @@ def _bayes_lines(assessment):
             f"{other['log10_bayes_factor_ss_ht']:.2f}, {flag}"]
 
 
+#: The columns of the overview table (terminal and summary.md), one row per sample.
+OVERVIEW_COLUMNS = ("sample", "lattice", "S'-S''", "H'-T", "best mode (P)",
+                    "Bayes factor S'-S'' : H'-T")
+
+
+def overview_row(assessment):
+    """One sample's row of the overview: sample, lattice, each family's verdict ("-" where
+    the lattice does not ask for it), the most probable mode of the family in the lead (the
+    consistent one; of two, the one the Bayes factor favours) with its probability, and the
+    Bayes factor with its words (or why there are none)."""
+    s = assessment.sample
+    if assessment.verdict is not None:
+        return (s.sample, s.lattice, assessment.verdict, assessment.verdict, "-", "-")
+    by = {r.family: r for r in assessment.results}
+    verdicts = tuple(by[f].verdict if f in by else "-" for f in FAMILIES)
+    live = [r for r in assessment.results if r.verdict == "consistent"]
+    st = assessment.bayes_factor_statement
+    if len(live) == 2:
+        live = [r for r in live if get_family(r.family).name == st["favoured"]]
+    if live:
+        fam, top = get_family(live[0].family), live[0].reported_modes[0]
+        best = f"{fam.name} {_mode_name(top, fam)} ({top['probability']:.3f})"
+    else:
+        best = "- (no family consistent)"
+    if st is None:
+        bayes = "-"
+    else:
+        words = st["withheld"] or f"{st['evidence']} evidence"
+        bayes = f"{st['odds']} for {st['favoured']}: {words}"
+    return (s.sample, s.lattice, *verdicts, best, bayes)
+
+
+def overview_lines(rows, threshold):
+    """The overview table as terminal text (columns padded to their widths)."""
+    rows = [OVERVIEW_COLUMNS, *rows]
+    widths = [max(len(r[i]) for r in rows) for i in range(len(OVERVIEW_COLUMNS))]
+    lines = [f"overview of {len(rows) - 1} sample(s) (verdicts at p threshold {threshold:g}; "
+             f"best mode: the most probable branch/apolar labyrinth of the family in the "
+             f"lead, P from the exact grid):"]
+    for i, r in enumerate(rows):
+        lines.append("  " + "  ".join(c.ljust(w) for c, w in zip(r, widths)).rstrip())
+        if i == 0:
+            lines.append("  " + "  ".join("-" * w for w in widths))
+    return lines
+
+
 def _sha256(text):
     return hashlib.sha256(text.encode("utf-8")).hexdigest()
 
@@ -373,9 +419,21 @@ def markdown_lines(assessments, data, threshold, plots, stems):
              f"Labyrinths: S'-S'' has S' (first) and S'' (second), H'-T has H' (first) and T "
              f"(second); a mode is a branch of the family (left or right of its c/a maximum) "
              f"and the labyrinth holding the apolar chains. {KASS_RAFTERY}.", "",
-             "| sample | family | verdict | calibrated p | most probable mode (P) | ω0 "
-             "(median, 16-84 %) | other modes | t (nm) |",
-             "|---|---|---|---|---|---|---|---|"]
+             "## Overview", "",
+             "One row per sample: each family's verdict, the most probable mode of the family "
+             "in the lead (the consistent one; of two, the one the Bayes factor favours) and "
+             "the Bayes factor.", "",
+             "| " + " | ".join(OVERVIEW_COLUMNS) + " |",
+             "|" + "---|" * len(OVERVIEW_COLUMNS)]
+    for a in assessments:
+        yield from lines
+        row = overview_row(a)
+        link = f"[{_md_name(row[0])}](#sample-{stems[a.sample.sample]})"
+        lines = ["| " + " | ".join((link, _md_name(row[1]), *row[2:])) + " |"]
+    lines += ["", "Per family:", "",
+              "| sample | family | verdict | calibrated p | most probable mode (P) | ω0 "
+              "(median, 16-84 %) | other modes | t (nm) |",
+              "|---|---|---|---|---|---|---|---|"]
     for a in assessments:
         yield from lines
         lines = []

@@ -6,6 +6,7 @@ files untouched, the previous report intact, one clear message.
 
 import json
 import os
+import re
 import signal
 import subprocess
 import sys
@@ -305,3 +306,30 @@ def test_library_write_report_gives_the_cli_folder(capsys, tmp_path):
             assert cli[name] == lib[name], name
     with pytest.raises(PhasefitError, match="exists"):
         write_report(assessments, tmp_path / "lib", options, path, plots=False)
+
+
+def test_closing_overview_on_the_terminal_and_in_summary_md(capsys, tmp_path):
+    # One row per sample; the reference for every cell is the same run's summary.json
+    # (verdicts, the leading mode's probability, the Bayes factor's odds and words).
+    path = tmp_path / "o.csv"
+    path.write_text(f"{HEADER}\n{row('T')}\nU,unknown,10.9,0.03,8.6,0.03,0.4758,0.01\n"
+                    f"C,cubic,10,0.05,10,0.05,0.5,0.02\n", encoding="utf-8")
+    out = tmp_path / "rep"
+    code, text, err = run(capsys, path, "--out", out, "--calibration-sims", "20", *FAST)
+    assert code == 0, err
+    data = {s["sample"]: s for s in json.loads((out / "summary.json").read_text())["samples"]}
+    lines = text.splitlines()
+    start = next(i for i, t in enumerate(lines) if t.startswith("overview of 3 sample(s)"))
+    header, _, *table = [re.split(r"\s{2,}", t.strip()) for t in lines[start + 1:start + 6]]
+    cells = {r[0]: r[1:] for r in table}
+    assert header[-1] == "Bayes factor S'-S'' : H'-T" and list(cells) == ["T", "U", "C"]
+    u = data["U"]
+    st = u["bayes_factor_evidence"].split(" for ")[0]
+    assert cells["U"][:3] == ["unknown", u["results"][0]["verdict"], u["results"][1]["verdict"]]
+    assert cells["U"][-1] == f"{u['bayes_factor_odds']}: {st} evidence"
+    t_top = max(data["T"]["results"][0]["modes"], key=lambda m: m["probability"])
+    assert cells["T"][-2].endswith(f"({t_top['probability']:.3f})")
+    assert cells["T"][2] == "-" and cells["C"][1:3] == ["not applicable", "not applicable"]
+    md = (out / "summary.md").read_text(encoding="utf-8")
+    assert "| sample | lattice | S'-S'' | H'-T | best mode (P) | Bayes factor S'-S'' : H'-T |" in md
+    assert f"| {u['bayes_factor_odds']}: {st} evidence |" in md
