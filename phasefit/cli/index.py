@@ -106,8 +106,13 @@ def _cmd_index(args):
         rows = [row for row in (assess_row(r.indexing) for r in results) if row]
         write_assess_rows(to_assess, rows, overwrite=args.force)
         if not args.json:
+            open_rows = [row["sample"] for row in rows if row["a"] is None]
+            undecided = (f"; {len(open_rows)} undecided ({', '.join(open_rows[:5])}"
+                         f"{', ...' if len(open_rows) > 5 else ''}) without a cell: assess "
+                         f"them with {' '.join(f'--peaks {p}' for p in args.inputs)}, which judges "
+                         f"each family on its own cell" if open_rows else "")
             print(f"wrote {to_assess}: {len(rows)} tetragonal/hexagonal sample(s) for assess "
-                  f"(fill in phi_apolar or phi_polar and phi_err)")
+                  f"(fill in phi_apolar or phi_polar and phi_err){undecided}")
     if out is not None:
         _write_report(out, results, payload)
         if not args.json:
@@ -131,7 +136,9 @@ def register(sub, parser_class, family_help):
     s.add_argument("--out", help="write a report folder (index.json, peaks.csv, figures)")
     s.add_argument("--jobs", type=positive_int, default=1, help="worker processes (default 1)")
     s.add_argument("--to-assess", metavar="FILE",
-                   help="write assess input rows for samples indexed tetragonal or hexagonal")
+                   help="write assess input rows for samples indexed tetragonal or hexagonal; "
+                   "an undecided sample with such a candidate gets a row without a cell "
+                   "(lattice unknown when both are candidates), for assess --peaks")
     s.add_argument("--q-unit", help="q unit of profiles whose header does not name it: "
                    "nm^-1 or A^-1")
     s.add_argument("--min-snr", type=finite_float, default=5.0,

@@ -596,7 +596,11 @@ def _parse_row(record, line, default_unit, cell_from_peaks=False, header_units=N
         families, meaning = lattice_meaning(record["lattice"])
     except ValueError as exc:
         raise ValueError(f"column 'lattice': {exc}") from None
-    no_cell = cell_from_peaks and not any(record.get(k, "") for k in CELL_COLUMNS)
+    no_cell = not any(record.get(k, "") for k in CELL_COLUMNS)
+    if no_cell and not cell_from_peaks:
+        raise ValueError("columns 'a', 'a_err', 'c', 'c_err': no cell given; give it, or "
+                         "pass --peaks with this sample's peaks (each family is then judged "
+                         "on its own cell indexed from them)")
     if no_cell:                         # the cell comes from the peaks
         a = a_err = c = c_err = corr = None
     else:

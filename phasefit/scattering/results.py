@@ -64,23 +64,49 @@ def sample_record(result):
 
 
 def assess_row(indexing):
-    """The ``assess`` input row of a sample whose best solution is tetragonal or hexagonal.
+    """The ``assess`` input row of a sample whose best solution, or one of whose undecided
+    candidates, is tetragonal or hexagonal.
+
+    A decided sample gets its cell. An undecided one never goes on as one lattice with one
+    cell: its candidates' cells differ (the same peaks give a = 8.00 nm tetragonal and
+    9.24 nm hexagonal), so its row leaves a, a_err, c, c_err, ac_corr empty, its lattice is
+    ``unknown`` when both lattices are candidates (else the one that is), and its note names
+    the candidates with their cells: ``assess --peaks`` then judges each family on its own
+    cell, with the peak evidence in the Bayes factor (without ``--peaks`` such a row is an
+    error that says so).
 
     Returns
     -------
     dict or None
         sample, lattice, a, a_err, c, c_err, ac_corr, unit (nm) and a note; the
-        volume-fraction columns are left empty. None for other best lattices.
+        volume-fraction columns are left empty. None when no candidate is tetragonal or
+        hexagonal.
     """
     best = indexing.best
-    if best is None or best.lattice.name not in ASSESS_LATTICES:
+    if best is None:
         return None
-    return {"sample": indexing.sample, "lattice": ASSESS_LATTICES[best.lattice.name],
-            "a": f"{best.a:.6g}", "a_err": f"{best.a_err:.3g}", "c": f"{best.c:.6g}",
-            "c_err": f"{best.c_err:.3g}", "ac_corr": f"{best.ac_corr:.4f}", "unit": "nm",
-            "phi_apolar": None, "phi_err": None,
-            "notes": ("indexed: " if indexing.decided else "indexed, UNDECIDED: ")
-            + indexing.verdict.replace(",", ";")}
+    if indexing.decided:
+        if best.lattice.name not in ASSESS_LATTICES:
+            return None
+        return {"sample": indexing.sample, "lattice": ASSESS_LATTICES[best.lattice.name],
+                "a": f"{best.a:.6g}", "a_err": f"{best.a_err:.3g}", "c": f"{best.c:.6g}",
+                "c_err": f"{best.c_err:.3g}", "ac_corr": f"{best.ac_corr:.4f}", "unit": "nm",
+                "phi_apolar": None, "phi_err": None,
+                "notes": "indexed: " + indexing.verdict.replace(",", ";")}
+    names = [best.lattice.name, *indexing.competitors]
+    covered = [s for s in indexing.solutions
+               if s.lattice.name in names and s.lattice.name in ASSESS_LATTICES]
+    if not covered:
+        return None
+    cells = "; ".join(f"{s.lattice.name} a = {s.a:.6g} nm, c = {s.c:.6g} nm (Δscore "
+                      f"{s.score - best.score:.1f})" for s in covered)
+    lattice = ("unknown" if len(covered) > 1 else ASSESS_LATTICES[covered[0].lattice.name])
+    return {"sample": indexing.sample, "lattice": lattice, "a": None, "a_err": None,
+            "c": None, "c_err": None, "ac_corr": None, "unit": "nm", "phi_apolar": None,
+            "phi_err": None,
+            "notes": (f"indexed, {indexing.verdict.replace('undecided', 'UNDECIDED', 1)}"
+                      f"; no single cell; candidates for assess: {cells}; assess this row with "
+                      f"--peaks, which judges each family on its own cell").replace(",", ";")}
 
 
 def family_cells(indexing):

@@ -95,12 +95,11 @@ def test_to_assess_rows_read_by_assess(capsys, tmp_path):
     assert by["T"]["lattice"] == "tetragonal" and by["H"]["lattice"] == "hexagonal"
     assert "G" not in by                                   # cubic: not an assess row
     assert "UNDECIDED" not in by["T"]["notes"]
-    if "U" in by:                                          # undecided rows say so
-        assert "UNDECIDED" in by["U"]["notes"]
+    assert "UNDECIDED" in by["U"]["notes"] and by["U"]["a"] == ""     # see the next test
     # The user fills in the volume fraction; assess then reads a, c and their correlation.
     filled = text.replace(",nm,,,", ",nm,0.45,0.02,")
     (tmp_path / "filled.csv").write_text(filled)
-    samples, errors = read_samples(tmp_path / "filled.csv")
+    samples, errors = read_samples(tmp_path / "filled.csv", cell_from_peaks=True)
     assert not errors
     t = next(s for s in samples if s.sample == "T")
     assert abs(t.a - 10.0) < 3.5 * t.a_err and abs(t.c - 13.0) < 3.5 * t.c_err
@@ -185,3 +184,39 @@ def test_unknown_lattice_and_missing_file(capsys, tmp_path):
     assert code == 2 and "unknown lattice" in err
     code, _, err = run(capsys, tmp_path / "nope.csv")
     assert code == 2 and "no such file" in err
+
+
+def test_undecided_indexing_goes_to_assess_without_a_cell(capsys, tmp_path):
+    # U: three lines of a tetragonal cell (a = 10, c = 13 nm), which every two-length cell
+    # indexes: undecided between tetragonal and hexagonal, whose cells differ (the index
+    # JSON of the same peaks is the reference). The row must not carry one of them as the
+    # sample's cell: it has none, lattice unknown, a note with both cells, and assess judges
+    # it only with --peaks, each family on its own lattice's cell.
+    path = peak_csv(tmp_path, [SPECS[3]])
+    code, out, err = run(capsys, path, "--json")
+    sols = {s["lattice"]: s for s in json.loads(out)["samples"][0]["solutions"]}
+    assert {"tetragonal", "hexagonal"} <= set(sols)
+    assert abs(sols["tetragonal"]["a"] - sols["hexagonal"]["a"]) > 1.0        # nm
+    rows_path = tmp_path / "rows.csv"
+    code, out, err = run(capsys, path, "--to-assess", rows_path)
+    assert code == 0, err
+    assert "1 undecided (U) without a cell" in out and f"--peaks {path}" in out
+    (row,) = list(csv.DictReader(rows_path.read_text().splitlines()))
+    assert row["lattice"] == "unknown"
+    assert [row[k] for k in ("a", "a_err", "c", "c_err", "ac_corr")] == [""] * 5
+    for lat in ("tetragonal", "hexagonal"):
+        assert f"{lat} a = {sols[lat]['a']:.6g} nm" in row["notes"]
+    filled = tmp_path / "filled.csv"
+    filled.write_text(rows_path.read_text().replace(",nm,,,", ",nm,0.45,0.02,"))
+    report = tmp_path / "rep"
+    code = main(["assess", str(filled), "--out", str(report), "--no-plots"])
+    err = capsys.readouterr().err
+    assert code == 2 and "no cell given" in err and "--peaks" in err and not report.exists()
+    code = main(["assess", str(filled), "--peaks", str(path), "--out", str(report), "--json",
+                 "--no-plots", "--walkers", "8", "--max-steps", "20", "--calibration-sims", "20"])
+    assert code == 0
+    (sample,) = json.loads(capsys.readouterr().out)["samples"]
+    used = {r["family"]: r["cell_from_peaks"] for r in sample["results"]}
+    assert used["ss"]["lattice"] == "tetragonal" and used["ht"]["lattice"] == "hexagonal"
+    for fam, lat in (("ss", "tetragonal"), ("ht", "hexagonal")):
+        assert used[fam]["a"] == pytest.approx(sols[lat]["a"], rel=1e-9)
