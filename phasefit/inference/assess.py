@@ -16,8 +16,12 @@ For each sample and each family with the sample's symmetry:
    the packing dimensions, from draws of the grid posterior restricted to the mode,
    summarised by 16/50/84 % quantiles, including the largest distance from the surface
    inside the apolar labyrinth (shipped distance tables, :mod:`phasefit.mesh.distances`),
-   compared with the chain length. The pooled summaries (``omega0``, ``packing``, ...) are
-   labelled as a mixture when more than one mode is reported;
+   compared with the chain length. An assignment whose posterior runs as one bump through
+   the c/a maximum (no valley deeper than a factor 2, :data:`ACROSS_MAXIMUM_VALLEY`) is one
+   mode, ``branch = "across"`` (``modes_across_maximum``), with P(right branch) and its own
+   interval and packing; its two halves are not reported as modes of their own. The pooled
+   summaries (``omega0``, ``packing``, ...) are labelled as a mixture when more than one
+   mode is reported;
 5. the prior sensitivity: the mode probabilities (and, for two families, the Bayes factor)
    under the other ω0 prior, flagged when a mode probability moves by more than 0.1 (or the
    Bayes factor by more than a factor 2);
@@ -43,7 +47,7 @@ from .samples_csv import LYOTROPIC_CELL_NM
 __all__ = ["AssessOptions", "FamilyResult", "SampleAssessment", "assess_sample",
            "assess_family", "VERDICTS", "check_sample", "check_options", "LIMITS",
            "evidence_in_words", "ratio_text", "value_with_error", "p_value_text",
-           "REPORTED_MODE_MASS", "PRIOR_SHIFT_FLAG",
+           "REPORTED_MODE_MASS", "ACROSS_MAXIMUM_VALLEY", "PRIOR_SHIFT_FLAG",
            "BAYES_FACTOR_SHIFT_FLAG"]
 
 VERDICTS = ("consistent", "inconsistent", "not applicable")
@@ -53,6 +57,11 @@ REPORTED_MODE_MASS = 0.01
 #: Prior sensitivity is flagged above these changes (issue #8).
 PRIOR_SHIFT_FLAG = 0.1
 BAYES_FACTOR_SHIFT_FLAG = 2.0
+#: An assignment whose density at the c/a maximum is at least this fraction of the lower of
+#: its two branches' highest densities (no valley deeper than a factor 2 between them) is one
+#: mode across the maximum (``branch = "across"``), reported with P(right branch), not as a
+#: left and a right mode.
+ACROSS_MAXIMUM_VALLEY = 0.5
 #: Posterior draws per reported mode (from the exact grid) for its packing quantiles.
 _MODE_DRAWS = 4000
 
@@ -232,6 +241,7 @@ class FamilyResult:
     prior_sensitivity: dict = None
     pooled_summary: str = None
     cell_from_peaks: dict = None
+    modes_across: list = field(default_factory=list)
     draws: dict = field(repr=False, default=None)
     chain: np.ndarray = field(repr=False, default=None)
     grid: object = field(repr=False, default=None)
@@ -248,6 +258,7 @@ class FamilyResult:
                 "prior_sensitivity": self.prior_sensitivity,
                 "pooled_summary": self.pooled_summary,
                 "mode_odds": self.mode_odds,
+                "modes_across_maximum": self.modes_across,
                 "conditional_on_rejected_model": self.verdict == "inconsistent",
                 **({"cell_from_peaks": self.cell_from_peaks} if self.cell_from_peaks else {})}
 
@@ -264,8 +275,9 @@ class FamilyResult:
 
     @property
     def reported_modes(self):
-        """The modes holding >= 1 % (grid), most probable first."""
-        return sorted((m for m in self.modes if m["reported"]),
+        """The modes holding >= 1 % (grid), most probable first: a mode across the c/a
+        maximum (:attr:`modes_across`) in place of its two halves."""
+        return sorted([m for m in self.modes if m["reported"]] + list(self.modes_across),
                       key=lambda m: -m["probability"])
 
 
@@ -593,7 +605,28 @@ def assess_family(sample, family, options=AssessOptions(), seed=None):
     k = (flat[:, 0] > 0).astype(int)
     branch = np.where(omega0 >= peak, "right", "left")
 
-    modes, worst, pooled = [], 0.0, []
+    # One bump of an assignment running through the c/a maximum is one mode, not a left
+    # and a right one cut apart at the maximum.
+    across = [lab for lab in ("first", "second")
+              if all(probs_grid[(br, lab)] >= REPORTED_MODE_MASS for br in ("left", "right"))
+              and grid.valley_at_maximum(lab) >= ACROSS_MAXIMUM_VALLEY]
+    modes, modes_across, worst, pooled = [], [], 0.0, []
+
+    def numbers(entry, mode, sel):
+        """The mode's own results (exact grid; ``sel``: its MCMC draws)."""
+        q16, q50, q84 = grid.mode_quantiles(mode)
+        w_m, a_m, k_m = _mode_draws(model, grid, mode, _MODE_DRAWS, draw_rng)
+        pooled.append((entry["probability"], w_m, a_m, k_m))
+        entry.update({
+            "omega0_median": float(q50),
+            "omega0": {"median": float(q50), "q16": float(q16), "q84": float(q84),
+                       "unit": "1", "source": "exact grid"},
+            "omega0_median_mcmc": float(np.median(omega0[sel])) if sel.any() else None,
+            "c_over_a": _quantiles(model.c_over_a(w_m), "1"),
+            "phi_apolar": _quantiles(model.phi_apolar(w_m, k_m), "1"),
+            "sigma": _quantiles(model.sigma(w_m), "1"),
+            "packing": _packing(fam.key, w_m, a_m, k_m, model, sample)})
+
     for br, lab in MODES:
         sel = (branch == br) & (k == (1 if lab == "second" else 0))
         p_mcmc, p_grid = float(np.mean(sel)), probs_grid[(br, lab)]
@@ -601,21 +634,22 @@ def assess_family(sample, family, options=AssessOptions(), seed=None):
         entry = {"branch": br, "apolar_labyrinth": lab,
                  "labyrinth": fam.labyrinths[1 if lab == "second" else 0],
                  "probability": p_grid, "probability_grid": p_grid, "probability_mcmc": p_mcmc,
-                 "reported": bool(p_grid >= REPORTED_MODE_MASS), "omega0_median": None}
+                 "reported": bool(p_grid >= REPORTED_MODE_MASS and lab not in across),
+                 "part_of_mode_across_maximum": lab in across, "omega0_median": None}
         if entry["reported"]:
-            q16, q50, q84 = grid.mode_quantiles((br, lab))
-            w_m, a_m, k_m = _mode_draws(model, grid, (br, lab), _MODE_DRAWS, draw_rng)
-            pooled.append((p_grid, w_m, a_m, k_m))
-            entry.update({
-                "omega0_median": float(q50),
-                "omega0": {"median": float(q50), "q16": float(q16), "q84": float(q84),
-                           "unit": "1", "source": "exact grid"},
-                "omega0_median_mcmc": float(np.median(omega0[sel])) if sel.any() else None,
-                "c_over_a": _quantiles(model.c_over_a(w_m), "1"),
-                "phi_apolar": _quantiles(model.phi_apolar(w_m, k_m), "1"),
-                "sigma": _quantiles(model.sigma(w_m), "1"),
-                "packing": _packing(fam.key, w_m, a_m, k_m, model, sample)})
+            numbers(entry, (br, lab), sel)
         modes.append(entry)
+    for lab in across:
+        sel = k == (1 if lab == "second" else 0)
+        left, right = (probs_grid[(br, lab)] for br in ("left", "right"))
+        entry = {"branch": "across", "apolar_labyrinth": lab,
+                 "labyrinth": fam.labyrinths[1 if lab == "second" else 0],
+                 "probability": left + right, "probability_grid": left + right,
+                 "probability_mcmc": float(np.mean(sel)), "reported": True,
+                 "across_maximum": True, "p_right_branch": right / (left + right),
+                 "valley_at_maximum": grid.valley_at_maximum(lab)}
+        numbers(entry, ("across", lab), sel)
+        modes_across.append(entry)
     sorted_w = np.sort(omega0)
     ecdf = np.arange(1, len(sorted_w) + 1) / len(sorted_w)
     ks = float(np.max(np.abs(ecdf - grid.omega0_cdf(sorted_w))))
@@ -646,7 +680,7 @@ def assess_family(sample, family, options=AssessOptions(), seed=None):
     total = sum(p for p, *_ in pooled)
     counts = [int(round(_MODE_DRAWS * p / total)) for p, *_ in pooled]
     mix = [np.concatenate([d[i][:n] for d, n in zip(pooled, counts)]) for i in (1, 2, 3)]
-    reported = [m for m in modes if m["reported"]]
+    reported = [m for m in modes if m["reported"]] + modes_across
     pooled_summary = ("single mode" if len(reported) == 1 else
                       f"mixture of {len(reported)} modes (pooled numbers span modes; read the "
                       f"per-mode results)")
@@ -673,6 +707,7 @@ def assess_family(sample, family, options=AssessOptions(), seed=None):
         p_value_chi2=fit["p_value"], p_value_calibration=calib,
         omega0_prior=options.omega0_prior, model_error=dict(model.model_error),
         prior_sensitivity=sensitivity, pooled_summary=pooled_summary,
+        modes_across=modes_across,
         draws={"omega0": omega0, "a": a, "k": k, "branch": branch},
         chain=run.chain, grid=grid)
 

@@ -165,12 +165,29 @@ class GridPosterior:
         w, cdf = self._mode_cdf(mode)
         return np.interp(rng.uniform(0, cdf[-1], size), cdf, w)
 
+    def mode_probability(self, mode):
+        """Probability of one mode: a (branch, labyrinth) of :data:`MODES`, or
+        ``("across", labyrinth)``, both branches of one assignment together."""
+        return float(self._mode_cdf(mode)[1][-1])
+
+    def valley_at_maximum(self, labyrinth):
+        """The density of one assignment at the c/a maximum over the lower of its two
+        branches' highest densities: 1 for one bump running through the maximum, near 0 for
+        two separate modes on either side; 0 when a branch holds no density."""
+        k = 1 if labyrinth == "second" else 0
+        w, f = self.omega0, self.density[k]
+        left, right = f[w < self.omega0_peak], f[w >= self.omega0_peak]
+        lower = min(left.max(initial=0.0), right.max(initial=0.0))
+        return float(np.interp(self.omega0_peak, w, f) / lower) if lower > 0 else 0.0
+
     def _mode_cdf(self, mode):
-        """ω0 grid and the unnormalised trapezoid CDF of the density restricted to ``mode``."""
+        """ω0 grid and the unnormalised trapezoid CDF of the density restricted to ``mode``
+        (branch ``"across"``: both branches)."""
         branch, lab = mode
         k = 1 if lab == "second" else 0
         w = self.omega0
-        sel = w < self.omega0_peak if branch == "left" else w >= self.omega0_peak
+        sel = (np.ones(len(w), bool) if branch == "across" else
+               w < self.omega0_peak if branch == "left" else w >= self.omega0_peak)
         dens = self.density[k] * sel
         return w, np.concatenate([[0.0], np.cumsum(0.5 * (dens[1:] + dens[:-1]) * np.diff(w))])
 

@@ -71,7 +71,7 @@ def candidate_odds(observation, first, second, options):
                                 model_error_phi=options.model_error_phi)
             grids[cand["family"]] = model.grid_posterior()
         grid = grids[cand["family"]]
-        p = grid.mode_probabilities()[(cand["branch"], cand["apolar_labyrinth"])]
+        p = grid.mode_probability((cand["branch"], cand["apolar_labyrinth"]))
         logs.append(np.log(max(p, 1e-300)) + (0.0 if same else grid.log_evidence))
     return float(np.exp(np.clip(logs[0] - logs[1], -700, 700)))
 

@@ -169,6 +169,11 @@ def plot_omega0_modes(result, sample_id, fig=None):
         if result.modes[i]["reported"]:
             q = result.modes[i]["omega0"]
             ax.axvspan(q["q16"], q["q84"], color=f"C{i}", alpha=0.12, lw=0)
+    for m in result.modes_across:       # one mode through the maximum: one interval
+        q = m["omega0"]
+        ax.axvspan(q["q16"], q["q84"], color="0.3", alpha=0.12, lw=0,
+                   label=f"one mode across the c/a maximum, apolar = {m['labyrinth']}: "
+                   f"16-84 %, P(right branch) = {m['p_right_branch']:.2f}")
     ax.axvline(grid.omega0_peak, color="0.5", ls=":", lw=1)
     ax.set_xlim(lo - pad, hi + pad)
     ax.set_xlabel(r"$\omega_0$ (dimensionless)")
@@ -198,7 +203,7 @@ def plot_corner(result, sample_id, fig=None):
     fig = corner.corner(data, labels=[r"$\omega_0$", "a (nm)", "c (nm)"],
                         quantiles=[0.16, 0.5, 0.84], show_titles=True, title_fmt=".4f",
                         fig=fig)
-    n_modes = sum(m["reported"] for m in result.modes)
+    n_modes = len(result.reported_modes)
     pooled = (f" - MCMC draws of all {n_modes} modes pooled (a mixture; per-mode values in "
               f"the summary)" if n_modes > 1 else " - MCMC draws")
     fig.suptitle(f"sample {sample_id}, {get_family(result.family).name}{pooled}", y=1.02)

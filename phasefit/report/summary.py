@@ -41,11 +41,28 @@ def _mode_name(m, fam):
     return f"{m['branch']}/{fam.labyrinths[1 if m['apolar_labyrinth'] == 'second' else 0]}"
 
 
+def _mode_title(m):
+    """A mode in words: ``right branch, apolar = S''`` or, for one mode across the c/a
+    maximum, ``one mode across the c/a maximum, apolar = S''; P(right branch) = 0.78``."""
+    if m.get("across_maximum"):
+        return f"one mode across the c/a maximum, apolar = {m['labyrinth']}"
+    return f"{m['branch']} branch, apolar = {m['labyrinth']}"
+
+
+def _mode_p_text(m):
+    """``P = 0.913``, and for a mode across the c/a maximum its right branch's share."""
+    right = (f"; P(right branch) = {m['p_right_branch']:.2f}" if m.get("across_maximum")
+             else "")
+    return f"P = {m['probability']:.3f}{right}"
+
+
 def _mode_line(m, fam):
     lab = fam.labyrinths[1 if m["apolar_labyrinth"] == "second" else 0]
-    med = "-" if m["omega0_median"] is None else f"{m['omega0_median']:.4f}"
+    med = "-" if m.get("omega0_median") is None else f"{m['omega0_median']:.4f}"
+    half = ("  (a half of one mode across the c/a maximum)"
+            if m.get("part_of_mode_across_maximum") else "")
     return (f"    {m['branch']:<5} branch, apolar = {lab:<4}  P = {m['probability']:.3f} "
-            f"(MCMC {m['probability_mcmc']:.3f})  omega0 median {med}")
+            f"(MCMC {m['probability_mcmc']:.3f})  omega0 median {med}{half}")
 
 
 def _packing_lines(pk, indent):
@@ -137,6 +154,10 @@ def _family_block(r, plots=True):
     reported = r.reported_modes
     lines.append("  modes (exact grid posterior; MCMC check in brackets):")
     lines += [_mode_line(m, fam) for m in r.modes]
+    lines += [f"    {_mode_title(m)}: P = {m['probability']:.3f} (MCMC "
+              f"{m['probability_mcmc']:.3f}), P(right branch) = {m['p_right_branch']:.2f}; the "
+              f"posterior runs as one bump through the maximum, so its halves are not modes "
+              f"of their own" for m in r.modes_across]
     if len(reported) > 1:
         first, second = reported[0], reported[1]
         lines.append(f"    odds {_mode_name(first, fam)} : {_mode_name(second, fam)} = "
@@ -152,8 +173,7 @@ def _family_block(r, plots=True):
                  f"{sens['max_probability_shift']:.3f}, {flag}")
     for i, m in enumerate(reported, 1):
         lines += [
-            f"  mode {i} of {len(reported)}: {m['branch']} branch, apolar = "
-            f"{m['labyrinth']} (P = {m['probability']:.3f})",
+            f"  mode {i} of {len(reported)}: {_mode_title(m)} ({_mode_p_text(m)})",
             f"    omega0 = {_fmt(m['omega0'])}; predicted c/a = {_fmt(m['c_over_a'])}, "
             f"phi_apolar = {_fmt(m['phi_apolar'])}, sigma = S/V^(2/3) = {_fmt(m['sigma'])}",
             "    packing (median, 16-84 % range):",
@@ -368,6 +388,8 @@ def _md_family(r, threshold):
                   f"numbers below describe its least-bad members, not the sample.", ""]
     sens = r.prior_sensitivity
     other = {(m["branch"], m["apolar_labyrinth"]): m["probability"] for m in sens["modes"]}
+    for lab in ("first", "second"):         # a mode across the maximum: both halves
+        other[("across", lab)] = other[("left", lab)] + other[("right", lab)]
     lines += [f"| mode (branch/apolar) | P (exact grid) | P (MCMC check) | P ({sens['prior']} "
               f"prior) | ω0 (median, 16-84 %) | c/a | φ_apolar | σ = S/V^(2/3) |",
               "|---|---|---|---|---|---|---|---|"]
@@ -378,6 +400,10 @@ def _md_family(r, threshold):
                      f"{_md_q(m['omega0'])} | {_md_q(m['c_over_a'])} | "
                      f"{_md_q(m['phi_apolar'])} | {_md_q(m['sigma'])} |")
     lines.append("")
+    for m in r.modes_across:
+        lines += [f"{m['branch']}/{m['labyrinth']}: {_mode_title(m)}, {_mode_p_text(m)}: the "
+                  f"posterior runs as one bump through the maximum, so its halves are not "
+                  f"modes of their own.", ""]
     if len(reported) > 1:
         odds = reported[0]["probability"] / reported[1]["probability"]
         lines += [f"Mode odds {reported[0]['branch']}/{reported[0]['labyrinth']} : "
@@ -515,8 +541,8 @@ def sample_figures(assessment, stem):
             fig = render_member(r.family, m["omega0"]["median"])
             rejected = " - CONDITIONAL ON A REJECTED MODEL" if r.verdict == "inconsistent" else ""
             fig.suptitle(f"sample {assessment.sample.sample}, {fam.name} mode {i} of "
-                         f"{len(r.reported_modes)}: {m['branch']} branch, apolar = "
-                         f"{m['labyrinth']}, P = {m['probability']:.3f}, median omega0 = "
+                         f"{len(r.reported_modes)}: {_mode_title(m)}, {_mode_p_text(m)}, "
+                         f"median omega0 = "
                          f"{m['omega0']['median']:.4f}{rejected}", fontsize=11, y=1.02)
             yield fig, next(names)
         yield plot_omega0_modes(r, assessment.sample.sample), next(names)

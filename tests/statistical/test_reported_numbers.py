@@ -211,15 +211,10 @@ def test_per_mode_results_are_stable_across_seeds():
     assert runs[1].omega0 == runs[0].omega0 == runs[2].omega0
 
 
-def test_mode_probabilities_are_the_grid_values():
-    # Reference: the mode masses integrated here from the model's own log density by the
-    # trapezoid rule on an independent grid uniform in logit(omega0) (a is integrated in
-    # closed form by _log_marginal; the test of that integral is in test_assess.py). The two
-    # grids split the cell straddling the c/a maximum differently: an error of about density
-    # x spacing, measured 1.2e-6; allowed 1e-5.
-    s = _sample("ht", 10.0, 7.9, 0.48)
-    res = assess_family(s, "ht", AssessOptions(seed=0, calibration_sims=50))
-    model = FamilyModel("ht", Observation(10.0, 0.1, 7.9, 0.1, 0, 0.48, 0.02))
+def _mode_masses(model):
+    """The mode masses integrated from the model's own log density by the trapezoid rule on
+    an independent grid uniform in logit(omega0) (a is integrated in closed form by
+    _log_marginal; the test of that integral is in test_assess.py), normalised."""
     u = np.linspace(np.log(1e-4 / (1 - 1e-4)), np.log(0.9999 / 0.0001), 400001)
     w = np.clip(1 / (1 + np.exp(-u)), 1e-4, 0.9999)        # rounding at the ends
     jac = w * (1 - w)
@@ -230,9 +225,59 @@ def test_mode_probabilities_are_the_grid_values():
             g = f * sel
             mass[(branch, lab)] = float(np.sum(0.5 * (g[1:] + g[:-1]) * np.diff(u)))
     total = sum(mass.values())
+    return {mode: value / total for mode, value in mass.items()}
+
+
+def test_mode_probabilities_are_the_grid_values():
+    # Reference: _mode_masses. The two grids split the cell straddling the c/a maximum
+    # differently: an error of about density x spacing, measured 1.2e-6; allowed 1e-5.
+    s = _sample("ht", 10.0, 7.9, 0.48)
+    res = assess_family(s, "ht", AssessOptions(seed=0, calibration_sims=50))
+    mass = _mode_masses(FamilyModel("ht", Observation(10.0, 0.1, 7.9, 0.1, 0, 0.48, 0.02)))
     for m in res.modes:
-        assert m["probability"] == pytest.approx(mass[(m["branch"], m["apolar_labyrinth"])] / total,
+        assert m["probability"] == pytest.approx(mass[(m["branch"], m["apolar_labyrinth"])],
                                                  abs=1e-5)
+
+
+def test_one_bump_across_the_c_over_a_maximum_is_one_mode():
+    # Example S4 under S'-S'': c/a = 0.7843 lies 0.6 standard errors above the maximum
+    # 0.7826, and the S'' posterior is one bump running through it (its density at the
+    # maximum is the lower side's highest). It is one mode, with P(right branch) from
+    # _mode_masses, an interval that spans the maximum, and no odds between its halves.
+    from phasefit.report import format_sample
+
+    s = _sample("ss", 10.9709, 8.6040, 0.4758, a_err=0.03, c_err=0.03, phi_err=0.01)
+    res = assess_sample(s, _QUICK)
+    fam = res.results[0]
+    (m,) = fam.reported_modes
+    assert m["branch"] == "across" and m["apolar_labyrinth"] == "second"
+    model = FamilyModel("ss", Observation(s.a, s.a_err, s.c, s.c_err, 0, s.phi_apolar, s.phi_err))
+    mass = _mode_masses(model)
+    halves = mass[("left", "second")], mass[("right", "second")]
+    assert min(halves) > 0.1                              # two "modes" of the old report
+    # The grids split the cell holding the maximum differently; here the density there is
+    # 11 and the grid spacing 1.3e-5: a split error up to 1.4e-4 (measured 3e-5).
+    assert m["p_right_branch"] == pytest.approx(halves[1] / sum(halves), abs=1.5e-4)
+    assert m["probability"] == pytest.approx(sum(halves), abs=1e-5)
+    peak = landmarks("ss").c_over_a_max.omega0
+    assert m["omega0"]["q16"] < peak < m["omega0"]["q84"]
+    assert fam.mode_odds is None and fam.pooled_summary == "single mode"
+    assert [h["reported"] for h in fam.modes if h["part_of_mode_across_maximum"]] == [False] * 2
+    d = fam.as_dict()
+    assert d["modes_across_maximum"][0]["p_right_branch"] == m["p_right_branch"]
+    # Its packing comes from draws of both halves, in their proportion (binomial 4 sigma).
+    w = fam.grid.sample(("across", "second"), 4000, np.random.default_rng(0))
+    share = halves[1] / sum(halves)
+    assert abs(np.mean(w >= peak) - share) < 4 * np.sqrt(share * (1 - share) / 4000)
+    text = format_sample(res)
+    assert "one mode across the c/a maximum, apolar = S''" in text
+    assert f"P(right branch) = {share:.2f}" in text
+    assert "odds" not in text and "positive" not in text
+    # Two separate bumps of one assignment (c/a 7 standard errors below the maximum, a wide
+    # phi error) keep a deep valley at the maximum and stay two modes.
+    grid = FamilyModel("ss", Observation(10, 0.1, 7, 0.1, 0, 0.5, 0.2)).grid_posterior()
+    assert grid.valley_at_maximum("second") < 1e-6
+    assert fam.grid.valley_at_maximum("second") == pytest.approx(1.0, abs=1e-3)
 
 
 def test_evidence_words_follow_kass_raftery():
