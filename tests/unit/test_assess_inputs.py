@@ -199,8 +199,10 @@ def test_tables_build_never_rewrites_the_package_by_default(capsys):
 def test_summary_md_links_and_table_survive_any_sample_name(capsys, tmp_path):
     # Review finding: a '|' in a name split its table row, and a non-ASCII name linked to a
     # heading anchor that GitHub spells differently. Every link must reach an anchor that
-    # exists, and every table row keep its 8 cells.
+    # exists, and every table row keep its cells (6 in the overview, 8 per family).
     import re
+
+    from phasefit.report.summary import OVERVIEW_COLUMNS
 
     names = ["x|y", "Å1", "a[b]", "s/1", "s1"]
     rows = [GOOD.replace("G1", '"' + n + '"' if "," in n else n, 1) for n in names]
@@ -211,6 +213,7 @@ def test_summary_md_links_and_table_survive_any_sample_name(capsys, tmp_path):
     links = re.findall(r"\]\(#([^)]+)\)", md)
     assert len(anchors) == len(names) and set(links) == anchors
     table = [line for line in md.splitlines() if line.startswith("| [")]
-    assert len(table) == len(names)
-    for line in table:
-        assert len(re.split(r"(?<!\\)\|", line)) - 2 == 8, line
+    assert len(table) == 2 * len(names)
+    for i, line in enumerate(table):
+        cells = len(OVERVIEW_COLUMNS) if i < len(names) else 8
+        assert len(re.split(r"(?<!\\)\|", line)) - 2 == cells, line
