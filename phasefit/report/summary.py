@@ -124,7 +124,11 @@ def _peak_cell_line(r, pm="+/-"):
     if not cell:
         return None
     best = cell.get("best_lattice")
-    rank = ("" if best is None else "; the best lattice of the peaks" if best == cell["lattice"]
+    rank = ("" if best is None else
+            "; the best lattice of the peaks" + ("" if cell.get("decided", True) else
+                                                 ", but not decided: a rival lies within the "
+                                                 "decision margin")
+            if best == cell["lattice"]
             else f"; {cell['delta_score']:.1f} in score behind the peaks' best lattice, {best}")
     from ..inference import value_with_error
 

@@ -220,3 +220,6 @@ def test_undecided_indexing_goes_to_assess_without_a_cell(capsys, tmp_path):
     assert used["ss"]["lattice"] == "tetragonal" and used["ht"]["lattice"] == "hexagonal"
     for fam, lat in (("ss", "tetragonal"), ("ht", "hexagonal")):
         assert used[fam]["a"] == pytest.approx(sols[lat]["a"], rel=1e-9)
+    # The doubt stays visible: the best lattice's cell line says it was not decided.
+    md = (report / "summary.md").read_text(encoding="utf-8")
+    assert "the best lattice of the peaks, but not decided" in md
