@@ -399,9 +399,10 @@ def _reason(model, fit, threshold, name, calib):
              "(--calibration-sims) would sharpen the verdict"
              if abs(p - threshold) < 2 * calib["mc_error"] else "")
     if p >= threshold:
-        note = (f"; note: the measured c/a = {value_with_error(r, r_err)} lies {excess:.1f} standard "
-                f"errors above the {name} maximum {model.c_over_a_max:.4f}, within what the "
-                f"threshold allows") if excess > 1 else ""
+        note = (f"; note: the measured c/a = {value_with_error(r, r_err)} lies "
+                f"{excess:.1f} standard errors above the {name} maximum "
+                f"{model.c_over_a_max:.4f}, within what the threshold allows"
+                ) if excess > 1 else ""
         return (f"a {name} member fits a, c and phi_apolar together: {stats} >= "
                 f"{threshold:g}{note}{close}")
     if excess > 1:
