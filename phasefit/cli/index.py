@@ -126,8 +126,13 @@ def _cmd_index(args):
         with to_assess.staging():
             write_assess_rows(to_assess.stage, rows, overwrite=True)
         if not args.json:
+            open_rows = [row["sample"] for row in rows if row["a"] is None]
+            undecided = (f"; {len(open_rows)} undecided ({', '.join(open_rows[:5])}"
+                         f"{', ...' if len(open_rows) > 5 else ''}) without a cell: assess "
+                         f"them with {' '.join(f'--peaks {p}' for p in args.inputs)}, which judges "
+                         f"each family on its own cell" if open_rows else "")
             print(f"wrote {to_assess.out}: {len(rows)} tetragonal/hexagonal sample(s) for "
-                  f"assess (fill in phi_apolar or phi_polar and phi_err)")
+                  f"assess (fill in phi_apolar or phi_polar and phi_err){undecided}")
     if folder is not None:
         run_info = {"command": "index", "inputs": [str(i) for i in args.inputs],
                     "lattice": args.lattice, "min_snr": args.min_snr, "jobs": args.jobs}
@@ -156,7 +161,9 @@ def register(sub, parser_class, family_help):
     s.add_argument("--jobs", type=jobs_value, default=1, help="worker processes, 1 to 4 x the "
                    "cores of this machine (default 1)")
     s.add_argument("--to-assess", metavar="FILE",
-                   help="write assess input rows for samples indexed tetragonal or hexagonal")
+                   help="write assess input rows for samples indexed tetragonal or hexagonal; "
+                   "an undecided sample with such a candidate gets a row without a cell "
+                   "(lattice unknown when both are candidates), for assess --peaks")
     s.add_argument("--q-unit", help="q unit of profiles whose header does not name it: "
                    "nm^-1 or A^-1")
     s.add_argument("--min-snr", type=ranged_float(MIN_SNR_RANGE[0], MIN_SNR_RANGE[1],

@@ -16,8 +16,12 @@ For each sample and each family with the sample's symmetry:
    the packing dimensions, from draws of the grid posterior restricted to the mode,
    summarised by 16/50/84 % quantiles, including the largest distance from the surface
    inside the apolar labyrinth (shipped distance tables, :mod:`phasefit.mesh.distances`),
-   compared with the chain length. The pooled summaries (``omega0``, ``packing``, ...) are
-   labelled as a mixture when more than one mode is reported;
+   compared with the chain length. An assignment whose posterior runs as one bump through
+   the c/a maximum (no valley deeper than a factor 2, :data:`ACROSS_MAXIMUM_VALLEY`) is one
+   mode, ``branch = "across"`` (``modes_across_maximum``), with P(right branch) and its own
+   interval and packing; its two halves are not reported as modes of their own. The pooled
+   summaries (``omega0``, ``packing``, ...) are labelled as a mixture when more than one
+   mode is reported;
 5. the prior sensitivity: the mode probabilities (and, for two families, the Bayes factor)
    under the other ω0 prior, flagged when a mode probability moves by more than 0.1 (or the
    Bayes factor by more than a factor 2);
@@ -38,10 +42,12 @@ from .calibration import bootstrap_p_value
 from .next_measurement import next_measurement
 from .likelihood import MODES, OMEGA0_PRIORS, FamilyModel, ModeProposal, Observation
 from .mcmc import run_ensemble
+from .samples_csv import LYOTROPIC_CELL_NM
 
 __all__ = ["AssessOptions", "FamilyResult", "SampleAssessment", "assess_sample",
            "assess_family", "VERDICTS", "check_sample", "check_options", "LIMITS",
-           "evidence_in_words", "REPORTED_MODE_MASS", "PRIOR_SHIFT_FLAG",
+           "evidence_in_words", "ratio_text", "value_with_error", "p_value_text",
+           "REPORTED_MODE_MASS", "ACROSS_MAXIMUM_VALLEY", "PRIOR_SHIFT_FLAG",
            "BAYES_FACTOR_SHIFT_FLAG"]
 
 VERDICTS = ("consistent", "inconsistent", "not applicable")
@@ -52,6 +58,11 @@ REPORTED_MODE_MASS = 0.01
 #: probability shifted by more than 0.1, or the Bayes factor changed by more than a factor 2.
 PRIOR_SHIFT_FLAG = 0.1
 BAYES_FACTOR_SHIFT_FLAG = 2.0
+#: An assignment whose density at the c/a maximum is at least this fraction of the lower of
+#: its two branches' highest densities (no valley deeper than a factor 2 between them) is one
+#: mode across the maximum (``branch = "across"``), reported with P(right branch), not as a
+#: left and a right mode.
+ACROSS_MAXIMUM_VALLEY = 0.5
 #: Posterior draws per reported mode (from the exact grid) for its packing quantiles.
 _MODE_DRAWS = 4000
 
@@ -67,6 +78,39 @@ def evidence_in_words(odds):
     if odds >= 3:
         return "positive"
     return "not worth more than a bare mention"
+
+
+#: Ratios up to this are written out ("22.4 : 1"), larger ones as powers of ten.
+_PLAIN_RATIO_MAX = 1000.0
+
+
+def value_with_error(value, err, pm="+/-"):
+    """``"1.300000 +/- 0.000056"``: the error to two significant digits and the value to the
+    same decimal place, so that neither prints as a rounded zero."""
+    if not (np.isfinite(err) and err > 0):
+        return f"{value:.6g} {pm} {err:.2g}"
+    decimals = max(0, 1 - int(np.floor(np.log10(err))))
+    return f"{value:.{decimals}f} {pm} {err:.{decimals}f}"
+
+
+def p_value_text(calib, threshold, pm="+/-"):
+    """The calibrated p in words, ``"p = 0.04995 +/- 0.007"``, with as many digits as it takes
+    to show on which side of ``threshold`` p lies (0.04995 is not printed as 0.05 beside an
+    inconsistent verdict at 0.05); an upper bound when no simulation reached the χ²."""
+    if calib["n_exceeding"] == 0:
+        return f"p < {1.0 / (calib['n_simulations'] + 1):.2g}"
+    p, digits = calib["p_value"], 3
+    while digits < 17 and (float(f"{p:.{digits}g}") >= threshold) != (p >= threshold):
+        digits += 1
+    return f"p = {p:.{digits}g} {pm} {calib['mc_error']:.1g}"
+
+
+def ratio_text(log10_ratio):
+    """A ratio >= 1 given by its log10, as text: ``"22.4 : 1"`` up to 1000, above it
+    ``"10^12.35 : 1"`` (a float would print 1e+300 for every ratio beyond its range)."""
+    if log10_ratio < np.log10(_PLAIN_RATIO_MAX):
+        return f"{10.0 ** log10_ratio:.3g} : 1"
+    return f"10^{log10_ratio:.2f} : 1"
 
 
 #: The numbers the model represents faithfully (lengths in nm). Outside them the arithmetic
@@ -117,10 +161,11 @@ def check_sample(sample):
     rel = LIMITS["relative_error_min"]
     for col, value, err in (("a", sample.a, sample.a_err), ("c", sample.c, sample.c_err)):
         if not lo <= value <= hi:
+            lyo = LYOTROPIC_CELL_NM
             raise OutOfRangeError(f"column {col!r}: {col} = {value:.3g} nm is outside the "
                                   f"lengths phasefit represents ({lo:g} to {hi:g} nm; "
-                                  f"lyotropic cells are ~3-100 nm): check the value and its "
-                                  f"unit")
+                                  f"lyotropic cells are {lyo[0]:g}-{lyo[1]:g} nm): check the "
+                                  f"value and its unit")
         if not err >= rel * value:
             raise OutOfRangeError(f"column '{col}_err': an error of {err:.3g} nm is below "
                                   f"{rel:g} of {col} = {value:.6g} nm; no lattice constant is "
@@ -197,6 +242,7 @@ class FamilyResult:
     prior_sensitivity: dict = None
     pooled_summary: str = None
     cell_from_peaks: dict = None
+    modes_across: list = field(default_factory=list)
     draws: dict = field(repr=False, default=None)
     chain: np.ndarray = field(repr=False, default=None)
     grid: object = field(repr=False, default=None)
@@ -213,6 +259,7 @@ class FamilyResult:
                 "prior_sensitivity": self.prior_sensitivity,
                 "pooled_summary": self.pooled_summary,
                 "mode_odds": self.mode_odds,
+                "modes_across_maximum": self.modes_across,
                 "conditional_on_rejected_model": self.verdict == "inconsistent",
                 **({"cell_from_peaks": self.cell_from_peaks} if self.cell_from_peaks else {})}
 
@@ -229,8 +276,9 @@ class FamilyResult:
 
     @property
     def reported_modes(self):
-        """The modes holding >= 1 % (grid), most probable first."""
-        return sorted((m for m in self.modes if m["reported"]),
+        """The modes holding >= 1 % (grid), most probable first: a mode across the c/a
+        maximum (:attr:`modes_across`) in place of its two halves."""
+        return sorted([m for m in self.modes if m["reported"]] + list(self.modes_across),
                       key=lambda m: -m["probability"])
 
 
@@ -255,6 +303,36 @@ class SampleAssessment:
         return float((self.log_evidence["ss"] - self.log_evidence["ht"]) / np.log(10))
 
     @property
+    def bayes_factor_statement(self):
+        """The Bayes factor in words, or why there are none (both families judged), else
+        None.
+
+        Returns
+        -------
+        dict
+            ``favoured`` (family name), ``odds`` (text, e.g. ``"10^12.35 : 1"``),
+            ``evidence`` (Kass & Raftery words, or None) and ``withheld`` (None, or why no
+            words are given: a Bayes factor only ranks the families, so when the favoured
+            one is rejected by the data it says nothing about the sample).
+        """
+        lg = self.bayes_factor_log10
+        if lg is None:
+            return None
+        favoured = "ss" if lg > 0 else "ht"
+        other = "ht" if favoured == "ss" else "ss"
+        rejected = {r.family for r in self.results if r.verdict == "inconsistent"}
+        name = get_family(favoured).name
+        withheld = None
+        if rejected >= {"ss", "ht"}:
+            withheld = "both families are rejected; no comparison"
+        elif favoured in rejected:
+            withheld = (f"the favoured family, {name}, is rejected while "
+                        f"{get_family(other).name} is consistent; no comparison")
+        return {"favoured": name, "odds": ratio_text(abs(lg)),
+                "evidence": None if withheld else evidence_in_words(10.0 ** min(abs(lg), 300)),
+                "withheld": withheld}
+
+    @property
     def bayes_factor_other_prior(self):
         """The Bayes factor under the other ω0 prior, and whether it moved by > ×2."""
         lg = self.bayes_factor_log10
@@ -268,7 +346,7 @@ class SampleAssessment:
 
     def as_dict(self):
         s = self.sample
-        d = {"sample": s.sample, "lattice": s.lattice,
+        d = {"sample": s.sample, "lattice": s.lattice, "notes": list(s.notes),
              "measured": {"a": s.a, "a_err": s.a_err, "c": s.c, "c_err": s.c_err,
                           "ac_corr": s.ac_corr, "phi_apolar": s.phi_apolar,
                           "phi_err": s.phi_err, "phi_given": s.phi_given}}
@@ -284,9 +362,11 @@ class SampleAssessment:
         if lg is not None:
             d["bayes_factor_ss_ht"] = 10.0 ** lg if abs(lg) < 300 else None
             d["log10_bayes_factor_ss_ht"] = lg
-            favoured = "S'-S''" if lg > 0 else "H'-T"
-            d["bayes_factor_evidence"] = (f"{evidence_in_words(10.0 ** min(abs(lg), 300))} "
-                                          f"for {favoured}")
+            st = self.bayes_factor_statement
+            d["bayes_factor_evidence"] = (f"none: {st['withheld']}" if st["withheld"] else
+                                          f"{st['evidence']} for {st['favoured']}")
+            d["bayes_factor_odds"] = f"{st['odds']} for {st['favoured']}"
+            d["bayes_factor_withheld"] = st["withheld"]
             d["bayes_factor_scale"] = "Kass & Raftery 1995"
             d["bayes_factor_other_prior"] = self.bayes_factor_other_prior
         if self.results:
@@ -309,17 +389,10 @@ def _observation(sample):
                        phi_err=sample.phi_err)
 
 
-def _p_text(calib):
-    """The calibrated p in words (an upper bound when no simulation reached the χ²)."""
-    if calib["n_exceeding"] == 0:
-        return f"p < {1.0 / (calib['n_simulations'] + 1):.2g}"
-    return f"p = {calib['p_value']:.3g} +/- {calib['mc_error']:.1g}"
-
-
 def _reason(model, fit, threshold, name, calib):
     r, r_err = model.obs.c_over_a
     p = calib["p_value"]
-    stats = (f"best-fit chi2 = {fit['chi2']:.2f}, calibrated {_p_text(calib)} "
+    stats = (f"best-fit chi2 = {fit['chi2']:.2f}, calibrated {p_value_text(calib, threshold)} "
              f"({calib['n_simulations']} bootstrap simulations; chi2_1 p = "
              f"{fit['p_value']:.3g})")
     excess = (r - model.c_over_a_max) / r_err
@@ -327,13 +400,14 @@ def _reason(model, fit, threshold, name, calib):
              "(--calibration-sims) would sharpen the verdict"
              if abs(p - threshold) < 2 * calib["mc_error"] else "")
     if p >= threshold:
-        note = (f"; note: the measured c/a = {r:.4f} +/- {r_err:.4f} lies {excess:.1f} standard "
-                f"errors above the {name} maximum {model.c_over_a_max:.4f}, within what the "
-                f"threshold allows") if excess > 1 else ""
+        note = (f"; note: the measured c/a = {value_with_error(r, r_err)} lies "
+                f"{excess:.1f} standard errors above the {name} maximum "
+                f"{model.c_over_a_max:.4f}, within what the threshold allows"
+                ) if excess > 1 else ""
         return (f"a {name} member fits a, c and phi_apolar together: {stats} >= "
                 f"{threshold:g}{note}{close}")
     if excess > 1:
-        return (f"measured c/a = {r:.4f} +/- {r_err:.4f} exceeds the {name} maximum "
+        return (f"measured c/a = {value_with_error(r, r_err)} exceeds the {name} maximum "
                 f"{model.c_over_a_max:.4f} by {excess:.1f} standard errors: no {name} minimal "
                 f"surface is this elongated ({stats}){close}")
     part = "phi_apolar" if fit["chi2_phi"] > fit["chi2_lattice"] else "c/a"
@@ -533,7 +607,28 @@ def assess_family(sample, family, options=AssessOptions(), seed=None):
     k = (flat[:, 0] > 0).astype(int)
     branch = np.where(omega0 >= peak, "right", "left")
 
-    modes, worst, pooled = [], 0.0, []
+    # One bump of an assignment running through the c/a maximum is one mode, not a left
+    # and a right one cut apart at the maximum.
+    across = [lab for lab in ("first", "second")
+              if all(probs_grid[(br, lab)] >= REPORTED_MODE_MASS for br in ("left", "right"))
+              and grid.valley_at_maximum(lab) >= ACROSS_MAXIMUM_VALLEY]
+    modes, modes_across, worst, pooled = [], [], 0.0, []
+
+    def numbers(entry, mode, sel):
+        """The mode's own results (exact grid; ``sel``: its MCMC draws)."""
+        q16, q50, q84 = grid.mode_quantiles(mode)
+        w_m, a_m, k_m = _mode_draws(model, grid, mode, _MODE_DRAWS, draw_rng)
+        pooled.append((entry["probability"], w_m, a_m, k_m))
+        entry.update({
+            "omega0_median": float(q50),
+            "omega0": {"median": float(q50), "q16": float(q16), "q84": float(q84),
+                       "unit": "1", "source": "exact grid"},
+            "omega0_median_mcmc": float(np.median(omega0[sel])) if sel.any() else None,
+            "c_over_a": _quantiles(model.c_over_a(w_m), "1"),
+            "phi_apolar": _quantiles(model.phi_apolar(w_m, k_m), "1"),
+            "sigma": _quantiles(model.sigma(w_m), "1"),
+            "packing": _packing(fam.key, w_m, a_m, k_m, model, sample)})
+
     for br, lab in MODES:
         sel = (branch == br) & (k == (1 if lab == "second" else 0))
         p_mcmc, p_grid = float(np.mean(sel)), probs_grid[(br, lab)]
@@ -541,21 +636,22 @@ def assess_family(sample, family, options=AssessOptions(), seed=None):
         entry = {"branch": br, "apolar_labyrinth": lab,
                  "labyrinth": fam.labyrinths[1 if lab == "second" else 0],
                  "probability": p_grid, "probability_grid": p_grid, "probability_mcmc": p_mcmc,
-                 "reported": bool(p_grid >= REPORTED_MODE_MASS), "omega0_median": None}
+                 "reported": bool(p_grid >= REPORTED_MODE_MASS and lab not in across),
+                 "part_of_mode_across_maximum": lab in across, "omega0_median": None}
         if entry["reported"]:
-            q16, q50, q84 = grid.mode_quantiles((br, lab))
-            w_m, a_m, k_m = _mode_draws(model, grid, (br, lab), _MODE_DRAWS, draw_rng)
-            pooled.append((p_grid, w_m, a_m, k_m))
-            entry.update({
-                "omega0_median": float(q50),
-                "omega0": {"median": float(q50), "q16": float(q16), "q84": float(q84),
-                           "unit": "1", "source": "exact grid"},
-                "omega0_median_mcmc": float(np.median(omega0[sel])) if sel.any() else None,
-                "c_over_a": _quantiles(model.c_over_a(w_m), "1"),
-                "phi_apolar": _quantiles(model.phi_apolar(w_m, k_m), "1"),
-                "sigma": _quantiles(model.sigma(w_m), "1"),
-                "packing": _packing(fam.key, w_m, a_m, k_m, model, sample)})
+            numbers(entry, (br, lab), sel)
         modes.append(entry)
+    for lab in across:
+        sel = k == (1 if lab == "second" else 0)
+        left, right = (probs_grid[(br, lab)] for br in ("left", "right"))
+        entry = {"branch": "across", "apolar_labyrinth": lab,
+                 "labyrinth": fam.labyrinths[1 if lab == "second" else 0],
+                 "probability": left + right, "probability_grid": left + right,
+                 "probability_mcmc": float(np.mean(sel)), "reported": True,
+                 "across_maximum": True, "p_right_branch": right / (left + right),
+                 "valley_at_maximum": grid.valley_at_maximum(lab)}
+        numbers(entry, ("across", lab), sel)
+        modes_across.append(entry)
     sorted_w = np.sort(omega0)
     ecdf = np.arange(1, len(sorted_w) + 1) / len(sorted_w)
     ks = float(np.max(np.abs(ecdf - grid.omega0_cdf(sorted_w))))
@@ -586,7 +682,7 @@ def assess_family(sample, family, options=AssessOptions(), seed=None):
     total = sum(p for p, *_ in pooled)
     counts = [int(round(_MODE_DRAWS * p / total)) for p, *_ in pooled]
     mix = [np.concatenate([d[i][:n] for d, n in zip(pooled, counts)]) for i in (1, 2, 3)]
-    reported = [m for m in modes if m["reported"]]
+    reported = [m for m in modes if m["reported"]] + modes_across
     pooled_summary = ("single mode" if len(reported) == 1 else
                       f"mixture of {len(reported)} modes (pooled numbers span modes; read the "
                       f"per-mode results)")
@@ -613,6 +709,7 @@ def assess_family(sample, family, options=AssessOptions(), seed=None):
         p_value_chi2=fit["p_value"], p_value_calibration=calib,
         omega0_prior=options.omega0_prior, model_error=dict(model.model_error),
         prior_sensitivity=sensitivity, pooled_summary=pooled_summary,
+        modes_across=modes_across,
         draws={"omega0": omega0, "a": a, "k": k, "branch": branch},
         chain=run.chain, grid=grid)
 
@@ -629,10 +726,12 @@ def assess_sample(sample, options=AssessOptions(), seed=None):
     """
     check_options(options)
     if not sample.applicable:
+        what = f": {sample.lattice_meaning}" if sample.lattice_meaning else ""
         return SampleAssessment(
             sample=sample, results=[], verdict="not applicable",
-            reason=(f"neither family has this symmetry (lattice "
-                    f"{sample.lattice!r}; S'-S'' is tetragonal P4/mmm, H'-T hexagonal P6/mmm)"))
+            reason=(f"neither family has this symmetry (lattice {sample.lattice!r}{what}; "
+                    f"S'-S'' needs primitive tetragonal P4/mmm, H'-T primitive hexagonal "
+                    f"P6/mmm)"))
     # With peak cells (assess --peaks) each family is judged on its own indexed cell, and
     # the peaks' evidence for that cell enters the family's evidence (an added log term).
     check_sample(sample)

@@ -8,7 +8,10 @@ column         required meaning
 sample         yes      text id, unique (a leading ' before = + - @, as spreadsheet-safe
                         files have it, is dropped)
 lattice        yes      tetragonal / P4/mmm / 123, hexagonal / P6/mmm / 191, unknown
-                        (both families judged), or any other lattice (not applicable)
+                        (both families judged), or another lattice (not applicable): a
+                        name or symbol ``phasefit index`` prints, a space-group symbol or
+                        number, or a word of OTHER_LATTICE_WORDS (:func:`lattice_meaning`);
+                        any other name is a row error
 a, a_err       yes      lattice constant a and its 1-sigma error (> 0)
 c, c_err       yes      lattice constant c and its 1-sigma error (> 0)
 ac_corr        no       correlation of the a and c errors, in (-1, 1); default 0
@@ -25,7 +28,10 @@ With ``cell_from_peaks=True`` (``assess --peaks``) the columns a, a_err, c, c_er
 may be absent or empty: each family's cell then comes from the indexing of the sample's peaks
 (:func:`with_peak_cells`), and values given in them are checked as usual but not used.
 
-Column names are case-insensitive. A column that looks like a misspelling of one of these
+Column names are case-insensitive. A length column may name its unit in the header, in
+round or square brackets: ``a (nm)``, ``c [Å]``, ``chain_volume (nm^3)``; that column is then
+in that unit whatever ``unit`` or ``--unit`` say (a row whose ``unit`` cell says otherwise is
+an error). A column that looks like a misspelling of one of these
 (e.g. ``phi_er``) is an error; any other extra column (``notes``, ...) is ignored and listed
 in :attr:`SampleFile.ignored_columns`. Every problem is reported with the file, the line,
 the sample id, the column and what was expected. No numerics here: the output is a list of validated :class:`Sample` objects, all
@@ -45,7 +51,8 @@ from ..errors import DataFormatError, PhasefitError, UnknownFamilyError
 from ..families import get_family
 
 __all__ = ["Sample", "RowError", "read_samples", "tanford_chain", "with_peak_cells", "COLUMNS",
-           "LENGTH_UNITS", "CELL_COLUMNS"]
+           "LENGTH_UNITS", "CELL_COLUMNS", "lattice_meaning", "OTHER_LATTICE_WORDS",
+           "LYOTROPIC_CELL_NM"]
 
 COLUMNS = ("sample", "lattice", "a", "a_err", "c", "c_err", "ac_corr", "phi_apolar",
            "phi_polar", "phi_err", "unit", "chain_carbons", "chain_volume", "chain_length")
@@ -53,13 +60,26 @@ _REQUIRED = ("sample", "lattice", "a", "a_err", "c", "c_err", "phi_err")
 #: The cell columns, which ``assess --peaks`` takes from the peaks instead.
 CELL_COLUMNS = ("a", "a_err", "c", "c_err", "ac_corr")
 
+#: The largest length of a lyotropic cell, max(a, c), in nm: outside it a row gets a note
+#: naming the likely unit mix-up (it is assessed as read).
+LYOTROPIC_CELL_NM = (2.0, 50.0)
+
 #: Accepted length units and their size in nm.
 LENGTH_UNITS = {"nm": 1.0, "a": 0.1, "å": 0.1, "angstrom": 0.1, "angstroms": 0.1,
                 "\u212b": 0.1}
 
-# Lattices that are certainly neither family; any other unrecognised name that is close to a
-# valid one is treated as a typo (an error), the rest as "not applicable".
-_VALID_LATTICE_WORDS = ("tetragonal", "hexagonal", "unknown", "p4/mmm", "p6/mmm")
+#: Lattice words that name no space group but certainly neither family's lattice (judged not
+#: applicable); besides them, every name and symbol ``phasefit index`` prints, space-group
+#: symbols and numbers are read (:func:`lattice_meaning`).
+OTHER_LATTICE_WORDS = ("cubic", "columnar", "rectangular", "oblique", "orthorhombic",
+                       "monoclinic", "triclinic", "trigonal")
+#: Crystal-system words that may precede a space-group symbol ("cubic Ia3d").
+_SYSTEM_WORDS = ("tetragonal", "hexagonal", "cubic", "rhombohedral", "trigonal",
+                 "orthorhombic", "monoclinic", "triclinic")
+_CENTRING = {"p": "primitive", "i": "body-centred", "f": "face-centred", "c": "base-centred",
+             "a": "base-centred", "b": "base-centred"}
+#: A Hermann-Mauguin symbol: a centring letter, then digits, mirrors/glides, bars, screws.
+_SPACE_GROUP = re.compile(r"[pifcabr](?=.*\d)[0-9mnabcdge/_\-]+", re.ASCII)
 
 
 def tanford_chain(n_carbons):
@@ -105,6 +125,12 @@ class Sample:
         ac_corr above are None (the CSV's values are not used).
     peaks_source : str or None
         Where the peaks came from (the ``--peaks`` path).
+    lattice_meaning : str or None
+        What the lattice name means (:func:`lattice_meaning`), e.g. ``"body-centred
+        tetragonal (I4/mmm)"``.
+    notes : tuple of str
+        Notes on values that are read but implausible: a cell outside
+        :data:`LYOTROPIC_CELL_NM` (a likely nm/Å mix-up); assessed as read.
     """
 
     sample: str
@@ -125,6 +151,8 @@ class Sample:
     unit_given: str = "nm"
     peak_cells: dict = None
     peaks_source: str = None
+    lattice_meaning: str = None
+    notes: tuple = ()
 
     @property
     def applicable(self):
@@ -153,21 +181,135 @@ class RowError:
         return self.message
 
 
-def _lattice_families(text):
-    word = text.strip().lower()
-    if word == "unknown":
-        return ("ss", "ht")
+def _key(text):
+    """A lattice name as looked up: lower case, one space between words, a Unicode minus as
+    '-' and combining overbars dropped (``Ia3\u0305d`` -> ``ia3d``)."""
+    text = unicodedata.normalize("NFC", text).replace("\u2212", "-").replace("\u0305", "")
+    return " ".join(text.lower().split())
+
+
+def _index_lattice_meaning(lat):
+    """What a lattice of ``phasefit index`` is, in words: ``body-centred tetragonal (I4/mmm)``."""
+    if lat.dim == 1:
+        return "lamellar (one-dimensional)"
+    if lat.dim == 2:
+        shape = "hexagonal" if lat.metric == "hex2d" else "centred rectangular"
+        return f"two-dimensional {shape} ({lat.symbol})"
+    if lat.symbol.lower().startswith("r"):
+        return f"rhombohedral ({lat.symbol})"
+    return f"{_CENTRING[lat.symbol[0].lower()]} {lat.metric} ({lat.symbol})"
+
+
+def _vocabulary():
+    """Every lattice name read: key (see :func:`_key`) -> (family keys, meaning)."""
+    from ..scattering import LATTICES
+
+    words = {"unknown": (("ss", "ht"), "unknown: both families judged")}
+    for lat in LATTICES:
+        try:
+            fam = get_family(lat.symbol)
+            entry = ((fam.key,), f"primitive {fam.lattice} ({fam.space_group})")
+        except UnknownFamilyError:
+            entry = ((), _index_lattice_meaning(lat))
+        symbol = lat.symbol.split(" (")[0]          # "R-3m (hexagonal setting)" -> "R-3m"
+        # Cubic symbols also in the older notation without the bar (Ia3d, Pn3m, ...).
+        old = symbol.replace("-", "") if lat.metric == "cubic" else symbol
+        for name in (lat.name, lat.symbol, symbol, old, f"{lat.name} ({lat.symbol})"):
+            words[_key(name)] = entry
+            words[_key(name).replace(" ", "")] = entry
+    for word in OTHER_LATTICE_WORDS:
+        words[word] = ((), word)
+    return words
+
+
+_WORDS = {}
+
+
+def lattice_meaning(text):
+    """The families a lattice name is judged under, and what the name means.
+
+    Read are: the family names (``tetragonal``, ``P4/mmm``, ``123``, ``hexagonal``,
+    ``P6/mmm``, ``191``, ...), ``unknown`` (both families), every lattice name and symbol
+    ``phasefit index`` prints, alone or as ``name (symbol)`` (``tetragonal-I``,
+    ``hexagonal (P6/mmm)``, ``R-3m (hexagonal setting)``), the words in
+    :data:`OTHER_LATTICE_WORDS`, any Hermann-Mauguin space-group symbol (``Ia3d``, ``Im-3m``),
+    a crystal-system word before one (``cubic Pn3m``) and space-group numbers 1-230.
+
+    Returns
+    -------
+    families : tuple of str
+        Family keys; empty for a lattice that is neither P4/mmm nor P6/mmm (not applicable).
+    meaning : str
+        E.g. ``"body-centred tetragonal (I4/mmm)"``.
+
+    Raises
+    ------
+    ValueError
+        For any other name, with the names it may have meant.
+    """
+    if not _WORDS:
+        _WORDS.update(_vocabulary())
+    key = _key(text)
+    if key in _WORDS:
+        return _WORDS[key]
     try:
-        return (get_family(word).key,)
+        fam = get_family(key)
+        return (fam.key,), f"primitive {fam.lattice} ({fam.space_group})"
     except UnknownFamilyError:
         pass
-    # Strict cutoff: 'tetragnal' is a typo, 'I4/mmm' (another tetragonal group) is not.
-    close = difflib.get_close_matches(word, _VALID_LATTICE_WORDS, n=1, cutoff=0.85)
-    if close or not word:
-        hint = f" (did you mean {close[0]!r}?)" if close else ""
-        raise ValueError(f"unrecognised lattice {text!r}{hint}; expected tetragonal, P4/mmm, "
-                         f"123, hexagonal, P6/mmm, 191, unknown, or another lattice name")
-    return ()
+    bare = key.replace(" ", "")
+    if bare in _WORDS:
+        return _WORDS[bare]
+    if bare.isascii() and bare.isdigit() and 1 <= int(bare) <= 230:
+        return (), f"space group No. {int(bare)}"
+    if _SPACE_GROUP.fullmatch(bare):
+        return (), f"space group {text.strip()}"
+    first, _, rest = text.strip().replace("-", " ", 1).partition(" ")
+    first = first.lower()
+    if first in _SYSTEM_WORDS and rest.strip():
+        try:
+            families, meaning = lattice_meaning(rest)
+        except ValueError:
+            families, meaning = None, None
+        if families:
+            if get_family(families[0]).lattice != first:
+                raise ValueError(f"lattice {text!r}: {rest.strip()} is not {first}")
+            return families, meaning
+        if meaning is not None:
+            return families, meaning if first in meaning else f"{first}, {meaning}"
+    raise ValueError(f"unrecognised lattice {text!r}{_did_you_mean(key)}; expected "
+                     f"tetragonal / P4/mmm / 123, hexagonal / P6/mmm / 191, unknown (both "
+                     f"families judged), or another lattice (judged not applicable): a name "
+                     f"'phasefit index' prints ({', '.join(_index_names())}), a space-group "
+                     f"symbol or number (e.g. I4/mmm, 229), or "
+                     f"{', '.join(OTHER_LATTICE_WORDS)}")
+
+
+def _index_names():
+    from ..scattering import LATTICE_NAMES
+
+    return [n for n in LATTICE_NAMES if n not in ("tetragonal", "hexagonal")]
+
+
+def _did_you_mean(key):
+    """' (did you mean ...?)' for a name that starts one or more known names or is close to
+    one, else ''."""
+    from ..scattering import get_lattice
+
+    names = ["tetragonal", "hexagonal", "unknown", *_index_names(), *OTHER_LATTICE_WORDS]
+    close = [n for n in names if len(key) >= 2 and n.lower().startswith(key)] or \
+        difflib.get_close_matches(key, [n.lower() for n in names], n=1, cutoff=0.75)
+    if not close:
+        return ""
+    shown = {n.lower(): n for n in names}
+
+    def one(name):
+        name = shown[name.lower()]
+        if name in ("unknown", *OTHER_LATTICE_WORDS) or name == get_lattice(name).symbol:
+            return repr(name)
+        return f"{name!r} ({get_lattice(name).symbol})"
+
+    return f" (did you mean {' or '.join(one(n) for n in close)}?)"
 
 
 def read_samples(path, default_unit="nm", cell_from_peaks=False):
@@ -237,6 +379,7 @@ def read_samples(path, default_unit="nm", cell_from_peaks=False):
     # Spreadsheets often add empty header cells at the end: unnamed, empty columns.
     while header and header[-1] == "":
         header.pop()
+    header, header_units = _header_units(path, header, header_line)
     _check_header(path, header, header_line, cell_from_peaks)
     ignored = [h for h in header if h not in COLUMNS]
     if len(rows) == 1:
@@ -268,7 +411,8 @@ def read_samples(path, default_unit="nm", cell_from_peaks=False):
                 raise ValueError(f"column 'sample': duplicate id {sid!r} (first on line "
                                  f"{seen[sid]})")
             seen[sid] = line
-            samples.append(_parse_row(record, line, default_unit, cell_from_peaks))
+            samples.append(_parse_row(record, line, default_unit, cell_from_peaks,
+                                      header_units))
         except ValueError as exc:
             errors.append(RowError(line, sid or None, f"{where}, {exc}"))
     return SampleFile(samples, errors, ignored)
@@ -314,6 +458,56 @@ class SampleFile(tuple):
         return self
 
 
+#: Columns that are lengths (their unit may be given in the header: ``a (nm)``, ``a [Å]``).
+_LENGTH_COLUMNS = ("a", "a_err", "c", "c_err", "chain_length")
+_HEADER_UNIT = re.compile(r"(.*?)\s*[(\[]\s*([^()\[\]]*?)\s*[)\]]")
+
+
+def _header_units(path, header, line):
+    """Column names with a unit in brackets split off: ``a (nm)`` -> ``a`` in nm.
+
+    Returns the names and ``{column: (size of its length unit in nm, header text)}``; a
+    unit on a known column that is not a length (``phi_apolar (%)``) or an unknown unit is
+    an error. Other columns keep their full header text.
+    """
+    names, units = [], {}
+    for text in header:
+        m = _HEADER_UNIT.fullmatch(text)
+        name = m.group(1) if m else text
+        if not m or name not in COLUMNS:
+            names.append(text)
+            continue
+        unit = m.group(2).replace("\u212b", "å")
+        where = f"{path}, line {line}, column {text!r}"
+        if name == "chain_volume":
+            base = re.sub(r"(\^3|3|³)$", "", unit)
+            if base == unit or base not in LENGTH_UNITS:
+                raise DataFormatError(f"{where}: unknown volume unit {m.group(2)!r}; expected "
+                                      f"nm^3 or A^3")
+        elif name in _LENGTH_COLUMNS:
+            base = unit
+            if base not in LENGTH_UNITS:
+                raise DataFormatError(f"{where}: unknown length unit {m.group(2)!r}; expected "
+                                      f"nm or A (angstrom)")
+        else:
+            raise DataFormatError(f"{where}: {name!r} takes no unit (a unit in the header is "
+                                  f"read only for the lengths {', '.join(_LENGTH_COLUMNS)} "
+                                  f"and for chain_volume); name the column {name!r}")
+        names.append(name)
+        units[name] = (LENGTH_UNITS[base], text)
+    return names, units
+
+
+def _lookalikes(column, unknown):
+    """Unknown header columns that may have been meant as ``column``: one starts the other,
+    or they are close."""
+    bare = {h: _HEADER_UNIT.fullmatch(h).group(1) if _HEADER_UNIT.fullmatch(h) else h
+            for h in unknown}
+    out = [h for h, b in bare.items() if b and (b.startswith(column) or column.startswith(b))]
+    return out or [h for h, b in bare.items()
+                   if difflib.get_close_matches(column, [b], n=1, cutoff=0.6)]
+
+
 def _check_header(path, header, line=1, cell_from_peaks=False):
     if len(header) == 1 and any(sep in header[0] for sep in ";\t"):
         sep = "semicolons" if ";" in header[0] else "tabs"
@@ -335,11 +529,19 @@ def _check_header(path, header, line=1, cell_from_peaks=False):
     missing = [c for c in _REQUIRED if c not in header
                and not (cell_from_peaks and c in CELL_COLUMNS)]
     if missing:
-        raise DataFormatError(f"{path}, line {line}: missing column {', '.join(map(repr, missing))}")
+        hints = [f"{h!r} is not read: name it {c!r} if that is what it holds"
+                 for c in missing for h in _lookalikes(c, unknown)]
+        hint = f" ({'; '.join(hints)})" if hints else ""
+        raise DataFormatError(f"{path}, line {line}: missing column "
+                              f"{', '.join(map(repr, missing))}{hint}")
     has = [c for c in ("phi_apolar", "phi_polar") if c in header]
     if len(has) != 1:
+        near = sorted({h for c in ("phi_apolar", "phi_polar") for h in _lookalikes(c, unknown)})
+        hint = (f"; column {', '.join(map(repr, near))} is not read: did you mean 'phi_apolar' "
+                f"(volume fraction of the apolar region) or 'phi_polar' (of the polar one)?"
+                if near and not has else "")
         raise DataFormatError(f"{path}, line {line}: give exactly one of the columns 'phi_apolar' "
-                              f"and 'phi_polar' (found {len(has)})")
+                              f"and 'phi_polar' (found {len(has)}){hint}")
 
 
 #: A plain decimal number: ASCII digits only (float() would also take "1_2.0149" and
@@ -377,21 +579,32 @@ def _number(record, column, *, positive=False, open_unit=False, open_corr=False,
     return value
 
 
-def _parse_row(record, line, default_unit, cell_from_peaks=False):
+def _parse_row(record, line, default_unit, cell_from_peaks=False, header_units=None):
     unit_text = record.get("unit", "") or default_unit
     unit = unit_text.strip().lower()
     if unit not in LENGTH_UNITS:
         raise ValueError(f"column 'unit': unknown unit {unit_text!r}; expected nm or "
                          f"A / Å / angstrom")
-    scale = LENGTH_UNITS[unit]
+    header_units = header_units or {}
+    for column, (size, text) in header_units.items():
+        if record.get("unit") and LENGTH_UNITS[unit] != size:
+            raise ValueError(f"column 'unit': {record['unit']!r} contradicts the unit in the "
+                             f"header {text!r}")
+    scales = {c: header_units.get(c, (LENGTH_UNITS[unit], None))[0]
+              for c in (*_LENGTH_COLUMNS, "chain_volume")}
     if not record["lattice"]:
         raise ValueError("column 'lattice': missing value; expected tetragonal, P4/mmm, 123, "
-                         "hexagonal, P6/mmm, 191, unknown, or another lattice name")
+                         "hexagonal, P6/mmm, 191, unknown, or another lattice (a name "
+                         "'phasefit index' prints, a space-group symbol or number)")
     try:
-        families = _lattice_families(record["lattice"])
+        families, meaning = lattice_meaning(record["lattice"])
     except ValueError as exc:
         raise ValueError(f"column 'lattice': {exc}") from None
-    no_cell = cell_from_peaks and not any(record.get(k, "") for k in CELL_COLUMNS)
+    no_cell = not any(record.get(k, "") for k in CELL_COLUMNS)
+    if no_cell and not cell_from_peaks:
+        raise ValueError("columns 'a', 'a_err', 'c', 'c_err': no cell given; give it, or "
+                         "pass --peaks with this sample's peaks (each family is then judged "
+                         "on its own cell indexed from them)")
     if no_cell:                         # the cell comes from the peaks
         a = a_err = c = c_err = corr = None
     else:
@@ -432,13 +645,35 @@ def _parse_row(record, line, default_unit, cell_from_peaks=False):
         v, l_max = tanford_chain(n_c)
         source = f"chain_carbons = {int(n_c)} (Tanford)"
     elif v is not None:
-        v, l_max = v * scale ** 3, l_max * scale
+        v, l_max = v * scales["chain_volume"] ** 3, l_max * scales["chain_length"]
         source = "chain_volume, chain_length"
+    a_nm, c_nm = _scaled(a, scales["a"]), _scaled(c, scales["c"])
     return Sample(sample=record["sample"], line=line, lattice=record["lattice"],
-                  families=families, a=_scaled(a, scale), a_err=_scaled(a_err, scale),
-                  c=_scaled(c, scale), c_err=_scaled(c_err, scale), ac_corr=corr, phi_apolar=phi_apolar, phi_err=phi_err,
+                  families=families, a=a_nm, a_err=_scaled(a_err, scales["a_err"]), c=c_nm,
+                  c_err=_scaled(c_err, scales["c_err"]), ac_corr=corr, phi_apolar=phi_apolar,
+                  phi_err=phi_err,
                   phi_given=given, chain_volume=v, chain_length=l_max, chain_source=source,
-                  unit_given=unit_text)
+                  unit_given=unit_text, lattice_meaning=meaning,
+                  notes=() if no_cell else _size_notes(a_nm, c_nm, scales["a"]))
+
+
+def _size_notes(a, c, scale):
+    """A note when the cell (a, c in nm; given in a unit of ``scale`` nm) lies outside
+    :data:`LYOTROPIC_CELL_NM`, naming the likely nm/Å mix-up."""
+    lo, hi = LYOTROPIC_CELL_NM
+    largest = max(a, c)
+    if lo <= largest <= hi:
+        return ()
+    given, other, factor = ("nm", "A", 0.1) if scale == 1.0 else ("A", "nm", 10.0)
+    cell = f"a = {a:.4g} nm, c = {c:.4g} nm"
+    text = (f"{cell} (read in {given}) is {'larger' if largest > hi else 'smaller'} than "
+            f"lyotropic cells, whose largest length is {lo:g}-{hi:g} nm")
+    if lo <= largest * factor <= hi and (factor < 1) == (largest > hi):
+        return (f"{text}; were the numbers in {'Å' if other == 'A' else 'nm'} (a = "
+                f"{a * factor:.4g} nm, c = {c * factor:.4g} nm)? Then give unit {other} (the "
+                f"'unit' column, --unit {other}, or 'a ({other})' in the header); assessed "
+                f"as read",)
+    return (f"{text}; check the values and their unit; assessed as read",)
 
 
 def _scaled(length, scale):
@@ -487,5 +722,5 @@ def with_peak_cells(sample, cells, source):
             raise ValueError(f"cell of {lattice!r} lacks {', '.join(missing)}")
         out[family] = {**cell, "lattice": lattice, "space_group": fam.space_group,
                        "source": str(source)}
-    return replace(sample, peak_cells=out, peaks_source=str(source),
+    return replace(sample, peak_cells=out, peaks_source=str(source), notes=(),
                    **{k: None for k in CELL_COLUMNS})

@@ -22,7 +22,7 @@ from ..families import FAMILIES, get_family
 from ..minimal import table_filename
 
 __all__ = ["format_sample", "assessment_json", "provenance", "plot_files", "sample_figures",
-           "markdown_lines"]
+           "markdown_lines", "overview_row", "overview_lines", "OVERVIEW_COLUMNS"]
 
 UNIT = "nm"
 #: Floor of the MCMC-grid tolerance (target: mode probabilities within 0.02); the
@@ -41,11 +41,28 @@ def _mode_name(m, fam):
     return f"{m['branch']}/{fam.labyrinths[1 if m['apolar_labyrinth'] == 'second' else 0]}"
 
 
+def _mode_title(m):
+    """A mode in words: ``right branch, apolar = S''`` or, for one mode across the c/a
+    maximum, ``one mode across the c/a maximum, apolar = S''; P(right branch) = 0.78``."""
+    if m.get("across_maximum"):
+        return f"one mode across the c/a maximum, apolar = {m['labyrinth']}"
+    return f"{m['branch']} branch, apolar = {m['labyrinth']}"
+
+
+def _mode_p_text(m):
+    """``P = 0.913``, and for a mode across the c/a maximum its right branch's share."""
+    right = (f"; P(right branch) = {m['p_right_branch']:.2f}" if m.get("across_maximum")
+             else "")
+    return f"P = {m['probability']:.3f}{right}"
+
+
 def _mode_line(m, fam):
     lab = fam.labyrinths[1 if m["apolar_labyrinth"] == "second" else 0]
-    med = "-" if m["omega0_median"] is None else f"{m['omega0_median']:.4f}"
+    med = "-" if m.get("omega0_median") is None else f"{m['omega0_median']:.4f}"
+    half = ("  (a half of one mode across the c/a maximum)"
+            if m.get("part_of_mode_across_maximum") else "")
     return (f"    {m['branch']:<5} branch, apolar = {lab:<4}  P = {m['probability']:.3f} "
-            f"(MCMC {m['probability_mcmc']:.3f})  omega0 median {med}")
+            f"(MCMC {m['probability_mcmc']:.3f})  omega0 median {med}{half}")
 
 
 def _packing_lines(pk, indent):
@@ -76,20 +93,17 @@ KASS_RAFTERY = ("Kass & Raftery scale: < 3 not worth more than a bare mention, 3
 
 
 def _odds_text(odds):
-    from ..inference import evidence_in_words
+    from ..inference import evidence_in_words, ratio_text
 
     if not np.isfinite(odds):
-        return "> 1e300 : 1, very strong"
-    return f"{odds:.3g} : 1, {evidence_in_words(odds)}"
+        return "> 10^300 : 1, very strong"
+    return f"{ratio_text(np.log10(odds))}, {evidence_in_words(odds)}"
 
 
-def _p_value_text(r):
-    cal = r.p_value_calibration
-    if cal["n_exceeding"] == 0:
-        p = f"p < {1.0 / (cal['n_simulations'] + 1):.2g}"
-    else:
-        p = f"p = {r.p_value:.3g} +/- {cal['mc_error']:.1g}"
-    return f"calibrated {p}"
+def _p_value_text(r, threshold, pm="+/-"):
+    from ..inference import p_value_text
+
+    return p_value_text(r.p_value_calibration, threshold, pm)
 
 
 def _cell_text(s, pm="+/-"):
@@ -98,8 +112,10 @@ def _cell_text(s, pm="+/-"):
         return f"a, c from the peaks in {s.peaks_source}: each family's own indexed cell"
     if s.a is None:
         return "no a, c given"
-    return (f"a = {s.a:.4g} {pm} {s.a_err:.2g} nm, c = {s.c:.4g} {pm} {s.c_err:.2g} nm, "
-            f"c/a = {s.c / s.a:.4f}")
+    from ..inference import value_with_error
+
+    return (f"a = {value_with_error(s.a, s.a_err, pm)} nm, c = "
+            f"{value_with_error(s.c, s.c_err, pm)} nm, c/a = {s.c / s.a:.4f}")
 
 
 def _peak_cell_line(r, pm="+/-"):
@@ -108,11 +124,18 @@ def _peak_cell_line(r, pm="+/-"):
     if not cell:
         return None
     best = cell.get("best_lattice")
-    rank = ("" if best is None else "; the best lattice of the peaks" if best == cell["lattice"]
+    rank = ("" if best is None else
+            "; the best lattice of the peaks" + ("" if cell.get("decided", True) else
+                                                 ", but not decided: a rival lies within the "
+                                                 "decision margin")
+            if best == cell["lattice"]
             else f"; {cell['delta_score']:.1f} in score behind the peaks' best lattice, {best}")
+    from ..inference import value_with_error
+
     return (f"cell from the peaks, indexed as {cell['lattice']} ({cell['space_group']}): "
-            f"a = {cell['a']:.5g} {pm} {cell['a_err']:.2g} nm, c = {cell['c']:.5g} {pm} "
-            f"{cell['c_err']:.2g} nm (corr {cell['ac_corr']:+.2f}), c/a = "
+            f"a = {value_with_error(cell['a'], cell['a_err'], pm)} nm, c = "
+            f"{value_with_error(cell['c'], cell['c_err'], pm)} nm (corr "
+            f"{cell['ac_corr']:+.2f}), c/a = "
             f"{cell['c'] / cell['a']:.4f}; ln peak evidence {cell['log_peak_evidence']:.2f} "
             f"added to this family's log evidence{rank}")
 
@@ -135,6 +158,10 @@ def _family_block(r, plots=True):
     reported = r.reported_modes
     lines.append("  modes (exact grid posterior; MCMC check in brackets):")
     lines += [_mode_line(m, fam) for m in r.modes]
+    lines += [f"    {_mode_title(m)}: P = {m['probability']:.3f} (MCMC "
+              f"{m['probability_mcmc']:.3f}), P(right branch) = {m['p_right_branch']:.2f}; the "
+              f"posterior runs as one bump through the maximum, so its halves are not modes "
+              f"of their own" for m in r.modes_across]
     if len(reported) > 1:
         first, second = reported[0], reported[1]
         lines.append(f"    odds {_mode_name(first, fam)} : {_mode_name(second, fam)} = "
@@ -150,8 +177,7 @@ def _family_block(r, plots=True):
                  f"{sens['max_probability_shift']:.3f}, {flag}")
     for i, m in enumerate(reported, 1):
         lines += [
-            f"  mode {i} of {len(reported)}: {m['branch']} branch, apolar = "
-            f"{m['labyrinth']} (P = {m['probability']:.3f})",
+            f"  mode {i} of {len(reported)}: {_mode_title(m)} ({_mode_p_text(m)})",
             f"    omega0 = {_fmt(m['omega0'])}; predicted c/a = {_fmt(m['c_over_a'])}, "
             f"phi_apolar = {_fmt(m['phi_apolar'])}, sigma = S/V^(2/3) = {_fmt(m['sigma'])}",
             "    packing (median, 16-84 % range):",
@@ -190,13 +216,15 @@ def format_sample(assessment, threshold=0.05, plots=True):
     s = assessment.sample
     lines = [f"sample {s.sample} (line {s.line}; lattice {s.lattice}): {_cell_text(s)}, "
              f"phi_apolar = {s.phi_apolar:.4f} +/- {s.phi_err:.2g}"]
+    lines += [f"  NOTE: {note}" for note in s.notes]
     if assessment.verdict is not None:
         lines.append(f"  {assessment.verdict.upper()}: {assessment.reason}")
         return "\n".join(lines)
     for r in assessment.results:
         fam = get_family(r.family)
         lines += [
-            f"  {fam.name} ({fam.space_group}): {r.verdict.upper()} ({_p_value_text(r)}; "
+            f"  {fam.name} ({fam.space_group}): {r.verdict.upper()} (calibrated "
+            f"{_p_value_text(r, threshold)}; "
             f"threshold {threshold:g})",
             f"    {r.reason}",
             *([f"    {_peak_cell_line(r)}"] if r.cell_from_peaks else []),
@@ -213,21 +241,66 @@ def format_sample(assessment, threshold=0.05, plots=True):
 
 
 def _bayes_lines(assessment):
-    from ..inference import evidence_in_words
-
     lg = assessment.bayes_factor_log10
     if lg is None:
         return []
-    favoured = "S'-S''" if lg > 0 else "H'-T"
-    odds = 10.0 ** min(abs(lg), 300)
+    st = assessment.bayes_factor_statement
     other = assessment.bayes_factor_other_prior
     flag = ("FLAGGED: it changes by more than a factor 2" if other["flagged"]
             else "within a factor 2")
     peaks = " with the peak evidence" if assessment.sample.peak_cells else ""
-    return [f"  Bayes factor S'-S'' : H'-T = 10^{lg:.2f}, i.e. {odds:.3g} : 1 for {favoured}: "
-            f"{evidence_in_words(odds)} evidence (exact grid evidence{peaks}, Kass & Raftery)",
+    words = (f"; {st['withheld']} (exact grid evidence{peaks})" if st["withheld"] else
+             f": {st['evidence']} evidence (exact grid evidence{peaks}, Kass & Raftery)")
+    return [f"  Bayes factor S'-S'' : H'-T = 10^{lg:.2f}, i.e. {st['odds']} for "
+            f"{st['favoured']}{words}",
             f"    with the {other['prior']} omega0 prior: 10^"
             f"{other['log10_bayes_factor_ss_ht']:.2f}, {flag}"]
+
+
+#: The columns of the overview table (terminal and summary.md), one row per sample.
+OVERVIEW_COLUMNS = ("sample", "lattice", "S'-S''", "H'-T", "best mode (P)",
+                    "Bayes factor S'-S'' : H'-T")
+
+
+def overview_row(assessment):
+    """One sample's row of the overview: sample, lattice, each family's verdict ("-" where
+    the lattice does not ask for it), the most probable mode of the family in the lead (the
+    consistent one; of two, the one the Bayes factor favours) with its probability, and the
+    Bayes factor with its words (or why there are none)."""
+    s = assessment.sample
+    if assessment.verdict is not None:
+        return (s.sample, s.lattice, assessment.verdict, assessment.verdict, "-", "-")
+    by = {r.family: r for r in assessment.results}
+    verdicts = tuple(by[f].verdict if f in by else "-" for f in FAMILIES)
+    live = [r for r in assessment.results if r.verdict == "consistent"]
+    st = assessment.bayes_factor_statement
+    if len(live) == 2:
+        live = [r for r in live if get_family(r.family).name == st["favoured"]]
+    if live:
+        fam, top = get_family(live[0].family), live[0].reported_modes[0]
+        best = f"{fam.name} {_mode_name(top, fam)} ({top['probability']:.3f})"
+    else:
+        best = "- (no family consistent)"
+    if st is None:
+        bayes = "-"
+    else:
+        words = st["withheld"] or f"{st['evidence']} evidence"
+        bayes = f"{st['odds']} for {st['favoured']}: {words}"
+    return (s.sample, s.lattice, *verdicts, best, bayes)
+
+
+def overview_lines(rows, threshold):
+    """The overview table as terminal text (columns padded to their widths)."""
+    rows = [OVERVIEW_COLUMNS, *rows]
+    widths = [max(len(r[i]) for r in rows) for i in range(len(OVERVIEW_COLUMNS))]
+    lines = [f"overview of {len(rows) - 1} sample(s) (verdicts at p threshold {threshold:g}; "
+             f"best mode: the most probable branch/apolar labyrinth of the family in the "
+             f"lead, P from the exact grid):"]
+    for i, r in enumerate(rows):
+        lines.append("  " + "  ".join(c.ljust(w) for c, w in zip(r, widths)).rstrip())
+        if i == 0:
+            lines.append("  " + "  ".join("-" * w for w in widths))
+    return lines
 
 
 def _sha256(text):
@@ -302,21 +375,14 @@ _MD_PACKING = (("cell volume V (nm³)", "cell_volume"),
                ("t / l_max", "thickness_over_chain_length"))
 
 
-def _md_p(r):
-    """The calibrated p for Markdown: a bound when no simulation reached the χ²."""
-    cal = r.p_value_calibration
-    if cal["n_exceeding"] == 0:
-        return f"p < {1.0 / (cal['n_simulations'] + 1):.2g}"
-    return f"p = {r.p_value:.3g} ± {cal['mc_error']:.1g}"
-
-
 def _md_family(r, threshold):
     fam = get_family(r.family)
     reported = r.reported_modes
     rejected = r.verdict == "inconsistent"
     lines = [f"### {fam.name} ({fam.space_group}): **{r.verdict.upper()}**", "",
              f"{r.reason}.", "",
-             f"Calibrated {_md_p(r)} (parametric bootstrap from the best-fit member; "
+             f"Calibrated {_p_value_text(r, threshold, '±')} (parametric bootstrap from the "
+             f"best-fit member; "
              f"threshold {threshold:g}). " + _settings_line(r).strip().capitalize() + ".", ""]
     if r.cell_from_peaks:
         text = _peak_cell_line(r, "±")
@@ -326,6 +392,8 @@ def _md_family(r, threshold):
                   f"numbers below describe its least-bad members, not the sample.", ""]
     sens = r.prior_sensitivity
     other = {(m["branch"], m["apolar_labyrinth"]): m["probability"] for m in sens["modes"]}
+    for lab in ("first", "second"):         # a mode across the maximum: both halves
+        other[("across", lab)] = other[("left", lab)] + other[("right", lab)]
     lines += [f"| mode (branch/apolar) | P (exact grid) | P (MCMC check) | P ({sens['prior']} "
               f"prior) | ω0 (median, 16-84 %) | c/a | φ_apolar | σ = S/V^(2/3) |",
               "|---|---|---|---|---|---|---|---|"]
@@ -336,6 +404,10 @@ def _md_family(r, threshold):
                      f"{_md_q(m['omega0'])} | {_md_q(m['c_over_a'])} | "
                      f"{_md_q(m['phi_apolar'])} | {_md_q(m['sigma'])} |")
     lines.append("")
+    for m in r.modes_across:
+        lines += [f"{m['branch']}/{m['labyrinth']}: {_mode_title(m)}, {_mode_p_text(m)}: the "
+                  f"posterior runs as one bump through the maximum, so its halves are not "
+                  f"modes of their own.", ""]
     if len(reported) > 1:
         odds = reported[0]["probability"] / reported[1]["probability"]
         lines += [f"Mode odds {reported[0]['branch']}/{reported[0]['labyrinth']} : "
@@ -377,9 +449,21 @@ def markdown_lines(assessments, data, threshold, plots, stems):
              f"Labyrinths: S'-S'' has S' (first) and S'' (second), H'-T has H' (first) and T "
              f"(second); a mode is a branch of the family (left or right of its c/a maximum) "
              f"and the labyrinth holding the apolar chains. {KASS_RAFTERY}.", "",
-             "| sample | family | verdict | calibrated p | most probable mode (P) | ω0 "
-             "(median, 16-84 %) | other modes | t (nm) |",
-             "|---|---|---|---|---|---|---|---|"]
+             "## Overview", "",
+             "One row per sample: each family's verdict, the most probable mode of the family "
+             "in the lead (the consistent one; of two, the one the Bayes factor favours) and "
+             "the Bayes factor.", "",
+             "| " + " | ".join(OVERVIEW_COLUMNS) + " |",
+             "|" + "---|" * len(OVERVIEW_COLUMNS)]
+    for a in assessments:
+        yield from lines
+        row = overview_row(a)
+        link = f"[{_md_name(row[0])}](#sample-{stems[a.sample.sample]})"
+        lines = ["| " + " | ".join((link, _md_name(row[1]), *row[2:])) + " |"]
+    lines += ["", "Per family:", "",
+              "| sample | family | verdict | calibrated p | most probable mode (P) | ω0 "
+              "(median, 16-84 %) | other modes | t (nm) |",
+              "|---|---|---|---|---|---|---|---|"]
     for a in assessments:
         yield from lines
         lines = []
@@ -392,7 +476,7 @@ def markdown_lines(assessments, data, threshold, plots, stems):
             verdict = ("**inconsistent** (numbers conditional on the rejected model)"
                        if r.verdict == "inconsistent" else r.verdict)
             # "p = 0.35 ± 0.02" -> "0.35 ± 0.02"; a bound keeps its sign: "< 0.001".
-            p_cell = _md_p(r).removeprefix("p = ").removeprefix("p ")
+            p_cell = _p_value_text(r, threshold, "±").removeprefix("p = ").removeprefix("p ")
             lines.append(
                 f"| {link} | {get_family(r.family).name} | {verdict} | {p_cell} | "
                 f"{top['branch']}/{top['labyrinth']} ({top['probability']:.3f}) | "
@@ -414,6 +498,8 @@ def markdown_lines(assessments, data, threshold, plots, stems):
                   f"## Sample {_md_name(s.sample)}", "",
                   f"Input line {s.line}, lattice {_md_name(s.lattice)}: {_cell_text(s, '±')}, "
                   f"φ_apolar = {s.phi_apolar:.4f} ± {s.phi_err:.2g}.", ""]
+        for note in s.notes:
+            lines += [f"> **Note:** {note}.", ""]
         if a.verdict is not None:
             lines += [f"**{a.verdict.upper()}**: {_md_name(a.reason)}.", ""]
             continue
@@ -464,8 +550,8 @@ def sample_figures(assessment, stem):
             fig = render_member(r.family, m["omega0"]["median"])
             rejected = " - CONDITIONAL ON A REJECTED MODEL" if r.verdict == "inconsistent" else ""
             fig.suptitle(f"sample {assessment.sample.sample}, {fam.name} mode {i} of "
-                         f"{len(r.reported_modes)}: {m['branch']} branch, apolar = "
-                         f"{m['labyrinth']}, P = {m['probability']:.3f}, median omega0 = "
+                         f"{len(r.reported_modes)}: {_mode_title(m)}, {_mode_p_text(m)}, "
+                         f"median omega0 = "
                          f"{m['omega0']['median']:.4f}{rejected}", fontsize=11, y=1.02)
             yield fig, next(names)
         yield plot_omega0_modes(r, assessment.sample.sample), next(names)

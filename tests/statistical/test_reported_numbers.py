@@ -10,8 +10,9 @@ from scipy.stats import norm
 
 from phasefit import compute_member
 from phasefit.cli.main import main
-from phasefit.inference import evidence_in_words
-from phasefit.inference.assess import AssessOptions, _packing, assess_family, assess_sample
+from phasefit.inference import evidence_in_words, p_value_text, ratio_text, value_with_error
+from phasefit.inference.assess import (AssessOptions, SampleAssessment, _packing, assess_family,
+                                       assess_sample)
 from phasefit.inference.likelihood import FamilyModel, Observation
 from phasefit.inference.samples_csv import Sample
 from phasefit.mesh import load_distance_table
@@ -210,15 +211,10 @@ def test_per_mode_results_are_stable_across_seeds():
     assert runs[1].omega0 == runs[0].omega0 == runs[2].omega0
 
 
-def test_mode_probabilities_are_the_grid_values():
-    # Reference: the mode masses integrated here from the model's own log density by the
-    # trapezoid rule on an independent grid uniform in logit(omega0) (a is integrated in
-    # closed form by _log_marginal; the test of that integral is in test_assess.py). The two
-    # grids split the cell straddling the c/a maximum differently: an error of about density
-    # x spacing, measured 1.2e-6; allowed 1e-5.
-    s = _sample("ht", 10.0, 7.9, 0.48)
-    res = assess_family(s, "ht", AssessOptions(seed=0, calibration_sims=50))
-    model = FamilyModel("ht", Observation(10.0, 0.1, 7.9, 0.1, 0, 0.48, 0.02))
+def _mode_masses(model):
+    """The mode masses integrated from the model's own log density by the trapezoid rule on
+    an independent grid uniform in logit(omega0) (a is integrated in closed form by
+    _log_marginal; the test of that integral is in test_assess.py), normalised."""
     u = np.linspace(np.log(1e-4 / (1 - 1e-4)), np.log(0.9999 / 0.0001), 400001)
     w = np.clip(1 / (1 + np.exp(-u)), 1e-4, 0.9999)        # rounding at the ends
     jac = w * (1 - w)
@@ -229,9 +225,59 @@ def test_mode_probabilities_are_the_grid_values():
             g = f * sel
             mass[(branch, lab)] = float(np.sum(0.5 * (g[1:] + g[:-1]) * np.diff(u)))
     total = sum(mass.values())
+    return {mode: value / total for mode, value in mass.items()}
+
+
+def test_mode_probabilities_are_the_grid_values():
+    # Reference: _mode_masses. The two grids split the cell straddling the c/a maximum
+    # differently: an error of about density x spacing, measured 1.2e-6; allowed 1e-5.
+    s = _sample("ht", 10.0, 7.9, 0.48)
+    res = assess_family(s, "ht", AssessOptions(seed=0, calibration_sims=50))
+    mass = _mode_masses(FamilyModel("ht", Observation(10.0, 0.1, 7.9, 0.1, 0, 0.48, 0.02)))
     for m in res.modes:
-        assert m["probability"] == pytest.approx(mass[(m["branch"], m["apolar_labyrinth"])] / total,
+        assert m["probability"] == pytest.approx(mass[(m["branch"], m["apolar_labyrinth"])],
                                                  abs=1e-5)
+
+
+def test_one_bump_across_the_c_over_a_maximum_is_one_mode():
+    # Example S4 under S'-S'': c/a = 0.7843 lies 0.6 standard errors above the maximum
+    # 0.7826, and the S'' posterior is one bump running through it (its density at the
+    # maximum is the lower side's highest). It is one mode, with P(right branch) from
+    # _mode_masses, an interval that spans the maximum, and no odds between its halves.
+    from phasefit.report import format_sample
+
+    s = _sample("ss", 10.9709, 8.6040, 0.4758, a_err=0.03, c_err=0.03, phi_err=0.01)
+    res = assess_sample(s, _QUICK)
+    fam = res.results[0]
+    (m,) = fam.reported_modes
+    assert m["branch"] == "across" and m["apolar_labyrinth"] == "second"
+    model = FamilyModel("ss", Observation(s.a, s.a_err, s.c, s.c_err, 0, s.phi_apolar, s.phi_err))
+    mass = _mode_masses(model)
+    halves = mass[("left", "second")], mass[("right", "second")]
+    assert min(halves) > 0.1                              # two "modes" of the old report
+    # The grids split the cell holding the maximum differently; here the density there is
+    # 11 and the grid spacing 1.3e-5: a split error up to 1.4e-4 (measured 3e-5).
+    assert m["p_right_branch"] == pytest.approx(halves[1] / sum(halves), abs=1.5e-4)
+    assert m["probability"] == pytest.approx(sum(halves), abs=1e-5)
+    peak = landmarks("ss").c_over_a_max.omega0
+    assert m["omega0"]["q16"] < peak < m["omega0"]["q84"]
+    assert fam.mode_odds is None and fam.pooled_summary == "single mode"
+    assert [h["reported"] for h in fam.modes if h["part_of_mode_across_maximum"]] == [False] * 2
+    d = fam.as_dict()
+    assert d["modes_across_maximum"][0]["p_right_branch"] == m["p_right_branch"]
+    # Its packing comes from draws of both halves, in their proportion (binomial 4 sigma).
+    w = fam.grid.sample(("across", "second"), 4000, np.random.default_rng(0))
+    share = halves[1] / sum(halves)
+    assert abs(np.mean(w >= peak) - share) < 4 * np.sqrt(share * (1 - share) / 4000)
+    text = format_sample(res)
+    assert "one mode across the c/a maximum, apolar = S''" in text
+    assert f"P(right branch) = {share:.2f}" in text
+    assert "odds" not in text and "positive" not in text
+    # Two separate bumps of one assignment (c/a 7 standard errors below the maximum, a wide
+    # phi error) keep a deep valley at the maximum and stay two modes.
+    grid = FamilyModel("ss", Observation(10, 0.1, 7, 0.1, 0, 0.5, 0.2)).grid_posterior()
+    assert grid.valley_at_maximum("second") < 1e-6
+    assert fam.grid.valley_at_maximum("second") == pytest.approx(1.0, abs=1e-3)
 
 
 def test_evidence_words_follow_kass_raftery():
@@ -241,6 +287,95 @@ def test_evidence_words_follow_kass_raftery():
     assert evidence_in_words(19) == "positive"
     assert evidence_in_words(21) == "strong"
     assert evidence_in_words(151) == "very strong"
+
+
+def test_large_ratios_are_written_as_powers_of_ten():
+    # Reference: the arithmetic itself (10^2 = 100; 10^110058483.94 has no float, which once
+    # printed it as 1e+300).
+    assert ratio_text(2.0) == "100 : 1"
+    assert ratio_text(0.5) == "3.16 : 1"
+    assert ratio_text(110058483.9372) == "10^110058483.94 : 1"
+
+
+#: Few steps and simulations: these tests read verdicts and texts, not sampled numbers.
+_QUICK = AssessOptions(seed=0, walkers=16, max_steps=200, calibration_sims=20)
+
+
+@functools.lru_cache(maxsize=None)
+def _both_rejected():
+    """c/a = 1.3 (the cell of the shipped profiles) with 0.001 nm errors: far above both
+    families' c/a maxima (0.7826 and 0.8229, landmarks)."""
+    s = _sample("ss", 10.0, 13.0, 0.45, a_err=0.001, c_err=0.001, lattice="unknown")
+    return s, assess_sample(s, _QUICK)
+
+
+def test_no_evidence_words_when_both_families_are_rejected():
+    # Both families are rejected, and the log Bayes factor is a difference of two huge
+    # misfits, not evidence for either.
+    from phasefit.report import format_sample
+
+    s, res = _both_rejected()
+    assert [r.verdict for r in res.results] == ["inconsistent", "inconsistent"]
+    assert landmarks("ht").c_over_a_max.value < 1.3
+    d = res.as_dict()
+    assert abs(d["log10_bayes_factor_ss_ht"]) > 300
+    assert d["bayes_factor_evidence"] == "none: both families are rejected; no comparison"
+    assert d["bayes_factor_withheld"] == "both families are rejected; no comparison"
+    assert d["bayes_factor_odds"].startswith("10^")
+    line = next(t for t in format_sample(res).splitlines() if "Bayes factor" in t)
+    assert "both families are rejected; no comparison" in line
+    for words in ("strong", "positive", "bare mention", "1e+300"):
+        assert words not in line, words
+
+
+def test_no_evidence_words_when_the_favoured_family_is_rejected():
+    # Stand-in results (only family and verdict are read): the Bayes factor favours S'-S''
+    # by 10^(10 / ln 10), but the data reject S'-S'' and not H'-T.
+    from types import SimpleNamespace
+
+    results = [SimpleNamespace(family="ss", verdict="inconsistent"),
+               SimpleNamespace(family="ht", verdict="consistent")]
+    st = SampleAssessment(sample=None, results=results,
+                          log_evidence={"ss": 10.0, "ht": 0.0}).bayes_factor_statement
+    assert st["evidence"] is None and st["favoured"] == "S'-S''"
+    assert st["withheld"].startswith("the favoured family, S'-S'', is rejected")
+    results[0].verdict = "consistent"
+    st = SampleAssessment(sample=None, results=results,
+                          log_evidence={"ss": 10.0, "ht": 0.0}).bayes_factor_statement
+    assert st["withheld"] is None and st["evidence"] == evidence_in_words(np.exp(10.0))
+    assert st["odds"] == ratio_text(10.0 / np.log(10))
+
+
+def test_values_and_errors_print_with_the_digits_of_the_error():
+    # Reference: c/a = 1.3 and its first-order error sqrt((0.001/13)^2 + (0.001/10)^2) * 1.3
+    # = 1.64e-4, written out here; at 4 decimals it once printed "1.3000 +/- 0.0000".
+    assert value_with_error(1.3, 1.64e-4) == "1.30000 +/- 0.00016"
+    assert value_with_error(12.0149, 0.03) == "12.015 +/- 0.030"
+    assert value_with_error(1234.0, 56.0) == "1234 +/- 56"
+    s, res = _both_rejected()
+    r_err = 1.3 * np.hypot(0.001 / 13.0, 0.001 / 10.0)
+    for r in res.results:
+        assert f"c/a = {value_with_error(1.3, r_err)} exceeds" in r.reason
+        assert "+/- 0.0000 " not in r.reason
+
+
+def test_p_value_prints_enough_digits_to_show_its_side_of_the_threshold():
+    # Reference: p = (1 + 49) / (1000 + 1) = 0.04995..., below 0.05: three digits would
+    # round it to 0.05 beside an INCONSISTENT verdict at 0.05.
+    calib = {"n_exceeding": 49, "n_simulations": 1000, "p_value": 50 / 1001, "mc_error": 0.0069}
+    assert p_value_text(calib, 0.05) == "p = 0.04995 +/- 0.007"
+    assert p_value_text(calib, 0.01) == "p = 0.05 +/- 0.007"
+    # Through the report: a threshold just above the run's calibrated p.
+    import re
+
+    from phasefit.report import format_sample
+
+    res = assess_sample(_sample("ss", 10.0, 7.0, 0.45), _QUICK)
+    p = res.results[0].p_value
+    assert res.results[0].p_value_calibration["n_exceeding"] > 0
+    line = format_sample(res, threshold=p * (1 + 1e-6)).splitlines()[1]
+    printed = float(re.search(r"calibrated p = ([0-9.e-]+)", line).group(1))
+    assert printed < p * (1 + 1e-6)
 
 
 # -- what to measure next ----------------------------------------------------------------------

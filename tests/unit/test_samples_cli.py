@@ -6,6 +6,7 @@ import pytest
 
 from phasefit.cli.main import main
 from phasefit.inference.samples_csv import read_samples, tanford_chain
+from phasefit.scattering import LATTICES
 
 HEADER = "sample,lattice,a,a_err,c,c_err,phi_apolar,phi_err"
 GOOD = "G1,tetragonal,10.0,0.05,7.5,0.05,0.45,0.02"
@@ -160,3 +161,112 @@ def test_other_lattices_are_not_applicable(capsys, tmp_path):
     for s in data["samples"]:
         assert s["verdict"] == "not applicable" and s["reason"].startswith("neither family")
         assert s["results"] == []
+
+
+def _index_names():
+    """Every lattice name `phasefit index` prints: the names in its text and JSON, the
+    symbols in its JSON, and 'name (symbol)' as its verdict writes a decided lattice."""
+    for lat in LATTICES:
+        yield from ((lat.name, lat), (lat.symbol, lat), (f"{lat.name} ({lat.symbol})", lat))
+
+
+def test_every_lattice_name_index_prints_is_read_with_its_meaning(tmp_path):
+    # Reference: the candidate table of `index` (phasefit.scattering.LATTICES): a name means
+    # S'-S'' exactly when its space group is P4/mmm, H'-T when it is P6/mmm, and else
+    # neither (I4/mmm, R-3m, the cubics, the 2D and 1D lattices).
+    names = list(_index_names())
+    rows = [f'N{i},"{name}",10,0.05,7.5,0.05,0.45,0.02' for i, (name, _) in enumerate(names)]
+    samples, errors = read_samples(write(tmp_path, "\n".join([HEADER, *rows]) + "\n"))
+    assert not errors
+    expected = {"P4/mmm": ("ss",), "P6/mmm": ("ht",)}
+    for s, (name, lat) in zip(samples, names):
+        assert s.lattice == name
+        assert s.families == expected.get(lat.symbol, ()), name
+        assert lat.symbol in s.lattice_meaning, name
+
+
+def test_body_centred_tetragonal_is_not_applicable_and_says_why(capsys, tmp_path):
+    # 'tetragonal-I' is how `index` names I4/mmm (body-centred), not the P4/mmm of S'-S''.
+    path = write(tmp_path, f"{HEADER}\nI2,tetragonal-I,10,0.05,7.5,0.05,0.45,0.02\n"
+                           f"R2,rhombohedral,10,0.05,30,0.05,0.5,0.02\n")
+    code, out, err, _ = assess(capsys, tmp_path, path, "--json")
+    assert code == 0, err
+    first, second = json.loads(out)["samples"]
+    assert first["verdict"] == second["verdict"] == "not applicable"
+    assert "body-centred tetragonal (I4/mmm)" in first["reason"]
+    assert "primitive tetragonal P4/mmm" in first["reason"]
+    assert "rhombohedral (R-3m" in second["reason"]
+
+
+@pytest.mark.parametrize("word, hints", [
+    ("tet", ["'tetragonal' (P4/mmm)", "'tetragonal-I' (I4/mmm)"]),
+    ("hex", ["'hexagonal' (P6/mmm)", "'hex2d' (p6mm)"]),
+    ("foo", []),
+])
+def test_unknown_lattice_names_are_row_errors(capsys, tmp_path, word, hints):
+    # Abbreviations are not guessed ('hex' may be the 3D P6/mmm or the 2D columnar p6mm).
+    path = write(tmp_path, f"{HEADER}\n{GOOD}\nB1,{word},10,0.05,7.5,0.05,0.45,0.02\n")
+    code, out, err, report = assess(capsys, tmp_path, path)
+    assert code == 2 and out == "" and not report.exists()
+    line = next(t for t in err.splitlines() if "line 3" in t)
+    assert "(sample 'B1')" in line and "column 'lattice'" in line
+    assert f"unrecognised lattice {word!r}" in line
+    for hint in hints:
+        assert hint in line, hint
+    assert ("did you mean" in line) == bool(hints)
+
+
+def test_units_in_the_header_are_read(tmp_path):
+    # Reference: 1 Å = 0.1 nm. The header's unit applies to its column only; the others
+    # follow the row's unit (nm by default).
+    path = write(tmp_path, "sample,lattice,a (nm),a_err (nm),c [Å],c_err [Å],phi_apolar,"
+                           "phi_err,chain_volume (Å^3),chain_length (A)\n"
+                           "X,tetragonal,10,0.05,75,0.5,0.45,0.02,350,16.7\n")
+    (s,), errors = read_samples(path)
+    assert not errors
+    assert (s.a, s.a_err, s.c, s.c_err) == pytest.approx((10.0, 0.05, 7.5, 0.05))
+    assert (s.chain_volume, s.chain_length) == pytest.approx((0.35, 1.67))
+
+
+@pytest.mark.parametrize("header, row, fragments", [
+    (HEADER.replace(",a,", ",a (furlong),"), GOOD, ["line 1", "'a (furlong)'", "unknown length unit"]),
+    (HEADER.replace("phi_apolar", "phi_apolar (%)"), GOOD, ["'phi_apolar (%)'", "takes no unit"]),
+    (HEADER.replace(",a,", ",a (nm),") + ",unit", GOOD + ",A", ["line 2", "'unit'", "contradicts", "'a (nm)'"]),
+    (HEADER.replace("phi_apolar", "phi"), GOOD, ["found 0", "column 'phi' is not read",
+                                                 "did you mean 'phi_apolar'", "'phi_polar'"]),
+    (HEADER.replace("lattice", "lattice_type"), GOOD, ["missing column 'lattice'",
+                                                       "'lattice_type' is not read"]),
+])
+def test_header_units_and_lookalike_columns(capsys, tmp_path, header, row, fragments):
+    path = write(tmp_path, f"{header}\n{row}\n")
+    code, out, err, report = assess(capsys, tmp_path, path)
+    assert code == 2 and out == "" and not report.exists() and "Traceback" not in err
+    for fragment in fragments:
+        assert fragment in err, fragment
+
+
+def test_a_cell_outside_lyotropic_sizes_gets_a_note_naming_the_unit_mix_up(capsys, tmp_path):
+    # a = 100, c = 75 without a unit are read as nm; lyotropic cells' largest length is
+    # 2-50 nm (LYOTROPIC_CELL_NM), and the same numbers in Å (10 nm, 7.5 nm) are inside it.
+    from phasefit.inference.samples_csv import LYOTROPIC_CELL_NM
+
+    lo, hi = LYOTROPIC_CELL_NM
+    assert not lo <= 100 <= hi and lo <= 10 <= hi
+    path = write(tmp_path, f"{HEADER}\nX,tetragonal,100,0.5,75,0.5,0.45,0.02\n{GOOD}\n")
+    code, out, err, _ = assess(capsys, tmp_path, path, "--json", "--max-steps", "20",
+                               "--walkers", "8", "--calibration-sims", "20")
+    assert code == 0, err
+    x, g = json.loads(out)["samples"]
+    assert x["measured"]["a"] == 100 and x["results"]          # noted, not refused
+    (note,) = x["notes"]
+    assert "were the numbers in Å (a = 10 nm, c = 7.5 nm)?" in note and "unit A" in note
+    assert g["notes"] == []
+    assert "line 2 (sample 'X')" in err and "were the numbers in Å" in err
+    # The other way round: 10 and 7.5 given in Å are 1 nm and 0.75 nm.
+    path = write(tmp_path, f"{HEADER},unit\nY,tetragonal,10,0.05,7.5,0.05,0.45,0.02,A\n", "a.csv")
+    (s,), _ = read_samples(path)
+    assert "were the numbers in nm (a = 10 nm, c = 7.5 nm)?" in s.notes[0]
+    # The range is the one --help states.
+    with pytest.raises(SystemExit):
+        main(["assess", "--help"])
+    assert f"{lo:g}-{hi:g} nm" in " ".join(capsys.readouterr().out.split())
