@@ -34,18 +34,24 @@ def _as_dict(fam, omega0, point, terms):
 
 
 def _solver(args):
-    """The solver a request needs: the exact mesh for one companion at fixed c/a."""
+    """The solver a request needs: the exact mesh for one companion at fixed c/a, unless an
+    option only the Fourier solver has is given. Options of the other solver are refused."""
     fourier_only = [name for name, given in (("--scan", args.scan is not None),
                                              ("--label", args.label is not None),
-                                             ("--cell constant-phi", args.cell != "fixed"))
+                                             ("--cell constant-phi", args.cell != "fixed"),
+                                             ("--terms", args.terms is not None),
+                                             ("--ds", args.ds is not None),
+                                             ("--steps", args.steps is not None))
                     if given]
-    if args.solver == "mesh" and fourier_only:
+    solver = args.solver or ("fourier" if fourier_only else "mesh")
+    if solver == "mesh" and fourier_only:
         raise PhasefitError(f"{', '.join(fourier_only)} needs --solver fourier (the exact-mesh "
                             "solver gives one companion at fixed c/a on the minimal member's "
                             "branch)")
-    if args.solver is not None:
-        return args.solver
-    return "fourier" if fourier_only else "mesh"
+    if solver == "fourier" and args.edge_length is not None:
+        raise PhasefitError("--edge-length is an option of the exact-mesh solver (--solver "
+                            "mesh), not of the Fourier one (its resolution is --terms)")
+    return solver
 
 
 def _mesh_companion(args, fam, out):
@@ -56,23 +62,28 @@ def _mesh_companion(args, fam, out):
     from ..levelsets import topology_label
     from ..mesh import cell_mesh, euler_characteristic, write_mesh
 
-    edge = args.edge_length
+    edge = MESH_EDGE_LENGTH if args.edge_length is None else args.edge_length
     bar = tqdm(total=2, desc=f"{fam.name} CMC (exact mesh)", unit="mesh",
                disable=None if args.json else False)
-    c = discrete_cmc(fam.key, args.omega0, h_times_a=args.h_times_a, edge_length=edge,
-                     progress=lambda: bar.update())
-    bar.close()
+    try:
+        c = discrete_cmc(fam.key, args.omega0, h_times_a=args.h_times_a, edge_length=edge,
+                         progress=lambda: bar.update())
+    finally:
+        bar.close()
     cell = cell_mesh(c.mesh)
     chi = int(euler_characteristic(cell))
     # The vertices move on fixed lines and a triangle that would turn over ends the
     # continuation, so both sides keep the minimal member's connectivity (labyrinths).
     label = topology_label(fam.space_group, chi, 3, 3)
+    # Newton converged to its residual or discrete_cmc raised; the residual is reported.
     result = {"family": fam.key, "omega0": args.omega0, "c_over_a": c.c_over_a,
               "h_times_a": c.h_times_a, "terms": None, "h_spread": None,
               "phi": c.phi_extrapolated, "sigma": c.sigma_extrapolated, "chi_per_cell": chi,
               "label": label, "converged": True, "solver": "mesh", "edge_length": edge,
-              "phi_error_estimate": c.phi_error, "sigma_error_estimate": c.sigma_error,
               "phi_finest_mesh": c.phi, "sigma_finest_mesh": c.sigma,
+              "phi_finest_mesh_error_estimate": c.phi_error,
+              "sigma_finest_mesh_error_estimate": c.sigma_error,
+              "residual": c.residual,
               "curvature_percentiles_times_a": [float(x) for x in c.curvature_spread]}
     if args.json:
         print_json(result)
@@ -83,8 +94,9 @@ def _mesh_companion(args, fam, out):
               f"units of 1/a, positive towards {fam.labyrinths[1]}")
         print(f"  H·a {c.h_times_a:+.5f}  phi({fam.labyrinths[1]}) {c.phi_extrapolated:.7f}  "
               f"sigma {c.sigma_extrapolated:.7f}  chi/cell {chi}  {label}")
-        print(f"  Richardson error estimates (finer mesh): phi {c.phi_error:.1e}, sigma "
-              f"{c.sigma_error:.1e}")
+        print(f"  finer mesh alone: phi {c.phi:.7f} (Richardson estimate of its error "
+              f"{c.phi_error:.1e}), sigma {c.sigma:.7f} ({c.sigma_error:.1e}); the extrapolated "
+              f"values above agree with refined meshes to ~2e-5 in phi (docs/cmc.md)")
         print(f"  cotangent H·a at the vertices (5/50/95 %): {lo:+.4f} {mid:+.4f} {hi:+.4f}")
     if out is not None:
         out.mkdir(parents=True, exist_ok=True)
@@ -136,6 +148,8 @@ def _cmd_cmc(args):
         if args.label not in labels:
             raise PhasefitError(f"unknown --label {args.label!r}; the types are "
                                 f"{', '.join(labels)}")
+    if args.ds is None:
+        args.ds = 0.5
     if not 0.01 <= args.ds <= 2.0:
         raise PhasefitError(f"--ds must lie in [0.01, 2], got {args.ds:g}")
     if args.terms is None:
@@ -365,9 +379,10 @@ def register(sub, parser_class, family_help):
     s.add_argument("--steps", type=ranged_int(1, MAX_STEPS, "a number of steps"), default=None,
                    help=f"at most this many steps (1 to {MAX_STEPS}) in each direction of "
                    f"--scan (default 20), or along the path of --label (default 60)")
-    s.add_argument("--ds", type=finite_float, default=0.5,
-                   help="largest arclength step in the scaled (phi/0.01, H a/0.1) plane "
-                   "(default 0.5; steps are shortened where the branch bends)")
+    s.add_argument("--ds", type=finite_float, default=None,
+                   help="fourier solver: largest arclength step in the scaled (phi/0.01, "
+                   "H a/0.1) plane, in [0.01, 2] (default 0.5; steps are shortened where the "
+                   "branch bends)")
     s.add_argument("--cell", choices=("fixed", "constant-phi"), default="fixed",
                    help="hold c/a (default), or hold the minimal member's phi and let c/a "
                    "vary")
@@ -375,10 +390,10 @@ def register(sub, parser_class, family_help):
                    help="mesh: the exact-mesh solver, one companion at --h-times-a in seconds "
                    "with its error estimate (the default for that); fourier: Fourier level "
                    "surfaces, needed for --scan, --label and --cell constant-phi (minutes)")
-    s.add_argument("--edge-length", type=ranged_float(0.002, 0.125, "an edge length (units of a)"),
-                   default=MESH_EDGE_LENGTH,
+    s.add_argument("--edge-length", type=ranged_float(0.002, 0.05, "an edge length (units of a)"),
+                   default=None,
                    help=f"mesh solver: edge length of the finer mesh, units of a, in "
-                   f"[0.002, 0.125] (default {MESH_EDGE_LENGTH}; the coarser one has twice it)")
+                   f"[0.002, 0.05] (default {MESH_EDGE_LENGTH}; the coarser one has twice it)")
     s.add_argument("--terms", type=positive_int, default=None,
                    help="fourier solver: terms of the level function (default 24 for ht, 36 "
                    "for ss)")

@@ -251,7 +251,9 @@ def _directions(normals, planes, boundary, on):
             line = np.cross(p[0], p[1])
             v = line * np.sign(line @ d[i])
         else:
-            raise RuntimeError(f"boundary vertex {i} lies on {len(p)} mirror planes")
+            raise PhasefitError(f"the piece mesh is too coarse for the exact-mesh solver: "
+                                f"boundary vertex {i} lies on {len(p)} mirror planes (use a "
+                                f"smaller edge length)")
         d[i] = v / np.linalg.norm(v)
     return d
 
@@ -293,7 +295,8 @@ class PieceProblem(MeshProblem):
         top = np.concatenate([np.nonzero(arc == ARCS.index("DE"))[0],
                               np.nonzero(arc == ARCS.index("EA"))[0][:1]])
         if not np.all(np.abs(mesh.vertices[top, 2] - mesh.c / 2) < _PLANE_TOL):
-            raise RuntimeError("the DE arc of the piece mesh is not on the top mirror")
+            raise PhasefitError("the piece mesh is too coarse for the exact-mesh solver: its DE "
+                                "arc is not on the top mirror (use a smaller edge length)")
         self.prism_volume = mesh.a ** 2 * mesh.c / (16.0 if fam.n == 4 else 16.0 * np.sqrt(3.0))
         super().__init__(mesh.vertices, mesh.faces, d, top=top, q=q, z_top=mesh.c / 2)
 

@@ -90,6 +90,10 @@ class DiscreteCMC:
     curvature_spread: tuple = ()
 
 
+#: How the two targets are named in messages.
+_NAMES = {"h": "H·a", "phi": "phi"}
+
+
 def _solve_target(prob, kind, target, step=0.01, max_step=0.02, min_step=1e-4):
     """The companion on ``prob``'s mesh with H·a (``kind="h"``) or φ (``"phi"``) = target,
     reached by continuation from the minimal surface; returns (u, λ, V_T, iterations, res)."""
@@ -107,18 +111,21 @@ def _solve_target(prob, kind, target, step=0.01, max_step=0.02, min_step=1e-4):
         try:
             y, tau, _, _, rebased = next(gen)
         except StopIteration as stop:
-            raise PhasefitError(f"no discrete CMC companion of {prob.family} omega0 = "
-                                f"{prob.omega0:g} with {kind} = {target:g} on this side of the "
-                                f"branch: continuation ended ({stop.value})") from None
+            raise PhasefitError(f"no exact-mesh CMC companion of {prob.family} omega0 = "
+                                f"{prob.omega0:g} with {_NAMES[kind]} = {target:g} (mesh edge "
+                                f"{prob.edge_length:g} a) on this side of the branch: "
+                                f"continuation ended ({stop.value})") from None
         if rebased:
             previous, t_prev = y, tau
             continue
         if np.sign(value(y) - target) != np.sign(value(previous) - target):
             break
         if np.sign(tau[comp]) != np.sign(t_prev[comp]):
-            raise PhasefitError(f"no discrete CMC companion of {prob.family} omega0 = "
-                                f"{prob.omega0:g} with {kind} = {target:g} before the fold of "
-                                f"{kind} at {value(y):.6g}")
+            raise PhasefitError(f"no exact-mesh CMC companion of {prob.family} omega0 = "
+                                f"{prob.omega0:g} with {_NAMES[kind]} = {target:g} on the "
+                                f"minimal member's branch: {_NAMES[kind]} turns back at "
+                                f"{value(y):.6g} (a fold; mesh edge {prob.edge_length:g} a); "
+                                f"beyond it see phasefit cmc --scan")
         previous, t_prev = y, tau
     f = (target - value(previous)) / (value(y) - value(previous))
     guess = previous + f * (y - previous)

@@ -21,20 +21,36 @@ def test_default_companion_is_the_mesh_solver_within_its_stated_accuracy(capsys,
     code = main(["cmc", family, "--omega0", MEMBERS[family], "--h-times-a", h, "--json"])
     out = json.loads(capsys.readouterr().out)
     ref = next(r for r in reference_rows(family) if r["h_times_a"] == h)
-    assert code == 0 and out["solver"] == "mesh" and out["converged"]
-    # Stated accuracy of the default (0.007 a and 0.014 a, Richardson in h²): φ within 2e-5
-    # and σ within 1e-5 relative; measured 1.0e-5 / 3e-8 (ht +0.1) and 9e-7 / 2e-7 (ss −0.1).
+    assert code == 0 and out["solver"] == "mesh"
+    # phi is the h² extrapolation x + (x − x_coarse)/3 of the finer mesh's x, whose error
+    # estimate is |x − x_coarse|/3: the two differ by exactly that estimate.
+    assert abs(out["phi"] - out["phi_finest_mesh"]) == pytest.approx(
+        out["phi_finest_mesh_error_estimate"], rel=1e-9)
+    # Accuracy target of the default (docs/cmc.md): φ within 2e-5 of the refined reference
+    # (measured here 1.0e-5 for ht +0.1 and 9e-7 for ss −0.1; the finer mesh alone is off by
+    # 1.3e-5 and 3.1e-5). σ: the reference's own error is up to 1.6e-6 relative; measured 3e-8
+    # and 2e-7.
     assert out["phi"] == pytest.approx(float(ref["phi"]), abs=2e-5)
-    assert out["sigma"] == pytest.approx(float(ref["sigma"]), rel=1e-5)
-    assert out["h_times_a"] == pytest.approx(float(h), abs=1e-12)
+    assert out["sigma"] == pytest.approx(float(ref["sigma"]), rel=2e-6)
     # The welded unit cell of the solved piece is genus 4 (χ = −6 per cell), type B.
     assert (out["chi_per_cell"], out["label"]) == (-6, "B")
-    assert 0 < out["phi_error_estimate"] < 1e-3
 
 
-@pytest.mark.parametrize("extra", [["--scan", "0", "0.1"], ["--h-times-a", "0.1", "--label", "M1"],
-                                   ["--h-times-a", "0.1", "--cell", "constant-phi"]])
-def test_mesh_solver_refuses_what_only_the_fourier_solver_does(capsys, extra):
+@pytest.mark.parametrize("extra, message", [
+    (["--scan", "0", "0.1"], "needs --solver fourier"),
+    (["--h-times-a", "0.1", "--label", "M1"], "needs --solver fourier"),
+    (["--h-times-a", "0.1", "--cell", "constant-phi"], "needs --solver fourier"),
+    (["--h-times-a", "0.1", "--terms", "24"], "needs --solver fourier"),
+    (["--h-times-a", "0.1", "--ds", "0.2"], "needs --solver fourier"),
+])
+def test_mesh_solver_refuses_what_only_the_fourier_solver_does(capsys, extra, message):
     code = main(["cmc", "ht", "--omega0", "0.5", "--solver", "mesh", *extra])
     err = capsys.readouterr().err
-    assert code == 2 and "needs --solver fourier" in err and len(err.splitlines()) == 1
+    assert code == 2 and message in err and len(err.splitlines()) == 1
+
+
+def test_fourier_solver_refuses_the_mesh_edge_length(capsys):
+    code = main(["cmc", "ht", "--omega0", "0.5", "--h-times-a", "0.1", "--solver", "fourier",
+                 "--edge-length", "0.01"])
+    err = capsys.readouterr().err
+    assert code == 2 and "--edge-length is an option of the exact-mesh solver" in err

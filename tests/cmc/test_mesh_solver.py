@@ -252,3 +252,12 @@ def test_shipped_reference_points_agree_with_coarse_meshes():
             ref = mine[f"{p.h_times_a:.2f}"]
             assert p.phi == pytest.approx(float(ref["phi"]), abs=1.5e-4)
             assert p.sigma == pytest.approx(float(ref["sigma"]), rel=2e-5)
+
+
+def test_a_piece_mesh_too_coarse_for_the_mirrors_is_a_clear_error():
+    # At 0.2 a the H'-T piece (c/a 0.80) has a boundary vertex on none of its mirror planes
+    # (the mesh's boundary is too coarse for the corners): one PhasefitError, not a traceback.
+    from phasefit import PhasefitError
+
+    with pytest.raises(PhasefitError, match="too coarse"):
+        PieceProblem(*HT, 0.2)
