@@ -13,7 +13,7 @@ the second-listed labyrinth (S'' resp. T):
   (:mod:`.fourier_problem`), Gauss-Newton on ∫ (H − H0)² dA (:mod:`.fourier_solve`), arclength
   branches and companions of a given topology (:mod:`.fourier_branch`), the folds, pinches and
   dA/dV_T = 2H along a branch (:mod:`.fourier_folds`), and the necks where a surface pinches,
-  crossed onto the branch of the next topology (:mod:`.necks`).
+  crossed onto the branch of the next topology (:mod:`.pinches`).
 
 The level-set machinery (bases, quadrature, topology, curvature) is :mod:`phasefit.levelsets`.
 """
@@ -27,7 +27,7 @@ from .fourier_solve import S_C, S_H, S_PHI, solve_cmc
 from .mesh_branch import BranchExtremum, DiscreteBranch, DiscreteBranchPoint, discrete_branch
 from .mesh_reference import ReferencePoint, reference_points
 from .mesh_solve import DiscreteCMC, discrete_cmc
-from .necks import Neck, cross_neck, narrowest_neck, neck_at, necks, open_neck
+from .pinches import Neck, cross_neck, narrowest_neck, neck_at, necks, open_neck
 
 __all__ = [
     "NECK_LIMIT", "PATH_TERMS", "BranchPoint", "classify_state", "cmc_branch", "companion",

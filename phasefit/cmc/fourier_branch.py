@@ -11,7 +11,7 @@ arc's turn (:func:`next_step`).
 Across a pinch
 --------------
 Where a neck of the surface at a symmetry point narrows below :data:`NECK_LIMIT`, the arc
-is taken across the pinch (:func:`.necks.cross_neck`): the neck is cut, the problem solved
+is taken across the pinch (:func:`.pinches.cross_neck`): the neck is cut, the problem solved
 again at the same H, and the arc goes on along the branch of the new topology, which meets the
 old one at the pinched surface. So the genus-4 branch of H'-T reaches the triangular mesh M1
 (:func:`companion`).
@@ -27,18 +27,19 @@ from ..errors import PhasefitError
 from ..levelsets import DEFAULT_WIDTH, FourierSeries, analyse_surface, topology_label
 from .fourier_problem import CMCState, with_coefficients
 from .fourier_solve import S_C, S_H, S_PHI, solve_cmc
-from .necks import cross_neck, narrowest_neck, neck_at
+from .pinches import cross_neck, narrowest_neck, neck_at
 
 __all__ = ["NECK_LIMIT", "PATH_TERMS", "BranchPoint", "classify_state", "cmc_branch",
            "follow_arc", "companion", "next_step"]
 
-#: A branch is taken across a pinch (:func:`.necks.cross_neck`) once its narrowest neck is
+#: A branch is taken across a pinch (:func:`.pinches.cross_neck`) once its narrowest neck is
 #: thinner than this (units of a): closer to the pinch the quadrature needs ever narrower widths
 #: (its tube, 6 widths, must fit inside the neck), so each step costs more.
 NECK_LIMIT = 0.08
 
 #: Gauss-Newton iterations allowed for one arclength step. Converged steps take 3-9; a step
-#: that wanders off is stopped earlier still (see ``_wandered``), and a shorter one is cheaper.
+#: that wanders off is stopped earlier still (see ``fourier_solve._wandered``), and a shorter
+#: one is cheaper.
 ARC_ITERATIONS = 15
 
 
@@ -59,8 +60,8 @@ class BranchPoint:
         Arclength from the minimal member in the scaled (φ/S_PHI, H a/S_H) plane, signed
         (a step across a pinch counts with its length in that plane).
     segment : int
-        How many pinches the branch has crossed before this point (:func:`.necks.cross_neck`); the
-        points of one segment lie on one smooth branch.
+        How many pinches the branch has crossed before this point
+        (:func:`.pinches.cross_neck`); the points of one segment lie on one smooth branch.
     """
 
     state: CMCState
@@ -175,7 +176,7 @@ def follow_arc(prev, last, h_min, h_max, steps=40, ds=0.5, progress=None, width=
     The two solved companions give the first secant, so a branch can be followed from any
     pair of neighbouring solutions (e.g. a mesh branch that does not contain a minimal member).
     Where a neck at a symmetry point narrows below ``neck_limit``, the arc is taken across the
-    pinch (:func:`.necks.cross_neck`) and goes on along the branch of the new topology, away from
+    pinch (:func:`.pinches.cross_neck`) and goes on along the branch of the new topology, away from
     the pinch; the points after it carry the next ``segment`` number.
 
     Parameters

@@ -60,7 +60,7 @@ def solve_cmc(series, h_times_a=None, arclength=None, cell="fixed", phi=None,
     floor : bool
         Keep the sign of f well inside both sides (:func:`.fourier_problem.interior_floor`).
         Off only for a start whose interior is known to be wrong: a cut neck
-        (:func:`.necks.cross_neck`).
+        (:func:`.pinches.cross_neck`).
 
     Returns
     -------

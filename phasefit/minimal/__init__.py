@@ -1,6 +1,6 @@
 """The exact S'-S'' and H'-T minimal-surface families.
 
-Weierstrass kernels (:mod:`.weierstrass`), Gauss-Legendre rules (:mod:`.gauss_legendre`), one member's
+Weierstrass kernels (:mod:`.weierstrass`), Gauss-Legendre rules (:mod:`.gauss_rules`), one member's
 geometry from boundary integrals (:mod:`.geometry`), independent cross-check routes
 (:mod:`.crosscheck`), landmarks and the inverse map c/a -> ω0 (:mod:`.landmarks`), and the
 shipped spline tables (:mod:`.tables`, package data in ``minimal/data/``).
@@ -18,7 +18,7 @@ from .geometry import (
                        surface_points,
 )
 from .landmarks import Extremum, Landmarks, landmarks, omega0_for_c_over_a
-from .gauss_legendre import gauss_legendre
+from .gauss_rules import gauss_legendre
 from .tables import (
                        DEFAULT_NODES,
                        INTERPOLATION_TARGET,

@@ -26,7 +26,7 @@ import numpy as np
 
 from ..families import get_family
 from .geometry import cell_lengths, check_omega0
-from .gauss_legendre import gauss_legendre
+from .gauss_rules import gauss_legendre
 from .weierstrass import gamma, sheet_R
 
 __all__ = ["sum_abs_R_squared_cardano", "area_piece_2d", "v1_eq_2_13", "phi_2d"]

@@ -48,7 +48,7 @@ import numpy as np
 
 from ..errors import OutOfRangeError
 from ..families import get_family
-from .gauss_legendre import gauss_legendre
+from .gauss_rules import gauss_legendre
 from .weierstrass import sheet_R, weierstrass_vector
 
 __all__ = ["MemberGeometry", "compute_member", "cell_lengths", "surface_points",

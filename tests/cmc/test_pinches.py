@@ -1,4 +1,4 @@
-"""Necks at the symmetry points and how they are cut (phasefit.cmc.necks).
+"""Necks at the symmetry points and how they are cut (phasefit.cmc.pinches).
 
 Reference values: on the three-term surfaces t1 + α t2 = β the surface's crossing of an axis
 through a symmetry point is a root of a cosine sum, found here by root finding (brentq);
