@@ -2,7 +2,7 @@
 
 Modules: :mod:`.lattices` (candidates, reflection conditions, lines), :mod:`.peaks` (finding
 and fitting profile peaks), :mod:`.indexing` (search, refinement, ranking, verdict),
-:mod:`.io` (reading peak lists and profiles, writing ``assess`` rows), :mod:`.series`
+:mod:`.io` (reading peak lists and profiles, writing ``assess`` rows), :mod:`.profile_series`
 (batches on several processes), :mod:`.results` (JSON records, text), :mod:`.plots`
 (figures), :mod:`.synthetic` (known-cell test data). Lengths in nm, q in 1/nm.
 """

@@ -45,7 +45,7 @@ def solution_record(sol, best_score, q, hkl_user=None):
 
 
 def sample_record(result):
-    """One sample (a :class:`~.series.Result`) as the JSON record of the ``index`` command."""
+    """One sample (a :class:`~.profile_series.Result`) as the JSON record of the ``index`` command."""
     ix = result.indexing
     best_score = ix.best.score if ix.best else float("nan")
     rec = {"sample": ix.sample, "source": result.task.source, "decided": bool(ix.decided),

@@ -59,7 +59,7 @@ def test_zero_mean_curvature_and_gauss_map(family, n, omega0):
 @pytest.mark.parametrize("family, n", [("ss", 4), ("ht", 6)])
 def test_points_on_the_ray_below_the_tip_and_the_slit(family, n):
     # On arg ω = 2π/n below the tip both sheets agree, but the closed form has its cut there:
-    # the value must equal the limits from either side (found wrong once by review).
+    # the value must equal the limits from either side (a limit that is easy to get wrong).
     from phasefit import OutOfRangeError
 
     omega0, ray = 0.5, 2 * np.pi / n

@@ -1,4 +1,4 @@
-"""``index`` writes as ``assess`` does (issue: make every command as safe as assess).
+"""``index`` writes as ``assess`` does: its own folders, staged and locked.
 
 --jobs is capped; --out is a staged, manifest-owned, locked report folder with distinct file
 names; --to-assess is an atomically replaced file; CSV text cells are spreadsheet-safe.

@@ -1,4 +1,4 @@
-"""User-given text reaching summary.md is Markdown/HTML-escaped (issue finding 9): row
+"""User-given text reaching summary.md is Markdown/HTML-escaped: row
 errors of --keep-going, the lattice value and the input file name, as sample names were."""
 
 import re

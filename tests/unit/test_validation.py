@@ -1,8 +1,8 @@
 """Every option and every input checked against a stated range before any work: one line
-"phasefit: error: ..." and exit status 2, never a traceback nor a wrong output (issue:
-make every command as safe as assess, findings 5, 6, 7, 8 and 9).
+"phasefit: error: ..." and exit status 2, never a traceback nor a wrong output.
 
-Each case is a reproduced finding of the issue; each failed before its fix.
+Each case reproduces a failure that an earlier version had: oversized requests, tracebacks,
+exports through symlinks, wrong output without an error, control characters.
 """
 
 import errno
@@ -32,7 +32,7 @@ def one_line_error(code, err, *fragments):
         assert fragment in err, err
 
 
-# -- finding 6 and 8: peak lists and profiles ---------------------------------------------
+# -- peak lists and profiles -------------------------------------------------------------
 @pytest.mark.parametrize("row, fragments", [
     ("A,1e-200,1e-203,nm", ["line 2", "'d'", "outside"]),          # ZeroDivisionError before
     ("A,1e200,1e197,nm", ["line 2", "'d'", "outside"]),            # OverflowError before
@@ -96,7 +96,7 @@ def test_fit_does_not_depend_on_the_unit_of_i():
     np.testing.assert_allclose(huge.area * 2.0 ** -900, plain.area, rtol=1e-3)
 
 
-# -- finding 6: --scheduler, topology, interrupted --------------------------------------------
+# -- --scheduler, topology, interrupted -------------------------------------------------------
 @pytest.mark.parametrize("address", ["garbage", "", "tcp://", "::::", "tcp://localhost:abc",
                                      "inproc://x", "ucx://host:1", "tls://host:8786",
                                      "file:///tmp/x", "tcp://host:0", "tcp://host:70000"])
@@ -120,7 +120,7 @@ def test_topology_ranges(capsys, tmp_path, monkeypatch, argv, fragment):
     assert not (tmp_path / "x.png").exists()
 
 
-# -- finding 5 and 8: sizes and ranges --------------------------------------------------------
+# -- sizes and ranges -------------------------------------------------------------------------
 @pytest.mark.parametrize("argv, fragments", [
     (["--cells", "4294967296", "4294967296", "1"], ["--cells", "[1, 1000]"]),
     (["--cells", "1000", "1000", "1000"], ["triangles", "limit"]),
@@ -172,7 +172,7 @@ def test_min_snr_range(capsys, tmp_path, snr):
     one_line_error(code, err, "--min-snr", "[1, 10000]")
 
 
-# -- finding 9: the terminal -------------------------------------------------------------------
+# -- the terminal -------------------------------------------------------------------------------
 def test_escape_sequences_in_names_do_not_reach_the_terminal(capsys, tmp_path):
     path = tmp_path / "p.csv"
     path.write_text("sample,q,q_err,unit\n\x1b[2J\x1b]0;owned\x07X,0.5,0.01,nm^-1\n"
@@ -184,7 +184,7 @@ def test_escape_sequences_in_names_do_not_reach_the_terminal(capsys, tmp_path):
     assert code == 0 and "\x1b" not in out and "\\x1b[31mX" in out
 
 
-# -- finding 7: exports --------------------------------------------------------------------------
+# -- exports -------------------------------------------------------------------------------------
 SURFACE = ["surface", "ss", "--omega0", "0.5", "--edge-length", "0.2"]
 
 
