@@ -8,13 +8,14 @@ from phasefit.mesh.distances import (DISTANCE_COLUMNS, SurfaceDistance, labyrint
                                 load_distance_table)
 
 
-# One member per property here; benchmarks/distances.py sweeps both families across the range.
-@pytest.mark.parametrize("family, omega0", [("ss", 0.3)])
-def test_nearest_points_and_voxel_transform_agree(family, omega0):
+# Both methods and the shipped table's interpolation, on one fresh computation per member
+# (between the table's nodes); benchmarks/distances.py sweeps both families across the range.
+@pytest.mark.parametrize("family, omega0", [("ss", 0.8), ("ht", 0.15)])
+def test_fresh_distances_between_the_nodes(family, omega0):
+    r = labyrinth_distances(family, omega0)
     # The voxel maximum sits on a grid of voxel centres and is biased low by up to
     # ~√3/2 voxel plus the half-voxel interface correction: agreement within 1.5 voxels,
     # the voxel value not above the refined nearest-point value by more than half a voxel.
-    r = labyrinth_distances(family, omega0)
     for name in ("first", "second"):
         exact, voxel = getattr(r, f"max_{name}"), getattr(r, f"max_{name}_voxel")
         assert abs(exact - voxel) < 1.5 * r.voxel, name
@@ -22,8 +23,15 @@ def test_nearest_points_and_voxel_transform_agree(family, omega0):
         assert getattr(r, f"median_{name}") < getattr(r, f"q90_{name}") < exact
     # The sides: the grid's share of the second labyrinth against the exact φ. Counting grid
     # points (spacing δ = 0.0125 a) quantises the volume near surfaces parallel to a grid
-    # plane by up to half a layer, δ/c here ~2 %; measured 0.005 (ss 0.3) and 0.003 (ht 0.6).
+    # plane by up to half a layer, δ/c here ~2 %; measured 0.005 (ss 0.3), 0.003 (ht 0.6) and
+    # 0.0013 (ht 0.15).
     assert abs(r.phi_grid - compute_member(family, omega0).phi) < 0.01
+    # Interpolation (PCHIP in logit ω0) against the fresh computation between the nodes.
+    # Measured ≤ 2e-4 a over every 5th interval of both tables (provenance: "~3e-4 a");
+    # tolerance 1e-3 a leaves room for kinks where the farthest point changes place.
+    t = load_distance_table(family)
+    for name in ("max_first", "max_second"):
+        assert abs(float(t(name, omega0)) - getattr(r, name)) < 1e-3, name
 
 
 @pytest.mark.parametrize("family", ["ss", "ht"])
@@ -49,10 +57,6 @@ def test_shipped_distance_table(family):
     for key in ("grid", "method", "units", "accuracy", "phasefit_version", "created"):
         assert key in t.provenance
     assert set(DISTANCE_COLUMNS) <= set(t.columns)
-    # Regression against a fresh computation of one row (the table's own method).
-    r = labyrinth_distances(family, t.omega0_min)
-    for name in ("max_first", "max_second"):
-        assert abs(t(name, t.omega0_min) - getattr(r, name)) < 1e-9
     # The two methods agree along the whole table (within 1.5 voxels of 1/64 a).
     for name in ("first", "second"):
         gap = t.columns[f"max_{name}"] - t.columns[f"max_{name}_voxel"]
@@ -63,12 +67,11 @@ def test_shipped_distance_table(family):
         t("max_first", 0.995)
 
 
-@pytest.mark.parametrize("family, omega0", [("ss", 0.8), ("ht", 0.15)])
-def test_distance_table_between_the_nodes(family, omega0):
-    # Interpolation (PCHIP in logit ω0) against a fresh computation between the nodes.
-    # Measured ≤ 2e-4 a over every 5th interval of both tables (provenance: "~3e-4 a");
-    # tolerance 1e-3 a leaves room for kinks where the farthest point changes place.
-    t = load_distance_table(family)
-    r = labyrinth_distances(family, omega0)
+def test_shipped_distance_table_reproduces_its_first_row():
+    # Regression against a fresh computation of one row with the table's own method, to
+    # rounding (1e-9 a). One family: the method is the same code for both, and
+    # benchmarks/distances.py compares both tables with fresh values between the nodes.
+    t = load_distance_table("ht")
+    r = labyrinth_distances("ht", t.omega0_min)
     for name in ("max_first", "max_second"):
-        assert abs(float(t(name, omega0)) - getattr(r, name)) < 1e-3, name
+        assert abs(t(name, t.omega0_min) - getattr(r, name)) < 1e-9

@@ -362,6 +362,7 @@ def test_interior_floor_lies_deep_inside_and_leaves_the_fit_alone(ss_series_36):
     assert site.sum() == 1 and sign[site] == 1.0
 
 
+@pytest.mark.slow        # ~80-130 s: run with -m slow; benchmarks/cmc.py --compare covers the range
 def test_ss_companion_from_36_terms_agrees_with_the_independent_reference(ss_series_36):
     # Reference: tests/data/cmc_reference.csv, the discrete area minimisation at fixed volume
     # (its own error here 6e-6 in φ, 9e-7 in σ). Tolerances: the accuracy target, 5e-4 in φ and 2e-4

@@ -127,7 +127,6 @@ def test_log_probability_support():
     assert np.all(np.isfinite(lp[:2])) and np.all(np.isneginf(lp[2:]))
 
 
-@pytest.mark.slow
 def test_grid_posterior_intervals_are_calibrated():
     # Draws from the prior (ω0 uniform, k fair coin, a = 10 nm), data with 0.5 % errors on a
     # and c and 0.02 on φ. Equal-tailed 68 % and 95 % intervals of the exact grid posterior

@@ -64,7 +64,6 @@ def test_p_value_is_exact_when_no_simulation_exceeds():
     assert res["mc_error"] == pytest.approx(np.sqrt(res["p_value"] * (1 - res["p_value"]) / 300))
 
 
-@pytest.mark.slow
 @pytest.mark.parametrize("family", ["ss", "ht"])
 @pytest.mark.parametrize("where", ["prior", "max"])
 def test_calibrated_p_value_is_uniform_under_the_null(family, where):
