@@ -15,7 +15,7 @@ from collections import deque
 
 from .errors import WorkerDiedError
 
-__all__ = ["in_processes", "max_jobs"]
+__all__ = ["in_processes", "max_jobs", "chunks"]
 
 
 def max_jobs():
@@ -33,7 +33,8 @@ def _chunk(fn, items):
     return [fn(item) for item in items]
 
 
-def _chunks(items, size):
+def chunks(items, size):
+    """``items`` in lists of ``size`` (the last one shorter), lazily."""
     chunk = []
     for item in items:
         chunk.append(item)
@@ -89,7 +90,7 @@ def in_processes(fn, items, jobs, ordered=True, chunk=1, initializer=None, inita
     processes = {}
     clean = False
     try:
-        pending = _chunks(items, max(1, int(chunk)))
+        pending = chunks(items, max(1, int(chunk)))
         flight = deque()
 
         def submit():

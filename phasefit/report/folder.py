@@ -32,6 +32,7 @@ import numpy as np
 
 from .._version import __version__
 from ..errors import PhasefitError
+from ..processes import chunks
 
 __all__ = ["ReportFolder", "OutputFile", "MANIFEST", "file_stems", "MAX_STEM", "SpilledList", "SampleWriter",
            "write_sample_files", "write_summary", "write_report", "check_output_folder"]
@@ -523,17 +524,6 @@ class SpilledList:
         self.path.unlink(missing_ok=True)
 
 
-def _chunks(items, size):
-    chunk = []
-    for item in items:
-        chunk.append(item)
-        if len(chunk) == size:
-            yield chunk
-            chunk = []
-    if chunk:
-        yield chunk
-
-
 def write_summary(folder, assessments, options, input_path=None, skipped=(), files=None,
                   plots=True, stems=None):
     """Write ``summary.json`` and ``summary.md`` into the staged ``folder``.
@@ -558,7 +548,7 @@ def write_summary(folder, assessments, options, input_path=None, skipped=(), fil
                 "    " + json.dumps(marker))
             fh.write(head)
             first = True
-            for chunk in _chunks(assessments, 100):
+            for chunk in chunks(assessments, 100):
                 for item in assessment_json(chunk, options, input_path, skipped)["samples"]:
                     fh.write(("" if first else ",\n") + "    "
                              + json.dumps(item, indent=2).replace("\n", "\n    "))
