@@ -94,9 +94,10 @@ def _mesh_companion(args, fam, out):
               f"units of 1/a, positive towards {fam.labyrinths[1]}")
         print(f"  H·a {c.h_times_a:+.5f}  phi({fam.labyrinths[1]}) {c.phi_extrapolated:.7f}  "
               f"sigma {c.sigma_extrapolated:.7f}  chi/cell {chi}  {label}")
+        measured = ("; at this edge length the extrapolated values agree with refined meshes "
+                    "to ~2e-5 in phi (docs/cmc.md)" if edge == MESH_EDGE_LENGTH else "")
         print(f"  finer mesh alone: phi {c.phi:.7f} (Richardson estimate of its error "
-              f"{c.phi_error:.1e}), sigma {c.sigma:.7f} ({c.sigma_error:.1e}); the extrapolated "
-              f"values above agree with refined meshes to ~2e-5 in phi (docs/cmc.md)")
+              f"{c.phi_error:.1e}), sigma {c.sigma:.7f} ({c.sigma_error:.1e}){measured}")
         print(f"  cotangent H·a at the vertices (5/50/95 %): {lo:+.4f} {mid:+.4f} {hi:+.4f}")
     if out is not None:
         out.mkdir(parents=True, exist_ok=True)
