@@ -19,8 +19,7 @@ from pathlib import Path
 sys.path.insert(0, str(Path(__file__).resolve().parent))
 from _machine import describe  # noqa: E402
 
-from phasefit.cli.cmc import MESH_EDGE_LENGTH  # noqa: E402
-from phasefit.cmc import discrete_cmc  # noqa: E402
+from phasefit.cmc import COMPANION_EDGE_LENGTH, discrete_cmc  # noqa: E402
 
 REFERENCE = Path(__file__).resolve().parent.parent / "tests" / "data" / "cmc_reference.csv"
 MEMBERS = {"ht": 0.526452772191, "ss": 0.771393713348}
@@ -28,7 +27,7 @@ MEMBERS = {"ht": 0.526452772191, "ss": 0.771393713348}
 
 def main(argv=None):
     p = argparse.ArgumentParser(description=__doc__.splitlines()[0])
-    p.add_argument("--edge-length", type=float, nargs="+", default=[MESH_EDGE_LENGTH])
+    p.add_argument("--edge-length", type=float, nargs="+", default=[COMPANION_EDGE_LENGTH])
     args = p.parse_args(argv)
     rows = csv.DictReader(ln for ln in REFERENCE.read_text().splitlines()
                           if not ln.startswith("#"))

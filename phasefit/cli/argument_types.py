@@ -1,10 +1,11 @@
-"""Argument types of the command-line options (argparse ``type=`` callables) and shared help texts."""
+"""Argument types of the command-line options (argparse ``type=`` callables), help texts."""
 
 import argparse
 import math
 
-__all__ = ["OMEGA0_HELP", "finite_float", "positive_int", "probability", "seed_value", "edge_length",
-           "walkers", "steps", "jobs_value", "ranged_float", "ranged_int", "scheduler_address"]
+__all__ = ["OMEGA0_HELP", "finite_float", "positive_int", "probability", "seed_value",
+           "edge_length", "walkers", "steps", "jobs_value", "ranged_float", "ranged_int",
+           "scheduler_address"]
 
 #: The --omega0 help: the range actually served (the families' accurate range), not (0, 1).
 OMEGA0_HELP = "family parameter omega0, in [0.0001, 0.9999] (the accurate range)"
@@ -20,14 +21,19 @@ def finite_float(text):
     return value
 
 
-def positive_int(text):
+def _whole_number(text, least, unreadable="expected a whole number"):
+    """``text`` as an int >= ``least`` (exact: Python integers), or the argparse error."""
     try:
         value = int(text)
     except ValueError:
-        raise argparse.ArgumentTypeError(f"expected a whole number, got {text!r}") from None
-    if value < 1:
-        raise argparse.ArgumentTypeError(f"expected a whole number >= 1, got {text!r}")
+        raise argparse.ArgumentTypeError(f"{unreadable}, got {text!r}") from None
+    if value < least:
+        raise argparse.ArgumentTypeError(f"expected a whole number >= {least}, got {text!r}")
     return value
+
+
+def positive_int(text):
+    return _whole_number(text, 1)
 
 
 def probability(text):
@@ -38,13 +44,7 @@ def probability(text):
 
 
 def seed_value(text):
-    try:
-        value = int(text)
-    except ValueError:
-        raise argparse.ArgumentTypeError(f"expected a whole number >= 0, got {text!r}") from None
-    if value < 0:
-        raise argparse.ArgumentTypeError(f"expected a whole number >= 0, got {text!r}")
-    return value
+    return _whole_number(text, 0, "expected a whole number >= 0")
 
 
 def edge_length(text):
@@ -101,10 +101,7 @@ def ranged_int(low, high, what="a whole number"):
     """An argparse type: a whole number in [low, high] (exact: Python integers)."""
 
     def parse(text):
-        try:
-            value = int(text)
-        except ValueError:
-            raise argparse.ArgumentTypeError(f"expected a whole number, got {text!r}") from None
+        value = _whole_number(text, -math.inf)
         if not low <= value <= high:
             raise argparse.ArgumentTypeError(f"expected {what} in [{low}, {high}], got "
                                              f"{text!r}")

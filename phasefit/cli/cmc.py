@@ -13,11 +13,6 @@ from ..errors import PhasefitError
 from .argument_types import OMEGA0_HELP, finite_float, positive_int, ranged_float, ranged_int
 from .output import json_float, print_json
 
-#: Default edge length of the exact-mesh solver's finer mesh (units of a); the coarser one is
-#: twice it. Measured against the refined reference (tests/data/cmc_reference.csv, H·a = −0.1,
-#: +0.1, +0.2 on both families): the extrapolated φ within 2.2e-5 and σ within 2e-6 relative
-#: (0.01 a: φ within 6e-5), in 4-15 s of CPU.
-MESH_EDGE_LENGTH = 0.007
 #: |H·a| beyond which no companion exists (the surface would have to be a sphere of radius
 #: well under the cell); the range of --h-times-a and --scan.
 H_MAX = 10.0
@@ -58,11 +53,11 @@ def _mesh_companion(args, fam, out):
     """One companion by the exact-mesh solver: print (and with --out write) it; exit status."""
     from tqdm import tqdm
 
-    from ..cmc import discrete_cmc
+    from ..cmc import COMPANION_EDGE_LENGTH, discrete_cmc
     from ..levelsets import topology_label
     from ..mesh import cell_mesh, euler_characteristic, write_mesh
 
-    edge = MESH_EDGE_LENGTH if args.edge_length is None else args.edge_length
+    edge = COMPANION_EDGE_LENGTH if args.edge_length is None else args.edge_length
     bar = tqdm(total=2, desc=f"{fam.name} CMC (exact mesh)", unit="mesh",
                disable=None if args.json else False)
     try:
@@ -95,7 +90,7 @@ def _mesh_companion(args, fam, out):
         print(f"  H·a {c.h_times_a:+.5f}  phi({fam.labyrinths[1]}) {c.phi_extrapolated:.7f}  "
               f"sigma {c.sigma_extrapolated:.7f}  chi/cell {chi}  {label}")
         measured = ("; at this edge length the extrapolated values agree with refined meshes "
-                    "to ~2e-5 in phi (docs/cmc.md)" if edge == MESH_EDGE_LENGTH else "")
+                    "to ~2e-5 in phi (docs/cmc.md)" if edge == COMPANION_EDGE_LENGTH else "")
         print(f"  finer mesh alone: phi {c.phi:.7f} (Richardson estimate of its error "
               f"{c.phi_error:.1e}), sigma {c.sigma:.7f} ({c.sigma_error:.1e}){measured}")
         print(f"  cotangent H·a at the vertices (5/50/95 %): {lo:+.4f} {mid:+.4f} {hi:+.4f}")
@@ -393,8 +388,9 @@ def register(sub, parser_class, family_help):
                    "surfaces, needed for --scan, --label and --cell constant-phi (minutes)")
     s.add_argument("--edge-length", type=ranged_float(0.002, 0.05, "an edge length (units of a)"),
                    default=None,
-                   help=f"mesh solver: edge length of the finer mesh, units of a, in "
-                   f"[0.002, 0.05] (default {MESH_EDGE_LENGTH}; the coarser one has twice it)")
+                   help="mesh solver: edge length of the finer mesh, units of a, in "
+                   "[0.002, 0.05] (default 0.007, phasefit.cmc.COMPANION_EDGE_LENGTH; the "
+                   "coarser one has twice it)")
     s.add_argument("--terms", type=positive_int, default=None,
                    help="fourier solver: terms of the level function (default 24 for ht, 36 "
                    "for ss)")

@@ -9,7 +9,7 @@ import numpy as np
 
 from ..errors import PhasefitError
 from .argument_types import edge_length, finite_float, positive_int, ranged_float
-from .output import print_json
+from .output import print_json, save_figure
 
 _DIM = {0: "pockets", 1: "channels", 2: "layers", 3: "labyrinth", None: "empty"}
 
@@ -42,12 +42,6 @@ def _png_target(name, force, option):
     from ..report import OutputFile
 
     return OutputFile(name, force, option).check()
-
-
-def _save_png(fig, target, dpi):
-    """The figure into its output file: staged, renamed over it only when complete."""
-    with target.staging():
-        fig.savefig(target.stage, dpi=dpi, metadata={"Software": None})
 
 
 def _cmd_topology(args):
@@ -93,7 +87,7 @@ def _cmd_topology(args):
         import matplotlib.pyplot as plt
 
         fig = plot_diagram(group, alpha_max=args.alpha_max)
-        _save_png(fig, targets["--out"], 120)
+        save_figure(fig, targets["--out"], 120)
         plt.close(fig)
         if not args.json:
             print(f"wrote {out}: {group.symbol} topology diagram of t1 + alpha t2 = beta, "
@@ -107,7 +101,7 @@ def _cmd_topology(args):
         from ..levelsets import render_regions
 
         fig = render_regions(group, c_over_a=args.c_over_a)
-        _save_png(fig, targets["--pictures"], 110)
+        save_figure(fig, targets["--pictures"], 110)
         plt.close(fig)
         if not args.json:
             print(f"wrote {args.pictures}: one {group.symbol} three-term surface per region "
@@ -160,7 +154,7 @@ def _cmd_series(args):
         import matplotlib.pyplot as plt
 
         fig = plot_series_errors(rows, title=f"{fam.name}, omega0 = {args.omega0:g}")
-        _save_png(fig, target, 120)
+        save_figure(fig, target, 120)
         plt.close(fig)
         if not args.json:
             print(f"wrote {out}")

@@ -3,7 +3,7 @@
 import json
 import math
 
-__all__ = ["json_float", "print_json", "UNITS_NOTE", "printable"]
+__all__ = ["json_float", "print_json", "UNITS_NOTE", "printable", "save_figure"]
 
 #: Said beside every table of dimensionless geometry the commands print.
 UNITS_NOTE = "all quantities dimensionless; lengths in units of the lattice constant a"
@@ -30,3 +30,10 @@ def printable(text):
 
 def print_json(obj):
     print(json.dumps(obj, indent=2))
+
+
+def save_figure(fig, target, dpi):
+    """``fig`` as PNG into ``target`` (a checked :class:`phasefit.report.OutputFile`): staged
+    beside it and renamed over it only when complete; no software stamp, so runs compare."""
+    with target.staging():
+        fig.savefig(target.stage, dpi=dpi, metadata={"Software": None})

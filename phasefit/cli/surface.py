@@ -6,6 +6,7 @@ from pathlib import Path
 from ..errors import PhasefitError
 from ..families import get_family
 from .argument_types import OMEGA0_HELP, edge_length, finite_float, ranged_float, ranged_int
+from .output import save_figure
 
 
 #: The range of --a (in its unit): beyond it the coordinates leave float precision (or
@@ -79,8 +80,7 @@ def _cmd_render(args):
     target = OutputFile(out, args.force).check()
     fam = get_family(args.family)
     fig = render_member(fam, args.omega0)
-    with target.staging():
-        fig.savefig(target.stage, dpi=120, metadata={"Software": None})
+    save_figure(fig, target, 120)
     plt.close(fig)
     print(f"wrote {out}: {fam.name} omega0 = {args.omega0:g}, the piece in its prism and "
           f"2 x 2 x 1 unit cells seen along c; lengths in units of a")

@@ -26,7 +26,7 @@ from .fourier_problem import (DEFAULT_TERMS, SPREAD_BOUND, CMCState, curvature_j
 from .fourier_solve import S_C, S_H, S_PHI, solve_cmc
 from .mesh_branch import BranchExtremum, DiscreteBranch, DiscreteBranchPoint, discrete_branch
 from .mesh_reference import ReferencePoint, reference_points
-from .mesh_solve import DiscreteCMC, discrete_cmc
+from .mesh_solve import COMPANION_EDGE_LENGTH, DiscreteCMC, discrete_cmc
 from .pinches import Neck, cross_neck, narrowest_neck, neck_at, necks, open_neck
 
 __all__ = [
@@ -35,6 +35,6 @@ __all__ = [
     "DEFAULT_TERMS", "SPREAD_BOUND", "CMCState", "curvature_jacobian", "starting_series",
     "with_coefficients", "S_C", "S_H", "S_PHI", "solve_cmc",
     "BranchExtremum", "DiscreteBranch", "DiscreteBranchPoint", "discrete_branch",
-    "ReferencePoint", "reference_points", "DiscreteCMC", "discrete_cmc",
+    "ReferencePoint", "reference_points", "COMPANION_EDGE_LENGTH", "DiscreteCMC", "discrete_cmc",
     "Neck", "cross_neck", "narrowest_neck", "neck_at", "necks", "open_neck",
 ]

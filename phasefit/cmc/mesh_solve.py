@@ -24,7 +24,14 @@ from ..errors import PhasefitError
 from .mesh_newton import arclength_weights, branch_start, march, newton
 from .mesh_problem import PieceProblem, curvature_spread
 
-__all__ = ["DiscreteCMC", "discrete_cmc"]
+__all__ = ["DiscreteCMC", "discrete_cmc", "COMPANION_EDGE_LENGTH"]
+
+#: Edge length (units of a) of the finer mesh for one companion as ``phasefit cmc`` solves it;
+#: the coarser one is twice it. Measured against the refined reference
+#: (tests/data/cmc_reference.csv, H·a = −0.1, +0.1, +0.2 on both families, python
+#: benchmarks/cmc_mesh.py): the extrapolated φ within 2.2e-5 and σ within 2e-6 relative
+#: (0.01 a: φ within 6e-5), in 4-15 s of CPU.
+COMPANION_EDGE_LENGTH = 0.007
 
 
 @dataclass(frozen=True)

@@ -54,3 +54,14 @@ def test_fourier_solver_refuses_the_mesh_edge_length(capsys):
                  "--edge-length", "0.01"])
     err = capsys.readouterr().err
     assert code == 2 and "--edge-length is an option of the exact-mesh solver" in err
+
+
+def test_help_states_the_solver_default_edge_length(capsys):
+    # The help text is built without importing the solver (fast `phasefit --help`), so it
+    # spells the default out: it must be the solver's own.
+    from phasefit.cmc import COMPANION_EDGE_LENGTH
+
+    with pytest.raises(SystemExit):
+        main(["cmc", "--help"])
+    out = " ".join(capsys.readouterr().out.split())
+    assert f"default {COMPANION_EDGE_LENGTH:g}, phasefit.cmc.COMPANION_EDGE_LENGTH" in out
