@@ -11,6 +11,7 @@ group and the parent alone handles it (ending the workers), so no worker prints 
 
 import os
 import signal
+import time
 from collections import deque
 
 from .errors import WorkerDiedError
@@ -45,8 +46,17 @@ def chunks(items, size):
         yield chunk
 
 
-def _death(processes):
-    """The message for a broken pool: which worker died, and of what."""
+def _death(processes, settle=10.0):
+    """The message for a broken pool: which worker died, and of what.
+
+    The pool breaks as soon as a worker's pipes close, which the kernel does before the
+    worker becomes a reapable zombie: wait (at most ``settle`` seconds) for every worker's
+    exit status before naming one, or a loaded machine finds none.
+    """
+    deadline = time.monotonic() + settle
+    while (any(p.exitcode is None for p in processes.values())
+           and time.monotonic() < deadline):
+        time.sleep(0.01)
     codes = [(pid, p.exitcode) for pid, p in processes.items()]
     # The pool ends the survivors with SIGTERM once one has died: prefer any other cause.
     dead = [(pid, c) for pid, c in codes if c not in (None, 0, -signal.SIGTERM)] or \

@@ -109,3 +109,24 @@ def test_index_ends_when_a_worker_is_killed(tmp_path):
     code, err, victim = kill_a_worker(["index", "series", "--out", "r", "--force", "--jobs",
                                        "2"], tmp_path)
     check_ended(code, err, victim, tmp_path, tmp_path / "r", before)
+
+
+class LateZombie:
+    """A stand-in for a killed ``multiprocessing.Process``: its pipes are closed (the pool
+    is broken) but the kernel has not yet made it a zombie, so ``exitcode`` reads None for
+    the first few looks, as on a loaded machine."""
+
+    def __init__(self, code, looks):
+        self.code, self.looks = code, looks
+
+    @property
+    def exitcode(self):
+        self.looks -= 1
+        return None if self.looks > 0 else self.code
+
+
+def test_the_dead_worker_is_named_even_when_its_exit_status_comes_late():
+    from phasefit.processes import _death
+
+    processes = {101: LateZombie(-signal.SIGTERM, 2), 202: LateZombie(-signal.SIGKILL, 30)}
+    assert _death(processes) == "worker process 202 died (signal 9)"
