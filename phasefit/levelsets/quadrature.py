@@ -27,6 +27,7 @@ Lengths in units of a.
 """
 
 from dataclasses import dataclass
+from functools import lru_cache
 
 import numpy as np
 
@@ -102,9 +103,23 @@ def symmetric_grid(group, c_over_a, spacing):
     shape = (n_plane, n_plane, int(np.ceil(c_over_a / spacing)))
     if np.prod(shape, dtype=float) > 64e6:
         raise PhasefitError(f"grid {shape} is too large; use a wider smoothing")
+    frac, counts = _orbits(g.key, shape)
+    return SymmetricGrid(lat, shape, frac @ lat, counts)
+
+
+@lru_cache(maxsize=16)
+def _orbits(key, shape):
+    """Orbit representatives (fractional coordinates) and orbit sizes of the grid ``shape``.
+
+    They depend on the group and the grid's shape only, not on c/a (the operations are the
+    same integer matrices on the lattice for every c/a): a branch of solves at one c/a
+    builds them once instead of once per solve (0.8 s each on a fine grid).
+    """
+    g = get_group(key)
+    lat = g.lattice(1.0)
     n = np.array(shape)
     idx = np.stack(np.meshgrid(*[np.arange(k) for k in shape], indexing="ij"), -1).reshape(-1, 3)
-    key = np.full(len(idx), np.iinfo(np.int64).max)
+    orbit_key = np.full(len(idx), np.iinfo(np.int64).max)
     inv = np.linalg.inv(lat)
     for r in point_group(g):
         m = lat @ r.T @ inv                      # fractional coordinates: u' = u m
@@ -112,10 +127,13 @@ def symmetric_grid(group, c_over_a, spacing):
         if not np.allclose(m, mi, atol=1e-9):
             raise RuntimeError("point-group operation is not integral on the lattice")
         image = (idx @ (mi * n[None, :] // n[:, None])) % n      # n0 = n1 where mi mixes them
-        key = np.minimum(key, np.ravel_multi_index(image.T, shape))
-    reps, counts = np.unique(key, return_counts=True)
+        orbit_key = np.minimum(orbit_key, np.ravel_multi_index(image.T, shape))
+    reps, counts = np.unique(orbit_key, return_counts=True)
     frac = np.stack(np.unravel_index(reps, shape), -1) / n
-    return SymmetricGrid(lat, shape, frac @ lat, counts.astype(float))
+    counts = counts.astype(float)
+    frac.setflags(write=False)           # shared by every grid of this shape
+    counts.setflags(write=False)
+    return frac, counts
 
 
 def _value_grad(series, x):

@@ -89,9 +89,11 @@ def test_unknown_unit_option(capsys, tmp_path):
 
 def test_far_too_large_c_over_a_is_judged_not_crashed(capsys, tmp_path):
     # Regression: c/a = 7.5 (an Å/nm mix-up, say) put every starting walker on the edge of
-    # the prior of a and emcee refused the degenerate ensemble with a traceback.
+    # the prior of a and emcee refused the degenerate ensemble with a traceback. The failure
+    # was at the start: a short run and 100 simulations (p >= 1/101) judge it.
     path = write(tmp_path, f"{HEADER}\nX,unknown,10,0.05,75,0.05,0.4,0.02\n")
-    code, out, err, _ = assess(capsys, tmp_path, path, "--json")
+    code, out, err, _ = assess(capsys, tmp_path, path, "--json", "--max-steps", "300",
+                               "--calibration-sims", "100")
     assert code == 0 and "Traceback" not in err
     verdicts = [r["verdict"] for r in json.loads(out)["samples"][0]["results"]]
     assert verdicts == ["inconsistent", "inconsistent"]
