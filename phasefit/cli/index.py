@@ -4,12 +4,15 @@ import json
 import re
 
 from ..errors import PhasefitError
+from ..scattering.indexing import CELL_RANGE_NM, Q_REL_ERROR
 from .argument_types import jobs_value, ranged_float
 from .output import printable
 
 
 #: The range of --min-snr.
 MIN_SNR_RANGE = (1.0, 1e4)
+#: The largest --q-rel-error: beyond 5 % of q no lattice is told from another.
+Q_REL_ERROR_MAX = 0.05
 
 
 def _series_axis(results):
@@ -100,6 +103,9 @@ def _cmd_index(args):
                               sample_record, summary_text, write_assess_rows)
 
     lattices = parse_lattices(args.lattice)
+    if not args.cell_range[0] < args.cell_range[1]:
+        raise PhasefitError(f"--cell-range: MIN must be below MAX, got "
+                            f"{args.cell_range[0]:g} {args.cell_range[1]:g}")
     # Every check that can fail comes before any work: the outputs, then every input.
     folder = ReportFolder(args.out, args.force).check() if args.out is not None else None
     to_assess = None
@@ -111,9 +117,12 @@ def _cmd_index(args):
                                 f"elsewhere")
     tasks = read_tasks(args.inputs, args.q_unit)          # every input read before any output
     # The bar goes to stderr and only on a terminal, so it never mixes with --json output.
-    results = analyse_all(tasks, [lat.name for lat in lattices], args.min_snr, args.jobs)
+    cell_range = tuple(args.cell_range)
+    results = analyse_all(tasks, [lat.name for lat in lattices], args.min_snr, args.jobs,
+                          q_rel_error=args.q_rel_error, cell_range=cell_range)
     payload = {"unit": "nm", "q_unit": "1/nm", "criterion": CRITERION,
-               "lattices": [lat.name for lat in lattices],
+               "lattices": [lat.name for lat in lattices], "q_rel_error": args.q_rel_error,
+               "cell_range_nm": list(cell_range),
                "samples": [sample_record(r) for r in results]}
     if args.json:
         print(json.dumps(payload, indent=2))
@@ -135,7 +144,8 @@ def _cmd_index(args):
                   f"assess (fill in phi_apolar or phi_polar and phi_err){undecided}")
     if folder is not None:
         run_info = {"command": "index", "inputs": [str(i) for i in args.inputs],
-                    "lattice": args.lattice, "min_snr": args.min_snr, "jobs": args.jobs}
+                    "lattice": args.lattice, "min_snr": args.min_snr, "jobs": args.jobs,
+                    "q_rel_error": args.q_rel_error, "cell_range_nm": list(cell_range)}
         with folder.staging(run_info):
             _write_report(folder, results, payload)
         if not args.json:
@@ -171,6 +181,18 @@ def register(sub, parser_class, family_help):
                    default=5.0, help=f"peak detection threshold in profiles: prominence / "
                    f"sigma, in [{MIN_SNR_RANGE[0]:g}, {MIN_SNR_RANGE[1]:g}] (default 5; below "
                    f"1 the noise itself is found as peaks)")
+    s.add_argument("--q-rel-error", type=ranged_float(0.0, Q_REL_ERROR_MAX,
+                                                      "a relative error"),
+                   default=Q_REL_ERROR, metavar="E",
+                   help=f"relative systematic error of measured peak positions, added in "
+                   f"quadrature to each peak's own error (default {Q_REL_ERROR:g}, i.e. "
+                   f"{100 * Q_REL_ERROR:g} %% of q; 0 trusts the given errors alone; at most "
+                   f"{Q_REL_ERROR_MAX:g})")
+    s.add_argument("--cell-range", type=ranged_float(0.1, 1e4, "a length in nm"), nargs=2,
+                   metavar=("MIN", "MAX"), default=list(CELL_RANGE_NM),
+                   help=f"least and largest cell length (nm) of a candidate, each in "
+                   f"[0.1, 1e4] (default {CELL_RANGE_NM[0]:g} {CELL_RANGE_NM[1]:g}, the "
+                   f"lengths of lyotropic mesophases)")
     s.add_argument("--force", action="store_true", help="replace an existing report folder "
                    "(only one phasefit wrote) and an existing --to-assess file")
     s.set_defaults(func=_cmd_index)

@@ -58,7 +58,8 @@ import numpy as np
 from ..errors import PhasefitError
 from .lattices import LATTICES, TABLE_INDEX, lines, q_of
 
-__all__ = ["Solution", "Indexing", "index_peaks", "DECISION_DELTA", "MAX_INDEX", "refine"]
+__all__ = ["Solution", "Indexing", "index_peaks", "DECISION_DELTA", "MAX_INDEX", "refine",
+           "Q_REL_ERROR", "CELL_RANGE_NM", "effective_errors"]
 
 #: Score difference (2 ln Bayes factor) needed to call a candidate better than another
 #: ("strong", Kass & Raftery 1995).
@@ -69,6 +70,14 @@ MAX_INDEX = {1: 30, 2: 12, 3: 10}
 #: A peak is indexed by a line when |q - q_calc| < ASSIGN_SIGMA * q_err.
 ASSIGN_SIGMA = 4.0
 _TWO_PI = 2 * np.pi
+#: Relative systematic error of a measured peak position, added in quadrature to each peak's
+#: own (fit) error: peak asymmetry, the background model, binning, detector tilt and beam
+#: centre typically move measured Bragg positions by 0.1-0.3 % of q, far more than the
+#: 0.02-0.05 % a fit's covariance gives.
+Q_REL_ERROR = 0.002
+#: The cell lengths (nm) a lyotropic mesophase can have: a candidate cell with any length
+#: outside is not considered (a 1.6 nm "cell" made of a bilayer hump is not a mesophase).
+CELL_RANGE_NM = (2.0, 50.0)
 
 
 @dataclass
@@ -261,10 +270,27 @@ def _assign(Qc, Q, sQ, tol):
     return j, r < tol
 
 
-def _search(lat, q, q_err, Q, sQ, width, q_lo=0.0):
+def effective_errors(q, q_err, q_rel_error=Q_REL_ERROR):
+    """Each peak's error with the relative systematic term in quadrature (1/nm):
+    sqrt(q_err² + (q_rel_error · q)²)."""
+    q, q_err = np.asarray(q, float), np.asarray(q_err, float)
+    return np.hypot(q_err, q_rel_error * q)
+
+
+def _in_range(lengths, cell_range, slack=1.0):
+    """Whether every length (rows of ``lengths``) lies in ``cell_range``, widened by ``slack``."""
+    if cell_range is None:
+        return np.ones(len(lengths), bool)
+    lo, hi = cell_range
+    return np.all((lengths >= lo / slack) & (lengths <= hi * slack), axis=-1)
+
+
+def _search(lat, q, q_err, Q, sQ, width, q_lo=0.0, cell_range=None):
     """Best refined Solution of one lattice, or None."""
     n = len(q)
     p = _trials(lat, Q)
+    # trial cells well outside the range cannot refine into it (refinement moves them little)
+    p = p[_in_range(1 / np.sqrt(p), cell_range, slack=1.2)] if len(p) else p
     if len(p) == 0:
         return None
     Qmax = Q[-1] + 3 * sQ[-1]
@@ -317,6 +343,8 @@ def _search(lat, q, q_err, Q, sQ, width, q_lo=0.0):
         if len(seen) > 3:
             break
         sol = refine(lat, q, q_err, 1 / np.sqrt(np.array(pt)), width, q_lo)
+        if sol is not None and not _in_range(sol.lengths[None, :], cell_range)[0]:
+            continue
         if sol is not None and (out is None or sol.score < out.score):
             out = sol
     return out
@@ -437,7 +465,8 @@ def _de_wolff(q, q_calc, ok, q_line):
     return float(Qo[-1] / (2 * eps * n_calc))
 
 
-def index_peaks(q, q_err, lattices=LATTICES, sample="", q_range=None):
+def index_peaks(q, q_err, lattices=LATTICES, sample="", q_range=None,
+                q_rel_error=Q_REL_ERROR, cell_range=CELL_RANGE_NM):
     """Index one peak list against candidate lattices and judge which one fits.
 
     Parameters
@@ -450,10 +479,17 @@ def index_peaks(q, q_err, lattices=LATTICES, sample="", q_range=None):
     q_range : (float, float), optional
         q range of the data (1/nm): the support of the unrelated-peak density, and lines
         below its start are not counted as unobserved. Default (0, last peak + 3 errors).
+    q_rel_error : float
+        Relative systematic error of the positions, added in quadrature to ``q_err``
+        (:func:`effective_errors`); the residuals, scores and the cell's covariance use the
+        sum. 0 takes ``q_err`` as the whole error.
+    cell_range : (float, float) or None
+        Least and largest cell length (nm) a candidate may have; None for no limit.
 
     Returns
     -------
     Indexing
+        Its ``q_err`` are the errors used (with the systematic term).
     """
     q, q_err = np.asarray(q, float), np.asarray(q_err, float)
     if q.ndim != 1 or q.shape != q_err.shape:
@@ -463,13 +499,14 @@ def index_peaks(q, q_err, lattices=LATTICES, sample="", q_range=None):
     if not (np.all(np.isfinite(q)) and np.all(q > 0) and np.all(q_err > 0)):
         raise PhasefitError(f"sample {sample!r}: q and q_err must be positive and finite")
     order = np.argsort(q)
-    q, q_err = q[order], q_err[order]
+    q, q_err = q[order], effective_errors(q[order], q_err[order], q_rel_error)
     Q, sQ = (q / _TWO_PI) ** 2, 2 * q * q_err / _TWO_PI ** 2
     if q_range is None:
         q_range = (0.0, float(q[-1] + 3 * q_err[-1]))
     q_lo, q_hi = float(q_range[0]), float(max(q_range[1], q[-1]))
     width = q_hi - q_lo
-    sols = [s for s in (_search(lat, q, q_err, Q, sQ, width, q_lo) for lat in lattices) if s]
+    sols = [s for s in (_search(lat, q, q_err, Q, sQ, width, q_lo, cell_range)
+                        for lat in lattices) if s]
     sols.sort(key=lambda s: s.score)
     none = 2 * len(q) * np.log(width) + 2 * np.log(len(q) + 1)    # every peak unrelated
     res = Indexing(sample, q, q_err, sols, score_none=float(none))
@@ -498,9 +535,9 @@ def _judge(res):
     res.competitors = [s.lattice.name for _, s in rivals]
     if gap_none < DECISION_DELTA:
         res.decided = False
-        res.verdict = (f"undecided: the best candidate, {best.lattice.name}, explains the peaks "
-                       f"no better than unrelated peaks (Δscore = {gap_none:.1f} < "
-                       f"{DECISION_DELTA:g})")
+        res.verdict = (f"undecided: the best candidate, {best.lattice.name}, is not decisively "
+                       f"better than taking the peaks as unrelated (Δscore = {gap_none:.1f}, "
+                       f"{DECISION_DELTA:g} needed)")
     elif rivals:
         res.decided = False
         res.verdict = ("undecided between " + best.lattice.name + " and "

@@ -1,17 +1,35 @@
 """Finding and fitting the peaks of a 1D scattering profile.
 
-Peaks are found with :func:`scipy.signal.find_peaks` on a Savitzky–Golay-smoothed profile
-(prominence at least ``min_snr`` times the local sigma(I)), grouped where their windows
-overlap, and each group is fitted by weighted least squares
-(:func:`scipy.optimize.least_squares`, residuals (I - model)/sigma) as a sum of area-normalised
-pseudo-Voigt peaks on a quadratic local background. Errors come from the covariance
-(J^T J)^-1 at the optimum, with sigma(I) taken as known (not rescaled by χ²/dof), so they
-scale linearly with the noise.
+Detection
+---------
+Candidates are the maxima of a Savitzky–Golay-smoothed profile (:func:`scipy.signal.find_peaks`)
+whose prominence is at least ``min_snr`` times the local noise. The noise is the given
+sigma(I) unless the data scatter more than that (:func:`noise_scatter`: measured profiles
+often carry sigma that is too small near the beamstop, where noise spikes would otherwise be
+found as peaks). At most :data:`MAX_CANDIDATES` candidates, the most prominent, are fitted.
+
+Broad features
+--------------
+A candidate much broader than the pattern's Bragg peaks — FWHM above :data:`BROAD_FACTOR`
+times the width scale of the candidates (their lower quartile) and above :data:`BROAD_RELATIVE`
+of its q — is a form-factor or correlation maximum, not a Bragg line: it is reported with
+kind ``broad`` (its rough centre and FWHM, not fitted) and neither indexed nor allowed to join
+the Bragg peaks' fit windows, which would otherwise chain across it.
+
+Fitting
+-------
+Bragg candidates are grouped where their peaks overlap (:data:`OVERLAP`), at most
+:data:`MAX_GROUP` to a group; a group's window reaches ``window`` rough FWHMs beyond its
+outer peaks but stops short of the neighbouring candidates. Each group is fitted by weighted
+least squares (:func:`scipy.optimize.least_squares`, residuals (I - model)/sigma) as a sum of
+area-normalised pseudo-Voigt peaks on a quadratic local background. Errors come from the
+covariance (J^T J)^-1 at the optimum, with sigma(I) taken as known (not rescaled by χ²/dof),
+so they scale linearly with the noise.
 
 A fitted peak whose area is below 3 times its error is not significant and is dropped.
 Flags: ``weak`` when the area is less than 10 times its error, ``overlap`` when a neighbour's
 centre is closer than 1.5 times the sum of the two FWHMs (the peaks' wings then share the
-fit), ``edge`` when the fit window is cut by the end of the data.
+fit), ``edge`` when the peak itself is cut by the end of the data (:data:`EDGE_FWHM`).
 """
 
 from dataclasses import dataclass
@@ -20,11 +38,29 @@ import numpy as np
 
 from ..errors import PhasefitError
 
-__all__ = ["pseudo_voigt", "FittedPeaks", "find_peaks_profile", "fit_peaks"]
+__all__ = ["pseudo_voigt", "FittedPeaks", "find_peaks_profile", "fit_peaks", "noise_scatter",
+           "MAX_GROUP", "MAX_CANDIDATES", "BROAD_FACTOR", "BROAD_RELATIVE"]
 
 _G = 4 * np.log(2)
 #: Median sigma(I) outside this range: the profile is fitted in units of sigma (see fit_peaks).
 UNIT_RANGE = (1e-30, 1e30)
+#: Most peaks fitted together: a chain of overlapping windows is cut into groups this size
+#: (the cost of one fit grows with the cube of its parameters).
+MAX_GROUP = 4
+#: Most candidates fitted per profile (the most prominent): a lyotropic pattern has tens of
+#: Bragg lines at most, and a profile of pure noise must not take minutes.
+MAX_CANDIDATES = 60
+#: A candidate is broad when its FWHM exceeds BROAD_FACTOR times the candidates' width scale
+#: and BROAD_RELATIVE of its q (measured: Bragg peaks of real lipid cubic and silver behenate
+#: profiles 0.03-0.07 of q and within 2.3 times the scale; their bilayer humps 0.17-0.5).
+BROAD_FACTOR, BROAD_RELATIVE = 3.0, 0.1
+#: Candidates closer than OVERLAP times the sum of their FWHMs are fitted together; a fit
+#: window stops EDGE_FWHM widths short of the next candidate outside its group (whose
+#: peak would otherwise be taken into the group's background), and a peak is cut by the end
+#: of the data (flag ``edge``) when less than EDGE_FWHM widths of data lie on one side.
+OVERLAP, EDGE_FWHM = 2.0, 1.5
+#: Points of the running median in :func:`noise_scatter`.
+NOISE_WINDOW = 31
 
 
 def pseudo_voigt(q, center, fwhm, eta):
@@ -44,25 +80,38 @@ def pseudo_voigt(q, center, fwhm, eta):
     array
         Peak shape with unit integral over q (nm).
     """
-    x = np.asarray(q, float) - center
+    lor, gau = _lorentz_gauss(np.asarray(q, float) - center, fwhm)
+    return eta * lor + (1 - eta) * gau
+
+
+def _lorentz_gauss(x, fwhm):
+    """The area-normalised Lorentzian and Gaussian of one FWHM at offsets ``x``."""
     hw = fwhm / 2
     lor = hw / np.pi / (x * x + hw * hw)
     gau = np.sqrt(_G / np.pi) / fwhm * np.exp(-_G * x * x / (fwhm * fwhm))
-    return eta * lor + (1 - eta) * gau
+    return lor, gau
 
 
 @dataclass
 class FittedPeaks:
-    """Fitted peaks of one profile (q and widths in 1/nm), ascending in q.
+    """Fitted peaks and broad features of one profile (q and widths in 1/nm), ascending in q.
 
     Attributes
     ----------
     q, q_err, fwhm, fwhm_err, area, area_err, eta : (p,) arrays
-        Centre, FWHM, integrated intensity (I unit x 1/nm) and Lorentzian fraction.
+        Centre, FWHM, integrated intensity (I unit x 1/nm) and Lorentzian fraction; for a
+        broad feature the rough centre and FWHM of the smoothed profile, the others NaN.
     flags : list of str
         Comma-separated flags per peak ("" when none): weak, overlap, edge.
     chi2_red : (p,) array
-        Reduced χ² of the fit group the peak belongs to.
+        Reduced χ² of the fit group the peak belongs to (NaN for a broad feature).
+    kind : list of str
+        ``bragg`` (a fitted peak) or ``broad`` (see the module docstring).
+    curve : (m,) array
+        The fitted model (background and peaks) at the profile's q, NaN outside the fit
+        windows.
+    candidates_left_out : int
+        Candidates beyond :data:`MAX_CANDIDATES`, not fitted.
     """
 
     q: np.ndarray
@@ -74,19 +123,52 @@ class FittedPeaks:
     eta: np.ndarray
     flags: list
     chi2_red: np.ndarray
+    kind: list = None
+    curve: np.ndarray = None
+    candidates_left_out: int = 0
+
+    def __post_init__(self):
+        if self.kind is None:
+            self.kind = ["bragg"] * len(self.q)
 
     def __len__(self):
         return len(self.q)
 
+    @property
+    def bragg(self):
+        """Which peaks go on to indexing: fitted Bragg peaks not cut by the end of the data."""
+        return np.array([k == "bragg" and "edge" not in f.split(",")
+                         for k, f in zip(self.kind, self.flags)], bool)
+
+
+def noise_scatter(I, window=NOISE_WINDOW):
+    """The noise of I estimated from its own scatter, point by point (same unit as I).
+
+    The second difference I[i-1] - 2 I[i] + I[i+1] of independent noise of standard
+    deviation s has standard deviation sqrt(6) s, while a profile that is smooth over a few
+    points contributes little to it; the running median (``window`` points) of its absolute
+    value, times 1.4826 (median |x| of a unit normal is 1/1.4826), divided by sqrt(6), is
+    robust against the peaks themselves as long as they cover less than half the window.
+    """
+    from scipy.ndimage import median_filter
+
+    I = np.asarray(I, float)
+    if len(I) < 3:
+        return np.zeros(len(I))
+    d2 = np.abs(I[:-2] - 2 * I[1:-1] + I[2:])
+    d2 = np.concatenate([d2[:1], d2, d2[-1:]])
+    return 1.4826 * median_filter(d2, size=min(window, len(I)), mode="nearest") / np.sqrt(6)
+
 
 def find_peaks_profile(q, I, sigma, min_snr=5.0, smooth=7):
-    """Candidate peaks: indices and rough FWHMs (1/nm) from scipy.signal.
+    """Candidate peaks: indices, rough FWHMs (1/nm) and signal-to-noise of their prominence.
 
     Parameters
     ----------
     q, I, sigma : (m,) arrays
     min_snr : float
-        Minimum prominence in units of the local sigma(I) of the smoothed profile.
+        Minimum prominence in units of the local noise of the smoothed profile: sigma(I), or
+        the data's own scatter (:func:`noise_scatter`) where that is more than 1.5 sigma.
     smooth : int
         Savitzky–Golay window (points, odd); 0 or 1 for none.
 
@@ -94,36 +176,123 @@ def find_peaks_profile(q, I, sigma, min_snr=5.0, smooth=7):
     -------
     idx : (p,) int array
     fwhm : (p,) array
+    snr : (p,) array
     """
     from scipy.signal import find_peaks, peak_widths, savgol_filter
 
     q, I, sigma = (np.asarray(v, float) for v in (q, I, sigma))
+    scatter = noise_scatter(I)
+    noise = np.where(scatter > 1.5 * sigma, scatter, sigma)
     if smooth and smooth > 2 and len(I) > smooth:
         Is = savgol_filter(I, smooth, 2)
         # Noise of a quadratic Savitzky–Golay smooth is about sqrt(3 (3m^2-7) / (4m(m^2-4)))
         # of the raw noise (m the window); conservative: scale by sqrt(1/ (smooth/2)).
-        s_eff = sigma / np.sqrt(smooth / 2)
+        s_eff = noise / np.sqrt(smooth / 2)
     else:
-        Is, s_eff = I, sigma
+        Is, s_eff = I, noise
     idx, props = find_peaks(Is, prominence=0, width=1.5)
-    keep = props["prominences"] >= min_snr * s_eff[idx]
-    idx = idx[keep]
+    snr = props["prominences"] / s_eff[idx]
+    keep = snr >= min_snr
+    idx, snr = idx[keep], snr[keep]
     if len(idx) == 0:
-        return idx, np.zeros(0)
+        return idx, np.zeros(0), np.zeros(0)
     w = peak_widths(Is, idx, rel_height=0.5)[0]
     dq = np.gradient(q)[idx]
-    return idx, np.maximum(w * dq, 2 * dq)
+    return idx, np.maximum(w * dq, 2 * dq), snr
+
+
+def _groups(centres, fwhm, size=MAX_GROUP):
+    """Consecutive candidates whose peaks overlap (centres closer than OVERLAP times the sum
+    of their FWHMs), at most ``size`` to a group."""
+    groups, cur = [], []
+    for k in range(len(centres)):
+        apart = cur and centres[k] - centres[cur[-1]] > OVERLAP * (fwhm[k] + fwhm[cur[-1]])
+        if cur and (apart or len(cur) == size):
+            groups.append(cur)
+            cur = []
+        cur.append(k)
+    if cur:
+        groups.append(cur)
+    return groups
+
+
+def _broad(q_c, w0):
+    """Which candidates are broad features (module docstring)."""
+    if len(w0) == 0:
+        return np.zeros(0, bool)
+    scale = np.percentile(w0, 25)
+    return (w0 > BROAD_FACTOR * scale) & (w0 > BROAD_RELATIVE * q_c)
+
+
+def _fit_group(q, I, sigma, centres, w0, heights, lo, hi):
+    """Fit one group of pseudo-Voigt peaks on a quadratic background over [lo, hi].
+
+    Returns (params, errors, chi2_red, selection, model) or None when the window holds too
+    few points or the fit's covariance cannot be formed.
+    """
+    from scipy.optimize import least_squares
+
+    sel = (q >= lo) & (q <= hi)
+    npk = len(centres)
+    if sel.sum() < 4 * npk + 6:
+        return None
+    qs, Is, ss = q[sel], I[sel], sigma[sel]
+    qc = 0.5 * (qs[0] + qs[-1])
+    # Start: linear background through the window's ends, areas from heights.
+    b1 = (Is[-1] - Is[0]) / (qs[-1] - qs[0])
+    b0 = 0.5 * (Is[0] + Is[-1])
+    x0, lb, ub = [b0, b1, 0.0], [-np.inf] * 3, [np.inf] * 3
+    for c, w, h in zip(centres, w0, heights):
+        h = max(h - (b0 + b1 * (c - qc)), 1e-12)
+        x0 += [c, w, h * w * 1.2, 0.5]
+        lb += [c - w, 0.1 * w, 0, 0]
+        ub += [c + w, 10 * w, np.inf, 1]
+
+    t = qs - qc
+
+    def parts(x):
+        """The model and its derivatives (columns: b0, b1, b2, then c, w, a, eta per peak)."""
+        cols = [np.ones_like(t), t, t * t]
+        m = x[0] + x[1] * t + x[2] * t * t
+        for j in range(npk):
+            c, w, a, e = x[3 + 4 * j: 7 + 4 * j]
+            d = qs - c
+            hw = w / 2
+            den = d * d + hw * hw
+            lor, gau = _lorentz_gauss(d, w)
+            m = m + a * (e * lor + (1 - e) * gau)
+            d_c = e * (hw / np.pi) * 2 * d / den ** 2 + (1 - e) * gau * 2 * _G * d / (w * w)
+            d_w = (e * (d * d - hw * hw) / (2 * np.pi * den ** 2)
+                   + (1 - e) * gau * (2 * _G * d * d / w ** 3 - 1 / w))
+            cols += [a * d_c, a * d_w, e * lor + (1 - e) * gau, a * (lor - gau)]
+        return m, np.column_stack(cols)
+
+    # an analytic Jacobian: finite differences cost 4 npk + 3 evaluations per step
+    fit = least_squares(lambda x: (Is - parts(x)[0]) / ss, x0,
+                        jac=lambda x: -parts(x)[1] / ss[:, None], bounds=(lb, ub),
+                        x_scale="jac")
+
+    def model(x):
+        return parts(x)[0]
+
+    try:
+        cov = np.linalg.pinv(fit.jac.T @ fit.jac)
+    except np.linalg.LinAlgError:
+        return None
+    dof = max(len(qs) - len(fit.x), 1)
+    errors = np.sqrt(np.clip(np.diag(cov), 0, None))
+    return fit.x, errors, float(fit.fun @ fit.fun / dof), sel, model(fit.x)
 
 
 def fit_peaks(q, I, sigma, min_snr=5.0, smooth=7, window=3.0):
-    """Find and fit the peaks of a profile.
+    """Find and fit the peaks of a profile; report its broad features.
 
     Parameters
     ----------
     q, I, sigma : (m,) arrays
         Profile (q in 1/nm, ascending) and 1-sigma errors of I (> 0).
     min_snr : float
-        Detection threshold (prominence / sigma), see :func:`find_peaks_profile`.
+        Detection threshold (prominence / noise), see :func:`find_peaks_profile`.
     smooth : int
         Savitzky–Golay window for detection only (the fit uses the raw data).
     window : float
@@ -133,8 +302,6 @@ def fit_peaks(q, I, sigma, min_snr=5.0, smooth=7, window=3.0):
     -------
     FittedPeaks
     """
-    from scipy.optimize import least_squares
-
     q, I, sigma = (np.asarray(v, float) for v in (q, I, sigma))
     if not (q.shape == I.shape == sigma.shape) or q.ndim != 1:
         raise PhasefitError("q, I and sigma must be 1D arrays of one length")
@@ -149,74 +316,53 @@ def fit_peaks(q, I, sigma, min_snr=5.0, smooth=7, window=3.0):
     if not UNIT_RANGE[0] <= median <= UNIT_RANGE[1]:
         unit = 2.0 ** round(np.log2(median))
         I, sigma = I / unit, sigma / unit
-    idx, w0 = find_peaks_profile(q, I, sigma, min_snr, smooth)
-    rows = []
-    # Groups: consecutive peaks whose windows overlap are fitted together.
-    groups, cur = [], []
-    for k in range(len(idx)):
-        if cur and q[idx[k]] - window * w0[k] > q[idx[cur[-1]]] + window * w0[cur[-1]]:
-            groups.append(cur)
-            cur = []
-        cur.append(k)
-    if cur:
-        groups.append(cur)
-    for g in groups:
-        lo = q[idx[g[0]]] - window * w0[g[0]]
-        hi = q[idx[g[-1]]] + window * w0[g[-1]]
-        sel = (q >= lo) & (q <= hi)
-        qs, Is, ss = q[sel], I[sel], sigma[sel]
-        edge = lo < q[0] or hi > q[-1]
-        npk = len(g)
-        if sel.sum() < 4 * npk + 6:
+    idx, w0, snr = find_peaks_profile(q, I, sigma, min_snr, smooth)
+    left_out = max(0, len(idx) - MAX_CANDIDATES)
+    if left_out:
+        keep = np.sort(np.argsort(-snr, kind="stable")[:MAX_CANDIDATES])
+        idx, w0 = idx[keep], w0[keep]
+    broad = _broad(q[idx], w0)
+    rows = []           # q, q_err, fwhm, fwhm_err, area, area_err, eta, chi2_red, edge, kind
+    for i in np.nonzero(broad)[0]:
+        edge = q[idx[i]] - EDGE_FWHM * w0[i] < q[0] or q[idx[i]] + EDGE_FWHM * w0[i] > q[-1]
+        rows.append([q[idx[i]], np.nan, w0[i], np.nan, np.nan, np.nan, np.nan, np.nan,
+                     edge, "broad"])
+    curve = np.full(len(q), np.nan)
+    narrow = np.nonzero(~broad)[0]
+    centres, widths = q[idx[narrow]], w0[narrow]
+    for g in _groups(centres, widths):
+        k = narrow[g]
+        lo, hi = centres[g[0]] - window * widths[g[0]], centres[g[-1]] + window * widths[g[-1]]
+        if g[0] > 0:
+            lo = max(lo, centres[g[0] - 1] + EDGE_FWHM * widths[g[0] - 1])
+        if g[-1] + 1 < len(centres):
+            hi = min(hi, centres[g[-1] + 1] - EDGE_FWHM * widths[g[-1] + 1])
+        done = _fit_group(q, I, sigma, q[idx[k]], w0[k], I[idx[k]], lo, hi)
+        if done is None:
             continue
-        qc = 0.5 * (qs[0] + qs[-1])
-        # Start: linear background through the window's ends, areas from heights.
-        b1 = (Is[-1] - Is[0]) / (qs[-1] - qs[0])
-        b0 = 0.5 * (Is[0] + Is[-1])
-        x0, lb, ub = [b0, b1, 0.0], [-np.inf] * 3, [np.inf] * 3
-        for k in g:
-            h = max(I[idx[k]] - (b0 + b1 * (q[idx[k]] - qc)), 1e-12)
-            x0 += [q[idx[k]], w0[k], h * w0[k] * 1.2, 0.5]
-            lb += [q[idx[k]] - w0[k], 0.1 * w0[k], 0, 0]
-            ub += [q[idx[k]] + w0[k], 10 * w0[k], np.inf, 1]
-
-        def model(x, qs=qs, qc=qc, npk=npk):
-            m = x[0] + x[1] * (qs - qc) + x[2] * (qs - qc) ** 2
-            for j in range(npk):
-                c, w, a, e = x[3 + 4 * j: 7 + 4 * j]
-                m = m + a * pseudo_voigt(qs, c, w, e)
-            return m
-
-        fit = least_squares(lambda x: (Is - model(x)) / ss, x0, bounds=(lb, ub), x_scale="jac")
-        J = fit.jac
-        try:
-            cov = np.linalg.pinv(J.T @ J)
-        except np.linalg.LinAlgError:
-            continue
-        dof = max(len(qs) - len(fit.x), 1)
-        chi2_red = float(fit.fun @ fit.fun / dof)
-        for j, k in enumerate(g):
-            c, w, a, e = fit.x[3 + 4 * j: 7 + 4 * j]
-            err = np.sqrt(np.clip(np.diag(cov)[3 + 4 * j: 7 + 4 * j], 0, None))
-            if not a > 3 * err[2]:
+        x, err, chi2_red, sel, model = done
+        curve[sel] = model * unit
+        for j in range(len(k)):
+            c, w, a, e = x[3 + 4 * j: 7 + 4 * j]
+            ce, we, ae = err[3 + 4 * j: 6 + 4 * j]
+            if not a > 3 * ae:
                 continue                  # not a significant peak
-            rows.append([c, err[0], w, err[1], a * unit, err[2] * unit, e, chi2_red, edge])
-    if not rows:
-        empty = np.zeros(0)
-        return FittedPeaks(empty, empty, empty, empty, empty, empty, empty, [], empty)
+            edge = c - EDGE_FWHM * w < q[0] or c + EDGE_FWHM * w > q[-1]
+            rows.append([c, ce, w, we, a * unit, ae * unit, e, chi2_red, edge, "bragg"])
     rows.sort(key=lambda r: r[0])
-    arr = np.array([r[:8] for r in rows], float)
+    arr = np.array([r[:8] for r in rows], float).reshape(len(rows), 8)
     flags = []
     for i, r in enumerate(rows):
         f = []
-        if not r[4] > 10 * r[5]:
+        if r[9] == "bragg" and not r[4] > 10 * r[5]:
             f.append("weak")
         for j in (i - 1, i + 1):
-            if 0 <= j < len(rows) and abs(rows[j][0] - r[0]) < 1.5 * (rows[j][2] + r[2]):
+            if (r[9] == "bragg" and 0 <= j < len(rows) and rows[j][9] == "bragg"
+                    and abs(rows[j][0] - r[0]) < 1.5 * (rows[j][2] + r[2])):
                 f.append("overlap")
                 break
         if r[8]:
             f.append("edge")
         flags.append(",".join(f))
     return FittedPeaks(arr[:, 0], arr[:, 1], arr[:, 2], arr[:, 3], arr[:, 4], arr[:, 5],
-                       arr[:, 6], flags, arr[:, 7])
+                       arr[:, 6], flags, arr[:, 7], [r[9] for r in rows], curve, left_out)

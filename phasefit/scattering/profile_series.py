@@ -12,7 +12,7 @@ import numpy as np
 
 from ..errors import PhasefitError
 from ..processes import in_processes
-from .indexing import index_peaks
+from .indexing import CELL_RANGE_NM, Q_REL_ERROR, index_peaks
 from .io import expand_inputs, is_peak_list, read_peak_list, read_profile
 from .lattices import get_lattice
 from .peaks import fit_peaks
@@ -46,23 +46,32 @@ class Result:
     fitted: object = None
 
 
-def analyse(task, lattice_names, min_snr=5.0):
-    """Fit the peaks of a profile (if it is one) and index them against ``lattice_names``."""
+def analyse(task, lattice_names, min_snr=5.0, q_rel_error=Q_REL_ERROR, cell_range=CELL_RANGE_NM):
+    """Fit the peaks of a profile (if it is one) and index them against ``lattice_names``.
+
+    A profile's peaks cut by the end of the data (``edge``) and its broad features are not
+    indexed; ``q_rel_error`` and ``cell_range`` are those of
+    :func:`~phasefit.scattering.index_peaks`.
+    """
     lattices = tuple(get_lattice(n) for n in lattice_names)
+    settings = {"q_rel_error": q_rel_error, "cell_range": cell_range}
     if not task.is_profile:
-        return Result(task, index_peaks(task.q, task.q_err, lattices, task.sample))
+        return Result(task, index_peaks(task.q, task.q_err, lattices, task.sample, **settings))
     fitted = fit_peaks(task.q, task.I, task.sigma, min_snr=min_snr)
-    use = np.array(["edge" not in f for f in fitted.flags], bool)
+    use = fitted.bragg
     q_range = (float(task.q[0]), float(task.q[-1]))
-    ix = index_peaks(fitted.q[use], fitted.q_err[use], lattices, task.sample, q_range=q_range)
+    ix = index_peaks(fitted.q[use], fitted.q_err[use], lattices, task.sample, q_range=q_range,
+                     **settings)
     return Result(task, ix, fitted)
 
 
 def _run(args):
-    return analyse(*args)
+    task, names, min_snr, settings = args
+    return analyse(task, names, min_snr, **settings)
 
 
-def analyse_all(tasks, lattice_names, min_snr=5.0, jobs=1, progress=True):
+def analyse_all(tasks, lattice_names, min_snr=5.0, jobs=1, progress=True,
+                q_rel_error=Q_REL_ERROR, cell_range=CELL_RANGE_NM):
     """Analyse ``tasks`` (in order) on ``jobs`` processes with a tqdm progress bar.
 
     Parameters
@@ -74,6 +83,8 @@ def analyse_all(tasks, lattice_names, min_snr=5.0, jobs=1, progress=True):
         Worker processes (1: in this process).
     progress : bool
         Show a progress bar on stderr (only for more than one task).
+    q_rel_error, cell_range
+        As for :func:`~phasefit.scattering.index_peaks`.
 
     Returns
     -------
@@ -85,7 +96,8 @@ def analyse_all(tasks, lattice_names, min_snr=5.0, jobs=1, progress=True):
     # disable=None: the bar only on a terminal, so logs and pipes stay clean.
     quiet = not progress or len(tasks) < 2
     bar = tqdm(total=len(tasks), unit="sample", disable=True if quiet else None, desc="indexing")
-    args = [(t, names, min_snr) for t in tasks]
+    settings = {"q_rel_error": q_rel_error, "cell_range": cell_range}
+    args = [(t, names, min_snr, settings) for t in tasks]
     out = []
     try:
         if jobs <= 1 or len(tasks) < 2:

@@ -139,7 +139,8 @@ def test_log_peak_evidence_against_direct_integration():
     sol = ix.best
     cell = family_cells(ix)["tetragonal"]
     X = _design(lat.metric, sol.hkl[sol.indexed])
-    qi, si = q[sol.indexed], e[sol.indexed]
+    # the errors the indexing used: the peaks' own with the systematic term
+    qi, si = ix.q[sol.indexed], ix.q_err[sol.indexed]
     sa, sc = sol.a_err, sol.c_err
     A, C = np.meshgrid(np.linspace(sol.a - 8 * sa, sol.a + 8 * sa, 321),
                        np.linspace(sol.c - 8 * sc, sol.c + 8 * sc, 321), indexing="ij")

@@ -43,7 +43,9 @@ def test_recovers_positions_widths_areas():
 
 
 def test_weak_peak_flagged_and_noise_not_found():
-    I, s = synthetic_profile(Q, [0.8, 1.5], [1.0, 0.004], [0.015, 0.015], eta=0.5,
+    # The second peak's area is about 7 times its error (0.003 against ~4.3e-4): significant
+    # (> 3) and weak (< 10), each by more than 3 of the ratio's unit standard deviation.
+    I, s = synthetic_profile(Q, [0.8, 1.5], [1.0, 0.003], [0.015, 0.015], eta=0.5,
                              background=(0.5, 2.0), noise=0.01, rng=5)
     f = fit_peaks(Q, I, s, min_snr=3)
     assert len(f) >= 1 and abs(f.q[0] - 0.8) < 0.001
