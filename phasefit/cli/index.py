@@ -4,7 +4,7 @@ import json
 import re
 
 from ..errors import PhasefitError
-from ..scattering.indexing import CELL_RANGE_NM, Q_REL_ERROR
+from ..scattering import CELL_RANGE_NM, Q_REL_ERROR
 from .argument_types import jobs_value, ranged_float
 from .output import printable
 

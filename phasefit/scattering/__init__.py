@@ -7,7 +7,16 @@ and fitting profile peaks), :mod:`.indexing` (search, refinement, ranking, verdi
 (figures), :mod:`.synthetic` (known-cell test data). Lengths in nm, q in 1/nm.
 """
 
-from .indexing import DECISION_DELTA, Indexing, Solution, index_peaks, refine
+from .indexing import (
+    CELL_RANGE_NM,
+    DECISION_DELTA,
+    Q_REL_ERROR,
+    Indexing,
+    Solution,
+    effective_errors,
+    index_peaks,
+    refine,
+)
 from .io import (
     PeakList,
     Profile,
@@ -27,16 +36,16 @@ from .lattices import (
     lines,
     parse_lattices,
 )
-from .peaks import FittedPeaks, fit_peaks, pseudo_voigt
+from .peaks import FittedPeaks, fit_peaks, noise_scatter, pseudo_voigt
 from .plots import plot_indexing, plot_profile, plot_series
 from .results import CRITERION, assess_row, family_cells, sample_record, summary_text
 from .profile_series import Result, Task, analyse, analyse_all, read_tasks
 from .synthetic import synthetic_peaks, synthetic_profile
 
-__all__ = ["DECISION_DELTA", "Indexing", "Solution", "index_peaks", "refine", "PeakList",
+__all__ = ["CELL_RANGE_NM", "Q_REL_ERROR", "effective_errors", "DECISION_DELTA", "Indexing", "Solution", "index_peaks", "refine", "PeakList",
            "Profile", "expand_inputs", "is_peak_list", "read_peak_list", "read_profile",
            "spreadsheet_cell", "write_assess_rows", "LATTICE_NAMES", "LATTICES", "Lattice", "absent", "get_lattice",
-           "lines", "parse_lattices", "FittedPeaks", "fit_peaks", "pseudo_voigt",
+           "lines", "parse_lattices", "FittedPeaks", "fit_peaks", "noise_scatter", "pseudo_voigt",
            "plot_indexing", "plot_profile", "plot_series", "CRITERION", "assess_row",
            "family_cells", "sample_record", "summary_text", "Result", "Task", "analyse",
            "analyse_all", "read_tasks", "synthetic_peaks", "synthetic_profile"]

@@ -26,8 +26,12 @@ area-normalised pseudo-Voigt peaks on a quadratic local background. Errors come 
 covariance (J^T J)^-1 at the optimum, with sigma(I) taken as known (not rescaled by χ²/dof),
 so they scale linearly with the noise.
 
-A fitted peak whose area is below 3 times its error is not significant and is dropped.
-Flags: ``weak`` when the area is less than 10 times its error, ``overlap`` when a neighbour's
+A fitted peak whose height above the background is below 3 times its error is not
+significant, and one narrower than :data:`MIN_FWHM_POINTS` data intervals not resolved:
+both are dropped. (The height, not the area: a Lorentzian's area lies partly in
+tails that trade off against the background's curvature, so its error can be large for a
+peak the data show plainly.) Flags: ``weak`` when the height is less than 10 times its
+error, ``overlap`` when a neighbour's
 centre is closer than 1.5 times the sum of the two FWHMs (the peaks' wings then share the
 fit), ``edge`` when the peak itself is cut by the end of the data (:data:`EDGE_FWHM`).
 """
@@ -59,6 +63,9 @@ BROAD_FACTOR, BROAD_RELATIVE = 3.0, 0.1
 #: peak would otherwise be taken into the group's background), and a peak is cut by the end
 #: of the data (flag ``edge``) when less than EDGE_FWHM widths of data lie on one side.
 OVERLAP, EDGE_FWHM = 2.0, 1.5
+#: Least FWHM of a fitted peak, in data intervals: a narrower one is not resolved and cannot
+#: be told from noise (measured: the noise "peaks" that pass the height test are 1.3-1.7).
+MIN_FWHM_POINTS = 2.0
 #: Points of the running median in :func:`noise_scatter`.
 NOISE_WINDOW = 31
 
@@ -227,8 +234,8 @@ def _broad(q_c, w0):
 def _fit_group(q, I, sigma, centres, w0, heights, lo, hi):
     """Fit one group of pseudo-Voigt peaks on a quadratic background over [lo, hi].
 
-    Returns (params, errors, chi2_red, selection, model) or None when the window holds too
-    few points or the fit's covariance cannot be formed.
+    Returns (params, covariance, chi2_red, selection, model) or None when the window holds
+    too few points or the fit's covariance cannot be formed.
     """
     from scipy.optimize import least_squares
 
@@ -280,8 +287,16 @@ def _fit_group(q, I, sigma, centres, w0, heights, lo, hi):
     except np.linalg.LinAlgError:
         return None
     dof = max(len(qs) - len(fit.x), 1)
-    errors = np.sqrt(np.clip(np.diag(cov), 0, None))
-    return fit.x, errors, float(fit.fun @ fit.fun / dof), sel, model(fit.x)
+    return fit.x, cov, float(fit.fun @ fit.fun / dof), sel, model(fit.x)
+
+
+def _height(w, a, e, cov):
+    """The peak's height above the background, a (e 2/(pi w) + (1 - e) sqrt(G/pi)/w), and its
+    error from the (w, a, eta) block of the covariance."""
+    lor0, gau0 = 2 / (np.pi * w), np.sqrt(_G / np.pi) / w
+    shape = e * lor0 + (1 - e) * gau0
+    grad = np.array([-a * shape / w, shape, a * (lor0 - gau0)])
+    return a * shape, float(np.sqrt(max(grad @ cov @ grad, 0.0)))
 
 
 def fit_peaks(q, I, sigma, min_snr=5.0, smooth=7, window=3.0):
@@ -322,11 +337,12 @@ def fit_peaks(q, I, sigma, min_snr=5.0, smooth=7, window=3.0):
         keep = np.sort(np.argsort(-snr, kind="stable")[:MAX_CANDIDATES])
         idx, w0 = idx[keep], w0[keep]
     broad = _broad(q[idx], w0)
-    rows = []           # q, q_err, fwhm, fwhm_err, area, area_err, eta, chi2_red, edge, kind
+    # q, q_err, fwhm, fwhm_err, area, area_err, eta, chi2_red, edge, kind, strong
+    rows = []
     for i in np.nonzero(broad)[0]:
         edge = q[idx[i]] - EDGE_FWHM * w0[i] < q[0] or q[idx[i]] + EDGE_FWHM * w0[i] > q[-1]
         rows.append([q[idx[i]], np.nan, w0[i], np.nan, np.nan, np.nan, np.nan, np.nan,
-                     edge, "broad"])
+                     edge, "broad", True])
     curve = np.full(len(q), np.nan)
     narrow = np.nonzero(~broad)[0]
     centres, widths = q[idx[narrow]], w0[narrow]
@@ -340,21 +356,26 @@ def fit_peaks(q, I, sigma, min_snr=5.0, smooth=7, window=3.0):
         done = _fit_group(q, I, sigma, q[idx[k]], w0[k], I[idx[k]], lo, hi)
         if done is None:
             continue
-        x, err, chi2_red, sel, model = done
+        x, cov, chi2_red, sel, model = done
+        err = np.sqrt(np.clip(np.diag(cov), 0, None))
         curve[sel] = model * unit
         for j in range(len(k)):
             c, w, a, e = x[3 + 4 * j: 7 + 4 * j]
             ce, we, ae = err[3 + 4 * j: 6 + 4 * j]
-            if not a > 3 * ae:
-                continue                  # not a significant peak
+            block = slice(4 + 4 * j, 7 + 4 * j)
+            height, height_err = _height(w, a, e, cov[block, block])
+            spacing = float(np.interp(c, q, np.gradient(q)))
+            if not (height > 3 * height_err and w >= MIN_FWHM_POINTS * spacing):
+                continue                  # not a significant, resolved peak
             edge = c - EDGE_FWHM * w < q[0] or c + EDGE_FWHM * w > q[-1]
-            rows.append([c, ce, w, we, a * unit, ae * unit, e, chi2_red, edge, "bragg"])
+            rows.append([c, ce, w, we, a * unit, ae * unit, e, chi2_red, edge, "bragg",
+                         height > 10 * height_err])
     rows.sort(key=lambda r: r[0])
     arr = np.array([r[:8] for r in rows], float).reshape(len(rows), 8)
     flags = []
     for i, r in enumerate(rows):
         f = []
-        if r[9] == "bragg" and not r[4] > 10 * r[5]:
+        if not r[10]:
             f.append("weak")
         for j in (i - 1, i + 1):
             if (r[9] == "bragg" and 0 <= j < len(rows) and rows[j][9] == "bragg"

@@ -49,17 +49,23 @@ def plot_indexing(result, fig=None):
 
 
 def plot_profile(result, fig=None, top=3):
-    """The profile with the fitted peak centres and the lines of the top candidates marked."""
+    """The profile with the fitted curve over it, the lines of the top candidates marked,
+    and below it the residuals (I - fit) / sigma where peaks were fitted."""
     fig = _fig(fig)
-    ax = fig.subplots()
-    t, ix = result.task, result.indexing
+    ax, ax_res = fig.subplots(2, 1, sharex=True, gridspec_kw={"height_ratios": [3, 1]})
+    t, ix, f = result.task, result.indexing, result.fitted
     ax.errorbar(t.q, t.I, yerr=t.sigma, fmt="-", lw=0.8, color="k", elinewidth=0.3,
                 label="profile")
     ax.set_yscale("log")
     pos = t.I[t.I > 0]
     lo, hi = (pos.min(), pos.max()) if len(pos) else (1e-3, 1)
-    for x in ix.q:
-        ax.axvline(x, color="tab:green", lw=0.8, alpha=0.7)
+    curve = f.curve if f is not None and f.curve is not None else np.full(len(t.q), np.nan)
+    fitted = np.isfinite(curve)
+    ax.plot(t.q, curve, color="tab:red", lw=1.0, label="fitted peaks + local background")
+    if f is not None:
+        for x, kind in zip(f.q, f.kind):
+            if kind == "broad":
+                ax.axvspan(x - 0.01 * x, x + 0.01 * x, color="0.8", zorder=0)
     colours = ("tab:blue", "tab:orange", "tab:purple")
     for k, sol in enumerate(ix.solutions[:top]):
         hkl, ql = sol.calculated_lines(t.q[-1])
@@ -72,10 +78,13 @@ def plot_profile(result, fig=None, top=3):
                 ax.annotate("".join(map(str, h)), (x, y), textcoords="offset points",
                             xytext=(0, 6), fontsize=6, ha="center", rotation=90)
     ax.set_ylim(lo / 2, hi * 1.5 ** (top + 3))
-    ax.set_xlabel("q (1/nm)")
     ax.set_ylabel("I")
-    ax.set_title(f"{ix.sample}: fitted peaks (green); {ix.verdict}", fontsize=8)
+    ax.set_title(f"{ix.sample}: fit (red), broad features (grey); {ix.verdict}", fontsize=8)
     ax.legend(fontsize=7, loc="lower left")
+    ax_res.axhline(0, color="0.7", lw=1)
+    ax_res.plot(t.q[fitted], ((t.I - curve) / t.sigma)[fitted], ".", ms=2, color="tab:red")
+    ax_res.set_xlabel("q (1/nm)")
+    ax_res.set_ylabel("(I - fit) / σ")
     fig.tight_layout()
     return fig
 

@@ -8,6 +8,7 @@ import math
 import numpy as np
 
 from .indexing import DECISION_DELTA
+from .peaks import MAX_CANDIDATES
 
 __all__ = ["solution_record", "sample_record", "assess_row", "family_cells", "summary_text",
            "CRITERION", "ASSESS_LATTICES"]
@@ -55,11 +56,14 @@ def sample_record(result):
                          for s in ix.solutions]}
     f = result.fitted
     if f is not None:
+        # a broad feature is not fitted: its errors, area and eta are null
         rec["fitted_peaks"] = [
-            {"q": float(f.q[i]), "q_err": float(f.q_err[i]), "fwhm": float(f.fwhm[i]),
-             "fwhm_err": float(f.fwhm_err[i]), "area": float(f.area[i]),
-             "area_err": float(f.area_err[i]), "eta": float(f.eta[i]), "flags": f.flags[i]}
+            {"q": float(f.q[i]), "q_err": _f(f.q_err[i]), "fwhm": float(f.fwhm[i]),
+             "fwhm_err": _f(f.fwhm_err[i]), "area": _f(f.area[i]),
+             "area_err": _f(f.area_err[i]), "eta": _f(f.eta[i]), "flags": f.flags[i],
+             "kind": f.kind[i], "indexed_input": bool(f.bragg[i])}
             for i in range(len(f))]
+        rec["candidates_left_out"] = int(f.candidates_left_out)
     return rec
 
 
@@ -157,7 +161,19 @@ def summary_text(result, top=3):
                      f"Δscore = {s.score - best_score:.1f}")
     f = result.fitted
     if f is not None and len(f):
-        flagged = [f"{f.q[i]:.4g} ({f.flags[i]})" for i in range(len(f)) if f.flags[i]]
-        lines.append(f"  fitted peaks: {len(f)}, FWHM {f.fwhm.min():.3g}-{f.fwhm.max():.3g} "
-                     f"1/nm" + (f"; flagged: {', '.join(flagged)}" if flagged else ""))
+        bragg = np.array([k == "bragg" for k in f.kind], bool)
+        flagged = [f"{f.q[i]:.4g} ({f.flags[i]})" for i in range(len(f))
+                   if f.flags[i] and bragg[i]]
+        if bragg.any():
+            lines.append(f"  fitted peaks: {int(bragg.sum())}, FWHM "
+                         f"{f.fwhm[bragg].min():.3g}-{f.fwhm[bragg].max():.3g} 1/nm"
+                         + (f"; flagged: {', '.join(flagged)}" if flagged else "")
+                         + ("; edge peaks not indexed" if any("edge" in x for x in flagged)
+                            else ""))
+        if not bragg.all():
+            lines.append("  broad features (not indexed): " + ", ".join(
+                f"q = {f.q[i]:.4g}, FWHM {f.fwhm[i]:.3g} 1/nm" for i in np.nonzero(~bragg)[0]))
+        if f.candidates_left_out:
+            lines.append(f"  {f.candidates_left_out} weaker candidate peaks not fitted (at most "
+                         f"the {MAX_CANDIDATES} most prominent are)")
     return "\n".join(lines)

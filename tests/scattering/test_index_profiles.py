@@ -1,7 +1,8 @@
 """From synthetic 1D profiles of every candidate to the lattice: peak fitting + indexing.
 
 Reference: the cell each profile was made from (its first 9 lines that are at least 0.04
-1/nm apart, pseudo-Voigt peaks of FWHM 0.01 1/nm on a q^-2 background, Gaussian noise).
+1/nm apart, pseudo-Voigt peaks of FWHM 0.01 1/nm, at least three data intervals, on a q^-2
+background, Gaussian noise).
 Tolerance: lengths within 3.5 reported errors (the errors propagate the fitted peak-position
 covariances through the weighted refinement).
 """
@@ -28,7 +29,10 @@ def test_profile_of_every_candidate(name):
     _, _, _, q_lines = synthetic_peaks(lat, L, 9, 1e-9, np.random.default_rng(0),
                                        min_separation=0.04)
     q = np.linspace(0.8 * q_lines[0], 1.1 * q_lines[-1], 1200)
-    I, s = synthetic_profile(q, q_lines, 2 * np.exp(-q_lines), np.full(len(q_lines), 0.01),
+    # FWHM 0.01 1/nm, or three data intervals where the grid is coarser (the lamellar one):
+    # a measured peak spans several points, and a one-point "peak" is not told from noise
+    fwhm = max(0.01, 3 * (q[1] - q[0]))
+    I, s = synthetic_profile(q, q_lines, 2 * np.exp(-q_lines), np.full(len(q_lines), fwhm),
                              0.5, (0.5, 2.0), 0.02, np.random.default_rng(1))
     res = analyse(Task(name, q, I=I, sigma=s), LATTICE_NAMES)
     best = res.indexing.best
