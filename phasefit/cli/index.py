@@ -1,10 +1,12 @@
 """The ``index`` command: peak lists or 1D profiles -> lattice, constants and verdict."""
 
+import argparse
 import json
 import re
+import sys
 
 from ..errors import PhasefitError
-from .argument_types import jobs_value, ranged_float
+from .argument_types import finite_float, jobs_value, ranged_float
 from .output import printable
 
 
@@ -94,12 +96,36 @@ def _write_report(folder, results, payload):
         plt.close(fig)
 
 
+def input_notes(tasks):
+    """One line per input file read with help: sigma estimated, masked bins skipped."""
+    notes = []
+    for t in tasks:
+        meta = t.meta or {}
+        if meta.get("sigma_estimated"):
+            notes.append(f"sigma not in {t.source}: estimated from the scatter of I")
+        if meta.get("masked_bins"):
+            notes.append(f"{t.source}: {meta['masked_bins']} masked bins (NaN/inf I or "
+                         f"sigma <= 0) skipped")
+    return notes
+
+
+def _wavelength(text):
+    from ..scattering.io import parse_wavelength
+
+    try:
+        return parse_wavelength(text)
+    except PhasefitError as exc:
+        raise argparse.ArgumentTypeError(str(exc).removeprefix("--wavelength: ")) from None
+
+
 def _cmd_index(args):
     from ..report import OutputFile, ReportFolder
     from ..scattering import (CRITERION, analyse_all, assess_row, parse_lattices, read_tasks,
                               sample_record, summary_text, write_assess_rows)
+    from ..scattering.io import check_q_range
 
     lattices = parse_lattices(args.lattice)
+    q_range = check_q_range(args.q_range)
     # Every check that can fail comes before any work: the outputs, then every input.
     folder = ReportFolder(args.out, args.force).check() if args.out is not None else None
     to_assess = None
@@ -109,7 +135,11 @@ def _cmd_index(args):
             raise PhasefitError(f"--to-assess {to_assess.out} lies inside the report folder "
                                 f"{folder.out}, which is replaced as a whole; write it "
                                 f"elsewhere")
-    tasks = read_tasks(args.inputs, args.q_unit)          # every input read before any output
+    # Every input read before any output.
+    tasks = read_tasks(args.inputs, args.q_unit, args.wavelength, q_range)
+    for note in input_notes(tasks):
+        # stderr: notes never mix with --json output on stdout.
+        print(printable(f"phasefit: note: {note}"), file=sys.stderr)
     # The bar goes to stderr and only on a terminal, so it never mixes with --json output.
     results = analyse_all(tasks, [lat.name for lat in lattices], args.min_snr, args.jobs)
     payload = {"unit": "nm", "q_unit": "1/nm", "criterion": CRITERION,
@@ -135,7 +165,9 @@ def _cmd_index(args):
                   f"assess (fill in phi_apolar or phi_polar and phi_err){undecided}")
     if folder is not None:
         run_info = {"command": "index", "inputs": [str(i) for i in args.inputs],
-                    "lattice": args.lattice, "min_snr": args.min_snr, "jobs": args.jobs}
+                    "lattice": args.lattice, "min_snr": args.min_snr, "jobs": args.jobs,
+                    "q_unit": args.q_unit, "q_range": None if q_range is None else list(q_range),
+                    "wavelength_nm": args.wavelength}
         with folder.staging(run_info):
             _write_report(folder, results, payload)
         if not args.json:
@@ -149,8 +181,10 @@ def register(sub, parser_class, family_help):
     s = sub.add_parser("index", help="index scattering peaks (peak lists or 1D profiles) "
                        "against candidate lattices")
     s.add_argument("inputs", nargs="+", metavar="INPUT",
-                   help="peak-list CSV (sample, q or d, q_err or d_err, unit), 1D profile "
-                        "files (q, I, sigma) or folders of profiles")
+                   help="peak-list CSV (sample, q or d, q_err or d_err, unit or a unit in the "
+                        "column name such as q_nm^-1), 1D profile files (q or 2theta, I, "
+                        "optionally sigma; NaN/inf or sigma <= 0 bins skipped) or folders of "
+                        "profiles")
     s.add_argument("--lattice", default="all",
                    help="candidates: comma-separated names or all (default): tetragonal, "
                         "hexagonal, lamellar, hex2d, rect2d, cubic-Ia3d, cubic-Pn3m, "
@@ -164,8 +198,16 @@ def register(sub, parser_class, family_help):
                    help="write assess input rows for samples indexed tetragonal or hexagonal; "
                    "an undecided sample with such a candidate gets a row without a cell "
                    "(lattice unknown when both are candidates), for assess --peaks")
-    s.add_argument("--q-unit", help="q unit of profiles whose header does not name it: "
+    s.add_argument("--q-unit", help="q unit of profiles whose header does not name it, and "
+                   "of peak lists without a unit column or a unit in the q column's name: "
                    "nm^-1 or A^-1")
+    s.add_argument("--q-range", nargs=2, type=finite_float, metavar=("QMIN", "QMAX"),
+                   help="use only q in [QMIN, QMAX], in 1/nm whatever the input's unit: "
+                   "profiles are cut before their peaks are fitted, peak lists keep the peaks "
+                   "inside (0 < QMIN < QMAX)")
+    s.add_argument("--wavelength", type=_wavelength, metavar="LAMBDA",
+                   help="wavelength of profiles in 2theta (header 2theta, 2th_deg, tth), "
+                   "with its unit: 0.15406nm or 1.5406A; q = 4 pi sin(theta) / lambda")
     s.add_argument("--min-snr", type=ranged_float(MIN_SNR_RANGE[0], MIN_SNR_RANGE[1],
                                                   "a signal-to-noise ratio"),
                    default=5.0, help=f"peak detection threshold in profiles: prominence / "

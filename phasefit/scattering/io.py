@@ -36,13 +36,15 @@ import numpy as np
 from ..errors import DataFormatError
 
 __all__ = ["PeakList", "Profile", "read_peak_list", "read_profile", "is_peak_list",
-           "expand_inputs", "Q_UNITS", "D_UNITS", "parse_q_unit", "write_assess_rows",
-           "ASSESS_COLUMNS", "spreadsheet_cell", "FORMULA_START"]
+           "expand_inputs", "Q_UNITS", "D_UNITS", "ANGLE_UNITS", "parse_q_unit",
+           "parse_wavelength", "check_q_range", "estimate_sigma", "write_assess_rows",
+           "ASSESS_COLUMNS", "spreadsheet_cell", "FORMULA_START", "MIN_PROFILE_POINTS"]
 
 #: q units and their size in 1/nm.
 Q_UNITS = {"nm^-1": 1.0, "nm-1": 1.0, "1/nm": 1.0, "nm⁻¹": 1.0, "a^-1": 10.0, "a-1": 10.0,
            "1/a": 10.0, "å^-1": 10.0, "å-1": 10.0, "1/å": 10.0, "å⁻¹": 10.0, "a⁻¹": 10.0,
-           "angstrom^-1": 10.0, "1/angstrom": 10.0}
+           "angstrom^-1": 10.0, "1/angstrom": 10.0, "angstrom-1": 10.0, "1/ang": 10.0,
+           "ang^-1": 10.0, "ang-1": 10.0}
 #: d units and their size in nm.
 D_UNITS = {"nm": 1.0, "a": 0.1, "å": 0.1, "angstrom": 0.1, "\u212b": 0.1}
 
@@ -52,6 +54,13 @@ REL_ERR_RANGE = (1e-9, 1.0)
 #: Largest |I| / sigma of a profile point: beyond it sigma is not an error of I (and the
 #: squared residuals of the fit overflow).
 MAX_SNR = 1e12
+#: Fewest usable points of a profile: fewer cannot hold a peak and its background.
+MIN_PROFILE_POINTS = 10
+#: Second differences per local sigma estimate of a profile without sigma: wide enough that
+#: a peak of a few bins does not set the median, narrow enough to follow sigma along q.
+SIGMA_WINDOW = 31
+#: Accepted wavelengths (nm) of 2theta profiles: hard X-rays to cold neutrons.
+WAVELENGTH_RANGE = (1e-3, 10.0)
 
 _PEAK_COLUMNS = ("sample", "q", "d", "q_err", "d_err", "unit", "intensity", "hkl")
 PROFILE_SUFFIXES = (".dat", ".txt", ".chi", ".csv", ".xy")
@@ -59,13 +68,20 @@ PROFILE_SUFFIXES = (".dat", ".txt", ".chi", ".csv", ".xy")
 
 
 def _read_text(path):
-    """The file's text (a BOM dropped); DataFormatError for a missing or non-text file."""
+    """The file's text (a BOM dropped); DataFormatError for a missing, unreadable or
+    non-text file."""
     try:
-        return path.read_text(encoding="utf-8-sig")
+        text = path.read_text(encoding="utf-8-sig")
     except FileNotFoundError:
         raise DataFormatError(f"{path}: no such file") from None
     except UnicodeDecodeError as exc:
         raise DataFormatError(f"{path}: not a text file ({exc.reason})") from None
+    except OSError as exc:
+        raise DataFormatError(f"{path}: cannot read it ({exc.strerror or exc})") from None
+    if "\x00" in text:        # valid UTF-8, but no text file holds NUL characters
+        raise DataFormatError(f"{path}: not a text file (it holds NUL bytes)")
+    return text
+
 
 def parse_q_unit(text):
     """Size in 1/nm of the q unit ``text`` (``nm^-1``, ``A^-1``, ...), or None."""
@@ -84,11 +100,13 @@ class PeakList:
     hkl: list
     lines: list
     source: str = ""
+    meta: dict = field(default_factory=dict)
 
 
 @dataclass
 class Profile:
-    """One 1D profile: q (1/nm), I and sigma(I); ``sample`` is the file stem."""
+    """One 1D profile: q (1/nm), I and sigma(I); ``sample`` is the file stem; ``meta`` says
+    how it was read (see :func:`read_profile`)."""
 
     sample: str
     q: np.ndarray
@@ -130,21 +148,61 @@ def _number(text, path, line, column, positive=False):
     return value
 
 
-def read_peak_list(path):
+_PEAK_UNIT_COLUMN = re.compile(r"(q_err|d_err|q|d)[\s_]*[\[(]?\s*(.+?)\s*[\])]?")
+
+
+def _peak_column(cell):
+    """(name, unit size or None) of a peak-list header cell: ``q``, ``q_nm^-1``,
+    ``q [1/A]``, ``d_nm``, ``d [A]``, ``q_err (nm^-1)``; other cells as they are."""
+    name = cell.strip().lower()
+    if name in _PEAK_COLUMNS:
+        return name, None
+    m = _PEAK_UNIT_COLUMN.fullmatch(name.replace("\u212b", "å"))
+    if m:
+        units = Q_UNITS if m.group(1).startswith("q") else D_UNITS
+        size = units.get(m.group(2).replace(" ", ""))
+        if size is not None:
+            return m.group(1), size
+    return name, None
+
+
+def _hkl(text, path, line):
+    """A user's reflection: ``1 0 1``, ``(1,1)`` (2D: h k 0), ``2`` (lamellar: h 0 0)."""
+    parts = [p for p in re.split(r"[\s,;]+", text.strip().strip("()[] ")) if p]
+    try:
+        hkl = tuple(int(p) for p in parts)
+    except ValueError:
+        hkl = ()
+    if not 1 <= len(hkl) <= 3:
+        raise DataFormatError(f"{_where(path, line, 'hkl')}: expected one, two or three whole "
+                              f"numbers such as '1 0 1', '1 1' (2D lattices: h k 0) or '2' "
+                              f"(lamellar: h 0 0), got {text!r}")
+    return hkl + (0,) * (3 - len(hkl))       # as lattices.py labels lines: (h, k, 0), (h, 0, 0)
+
+
+def read_peak_list(path, q_unit=None, q_range=None):
     """Read a peak-list CSV into one :class:`PeakList` per sample (file order of first rows).
 
     Parameters
     ----------
     path : str or Path
+    q_unit : str, optional
+        q unit (``nm^-1`` or ``A^-1``) of a q column when the file has no ``unit`` column and
+        the column name carries none (``q_nm^-1``, ``q [1/A]``); must agree with a unit in
+        the column name. A ``unit`` column, when present, is used instead.
+    q_range : (float, float), optional
+        Keep only the peaks with QMIN <= q <= QMAX (1/nm); a sample may be left with none.
 
     Returns
     -------
     list of PeakList
+        ``hkl`` entries are 3-tuples (``(h, k, 0)`` for two indices, ``(h, 0, 0)`` for one)
+        or None.
 
     Raises
     ------
     DataFormatError
-        Missing or unreadable file, missing columns, bad values (file, line, column).
+        Missing or unreadable file, missing columns or unit, bad values (file, line, column).
     """
     path = Path(path)
     text = _read_text(path)
@@ -160,18 +218,38 @@ def read_peak_list(path):
         raise DataFormatError(f"{path}: the file is empty; expected a header line with the "
                               f"columns sample, q (or d), q_err (or d_err), unit")
     hline, header = rows[0]
-    header = [h.strip().lower() for h in header]
-    for need in ("sample", "unit"):
-        if need not in header:
-            raise DataFormatError(f"{_where(path, hline)}: missing column {need!r}")
+    columns = [_peak_column(h) for h in header]
+    header = [c[0] for c in columns]
+    header_units = {c[0]: c[1] for c in columns if c[1] is not None}
+    if "sample" not in header:
+        raise DataFormatError(f"{_where(path, hline)}: missing column 'sample'")
     kind = [k for k in ("q", "d") if k in header]
     if len(kind) != 1:
         raise DataFormatError(f"{_where(path, hline)}: expected exactly one of the columns "
                               f"'q' and 'd', found {len(kind)}")
     kind = kind[0]
     if f"{kind}_err" not in header:
-        raise DataFormatError(f"{_where(path, hline)}: missing column {kind + '_err'!r}")
+        raise DataFormatError(f"{_where(path, hline)}: missing column {kind + '_err'!r}: "
+                              f"each peak needs the 1-sigma error of its position {kind} "
+                              f"(same unit), e.g. the error of the fitted peak centre; or "
+                              f"give index the 1D profile, whose peaks it fits itself")
     units = Q_UNITS if kind == "q" else D_UNITS
+    # The unit: a unit column (per row), else the column name's, else --q-unit (q only).
+    file_scale = header_units.get(kind)
+    if q_unit is not None and "unit" not in header and kind == "q":
+        given = parse_q_unit(q_unit)
+        if given is None:
+            raise DataFormatError(f"unknown q unit {q_unit!r}; expected nm^-1 or A^-1")
+        if file_scale is not None and given != file_scale:
+            raise DataFormatError(f"{_where(path, hline)}: the q unit in the column name "
+                                  f"differs from the given q unit {q_unit!r}")
+        file_scale = given
+    if "unit" not in header and file_scale is None:
+        how = ("a column 'unit' (nm^-1 or A^-1), a unit in the column name ('q_nm^-1', "
+               "'q [1/A]') or --q-unit" if kind == "q" else
+               "a column 'unit' (nm or A) or a unit in the column name ('d_nm', 'd [A]'); "
+               "--q-unit is for q columns")
+        raise DataFormatError(f"{_where(path, hline)}: no unit for {kind}: give it with {how}")
     peaks = {}
     for line, cells in rows[1:]:
         if len(cells) != len(header):
@@ -180,21 +258,28 @@ def read_peak_list(path):
         rec = {h: c.strip() for h, c in zip(header, cells)}
         if not rec["sample"]:
             raise DataFormatError(f"{_where(path, line, 'sample')}: expected a non-empty id")
-        unit_text = rec["unit"].lower().replace("\u212b", "å").replace(" ", "")
-        if unit_text not in units:
-            other = "d" if kind == "q" else "q"
-            hint = (f" (that is a unit of {other}; this file gives {kind})"
-                    if unit_text in (D_UNITS if kind == "q" else Q_UNITS) else "")
-            raise DataFormatError(f"{_where(path, line, 'unit')}: unknown unit "
-                                  f"{rec['unit']!r}{hint}; expected "
-                                  f"{'nm^-1 or A^-1' if kind == 'q' else 'nm or A'}")
-        scale = units[unit_text]
+        if "unit" in rec:
+            unit_text = rec["unit"].lower().replace("\u212b", "å").replace(" ", "")
+            if unit_text not in units:
+                other = "d" if kind == "q" else "q"
+                hint = (f" (that is a unit of {other}; this file gives {kind})"
+                        if unit_text in (D_UNITS if kind == "q" else Q_UNITS) else "")
+                raise DataFormatError(f"{_where(path, line, 'unit')}: unknown unit "
+                                      f"{rec['unit']!r}{hint}; expected "
+                                      f"{'nm^-1 or A^-1' if kind == 'q' else 'nm or A'}")
+            scale = units[unit_text]
+            if kind in header_units and header_units[kind] != scale:
+                raise DataFormatError(f"{_where(path, line, 'unit')}: the unit {rec['unit']!r} "
+                                      f"differs from the unit in the column name {kind!r}")
+        else:
+            scale = file_scale
+        err_scale = header_units.get(f"{kind}_err", scale)
         x = _number(rec[kind], path, line, kind, positive=True)
         xe = _number(rec[f"{kind}_err"], path, line, f"{kind}_err", positive=True)
         if kind == "q":
-            q, qe = x * scale, xe * scale
+            q, qe = x * scale, xe * err_scale
         else:
-            d, de = x * scale, xe * scale
+            d, de = x * scale, xe * err_scale
             q, qe = 2 * math.pi / d, 2 * math.pi / d * (de / d)     # no overflow in d ** 2
         if not Q_RANGE[0] <= q <= Q_RANGE[1]:
             raise DataFormatError(f"{_where(path, line, kind)}: q = {q:.3g} 1/nm is outside "
@@ -208,19 +293,11 @@ def read_peak_list(path):
         inten = math.nan
         if rec.get("intensity"):
             inten = _number(rec["intensity"], path, line, "intensity")
-        hkl = None
-        if rec.get("hkl"):
-            parts = re.split(r"[\s,;]+", rec["hkl"].strip("()[] "))
-            try:
-                hkl = tuple(int(p) for p in parts)
-            except ValueError:
-                hkl = ()
-            if len(hkl) != 3:
-                raise DataFormatError(f"{_where(path, line, 'hkl')}: expected three whole "
-                                      f"numbers such as '1 0 1', got {rec['hkl']!r}")
+        hkl = _hkl(rec["hkl"], path, line) if rec.get("hkl") else None
         peaks.setdefault(rec["sample"], []).append((q, qe, inten, hkl, line))
     if not peaks:
         raise DataFormatError(f"{path}: no peaks below the header")
+    q_range = check_q_range(q_range)
     out = []
     for name, rows_ in peaks.items():
         rows_.sort(key=lambda r: r[0])
@@ -230,85 +307,322 @@ def read_peak_list(path):
             raise DataFormatError(f"{_where(path, rows_[dup[0] + 1][4], kind)}: sample "
                                   f"{name!r} has the same peak twice (line "
                                   f"{rows_[dup[0]][4]})")
-        out.append(PeakList(name, q, np.array([r[1] for r in rows_]),
-                            np.array([r[2] for r in rows_]), [r[3] for r in rows_],
-                            [r[4] for r in rows_], str(path)))
+        meta = {}
+        if q_range is not None:
+            kept = [r for r in rows_ if q_range[0] <= r[0] <= q_range[1]]
+            meta = {"q_range": list(q_range), "outside_q_range": len(rows_) - len(kept)}
+            rows_ = kept
+        out.append(PeakList(name, np.array([r[0] for r in rows_], float),
+                            np.array([r[1] for r in rows_], float),
+                            np.array([r[2] for r in rows_], float), [r[3] for r in rows_],
+                            [r[4] for r in rows_], str(path), meta))
     return out
 
 
-def read_profile(path, q_unit=None):
-    """Read a 1D profile (q, I, sigma) such as a pyFAI ``.dat`` file.
+def _header_tokens(text):
+    """Column names of a header line: ``q [1/nm]`` and ``q (nm^-1)`` stay one name."""
+    t = re.sub(r"\s+(?=[\[(])", "", text.strip())               # 'q [1/nm]' -> 'q[1/nm]'
+    t = re.sub(r"[\[(][^\])]*[\])]", lambda m: m.group(0).replace(" ", ""), t)
+    return [c for c in re.split(r"[\s,;]+", t) if c]
+
+
+#: Names of a 2theta column (lower case; a unit may follow: ``2theta_deg``, ``tth (rad)``).
+_TWO_THETA_NAMES = ("2theta", "two_theta", "twotheta", "2th", "tth", "2θ")
+_AXIS = re.compile(r"(?P<name>q|" + "|".join(_TWO_THETA_NAMES) + r")(?![a-z])(?P<rest>.*)")
+#: 2theta units and their size in degrees.
+ANGLE_UNITS = {"": 1.0, "deg": 1.0, "degree": 1.0, "degrees": 1.0, "°": 1.0,
+               "rad": 180 / math.pi, "radian": 180 / math.pi, "radians": 180 / math.pi}
+
+
+def _axis_of(token):
+    """What the first column name ``token`` says: ``("q", size in 1/nm or None, unit text)``,
+    ``("2theta", size in degrees or None, unit text)``, or None if it names no axis."""
+    m = _AXIS.fullmatch(token.strip().lower().replace("\u212b", "å"))
+    if m is None:
+        return None
+    unit = m.group("rest").strip(" _-:").strip("()[]{}").strip()
+    if m.group("name") == "q":
+        return ("q", parse_q_unit(unit) if unit else None, unit)
+    return ("2theta", ANGLE_UNITS.get(unit), unit)
+
+
+def parse_wavelength(text):
+    """A wavelength with its unit (``0.15406nm``, ``0.15406 nm``, ``1.5406A``, ``1.5406 Å``)
+    in nm.
+
+    The unit is required: a bare ``1.54`` could be nm or Å, a factor 10 in every q.
+
+    Raises
+    ------
+    DataFormatError
+        No unit, an unknown unit, or a value outside [1e-3, 10] nm.
+    """
+    m = re.fullmatch(r"\s*([-+0-9.eE]+)\s*([^\s0-9.]*)\s*", str(text))
+    unit = m.group(2).lower().replace("\u212b", "å") if m else ""
+    try:
+        value = float(m.group(1)) if m else math.nan
+    except ValueError:
+        value = math.nan
+    if not m or not math.isfinite(value):
+        raise DataFormatError(f"--wavelength: expected a number with its unit such as "
+                              f"0.15406nm or 1.5406A, got {text!r}")
+    if not unit:
+        raise DataFormatError(f"--wavelength {text}: give its unit, e.g. {text}nm or {text}A "
+                              f"(a bare number could be either)")
+    if unit not in D_UNITS:
+        raise DataFormatError(f"--wavelength: unknown unit {m.group(2)!r}; expected nm or A")
+    nm = value * D_UNITS[unit]
+    if not WAVELENGTH_RANGE[0] <= nm <= WAVELENGTH_RANGE[1]:
+        raise DataFormatError(f"--wavelength: {nm:g} nm is outside [{WAVELENGTH_RANGE[0]:g}, "
+                              f"{WAVELENGTH_RANGE[1]:g}] nm")
+    return nm
+
+
+def check_q_range(q_range):
+    """``q_range`` as a (QMIN, QMAX) tuple of floats (1/nm), or None.
+
+    Raises
+    ------
+    DataFormatError
+        Unless 0 < QMIN < QMAX, both finite.
+    """
+    if q_range is None:
+        return None
+    lo, hi = (float(v) for v in q_range)
+    if not (math.isfinite(lo) and math.isfinite(hi) and 0 < lo < hi):
+        raise DataFormatError(f"--q-range {lo:g} {hi:g}: expected 0 < QMIN < QMAX, both "
+                              f"finite (1/nm)")
+    return lo, hi
+
+
+def estimate_sigma(I, window=SIGMA_WINDOW):
+    """A robust local estimate of the noise sigma(I) of a profile that does not give it.
+
+    Parameters
+    ----------
+    I : (n,) array
+        Intensities on ascending q (finite), n >= 3.
+    window : int
+        Second differences per local estimate (the window slides along q; at the ends it
+        stays the first or last full window). All of them when there are fewer.
+
+    Returns
+    -------
+    (n,) array
+        sigma(I) > 0, same unit as I.
+
+    Notes
+    -----
+    The second difference D_i = I_{i-1} - 2 I_i + I_{i+1} removes a background that is
+    locally linear in the bin index; for independent noise of constant sigma within the
+    window, var(D) = 6 sigma^2. The local estimate is the scaled median absolute deviation,
+    sigma = 1.4826 MAD(D) / sqrt(6) (1.4826 makes the MAD of a normal variable its standard
+    deviation), which a few large D inside a peak barely move: a peak narrower than half the
+    window leaves the estimate at the scatter around it. A peak wider than that raises the
+    estimate on it, which makes its fitted errors larger, never smaller. Noise correlated
+    between neighbouring bins (pixel splitting) makes D smaller and sigma too small. The
+    estimate is never zero: it is at least a tenth of its median over the profile (and
+    1e-6 of max |I|, or 1, on a noiseless flat profile).
+    """
+    I = np.asarray(I, float)
+    scale = float(np.max(np.abs(I))) if len(I) else 0.0
+    if scale == 0.0:
+        return np.ones(len(I))
+    y = I / scale                                  # no overflow in the differences
+    d2 = y[:-2] - 2 * y[1:-1] + y[2:]
+    w = min(int(window), len(d2))
+    win = np.lib.stride_tricks.sliding_window_view(d2, w)
+    med = np.median(win, axis=1)
+    mad = np.median(np.abs(win - med[:, None]), axis=1)
+    start = np.clip(np.arange(len(I)) - 1 - w // 2, 0, len(win) - 1)
+    local = 1.4826 * mad[start] / math.sqrt(6.0)
+    positive = local[local > 0]
+    floor = 0.1 * float(np.median(positive)) if len(positive) else 1e-6
+    with np.errstate(over="ignore"):
+        sigma = np.maximum(local, floor) * scale
+    return np.minimum(sigma, np.finfo(float).max)
+
+
+def _split_row(text):
+    """The cells of a data row: comma- (or semicolon-) separated, else whitespace-separated;
+    an empty cell between commas stays (as a missing value)."""
+    for sep in (",", ";"):
+        if sep in text:
+            cells = [c.strip() for c in text.split(sep)]
+            while cells and not cells[-1]:
+                cells.pop()                                   # a trailing separator
+            return cells
+    return text.split()
+
+
+def _is_number(text):
+    try:
+        float(text)
+    except ValueError:
+        return False
+    return True
+
+
+def read_profile(path, q_unit=None, wavelength=None, q_range=None):
+    """Read a 1D profile: columns q (or 2theta), I and optionally sigma(I).
 
     Parameters
     ----------
     path : str or Path
     q_unit : str, optional
         q unit (``nm^-1`` or ``A^-1``) when the header does not name it; if both are given
-        they must agree.
+        they must agree. Not used for a 2theta profile.
+    wavelength : float, optional
+        Wavelength in nm, needed for a profile in 2theta (q = 4 pi sin(theta) / lambda).
+    q_range : (float, float), optional
+        Keep only the points with QMIN <= q <= QMAX (1/nm, after conversion).
 
     Returns
     -------
     Profile
-        q converted to 1/nm, ascending.
+        q converted to 1/nm, ascending; the masked bins left out. ``meta`` holds
+        ``sigma_estimated`` (bool), ``sigma_method`` (text, when estimated), ``masked_bins``
+        (int), ``outside_q_range`` (int), ``axis`` (``q`` or ``2theta``), ``q_unit_from``
+        (``header`` or ``argument``; for 2theta ``wavelength``) and for 2theta
+        ``wavelength_nm``.
 
     Raises
     ------
     DataFormatError
+        Unreadable or empty file, a text cell below the data's first line (file, line,
+        column), no q unit, no wavelength for 2theta, fewer than MIN_PROFILE_POINTS usable
+        points.
+
+    Notes
+    -----
+    Header lines are ``#`` lines and, before the first data row, lines of text. The last of
+    them whose first name is an axis names the columns: ``q_nm^-1``, ``q [1/nm]``,
+    ``q(nm-1)``, ``q_A^-1``, ``Q`` (no unit), ``2theta``, ``2th_deg``, ``tth``. Columns
+    beyond the third are ignored. A bin with NaN/inf I or sigma, or sigma <= 0, is a masked
+    bin of the integration: it is skipped and counted. Without a sigma column sigma is
+    estimated by :func:`estimate_sigma`.
     """
     path = Path(path)
     text = _read_text(path)
-    header_unit, header_line, data = None, None, []
+    axis, header_line, unknown_unit, data, ncol = None, None, None, [], None
     for i, raw in enumerate(text.splitlines(), start=1):
         s = raw.strip()
         if not s:
             continue
-        if s.startswith("#"):
-            found = None
-            for tok in re.split(r"[\s,]+", s.lstrip("#").strip()):
-                t = tok.lower().replace("\u212b", "å")
-                if t.startswith("q_") or t.startswith("q(") or t.startswith("q["):
-                    found = parse_q_unit(t[2:].strip("()[]"))
-            if found is not None:
-                header_unit, header_line = found, i
+        comment = s.startswith("#")
+        cells = None if comment else _split_row(s)
+        if comment or (not data and not _is_number(cells[0])):
+            names = _header_tokens(s.lstrip("#"))
+            found = _axis_of(names[0]) if names else None
+            if found is not None and found[1] is None and found[2]:
+                unknown_unit = (i, found[0], found[2])     # kept for the message only
+            elif found is not None:
+                axis, header_line = found, i
             continue
-        cells = [c for c in re.split(r"[\s,;]+", s) if c]
-        if len(cells) < 3:
-            raise DataFormatError(f"{_where(path, i)}: expected three columns q, I, sigma, "
-                                  f"found {len(cells)}")
-        data.append((i, [_number(c, path, i, name) for c, name in
-                         zip(cells[:3], ("q", "I", "sigma"))]))
+        if ncol is None:
+            if len(cells) < 2:
+                raise DataFormatError(f"{_where(path, i)}: expected the columns q, I and "
+                                      f"optionally sigma, found {len(cells)} column")
+            ncol = min(3, len(cells))
+        if len(cells) < ncol:
+            what = "three columns q, I, sigma" if ncol == 3 else "two columns q, I"
+            raise DataFormatError(f"{_where(path, i)}: expected {what} as in the first data "
+                                  f"line, found {len(cells)}")
+        row = []
+        for c, name in zip(cells[:ncol], ("q", "I", "sigma")):
+            if c == "" and name != "q":
+                row.append(math.nan)                      # an empty cell: a masked bin
+                continue
+            try:
+                row.append(float(c))
+            except ValueError:
+                raise DataFormatError(f"{_where(path, i, name)}: expected a number, got "
+                                      f"{c!r}") from None
+        data.append((i, row))
     if not data:
-        raise DataFormatError(f"{path}: no data lines (expected columns q, I, sigma)")
-    scale = header_unit
-    if q_unit is not None:
-        given = parse_q_unit(q_unit)
-        if given is None:
-            raise DataFormatError(f"unknown q unit {q_unit!r}; expected nm^-1 or A^-1")
-        if header_unit is not None and given != header_unit:
-            raise DataFormatError(f"{_where(path, header_line)}: the header's q unit differs "
-                                  f"from the given q unit {q_unit!r}")
-        scale = given
-    if scale is None:
-        raise DataFormatError(f"{path}: the q unit is not named in the header (e.g. "
-                              f"'# q_nm^-1 I sigma'); give it with --q-unit nm^-1 or A^-1")
+        raise DataFormatError(f"{path}: no data lines (expected columns q, I and optionally "
+                              f"sigma)")
     lines = np.array([d[0] for d in data])
     arr = np.array([d[1] for d in data])
-    for col, name in ((0, "q"), (2, "sigma")):
-        bad = np.nonzero(~(arr[:, col] > 0))[0]
-        if len(bad):
-            raise DataFormatError(f"{_where(path, lines[bad[0]], name)}: expected a value > 0, "
-                                  f"got {arr[bad[0], col]:g}")
-    with np.errstate(over="ignore"):
-        bad = np.nonzero(~(np.abs(arr[:, 1]) <= MAX_SNR * arr[:, 2]))[0]
+    meta = {"axis": "q", "sigma_estimated": ncol == 2, "masked_bins": 0,
+            "outside_q_range": 0}
+    x = arr[:, 0]
+    bad = np.nonzero(~(np.isfinite(x) & (x > 0)))[0]
     if len(bad):
-        raise DataFormatError(f"{_where(path, lines[bad[0]], 'sigma')}: |I| / sigma = "
-                              f"{abs(arr[bad[0], 1]) / arr[bad[0], 2]:.3g} is above "
-                              f"{MAX_SNR:g}; sigma must be the error of I")
-    order = np.argsort(arr[:, 0])
-    if np.any(np.diff(arr[order, 0]) == 0):
+        column = "2theta" if axis is not None and axis[0] == "2theta" else "q"
+        raise DataFormatError(f"{_where(path, lines[bad[0]], column)}: expected a finite "
+                              f"value > 0, got {x[bad[0]]:g}")
+    if axis is not None and axis[0] == "2theta":
+        if wavelength is None:
+            raise DataFormatError(f"{path} is in 2theta (line {header_line}); give "
+                                  f"--wavelength, e.g. 0.15406nm")
+        deg = x * axis[1]
+        bad = np.nonzero(~(deg < 180))[0]
+        if len(bad):
+            raise DataFormatError(f"{_where(path, lines[bad[0]], '2theta')}: 2theta = "
+                                  f"{deg[bad[0]]:g} degrees is not below 180")
+        q = 4 * np.pi * np.sin(np.radians(deg) / 2) / float(wavelength)
+        meta.update(axis="2theta", q_unit_from="wavelength", wavelength_nm=float(wavelength))
+    else:
+        header_scale = axis[1] if axis is not None else None
+        scale, meta["q_unit_from"] = header_scale, "header"
+        if q_unit is not None:
+            given = parse_q_unit(q_unit)
+            if given is None:
+                raise DataFormatError(f"unknown q unit {q_unit!r}; expected nm^-1 or A^-1")
+            if header_scale is not None and given != header_scale:
+                raise DataFormatError(f"{_where(path, header_line)}: the header's q unit "
+                                      f"differs from the given q unit {q_unit!r}")
+            scale, meta["q_unit_from"] = given, "argument"
+        if scale is None:
+            named = (f" (line {unknown_unit[0]} names the unit {unknown_unit[2]!r}, which is "
+                     f"not a known q unit)" if unknown_unit and unknown_unit[1] == "q" else "")
+            raise DataFormatError(f"{path}: the q unit is not named in the header (e.g. "
+                                  f"'# q_nm^-1 I sigma'){named}; give it with --q-unit nm^-1 "
+                                  f"or A^-1")
+        q = x * scale
+    I = arr[:, 1]
+    masked = ~np.isfinite(I)
+    if ncol == 3:
+        masked |= ~(arr[:, 2] > 0) | ~np.isfinite(arr[:, 2])
+    meta["masked_bins"] = int(masked.sum())
+    keep = ~masked
+    q, I, lines = q[keep], I[keep], lines[keep]
+    sigma = arr[keep, 2] if ncol == 3 else None
+    if sigma is not None:
+        with np.errstate(over="ignore", divide="ignore"):
+            bad = np.nonzero(~(np.abs(I) <= MAX_SNR * sigma))[0]
+        if len(bad):
+            raise DataFormatError(f"{_where(path, lines[bad[0]], 'sigma')}: |I| / sigma = "
+                                  f"{abs(I[bad[0]]) / sigma[bad[0]]:.3g} is above "
+                                  f"{MAX_SNR:g}; sigma must be the error of I")
+    order = np.argsort(q, kind="stable")
+    q, I = q[order], I[order]
+    if np.any(np.diff(q) == 0):
         raise DataFormatError(f"{path}: repeated q values")
-    arr = arr[order]
-    return Profile(path.stem, arr[:, 0] * scale, arr[:, 1], arr[:, 2], str(path))
+    if sigma is None:
+        if len(q) >= 3:
+            sigma = estimate_sigma(I)
+        else:
+            sigma = np.ones(len(q))                         # refused below: too few points
+        meta["sigma_method"] = (f"scaled MAD of the second differences of I in a sliding "
+                                f"window of {SIGMA_WINDOW} points")
+    else:
+        sigma = sigma[order]
+    q_range = check_q_range(q_range)
+    if q_range is not None:
+        inside = (q >= q_range[0]) & (q <= q_range[1])
+        meta["outside_q_range"] = int((~inside).sum())
+        meta["q_range"] = list(q_range)
+        q, I, sigma = q[inside], I[inside], sigma[inside]
+    if len(q) < MIN_PROFILE_POINTS:
+        why = [f"{meta['masked_bins']} masked bins (NaN/inf I or sigma <= 0)"]
+        if q_range is not None:
+            why.append(f"{meta['outside_q_range']} outside the q range {q_range[0]:g}-"
+                       f"{q_range[1]:g} 1/nm")
+        raise DataFormatError(f"{path}: {len(q)} usable points ({'; '.join(why)}); at least "
+                              f"{MIN_PROFILE_POINTS} are needed")
+    return Profile(path.stem, q, I, sigma, str(path), meta)
 
 
 def _natural_key(path):

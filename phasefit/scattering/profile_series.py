@@ -31,6 +31,9 @@ class Task:
     sigma: np.ndarray = None
     hkl_user: list = None
     source: str = ""
+    #: How the input was read (``Profile.meta`` / ``PeakList.meta``): sigma_estimated,
+    #: masked_bins, q_range, ...
+    meta: dict = None
 
     @property
     def is_profile(self):
@@ -50,7 +53,10 @@ def analyse(task, lattice_names, min_snr=5.0):
     """Fit the peaks of a profile (if it is one) and index them against ``lattice_names``."""
     lattices = tuple(get_lattice(n) for n in lattice_names)
     if not task.is_profile:
-        return Result(task, index_peaks(task.q, task.q_err, lattices, task.sample))
+        # A peak list cut to a q range was measured there: lines outside are not unobserved.
+        q_range = (task.meta or {}).get("q_range")
+        return Result(task, index_peaks(task.q, task.q_err, lattices, task.sample,
+                                        q_range=None if q_range is None else tuple(q_range)))
     fitted = fit_peaks(task.q, task.I, task.sigma, min_snr=min_snr)
     use = np.array(["edge" not in f for f in fitted.flags], bool)
     q_range = (float(task.q[0]), float(task.q[-1]))
@@ -103,7 +109,7 @@ def analyse_all(tasks, lattice_names, min_snr=5.0, jobs=1, progress=True):
     return out
 
 
-def read_tasks(inputs, q_unit=None):
+def read_tasks(inputs, q_unit=None, wavelength=None, q_range=None):
     """Read peak lists and profiles (files or folders) into one :class:`Task` per sample.
 
     Parameters
@@ -111,7 +117,13 @@ def read_tasks(inputs, q_unit=None):
     inputs : sequence of str or Path
         Peak-list CSV files, profiles, or folders of them.
     q_unit : str, optional
-        q unit of profiles whose header does not name it (``nm^-1`` or ``A^-1``).
+        q unit (``nm^-1`` or ``A^-1``) of profiles whose header does not name it and of peak
+        lists without a unit column or a unit in the q column's name.
+    wavelength : float, optional
+        Wavelength (nm) of profiles in 2theta.
+    q_range : (float, float), optional
+        (QMIN, QMAX) in 1/nm: profiles are cut to it before their peaks are fitted, peak
+        lists keep the peaks inside it.
 
     Raises
     ------
@@ -121,11 +133,13 @@ def read_tasks(inputs, q_unit=None):
     tasks = []
     for path in expand_inputs(inputs):
         if is_peak_list(path):
-            for pl in read_peak_list(path):
-                tasks.append(Task(pl.sample, pl.q, pl.q_err, hkl_user=pl.hkl, source=str(path)))
+            for pl in read_peak_list(path, q_unit, q_range):
+                tasks.append(Task(pl.sample, pl.q, pl.q_err, hkl_user=pl.hkl, source=str(path),
+                                  meta=pl.meta))
         else:
-            pr = read_profile(path, q_unit)
-            tasks.append(Task(pr.sample, pr.q, I=pr.I, sigma=pr.sigma, source=str(path)))
+            pr = read_profile(path, q_unit, wavelength, q_range)
+            tasks.append(Task(pr.sample, pr.q, I=pr.I, sigma=pr.sigma, source=str(path),
+                              meta=pr.meta))
     seen = {}
     for t in tasks:
         if t.sample in seen:

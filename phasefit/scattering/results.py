@@ -45,10 +45,17 @@ def solution_record(sol, best_score, q, hkl_user=None):
 
 
 def sample_record(result):
-    """One sample (a :class:`~.profile_series.Result`) as the JSON record of the ``index`` command."""
+    """One sample (a :class:`~.profile_series.Result`) as the JSON record of the ``index`` command.
+
+    ``sigma_estimated`` (a profile without a sigma column) and ``masked_bins`` (NaN/inf I or
+    sigma <= 0, skipped) say how the input was read; a peak list has false and 0.
+    """
     ix = result.indexing
     best_score = ix.best.score if ix.best else float("nan")
-    rec = {"sample": ix.sample, "source": result.task.source, "decided": bool(ix.decided),
+    meta = result.task.meta or {}
+    rec = {"sample": ix.sample, "source": result.task.source,
+           "sigma_estimated": bool(meta.get("sigma_estimated", False)),
+           "masked_bins": int(meta.get("masked_bins", 0)), "decided": bool(ix.decided),
            "verdict": ix.verdict, "competitors": list(ix.competitors),
            "score_no_lattice": _f(ix.score_none),
            "solutions": [solution_record(s, best_score, ix.q, result.task.hkl_user)

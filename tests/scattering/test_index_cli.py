@@ -147,7 +147,7 @@ def test_profiles_folder_report_and_jobs(capsys, tmp_path):
     ("sample,q,q_err,unit\nA,0.5,-1,nm^-1\n", ["line 2", "'q_err'", "> 0"]),
     ("sample,q,unit\nA,0.5,nm^-1\n", ["line 1", "'q_err'"]),
     ("sample,q,d,q_err,unit\nA,0.5,3,0.01,nm^-1\n", ["exactly one of"]),
-    ("sample,q,q_err,unit,hkl\nA,0.5,0.01,nm^-1,1 0\n", ["line 2", "'hkl'", "three"]),
+    ("sample,q,q_err,unit,hkl\nA,0.5,0.01,nm^-1,1 0 1 1\n", ["line 2", "'hkl'", "three"]),
     ("sample,q,q_err,unit\nA,0.5,0.01,nm^-1\nA,0.7\n", ["line 3", "expected 4 fields"]),
 ])
 def test_bad_peak_list(capsys, tmp_path, body, fragments):
@@ -167,7 +167,8 @@ def test_bad_peak_list(capsys, tmp_path, body, fragments):
     ("# q_nm^-1 I sigma\n0.1 1 0.1\n0.2 1\n", [], ["line 3", "three columns"]),
     ("# q I sigma\n0.1 1 0.1\n", [], ["q unit", "--q-unit"]),
     ("# q_nm^-1 I sigma\n0.1 1 0.1\n", ["--q-unit", "A^-1"], ["differs"]),
-    ("# q_nm^-1 I sigma\n0.1 1 0\n", [], ["line 2", "'sigma'", "> 0"]),
+    # sigma 0 is a masked bin, skipped: here none is left.
+    ("# q_nm^-1 I sigma\n0.1 1 0\n", [], ["0 usable points", "1 masked bins", "at least 10"]),
 ])
 def test_bad_profile(capsys, tmp_path, body, extra, fragments):
     path = tmp_path / "bad.dat"
