@@ -110,7 +110,7 @@ def input_notes(tasks):
 
 
 def _wavelength(text):
-    from ..scattering.io import parse_wavelength
+    from ..scattering import parse_wavelength
 
     try:
         return parse_wavelength(text)
@@ -120,9 +120,9 @@ def _wavelength(text):
 
 def _cmd_index(args):
     from ..report import OutputFile, ReportFolder
-    from ..scattering import (CRITERION, analyse_all, assess_row, parse_lattices, read_tasks,
-                              sample_record, summary_text, write_assess_rows)
-    from ..scattering.io import check_q_range
+    from ..scattering import (CRITERION, analyse_all, assess_row, check_q_range,
+                              parse_lattices, read_tasks, sample_record, summary_text,
+                              write_assess_rows)
 
     lattices = parse_lattices(args.lattice)
     q_range = check_q_range(args.q_range)

@@ -11,9 +11,12 @@ from .indexing import DECISION_DELTA, Indexing, Solution, index_peaks, refine
 from .io import (
     PeakList,
     Profile,
+    check_q_range,
+    estimate_sigma,
     expand_inputs,
     is_peak_list,
     read_peak_list,
+    parse_wavelength,
     read_profile,
     spreadsheet_cell,
     write_assess_rows,
@@ -34,8 +37,9 @@ from .profile_series import Result, Task, analyse, analyse_all, read_tasks
 from .synthetic import synthetic_peaks, synthetic_profile
 
 __all__ = ["DECISION_DELTA", "Indexing", "Solution", "index_peaks", "refine", "PeakList",
-           "Profile", "expand_inputs", "is_peak_list", "read_peak_list", "read_profile",
-           "spreadsheet_cell", "write_assess_rows", "LATTICE_NAMES", "LATTICES", "Lattice", "absent", "get_lattice",
+           "Profile", "check_q_range", "estimate_sigma", "expand_inputs", "is_peak_list",
+           "parse_wavelength", "read_peak_list", "read_profile", "spreadsheet_cell",
+           "write_assess_rows", "LATTICE_NAMES", "LATTICES", "Lattice", "absent", "get_lattice",
            "lines", "parse_lattices", "FittedPeaks", "fit_peaks", "pseudo_voigt",
            "plot_indexing", "plot_profile", "plot_series", "CRITERION", "assess_row",
            "family_cells", "sample_record", "summary_text", "Result", "Task", "analyse",
