@@ -514,6 +514,11 @@ def read_profile(path, q_unit=None, wavelength=None, q_range=None):
         if comment or (not data and not _is_number(cells[0])):
             names = _header_tokens(s.lstrip("#"))
             found = _axis_of(names[0]) if names else None
+            if found is not None and not found[2] and len(names) > 1:
+                # The unit as a name of its own: '# q nm^-1 I', '2theta deg I'.
+                unit = _axis_of(names[0] + "_" + names[1])
+                if unit[1] is not None:
+                    found = unit
             if found is not None and found[1] is None and found[2]:
                 unknown_unit = (i, found[0], found[2])     # kept for the message only
             elif found is not None:
@@ -616,12 +621,12 @@ def read_profile(path, q_unit=None, wavelength=None, q_range=None):
         meta["q_range"] = list(q_range)
         q, I, sigma = q[inside], I[inside], sigma[inside]
     if len(q) < MIN_PROFILE_POINTS:
-        why = [f"{meta['masked_bins']} masked bins (NaN/inf I or sigma <= 0)"]
+        why = f"{meta['masked_bins']} masked bins: NaN/inf I or sigma <= 0"
         if q_range is not None:
-            why.append(f"{meta['outside_q_range']} outside the q range {q_range[0]:g}-"
-                       f"{q_range[1]:g} 1/nm")
-        raise DataFormatError(f"{path}: {len(q)} usable points ({'; '.join(why)}); at least "
-                              f"{MIN_PROFILE_POINTS} are needed")
+            why += (f"; {meta['outside_q_range']} outside the q range {q_range[0]:g}-"
+                    f"{q_range[1]:g} 1/nm")
+        raise DataFormatError(f"{path}: {len(q)} usable points of {len(data)} ({why}); at "
+                              f"least {MIN_PROFILE_POINTS} are needed")
     return Profile(path.stem, q, I, sigma, str(path), meta)
 
 

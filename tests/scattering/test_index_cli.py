@@ -168,7 +168,7 @@ def test_bad_peak_list(capsys, tmp_path, body, fragments):
     ("# q I sigma\n0.1 1 0.1\n", [], ["q unit", "--q-unit"]),
     ("# q_nm^-1 I sigma\n0.1 1 0.1\n", ["--q-unit", "A^-1"], ["differs"]),
     # sigma 0 is a masked bin, skipped: here none is left.
-    ("# q_nm^-1 I sigma\n0.1 1 0\n", [], ["0 usable points", "1 masked bins", "at least 10"]),
+    ("# q_nm^-1 I sigma\n0.1 1 0\n", [], ["0 usable points of 1", "1 masked bins", "at least 10"]),
 ])
 def test_bad_profile(capsys, tmp_path, body, extra, fragments):
     path = tmp_path / "bad.dat"
