@@ -1,4 +1,6 @@
-"""Reading peak lists and 1D profiles; writing ``assess`` input rows. No numerics here.
+"""Reading peak lists and 1D profiles; writing ``assess`` input rows.
+
+No fitting here: unit conversion and, for profiles without sigma, a robust noise estimate.
 
 Peak list CSV (one peak per row; column names case-insensitive):
 
@@ -6,23 +8,49 @@ Peak list CSV (one peak per row; column names case-insensitive):
 column      required meaning
 =========== ======== ===================================================================
 sample      yes      text id; the rows of one sample need not be adjacent
-q or d      yes      peak position: scattering vector q or spacing d = 2 pi / q
-q_err/d_err yes      its 1-sigma error (> 0), same unit
-unit        yes      nm^-1 or A^-1 (Å⁻¹, 1/nm, 1/A, ...) for q; nm or A (Å) for d
+q or d      yes      peak position: scattering vector q or spacing d = 2 pi / q; the name
+                     may carry the unit: ``q_nm^-1``, ``q [1/A]``, ``d_nm``, ``d [A]``
+q_err/d_err yes      its 1-sigma error (> 0), same unit (or its own: ``q_err_nm^-1``)
+unit        no       per row: nm^-1 or A^-1 (Å⁻¹, 1/nm, 1/A, ...) for q; nm or A (Å) for
+                     d. Without it the unit comes from the column name, else (q only)
+                     from the caller (``--q-unit``)
 intensity   no       integrated intensity (any unit), carried along
-hkl         no       user-assigned reflection, e.g. ``1 0 1`` (read and reported)
+hkl         no       user-assigned reflection, read and reported: ``1 0 1``; ``1 1`` or
+                     ``(1,1)`` for 2D lattices, read as (h, k, 0); ``2`` for lamellar,
+                     read as (h, 0, 0) (as :mod:`.lattices` labels lines)
 =========== ======== ===================================================================
 
-1D profile: whitespace- or comma-separated columns q, I, sigma(I), as written by azimuthal
-integration (pyFAI ``.dat``): ``#`` header lines, the last of which names the columns, e.g.
-``# q_nm^-1 I sigma``; the q unit is read from there or given by the caller.
+1D profile (pyFAI ``.dat``, ``.chi``, ``.xy``, ``.csv`` ...): whitespace-, comma- or
+semicolon-separated columns
+
+=========== ======== ===================================================================
+column      required meaning
+=========== ======== ===================================================================
+q or 2theta yes      q (unit from the header or the caller), or 2theta (degrees unless
+                     the header says ``rad``; needs the wavelength: q = 4 pi sin(theta) /
+                     lambda)
+I           yes      intensity (any unit); NaN/inf marks a masked bin
+sigma       no       1-sigma error of I; NaN/inf or <= 0 marks a masked bin. Without it,
+                     sigma is estimated from the scatter of I (:func:`estimate_sigma`)
+(more)      no       columns after the third are ignored
+=========== ======== ===================================================================
+
+Header lines are ``#`` lines and, before the first data row, lines of text. The last one
+whose first name is an axis names the columns: ``# q_nm^-1 I sigma``, ``# q [1/nm]``,
+``# q(nm-1) I(q) err``, ``# q_A^-1 I sigma``, ``q [A^-1]``, ``Q,I,Di`` (no unit: the caller
+gives it), ``# 2theta I sigma``, ``# 2th_deg I``, ``tth I``. q units are written ``nm^-1``,
+``nm-1``, ``1/nm``, ``A^-1``, ``A-1``, ``1/A``, ``Å^-1``, ``1/Å`` (see ``Q_UNITS``). Masked bins
+are skipped and counted (``Profile.meta["masked_bins"]``); a profile needs at least
+``MIN_PROFILE_POINTS`` usable points. Text in a number column below the first data row is an
+error.
 
 All positions are returned in 1/nm. Every problem raises :class:`DataFormatError` naming
 the file, the line, the column and what was wrong.
 
 Ranges (checked on reading, before any numerics): a peak's q (from d: 2 pi / d) lies in
 [1e-4, 1e3] 1/nm (d from 6.3e-3 to 6.3e4 nm), its error q_err in [1e-9, 1] x q. A profile's
-points have |I| / sigma at most 1e12 (sigma > 0). A CSV field is at most 131,072 characters.
+points have |I| / sigma at most 1e12 (sigma > 0 as given). A wavelength lies in [1e-3, 10]
+nm. A CSV field is at most 131,072 characters.
 """
 
 import csv

@@ -45,14 +45,14 @@ def rows(q=Q, sep=" ", sigma=True):
 def cli(*argv, cwd=None):
     """``python -m phasefit index ARGV`` in a subprocess: (exit status, stdout, stderr)."""
     proc = subprocess.run([sys.executable, "-m", "phasefit", "index", *map(str, argv)],
-                          capture_output=True, text=True, cwd=cwd, timeout=60)
+                          capture_output=True, text=True, cwd=cwd, timeout=60, check=False)
     return proc.returncode, proc.stdout, proc.stderr
 
 
 def tetragonal_profile(rng_seed=2):
     """A synthetic tetragonal profile (a = 10, c = 13 nm; noise sigma 0.02) on 1400 points."""
     q = np.linspace(0.3, 2.0, 1400)
-    hkl, X = lines(get_lattice("tetragonal"), 6)
+    _, X = lines(get_lattice("tetragonal"), 6)
     ql = np.sort(q_of(X, 1 / np.array([10.0, 13.0]) ** 2))
     ql = ql[(ql > 0.35) & (ql < 1.9)][:8]
     I, s = synthetic_profile(q, ql, 2.0 * np.exp(-ql), np.full(len(ql), 0.012), 0.5,
@@ -313,7 +313,7 @@ def test_cli_bad_input_is_one_line_and_status_2(tmp_path, name):
     data, fragments = BAD_INPUTS[name]
     path = tmp_path / "bad.dat"
     path.write_bytes(data)
-    code, out, err = cli(path)
+    code, _, err = cli(path)
     assert code == 2 and err.count("\n") == 1 and "Traceback" not in err, err
     assert err.startswith("phasefit: error: ")
     for frag in fragments:
@@ -328,5 +328,5 @@ def test_cli_bad_input_is_one_line_and_status_2(tmp_path, name):
 ])
 def test_cli_bad_options_are_one_line_and_status_2(tmp_path, options, fragment):
     path = write(tmp_path, "# q_nm^-1 I sigma\n" + rows())
-    code, out, err = cli(path, *options)
+    code, _, err = cli(path, *options)
     assert code == 2 and err.count("\n") == 1 and fragment in err, err
