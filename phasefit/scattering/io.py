@@ -533,13 +533,18 @@ def read_profile(path, q_unit=None, wavelength=None, q_range=None):
     path = Path(path)
     text = _read_text(path)
     axis, header_line, unknown_unit, data, ncol = None, None, None, [], None
+    text_lines = []                 # (line, text) of the header lines that are not comments
     for i, raw in enumerate(text.splitlines(), start=1):
         s = raw.strip()
         if not s:
             continue
         comment = s.startswith("#")
         cells = None if comment else _split_row(s)
+        if cells == []:
+            continue                                      # separators only: a blank line
         if comment or (not data and not _is_number(cells[0])):
+            if not comment:
+                text_lines.append((i, s))
             names = _header_tokens(s.lstrip("#"))
             found = _axis_of(names[0]) if names else None
             if found is not None and not found[2] and len(names) > 1:
@@ -573,8 +578,13 @@ def read_profile(path, q_unit=None, wavelength=None, q_range=None):
                                       f"{c!r}") from None
         data.append((i, row))
     if not data:
+        seen = ""
+        if text_lines:         # rows of text, not a header: say which, so the user sees why
+            line, first = text_lines[-1]
+            seen = (f"; {len(text_lines)} lines of text, the last line {line}: "
+                    f"{first[:40]!r}{'...' if len(first) > 40 else ''}")
         raise DataFormatError(f"{path}: no data lines (expected columns q, I and optionally "
-                              f"sigma)")
+                              f"sigma{seen})")
     lines = np.array([d[0] for d in data])
     arr = np.array([d[1] for d in data])
     meta = {"axis": "q", "sigma_estimated": ncol == 2, "masked_bins": 0,
@@ -607,6 +617,9 @@ def read_profile(path, q_unit=None, wavelength=None, q_range=None):
                 raise DataFormatError(f"{_where(path, header_line)}: the header's q unit "
                                       f"differs from the given q unit {q_unit!r}")
             scale, meta["q_unit_from"] = given, "argument"
+        if scale is None and unknown_unit and unknown_unit[1] == "2theta":
+            raise DataFormatError(f"{_where(path, unknown_unit[0])}: unknown 2theta unit "
+                                  f"{unknown_unit[2]!r}; expected deg or rad")
         if scale is None:
             named = (f" (line {unknown_unit[0]} names the unit {unknown_unit[2]!r}, which is "
                      f"not a known q unit)" if unknown_unit and unknown_unit[1] == "q" else "")

@@ -296,6 +296,25 @@ def test_cli_real_profile(tmp_path):
     assert "1 masked bins" in err and err.count("\n") == 1
 
 
+def test_cli_two_theta_profile_with_wavelength(tmp_path):
+    # A cubic Ia3d profile (a = 14 nm) written in 2theta for Cu K-alpha: --wavelength brings
+    # it back to q, and the cell within 3.5 reported errors.
+    q = np.linspace(0.3, 2.0, 1400)
+    _, X = lines(get_lattice("cubic-Ia3d"), 6)
+    ql = np.sort(q_of(X, [1 / 14.0 ** 2]))
+    ql = ql[(ql > 0.35) & (ql < 1.9)][:8]
+    I, s = synthetic_profile(q, ql, 2.0 * np.exp(-ql), np.full(len(ql), 0.012), 0.5,
+                             (0.5, 2.0), 0.02, np.random.default_rng(1))
+    tth = np.degrees(2 * np.arcsin(q * 0.15406 / (4 * np.pi)))
+    body = "\n".join(f"{float(a)!r} {b:.6g} {c:.4g}" for a, b, c in zip(tth, I, s))
+    path = write(tmp_path, "# 2th_deg I sigma\n" + body + "\n", "tth.xy")
+    code, out, err = cli(path, "--wavelength", "1.5406A", "--json",
+                         "--lattice", "cubic-Ia3d,cubic-Pn3m")
+    assert code == 0, err
+    best = json.loads(out)["samples"][0]["solutions"][0]
+    assert best["lattice"] == "cubic-Ia3d" and abs(best["a"] - 14.0) < 3.5 * best["a_err"]
+
+
 BAD_INPUTS = {
     "binary": (b"\x7fELF\x02\x01\x01\x00\xff\xfe\x00\x00", ["not a text file"]),
     "nul": (b"# q_nm^-1 I sigma\n\x00\x00\x00\n", ["not a text file"]),
