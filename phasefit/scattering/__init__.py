@@ -20,8 +20,10 @@ from .indexing import (
 from .io import (
     PeakList,
     Profile,
+    check_q_range,
     expand_inputs,
     is_peak_list,
+    parse_wavelength,
     read_peak_list,
     read_profile,
     spreadsheet_cell,
@@ -36,16 +38,18 @@ from .lattices import (
     lines,
     parse_lattices,
 )
-from .peaks import FittedPeaks, fit_peaks, noise_scatter, pseudo_voigt
+from .peaks import FittedPeaks, estimate_sigma, fit_peaks, pseudo_voigt
 from .plots import plot_indexing, plot_profile, plot_series
 from .results import CRITERION, assess_row, family_cells, sample_record, summary_text
 from .profile_series import Result, Task, analyse, analyse_all, read_tasks
 from .synthetic import synthetic_peaks, synthetic_profile
 
-__all__ = ["CELL_RANGE_NM", "Q_REL_ERROR", "effective_errors", "DECISION_DELTA", "Indexing", "Solution", "index_peaks", "refine", "PeakList",
-           "Profile", "expand_inputs", "is_peak_list", "read_peak_list", "read_profile",
-           "spreadsheet_cell", "write_assess_rows", "LATTICE_NAMES", "LATTICES", "Lattice", "absent", "get_lattice",
-           "lines", "parse_lattices", "FittedPeaks", "fit_peaks", "noise_scatter", "pseudo_voigt",
+__all__ = ["CELL_RANGE_NM", "Q_REL_ERROR", "effective_errors", "DECISION_DELTA", "Indexing",
+           "Solution", "index_peaks", "refine", "PeakList",
+           "Profile", "check_q_range", "estimate_sigma", "expand_inputs", "is_peak_list",
+           "parse_wavelength", "read_peak_list", "read_profile", "spreadsheet_cell",
+           "write_assess_rows", "LATTICE_NAMES", "LATTICES", "Lattice", "absent", "get_lattice",
+           "lines", "parse_lattices", "FittedPeaks", "fit_peaks", "pseudo_voigt",
            "plot_indexing", "plot_profile", "plot_series", "CRITERION", "assess_row",
            "family_cells", "sample_record", "summary_text", "Result", "Task", "analyse",
            "analyse_all", "read_tasks", "synthetic_peaks", "synthetic_profile"]

@@ -4,7 +4,7 @@ Detection
 ---------
 Candidates are the maxima of a Savitzky–Golay-smoothed profile (:func:`scipy.signal.find_peaks`)
 whose prominence is at least ``min_snr`` times the local noise. The noise is the given
-sigma(I) unless the data scatter more than that (:func:`noise_scatter`: measured profiles
+sigma(I) unless the data scatter more than that (:func:`estimate_sigma`: measured profiles
 often carry sigma that is too small near the beamstop, where noise spikes would otherwise be
 found as peaks). At most :data:`MAX_CANDIDATES` candidates, the most prominent, are fitted.
 
@@ -42,7 +42,7 @@ import numpy as np
 
 from ..errors import PhasefitError
 
-__all__ = ["pseudo_voigt", "FittedPeaks", "find_peaks_profile", "fit_peaks", "noise_scatter",
+__all__ = ["pseudo_voigt", "FittedPeaks", "find_peaks_profile", "fit_peaks", "estimate_sigma",
            "MAX_GROUP", "MAX_CANDIDATES", "BROAD_FACTOR", "BROAD_RELATIVE"]
 
 _G = 4 * np.log(2)
@@ -66,8 +66,9 @@ OVERLAP, EDGE_FWHM = 2.0, 1.5
 #: Least FWHM of a fitted peak, in data intervals: a narrower one is not resolved and cannot
 #: be told from noise (measured: the noise "peaks" that pass the height test are 1.3-1.7).
 MIN_FWHM_POINTS = 2.0
-#: Points of the running median in :func:`noise_scatter`.
-NOISE_WINDOW = 31
+#: Second differences per local sigma estimate of a profile without sigma: wide enough that
+#: a peak of a few bins does not set the median, narrow enough to follow sigma along q.
+SIGMA_WINDOW = 31
 
 
 def pseudo_voigt(q, center, fwhm, eta):
@@ -148,23 +149,52 @@ class FittedPeaks:
                          for k, f in zip(self.kind, self.flags)], bool)
 
 
-def noise_scatter(I, window=NOISE_WINDOW):
-    """The noise of I estimated from its own scatter, point by point (same unit as I).
+def estimate_sigma(I, window=SIGMA_WINDOW):
+    """A robust local estimate of the noise sigma(I) of a profile that does not give it.
 
-    The second difference I[i-1] - 2 I[i] + I[i+1] of independent noise of standard
-    deviation s has standard deviation sqrt(6) s, while a profile that is smooth over a few
-    points contributes little to it; the running median (``window`` points) of its absolute
-    value, times 1.4826 (median |x| of a unit normal is 1/1.4826), divided by sqrt(6), is
-    robust against the peaks themselves as long as they cover less than half the window.
+    Parameters
+    ----------
+    I : (n,) array
+        Intensities on ascending q (finite), n >= 3.
+    window : int
+        Second differences per local estimate (the window slides along q; at the ends it
+        stays the first or last full window). All of them when there are fewer.
+
+    Returns
+    -------
+    (n,) array
+        sigma(I) > 0, same unit as I.
+
+    Notes
+    -----
+    The second difference D_i = I_{i-1} - 2 I_i + I_{i+1} removes a background that is
+    locally linear in the bin index; for independent noise of constant sigma within the
+    window, var(D) = 6 sigma^2. The local estimate is the scaled median absolute deviation,
+    sigma = 1.4826 MAD(D) / sqrt(6) (1.4826 makes the MAD of a normal variable its standard
+    deviation), which a few large D inside a peak barely move: a peak narrower than half the
+    window leaves the estimate at the scatter around it. A peak wider than that raises the
+    estimate on it, which makes its fitted errors larger, never smaller. Noise correlated
+    between neighbouring bins (pixel splitting) makes D smaller and sigma too small. The
+    estimate is never zero: it is at least a tenth of its median over the profile (and
+    1e-6 of max |I|, or 1, on a noiseless flat profile).
     """
-    from scipy.ndimage import median_filter
-
     I = np.asarray(I, float)
-    if len(I) < 3:
-        return np.zeros(len(I))
-    d2 = np.abs(I[:-2] - 2 * I[1:-1] + I[2:])
-    d2 = np.concatenate([d2[:1], d2, d2[-1:]])
-    return 1.4826 * median_filter(d2, size=min(window, len(I)), mode="nearest") / np.sqrt(6)
+    scale = float(np.max(np.abs(I))) if len(I) else 0.0
+    if scale == 0.0:
+        return np.ones(len(I))
+    y = I / scale                                  # no overflow in the differences
+    d2 = y[:-2] - 2 * y[1:-1] + y[2:]
+    w = min(int(window), len(d2))
+    win = np.lib.stride_tricks.sliding_window_view(d2, w)
+    med = np.median(win, axis=1)
+    mad = np.median(np.abs(win - med[:, None]), axis=1)
+    start = np.clip(np.arange(len(I)) - 1 - w // 2, 0, len(win) - 1)
+    local = 1.4826 * mad[start] / np.sqrt(6.0)
+    positive = local[local > 0]
+    floor = 0.1 * float(np.median(positive)) if len(positive) else 1e-6
+    with np.errstate(over="ignore"):
+        sigma = np.maximum(local, floor) * scale
+    return np.minimum(sigma, np.finfo(float).max)
 
 
 def find_peaks_profile(q, I, sigma, min_snr=5.0, smooth=7):
@@ -175,7 +205,7 @@ def find_peaks_profile(q, I, sigma, min_snr=5.0, smooth=7):
     q, I, sigma : (m,) arrays
     min_snr : float
         Minimum prominence in units of the local noise of the smoothed profile: sigma(I), or
-        the data's own scatter (:func:`noise_scatter`) where that is more than 1.5 sigma.
+        the data's own scatter (:func:`estimate_sigma`) where that is more than 1.5 sigma.
     smooth : int
         Savitzky–Golay window (points, odd); 0 or 1 for none.
 
@@ -188,7 +218,7 @@ def find_peaks_profile(q, I, sigma, min_snr=5.0, smooth=7):
     from scipy.signal import find_peaks, peak_widths, savgol_filter
 
     q, I, sigma = (np.asarray(v, float) for v in (q, I, sigma))
-    scatter = noise_scatter(I)
+    scatter = estimate_sigma(I)
     noise = np.where(scatter > 1.5 * sigma, scatter, sigma)
     if smooth and smooth > 2 and len(I) > smooth:
         Is = savgol_filter(I, smooth, 2)
