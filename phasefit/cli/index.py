@@ -13,6 +13,8 @@ from .output import printable
 
 #: The range of --min-snr.
 MIN_SNR_RANGE = (1.0, 1e4)
+#: A file's sigma more than this factor from the scatter of its I gets a note.
+SIGMA_MISMATCH = 3.0
 #: The largest --q-rel-error: beyond 5 % of q no lattice is told from another.
 Q_REL_ERROR_MAX = 0.05
 
@@ -104,8 +106,18 @@ def input_notes(tasks):
     notes = []
     for t in tasks:
         meta = t.meta or {}
-        if meta.get("sigma_estimated"):
+        ratio = meta.get("sigma_over_scatter")
+        if meta.get("sigma_estimated") and ratio is None:
             notes.append(f"sigma not in {t.source}: estimated from the scatter of I")
+        elif meta.get("sigma_estimated"):
+            notes.append(f"{t.source}: sigma estimated from the scatter of I "
+                         f"(--sigma-from-scatter; the file's sigma is {ratio:.2g} times it)")
+        elif ratio is not None and not 1 / SIGMA_MISMATCH <= ratio <= SIGMA_MISMATCH:
+            # Peak significance counts in the file's sigma: say so when it is far from the
+            # noise the data show, and how to use the latter instead.
+            notes.append(f"{t.source}: its sigma is {ratio:.2g} times the scatter of I between "
+                         f"neighbouring points; peak significance (--min-snr) counts in the "
+                         f"file's sigma; --sigma-from-scatter uses the scatter instead")
         if meta.get("masked_bins"):
             notes.append(f"{t.source}: {meta['masked_bins']} masked bins (NaN/inf I or "
                          f"sigma <= 0) skipped")
@@ -142,7 +154,8 @@ def _cmd_index(args):
                                 f"{folder.out}, which is replaced as a whole; write it "
                                 f"elsewhere")
     # Every input read before any output.
-    tasks = read_tasks(args.inputs, args.q_unit, args.wavelength, q_range)
+    tasks = read_tasks(args.inputs, args.q_unit, args.wavelength, q_range,
+                       args.sigma_from_scatter)
     for note in input_notes(tasks):
         # stderr: notes never mix with --json output on stdout.
         print(printable(f"phasefit: note: {note}"), file=sys.stderr)
@@ -177,7 +190,8 @@ def _cmd_index(args):
                     "lattice": args.lattice, "min_snr": args.min_snr, "jobs": args.jobs,
                     "q_rel_error": args.q_rel_error, "cell_range_nm": list(cell_range),
                     "q_unit": args.q_unit, "q_range": None if q_range is None else list(q_range),
-                    "wavelength_nm": args.wavelength}
+                    "wavelength_nm": args.wavelength,
+                    "sigma_from_scatter": args.sigma_from_scatter}
         with folder.staging(run_info):
             _write_report(folder, results, payload)
         if not args.json:
@@ -215,6 +229,10 @@ def register(sub, parser_class, family_help):
                    help="use only q in [QMIN, QMAX], in 1/nm whatever the input's unit: "
                    "profiles are cut before their peaks are fitted, peak lists keep the peaks "
                    "inside (0 < QMIN < QMAX)")
+    s.add_argument("--sigma-from-scatter", action="store_true",
+                   help="estimate profiles' sigma(I) from the scatter of I between neighbouring "
+                   "points instead of taking the file's sigma column (which still marks "
+                   "masked bins); for files whose sigma is not the noise of I")
     s.add_argument("--wavelength", type=_wavelength, metavar="LAMBDA",
                    help="wavelength of profiles in 2theta (header 2theta, 2th_deg, tth), "
                    "with its unit: 0.15406nm or 1.5406A; q = 4 pi sin(theta) / lambda")

@@ -90,7 +90,9 @@ MIN_PROFILE_POINTS = 10
 WAVELENGTH_RANGE = (1e-3, 10.0)
 
 _PEAK_COLUMNS = ("sample", "q", "d", "q_err", "d_err", "unit", "intensity", "hkl")
-PROFILE_SUFFIXES = (".dat", ".txt", ".chi", ".csv", ".xy")
+PROFILE_SUFFIXES = (".dat", ".txt", ".chi", ".csv", ".xy", ".pdh")
+#: The X units a PDH file's XML footer may name, as q units of :data:`Q_UNITS`.
+PDH_UNITS = {"n_m^-1": "nm^-1", "a_^-1": "A^-1", "a^-1": "A^-1"}
 
 
 
@@ -442,7 +444,29 @@ def _is_number(text):
     return True
 
 
-def read_profile(path, q_unit=None, wavelength=None, q_range=None):
+def _pdh_as_columns(text, path):
+    """The text of a PDH file (Anton Paar SAXSess/SAXSpace, PCG) as plain columns, each line
+    where it was (so that messages name the file's own lines).
+
+    Lines 1-5 are the header (line 3 starts with the number of points N), lines 6 to 5 + N
+    the points q, I, sigma, and an XML block (``<fileinfo>``) after them names the q unit.
+    """
+    lines = text.splitlines()
+    try:
+        n = int(lines[2].split()[0])
+    except (IndexError, ValueError):
+        raise DataFormatError(f"{_where(path, 3)}: a PDH file's third line starts with its "
+                              f"number of points") from None
+    if not 0 < n <= len(lines) - 5:
+        raise DataFormatError(f"{_where(path, 3)}: {n} points announced, {len(lines) - 5} "
+                              f"lines follow the header")
+    unit = re.search(r'<column key="X">\s*<value key="unit">([^<]*)</value>', text)
+    unit = PDH_UNITS.get(unit.group(1).strip().lower()) if unit else None
+    header = f"# q_{unit} I sigma" if unit else "# q I sigma"
+    return "\n".join(["#"] * 4 + [header] + lines[5:5 + n])
+
+
+def read_profile(path, q_unit=None, wavelength=None, q_range=None, sigma_from_scatter=False):
     """Read a 1D profile: columns q (or 2theta), I and optionally sigma(I).
 
     Parameters
@@ -455,11 +479,16 @@ def read_profile(path, q_unit=None, wavelength=None, q_range=None):
         Wavelength in nm, needed for a profile in 2theta (q = 4 pi sin(theta) / lambda).
     q_range : (float, float), optional
         Keep only the points with QMIN <= q <= QMAX (1/nm, after conversion).
+    sigma_from_scatter : bool
+        Estimate sigma from the scatter of I even where the file gives it (its sigma column
+        still marks masked bins).
 
     Returns
     -------
     Profile
         q converted to 1/nm, ascending; the masked bins left out. ``meta`` holds
+        ``sigma_over_scatter`` (the median of the file's sigma over the scatter of I, when
+        the file gives sigma),
         ``sigma_estimated`` (bool), ``sigma_method`` (text, when estimated), ``masked_bins``
         (int), ``outside_q_range`` (int), ``axis`` (``q`` or ``2theta``), ``q_unit_from``
         (``header`` or ``argument``; for 2theta ``wavelength``) and for 2theta
@@ -477,12 +506,16 @@ def read_profile(path, q_unit=None, wavelength=None, q_range=None):
     Header lines are ``#`` lines and, before the first data row, lines of text. The last of
     them whose first name is an axis names the columns: ``q_nm^-1``, ``q [1/nm]``,
     ``q(nm-1)``, ``q_A^-1``, ``Q`` (no unit), ``2theta``, ``2th_deg``, ``tth``. Columns
-    beyond the third are ignored. A bin with NaN/inf I or sigma, or sigma <= 0, is a masked
+    beyond the third are ignored. A ``.pdh`` file (Anton Paar SAXSess/SAXSpace) is read by
+    its own layout: the point count on line 3, the points from line 6, the q unit from its
+    XML footer. A bin with NaN/inf I or sigma, or sigma <= 0, is a masked
     bin of the integration: it is skipped and counted. Without a sigma column sigma is
     estimated by :func:`~.peaks.estimate_sigma`.
     """
     path = Path(path)
     text = _read_text(path)
+    if path.suffix.lower() == ".pdh":
+        text = _pdh_as_columns(text, path)
     axis, header_line, unknown_unit, data, ncol = None, None, None, [], None
     text_lines = []                 # (line, text) of the header lines that are not comments
     for i, raw in enumerate(text.splitlines(), start=1):
@@ -597,6 +630,11 @@ def read_profile(path, q_unit=None, wavelength=None, q_range=None):
     q, I = q[order], I[order]
     if np.any(np.diff(q) == 0):
         raise DataFormatError(f"{path}: repeated q values")
+    if sigma is not None and len(q) >= 3:
+        scatter = estimate_sigma(I)
+        meta["sigma_over_scatter"] = float(np.median(sigma[order] / scatter))
+        if sigma_from_scatter:
+            sigma, meta["sigma_estimated"] = None, True
     if sigma is None:
         if len(q) >= 3:
             sigma = estimate_sigma(I)

@@ -122,7 +122,7 @@ def analyse_all(tasks, lattice_names, min_snr=5.0, jobs=1, progress=True,
     return out
 
 
-def read_tasks(inputs, q_unit=None, wavelength=None, q_range=None):
+def read_tasks(inputs, q_unit=None, wavelength=None, q_range=None, sigma_from_scatter=False):
     """Read peak lists and profiles (files or folders) into one :class:`Task` per sample.
 
     Parameters
@@ -137,6 +137,8 @@ def read_tasks(inputs, q_unit=None, wavelength=None, q_range=None):
     q_range : (float, float), optional
         (QMIN, QMAX) in 1/nm: profiles are cut to it before their peaks are fitted, peak
         lists keep the peaks inside it.
+    sigma_from_scatter : bool
+        Profiles' sigma estimated from the scatter of I, not taken from the files.
 
     Raises
     ------
@@ -150,7 +152,7 @@ def read_tasks(inputs, q_unit=None, wavelength=None, q_range=None):
                 tasks.append(Task(pl.sample, pl.q, pl.q_err, hkl_user=pl.hkl, source=str(path),
                                   meta=pl.meta))
         else:
-            pr = read_profile(path, q_unit, wavelength, q_range)
+            pr = read_profile(path, q_unit, wavelength, q_range, sigma_from_scatter)
             tasks.append(Task(pr.sample, pr.q, I=pr.I, sigma=pr.sigma, source=str(path),
                               meta=pr.meta))
     seen = {}
