@@ -246,8 +246,9 @@ def _trials(lat, Q):
     A = A[ok]
     rhs = np.stack([Q[i], Q[j]], axis=1)                     # (P, 2)
     p = np.einsum("sab,pb->psa", np.linalg.inv(A), rhs).reshape(-1, 2)
-    p = p[np.all(p > 0, axis=1)]
-    return np.unique(np.round(p, 12), axis=0)
+    # rounded to merge equal trials: a tiny p (a cell of ~1e6 nm) rounds to 0, so filter after
+    p = np.unique(np.round(p, 12), axis=0)
+    return p[np.all(p > 0, axis=1)]
 
 
 def _fit_linear(Xa, Q, wQ):
