@@ -151,10 +151,14 @@ def absent(lat, hkl):
     """
     hkl = np.asarray(hkl, float).reshape(-1, 3)
     rot, trans = _operations(lat)
-    fixed = np.all(np.abs(np.einsum("ni,mij->nmj", hkl, rot) - hkl[:, None, :]) < 1e-9, axis=2)
-    phase = hkl @ trans.T
-    shifted = np.abs(phase - np.round(phase)) > 1e-9
-    return np.any(fixed & shifted, axis=1)
+    out = np.zeros(len(hkl), bool)
+    # one operation at a time: (n, 3) arrays, not an (n, ops, 3) one (up to 192 operations)
+    for r, t in zip(rot, trans):
+        phase = hkl @ t
+        shifted = np.abs(phase - np.round(phase)) > 1e-9
+        if shifted.any():
+            out |= shifted & np.all(np.abs(hkl @ r - hkl) < 1e-9, axis=1)
+    return out
 
 
 def _design(metric, hkl):

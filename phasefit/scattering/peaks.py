@@ -305,9 +305,10 @@ def _fit_group(q, I, sigma, centres, w0, heights, lo, hi):
         return m, np.column_stack(cols)
 
     # an analytic Jacobian: finite differences cost 4 npk + 3 evaluations per step
+    # at most 30 evaluations per parameter: a clean group converges in a few tens in all
     fit = least_squares(lambda x: (Is - parts(x)[0]) / ss, x0,
                         jac=lambda x: -parts(x)[1] / ss[:, None], bounds=(lb, ub),
-                        x_scale="jac")
+                        x_scale="jac", max_nfev=30 * len(x0))
 
     def model(x):
         return parts(x)[0]
