@@ -42,7 +42,7 @@ from .peaks import FittedPeaks, estimate_sigma, fit_peaks, pseudo_voigt
 from .plots import plot_indexing, plot_profile, plot_series
 from .results import CRITERION, assess_row, family_cells, sample_record, summary_text
 from .profile_series import Result, Task, analyse, analyse_all, read_tasks
-from .synthetic import synthetic_peaks, synthetic_profile
+from .synthetic import measured_like_profile, synthetic_peaks, synthetic_profile
 
 __all__ = ["CELL_RANGE_NM", "Q_REL_ERROR", "effective_errors", "DECISION_DELTA", "Indexing",
            "Solution", "index_peaks", "refine", "PeakList",
@@ -52,4 +52,5 @@ __all__ = ["CELL_RANGE_NM", "Q_REL_ERROR", "effective_errors", "DECISION_DELTA",
            "lines", "parse_lattices", "FittedPeaks", "fit_peaks", "pseudo_voigt",
            "plot_indexing", "plot_profile", "plot_series", "CRITERION", "assess_row",
            "family_cells", "sample_record", "summary_text", "Result", "Task", "analyse",
-           "analyse_all", "read_tasks", "synthetic_peaks", "synthetic_profile"]
+           "analyse_all", "read_tasks", "synthetic_peaks", "synthetic_profile",
+           "measured_like_profile"]

@@ -63,6 +63,8 @@ BROAD_FACTOR, BROAD_RELATIVE = 3.0, 0.1
 #: peak would otherwise be taken into the group's background), and a peak is cut by the end
 #: of the data (flag ``edge``) when less than EDGE_FWHM widths of data lie on one side.
 OVERLAP, EDGE_FWHM = 2.0, 1.5
+#: FWHM over the width at 3/4 of the maximum (Gaussian 1.55, Lorentzian 1.73).
+TOP_TO_FWHM = 1.6
 #: Least FWHM of a fitted peak, in data intervals: a narrower one is not resolved and cannot
 #: be told from noise (measured: the noise "peaks" that pass the height test are 1.3-1.7).
 MIN_FWHM_POINTS = 2.0
@@ -233,9 +235,13 @@ def find_peaks_profile(q, I, sigma, min_snr=5.0, smooth=7):
     idx, snr = idx[keep], snr[keep]
     if len(idx) == 0:
         return idx, np.zeros(0), np.zeros(0)
-    w = peak_widths(Is, idx, rel_height=0.5)[0]
+    # A Bragg peak on a hump has a prominence that includes the hump, and its width at half
+    # prominence is the hump's: the width at 3/4 of the prominence, scaled to a FWHM
+    # (x 1.55 for a Gaussian, 1.73 for a Lorentzian), stays on the peak itself.
+    half = peak_widths(Is, idx, rel_height=0.5)[0]
+    top = TOP_TO_FWHM * peak_widths(Is, idx, rel_height=0.25)[0]
     dq = np.gradient(q)[idx]
-    return idx, np.maximum(w * dq, 2 * dq), snr
+    return idx, np.maximum(np.minimum(half, top) * dq, 2 * dq), snr
 
 
 def _groups(centres, fwhm, size=MAX_GROUP):
@@ -305,10 +311,11 @@ def _fit_group(q, I, sigma, centres, w0, heights, lo, hi):
         return m, np.column_stack(cols)
 
     # an analytic Jacobian: finite differences cost 4 npk + 3 evaluations per step
-    # at most 30 evaluations per parameter: a clean group converges in a few tens in all
+    # at most 10 evaluations per parameter: a clean group converges in 10-30 in all (noise
+    # "peaks" used up to 30 per parameter without converging)
     fit = least_squares(lambda x: (Is - parts(x)[0]) / ss, x0,
                         jac=lambda x: -parts(x)[1] / ss[:, None], bounds=(lb, ub),
-                        x_scale="jac", max_nfev=30 * len(x0))
+                        x_scale="jac", max_nfev=10 * len(x0))
 
     def model(x):
         return parts(x)[0]

@@ -7,7 +7,7 @@ import numpy as np
 
 from .lattices import lines, q_of
 
-__all__ = ["synthetic_peaks", "synthetic_profile"]
+__all__ = ["synthetic_peaks", "synthetic_profile", "measured_like_profile"]
 
 
 def synthetic_peaks(lat, lengths, n_peaks=10, q_err=0.002, rng=None, missing=0, spurious=0,
@@ -98,3 +98,58 @@ def synthetic_profile(q, centers, areas, widths, eta=0.5, background=(1.0, 0.0),
         model = model + h * pseudo_voigt(q, c, w, eta)
     sigma = np.full(len(q), float(noise))
     return model + rng.normal(0, noise, len(q)), sigma
+
+
+def measured_like_profile(q, centers, heights, fwhm, rng=None, hump=(0.3, 0.4, 3.0),
+                          spikes=15, masked=10, beamstop=0.15):
+    """A profile with what measured ones have: Poisson-like noise on a power-law background,
+    a broad hump, noise spikes and a beamstop edge at low q, masked (NaN) bins.
+
+    Parameters
+    ----------
+    q : (m,) array
+        Grid (1/nm), ascending.
+    centers, heights, fwhm : (p,) arrays
+        Bragg peaks: centres (1/nm), heights above the background and FWHMs (1/nm); pseudo-
+        Voigt, Lorentz fraction 0.5.
+    rng : numpy.random.Generator or seed
+    hump : (float, float, float)
+        Centre as a fraction of q's range from its start, FWHM over that centre, and height:
+        a bilayer form-factor maximum.
+    spikes : int
+        Noise spikes (single bins, 5-30 times the noise) in the first ``beamstop`` of the range,
+        where the noise is also up to five times larger than the sigma written for it
+        (falling off with q, as away from a beamstop).
+    masked : int
+        Bins set to NaN (I and sigma), as a detector gap leaves them.
+    beamstop : float
+        Fraction of the range at low q behind the beamstop edge (intensity rising steeply).
+
+    Returns
+    -------
+    I, sigma : (m,) arrays
+        NaN where masked; sigma is what an integration would write (too small at low q).
+    """
+    from .peaks import pseudo_voigt
+
+    rng = np.random.default_rng(rng)
+    q = np.asarray(q, float)
+    span = q[-1] - q[0]
+    background = 2.0 * (q / q[0]) ** -2.5 + 0.5
+    background = background + 50.0 * np.exp(-(q - q[0]) / (0.2 * beamstop * span))
+    centre = q[0] + hump[0] * span
+    width = hump[1] * centre
+    model = background + hump[2] * np.exp(-4 * np.log(2) * ((q - centre) / width) ** 2)
+    for c, h, w in zip(centers, heights, fwhm):
+        model = model + h * pseudo_voigt(q, c, w, 0.5) / pseudo_voigt(c, c, w, 0.5)
+    sigma = np.sqrt(model) * 0.05
+    noise = sigma * (1.0 + 4.0 * np.exp(-(q - q[0]) / (0.3 * beamstop * span)))
+    intensity = model + rng.normal(0, 1, len(q)) * noise
+    low = np.nonzero(q < q[0] + 0.5 * beamstop * span)[0]
+    if spikes and len(low):
+        at = rng.choice(low, size=min(spikes, len(low)), replace=False)
+        intensity[at] += rng.uniform(5, 30, len(at)) * noise[at]
+    if masked:
+        at = rng.choice(len(q), size=masked, replace=False)
+        intensity[at], sigma[at] = np.nan, np.nan
+    return intensity, sigma
