@@ -2,7 +2,7 @@
 
 Detection
 ---------
-Candidates are the maxima of a Savitzky–Golay-smoothed profile (:func:`scipy.signal.find_peaks`)
+Single-bin spikes (:func:`single_bin_spikes`) are left out first. Candidates are the maxima of a Savitzky–Golay-smoothed profile (:func:`scipy.signal.find_peaks`)
 whose prominence is at least ``min_snr`` times the local noise. The noise is the given
 sigma(I) unless the data scatter more than that (:func:`estimate_sigma`: measured profiles
 often carry sigma that is too small near the beamstop, where noise spikes would otherwise be
@@ -43,6 +43,7 @@ import numpy as np
 from ..errors import PhasefitError
 
 __all__ = ["pseudo_voigt", "FittedPeaks", "find_peaks_profile", "fit_peaks", "estimate_sigma",
+           "single_bin_spikes",
            "MAX_GROUP", "MAX_CANDIDATES", "BROAD_FACTOR", "BROAD_RELATIVE"]
 
 _G = 4 * np.log(2)
@@ -63,6 +64,9 @@ BROAD_FACTOR, BROAD_RELATIVE = 3.0, 0.1
 #: peak would otherwise be taken into the group's background), and a peak is cut by the end
 #: of the data (flag ``edge``) when less than EDGE_FWHM widths of data lie on one side.
 OVERLAP, EDGE_FWHM = 2.0, 1.5
+#: A single-bin spike: SPIKE_SIGMA noise above the line through the points two bins away,
+#: its neighbours below SPIKE_SHARE of that (:func:`single_bin_spikes`).
+SPIKE_SIGMA, SPIKE_SHARE = 5.0, 0.3
 #: FWHM over the width at 3/4 of the maximum (Gaussian 1.55, Lorentzian 1.73).
 TOP_TO_FWHM = 1.6
 #: Least FWHM of a fitted peak, in data intervals: a narrower one is not resolved and cannot
@@ -122,6 +126,8 @@ class FittedPeaks:
         windows.
     candidates_left_out : int
         Candidates beyond :data:`MAX_CANDIDATES`, not fitted.
+    spikes_removed : int
+        Single-bin spikes left out of detection and fits (:func:`single_bin_spikes`).
     """
 
     q: np.ndarray
@@ -136,6 +142,7 @@ class FittedPeaks:
     kind: list = None
     curve: np.ndarray = None
     candidates_left_out: int = 0
+    spikes_removed: int = 0
 
     def __post_init__(self):
         if self.kind is None:
@@ -197,6 +204,26 @@ def estimate_sigma(I, window=SIGMA_WINDOW):
     with np.errstate(over="ignore"):
         sigma = np.maximum(local, floor) * scale
     return np.minimum(sigma, np.finfo(float).max)
+
+
+def single_bin_spikes(I, sigma):
+    """Which points are single-bin spikes (a cosmic ray, a hot pixel, beamstop noise).
+
+    A spike stands more than :data:`SPIKE_SIGMA` times the noise (the larger of sigma and
+    :func:`estimate_sigma`) above the line through the points two bins either side, while
+    neither neighbour rises :data:`SPIKE_SHARE` of that height above the line. A resolved
+    peak (FWHM of 2 bins or more) has neighbours at half its height or more, so it is never
+    one.
+    """
+    I = np.asarray(I, float)
+    if len(I) < 5:
+        return np.zeros(len(I), bool)
+    padded = np.concatenate([I[:1].repeat(2), I, I[-1:].repeat(2)])
+    base = 0.5 * (padded[:-4] + padded[4:])
+    excess = I - base
+    noise = np.maximum(np.asarray(sigma, float), estimate_sigma(I))
+    beside = np.maximum(padded[1:-3], padded[3:-1]) - base
+    return (excess > SPIKE_SIGMA * noise) & (beside < SPIKE_SHARE * excess)
 
 
 def find_peaks_profile(q, I, sigma, min_snr=5.0, smooth=7):
@@ -369,6 +396,8 @@ def fit_peaks(q, I, sigma, min_snr=5.0, smooth=7, window=3.0):
     if not UNIT_RANGE[0] <= median <= UNIT_RANGE[1]:
         unit = 2.0 ** round(np.log2(median))
         I, sigma = I / unit, sigma / unit
+    full_q, spiked = q, single_bin_spikes(I, sigma)
+    q, I, sigma = q[~spiked], I[~spiked], sigma[~spiked]
     idx, w0, snr = find_peaks_profile(q, I, sigma, min_snr, smooth)
     left_out = max(0, len(idx) - MAX_CANDIDATES)
     if left_out:
@@ -423,5 +452,8 @@ def fit_peaks(q, I, sigma, min_snr=5.0, smooth=7, window=3.0):
         if r[8]:
             f.append("edge")
         flags.append(",".join(f))
+    full_curve = np.full(len(full_q), np.nan)
+    full_curve[~spiked] = curve
     return FittedPeaks(arr[:, 0], arr[:, 1], arr[:, 2], arr[:, 3], arr[:, 4], arr[:, 5],
-                       arr[:, 6], flags, arr[:, 7], [r[9] for r in rows], curve, left_out)
+                       arr[:, 6], flags, arr[:, 7], [r[9] for r in rows], full_curve, left_out,
+                       int(spiked.sum()))

@@ -71,6 +71,7 @@ def sample_record(result):
              "kind": f.kind[i], "indexed_input": bool(f.bragg[i])}
             for i in range(len(f))]
         rec["candidates_left_out"] = int(f.candidates_left_out)
+        rec["spikes_removed"] = int(f.spikes_removed)
     return rec
 
 
@@ -180,6 +181,8 @@ def summary_text(result, top=3):
         if not bragg.all():
             lines.append("  broad features (not indexed): " + ", ".join(
                 f"q = {f.q[i]:.4g}, FWHM {f.fwhm[i]:.3g} 1/nm" for i in np.nonzero(~bragg)[0]))
+        if f.spikes_removed:
+            lines.append(f"  {f.spikes_removed} single-bin spikes left out of the peak search")
         if f.candidates_left_out:
             lines.append(f"  {f.candidates_left_out} weaker candidate peaks not fitted (at most "
                          f"the {MAX_CANDIDATES} most prominent are)")
