@@ -246,8 +246,10 @@ def _trials(lat, Q):
     A = A[ok]
     rhs = np.stack([Q[i], Q[j]], axis=1)                     # (P, 2)
     p = np.einsum("sab,pb->psa", np.linalg.inv(A), rhs).reshape(-1, 2)
-    p = p[np.all(p > 0, axis=1)]
-    return np.unique(np.round(p, 12), axis=0)
+    # Positivity is checked after rounding: peaks at exactly the ratio of two lines give a
+    # second length of ~1e-17 nm^-2, which rounds to 0 (an infinite length, 1/sqrt(0)).
+    p = np.unique(np.round(p, 12), axis=0)
+    return p[np.all(p > 0, axis=1)]
 
 
 def _fit_linear(Xa, Q, wQ):
