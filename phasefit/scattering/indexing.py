@@ -526,6 +526,10 @@ def _nested(best, other):
     return best.chi2 - other.chi2 < chi2.ppf(0.95, extra)
 
 
+#: The end of an undecided verdict: what would have decided it, in words.
+_NEEDED = f"a difference of {DECISION_DELTA:g} (strong evidence) is needed to decide"
+
+
 def _judge(res):
     if not res.solutions:
         res.decided, res.verdict = False, "undecided: no candidate indexes the peaks"
@@ -537,14 +541,21 @@ def _judge(res):
     res.competitors = [s.lattice.name for _, s in rivals]
     if gap_none < DECISION_DELTA:
         res.decided = False
-        res.verdict = (f"undecided: the best candidate, {best.lattice.name}, is not decisively "
-                       f"better than taking the peaks as unrelated (Δscore = {gap_none:.1f}, "
-                       f"{DECISION_DELTA:g} needed)")
+        if gap_none >= 0:
+            res.verdict = (f"undecided: {best.lattice.name} fits best, but taking the peaks "
+                           f"as unrelated fits nearly as well (Δscore {gap_none:.1f}); {_NEEDED}")
+        else:
+            res.verdict = (f"undecided: taking the peaks as unrelated fits better than the best "
+                           f"candidate, {best.lattice.name} (by Δscore {-gap_none:.1f}); "
+                           f"{_NEEDED}")
     elif rivals:
         res.decided = False
-        res.verdict = ("undecided between " + best.lattice.name + " and "
-                       + ", ".join(f"{s.lattice.name} (Δscore = {d:.1f})" for d, s in rivals)
-                       + f"; {DECISION_DELTA:g} needed")
+        # Only the first rival carries the word Δscore: the rest are read as the same number.
+        named = [f"{s.lattice.name} ({'Δscore ' if i == 0 else ''}{d:.1f})"
+                 for i, (d, s) in enumerate(rivals)]
+        listed = named[0] if len(named) == 1 else ", ".join(named[:-1]) + " and " + named[-1]
+        res.verdict = (f"undecided: {best.lattice.name} fits best, but {listed} "
+                       f"fit{'s' if len(named) == 1 else ''} nearly as well; {_NEEDED}")
     else:
         nxt = [s for s in res.solutions[1:] if not _nested(best, s)]
         margin = (f"Δscore = {nxt[0].score - best.score:.1f} to {nxt[0].lattice.name}" if nxt

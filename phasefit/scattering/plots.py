@@ -8,6 +8,13 @@ import numpy as np
 __all__ = ["plot_indexing", "plot_profile", "plot_series"]
 
 
+def _wrap(text, width=110):
+    """A title that fits the figure: an undecided verdict names its rivals and runs long."""
+    import textwrap
+
+    return "\n".join(textwrap.wrap(text, width))
+
+
 def _fig(fig):
     import matplotlib.pyplot as plt
 
@@ -25,7 +32,7 @@ def plot_indexing(result, fig=None):
     ax1, ax2 = fig.subplots(2, 1, sharex=True, gridspec_kw={"height_ratios": [2, 1]})
     sol = ix.best
     if sol is None:
-        ax1.set_title(f"{ix.sample}: {ix.verdict}")
+        ax1.set_title(_wrap(f"{ix.sample}: {ix.verdict}"))
         return fig
     ok = sol.indexed
     qc, qo, qe = sol.q_calc[ok], ix.q[ok], ix.q_err[ok]
@@ -41,7 +48,7 @@ def plot_indexing(result, fig=None):
     ax1.set_ylabel("observed q (1/nm)")
     c = "" if sol.c is None else f", c = {sol.c:.6g} ± {sol.c_err:.2g} nm"
     ax1.set_title(f"{ix.sample}: {sol.lattice.name}, a = {sol.a:.6g} ± {sol.a_err:.2g} nm{c}"
-                  f"\n{ix.verdict}", fontsize=8)
+                  f"\n{_wrap(ix.verdict)}", fontsize=8)
     ax2.axhline(0, color="0.7", lw=1)
     ax2.plot(qc, (qo - qc) / qe, "o", ms=4)
     ax2.set_xlabel("calculated q (1/nm)")
@@ -81,7 +88,8 @@ def plot_profile(result, fig=None, top=3):
                             xytext=(0, 6), fontsize=6, ha="center", rotation=90)
     ax.set_ylim(lo / 2, hi * 1.5 ** (top + 3))
     ax.set_ylabel("I")
-    ax.set_title(f"{ix.sample}: fit (red), broad features (grey); {ix.verdict}", fontsize=8)
+    ax.set_title(_wrap(f"{ix.sample}: fit (red), broad features (grey); {ix.verdict}"),
+                 fontsize=8)
     ax.legend(fontsize=7, loc="lower left")
     ax_res.axhline(0, color="0.7", lw=1)
     ax_res.plot(t.q[fitted], ((t.I - curve) / t.sigma)[fitted], ".", ms=2, color="tab:red")

@@ -17,3 +17,27 @@ def test_peaks_at_exact_line_ratios_raise_no_warning():
               0.8 * np.sqrt([2, 3, 4, 6, 8, 9])):
         res = index_peaks(q, np.full(len(q), 1e-3))
         assert res.solutions
+
+
+def test_undecided_verdict_in_plain_words():
+    """1 : √3 : 2 is hex2d (10, 11, 20), Im3m (110, 211, 220) and Pn3m (110, 211, 220): the
+    verdict names the best, the rivals with their Δscore, and what would have decided."""
+    res = index_peaks(np.array([1.0, 3 ** 0.5, 2.0]), np.full(3, 0.002))
+    assert not res.decided and len(res.competitors) >= 2
+    best = res.best.lattice.name
+    assert res.verdict.startswith(f"undecided: {best} fits best, but {res.competitors[0]} "
+                                  f"(Δscore ")
+    assert res.verdict.endswith(" fit nearly as well; a difference of 6 (strong evidence) is "
+                                "needed to decide")
+    for name in res.competitors:
+        assert name in res.verdict
+    assert f" and {res.competitors[-1]} (" in res.verdict
+    assert "needed;" not in res.verdict and res.verdict.count(";") == 1     # one sentence
+
+
+def test_undecided_against_unrelated_peaks_in_plain_words():
+    """One peak: every lattice indexes it, and none beats taking it as unrelated."""
+    res = index_peaks([1.0], [0.01])
+    assert not res.decided
+    assert "taking the peaks as unrelated fits" in res.verdict
+    assert res.verdict.endswith("a difference of 6 (strong evidence) is needed to decide")
