@@ -4,14 +4,17 @@ Lengths in nm, q in 1/nm throughout.
 """
 
 import math
+import textwrap
 
 import numpy as np
 
 from .indexing import DECISION_DELTA
 from .peaks import MAX_CANDIDATES
+from .ratios import distinguishing_lines, ratio_table
 
-__all__ = ["solution_record", "sample_record", "assess_row", "family_cells", "summary_text",
-           "CRITERION", "ASSESS_LATTICES"]
+__all__ = ["ASSESS_LATTICES", "CRITERION", "RATIO_LEGEND", "assess_row", "distinguishing_text",
+           "family_cells", "measured_range", "ratio_lines", "sample_record", "solution_record",
+           "summary_text"]
 
 CRITERION = (f"ranked by score = -2 ln(evidence), Laplace approximation (peak positions, "
              f"unrelated peaks, unobserved calculated lines, an Occam term per free length; "
@@ -27,8 +30,33 @@ def _f(x):
     return None if x is None or (isinstance(x, float) and not math.isfinite(x)) else float(x)
 
 
-def solution_record(sol, best_score, q, hkl_user=None):
-    """One solution as the JSON record of the ``index`` command."""
+def measured_range(result):
+    """The q range (1/nm) a sample was measured over, as its indexing took it.
+
+    A profile's first and last q; a peak list cut with ``--q-range`` that range; any other
+    peak list from 0 to its last peak plus 3 errors (the default of
+    :func:`~.indexing.index_peaks`).
+    """
+    ix = result.indexing
+    task = result.task
+    if task.is_profile:
+        lo, hi = float(task.q[0]), float(task.q[-1])
+    elif (task.meta or {}).get("q_range") is not None:
+        lo, hi = (float(v) for v in task.meta["q_range"])
+    elif len(ix.q):
+        lo, hi = 0.0, float(ix.q[-1] + 3 * ix.q_err[-1])
+    else:
+        return (0.0, 0.0)
+    return (lo, max(hi, float(ix.q[-1])) if len(ix.q) else hi)
+
+
+def solution_record(sol, best_score, q, hkl_user=None, q_range=None):
+    """One solution as the JSON record of the ``index`` command.
+
+    ``ratios`` is :func:`~.ratios.ratio_table` over ``q_range`` (default 0 to the last peak).
+    """
+    if q_range is None:
+        q_range = (0.0, float(np.max(q)))
     peaks = []
     for i in np.nonzero(sol.indexed)[0]:
         rec = {"q": float(q[i]), "hkl": [int(v) for v in sol.hkl[i]],
@@ -42,25 +70,31 @@ def solution_record(sol, best_score, q, hkl_user=None):
             "figure_of_merit": _f(sol.figure_of_merit), "score": float(sol.score),
             "delta_score": float(sol.score - best_score), "n_calculated_lines": int(sol.n_lines),
             "peaks": peaks,
-            "unindexed": [float(v) for v in q[~sol.indexed]]}
+            "unindexed": [float(v) for v in q[~sol.indexed]],
+            "ratios": ratio_table(sol, q, q_range)}
 
 
 def sample_record(result):
     """One sample (a :class:`~.profile_series.Result`) as the JSON record of the ``index`` command.
 
     ``sigma_estimated`` (a profile without a sigma column) and ``masked_bins`` (NaN/inf I or
-    sigma <= 0, skipped) say how the input was read; a peak list has false and 0.
+    sigma <= 0, skipped) say how the input was read; a peak list has false and 0. Each
+    solution's ``ratios`` is its :func:`~.ratios.ratio_table`; ``distinguishing_lines`` is
+    :func:`~.ratios.distinguishing_lines`: for the best solution and each competitor, the
+    first line each predicts where the other has none (empty for a decided sample).
     """
     ix = result.indexing
     best_score = ix.best.score if ix.best else float("nan")
     meta = result.task.meta or {}
+    q_range = measured_range(result)
     rec = {"sample": ix.sample, "source": result.task.source,
            "sigma_estimated": bool(meta.get("sigma_estimated", False)),
            "masked_bins": int(meta.get("masked_bins", 0)), "decided": bool(ix.decided),
            "verdict": ix.verdict, "competitors": list(ix.competitors),
            "score_no_lattice": _f(ix.score_none),
-           "solutions": [solution_record(s, best_score, ix.q, result.task.hkl_user)
-                         for s in ix.solutions]}
+           "solutions": [solution_record(s, best_score, ix.q, result.task.hkl_user, q_range)
+                         for s in ix.solutions],
+           "distinguishing_lines": distinguishing_lines(ix, q_range)}
     f = result.fitted
     if f is not None:
         # a broad feature is not fitted: its errors, area and eta are null
@@ -154,8 +188,93 @@ def family_cells(indexing):
     return out
 
 
+#: Columns of a ratio table per row: 9 keeps a row within 100 characters.
+_RATIO_COLUMNS = 9
+#: The legend of the ratio tables in the terminal text.
+RATIO_LEGEND = ("  line ratios, ideal and seen (q_i/q_1 of the peaks on the lines × the first "
+                "ideal; – none, · outside the data):")
+#: Rival pairs whose distinguishing lines the terminal text names (all are in the JSON).
+_TEXT_PAIRS = 3
+
+
+def ratio_lines(name, table):
+    """A solution's ratio table as aligned text rows, ``ideal`` over ``seen``.
+
+    Parameters
+    ----------
+    name : str
+        The lattice name written in front.
+    table : dict
+        :func:`~.ratios.ratio_table`.
+
+    Returns
+    -------
+    list of str
+        Two rows per 9 lines (a longer table continues on further pairs of rows); the seen
+        row is ``observed`` times √N of the first line, so that it reads against √N.
+    """
+    # On the scale of the ideal row, √N_first for the first line: √3 reads against 1.732.
+    scale = np.sqrt(table["n"][0]) if table["n"] else 1.0
+    seen = [("·" if not inside else "–") if v is None else f"{v * scale:.3f}"
+            for v, inside in zip(table["observed"], table["in_range"])]
+    ideal = table["ideal_text"]
+    out = []
+    for start in range(0, len(ideal), _RATIO_COLUMNS):
+        cols = range(start, min(start + _RATIO_COLUMNS, len(ideal)))
+        width = [max(len(ideal[j]), len(seen[j])) for j in cols]
+        label = name if start == 0 else ""
+        out.append(f"    {label:13s} ideal  " + " : ".join(
+            ideal[j].ljust(w) for j, w in zip(cols, width)).rstrip())
+        out.append(f"    {'':13s} seen   " + " : ".join(
+            seen[j].ljust(w) for j, w in zip(cols, width)).rstrip())
+    return out
+
+
+def _line_words(rec, dim):
+    """'q = 1.414 (cubic-Im3m (2 0 0), √4)' for a distinguishing-line record."""
+    hkl = " ".join(str(v) for v in rec["hkl"][:dim])
+    root = f", {rec['root']}" if rec["root"] else ""
+    where = "" if rec["in_range"] else ", beyond the data"
+    return f"q = {rec['q']:.4g} ({rec['lattice']} ({hkl}){root}{where})"
+
+
+def distinguishing_text(records, dims):
+    """One wrapped paragraph per rival pair: where a peak would tell the two apart.
+
+    Parameters
+    ----------
+    records : list of dict
+        :func:`~.ratios.distinguishing_lines` (two per pair, in pair order).
+    dims : dict
+        Lattice name -> dimension (how many Miller indices to write).
+
+    Returns
+    -------
+    list of str
+    """
+    out = []
+    for i in range(0, len(records), 2):
+        pair = records[i:i + 2]
+        a, b = pair[0]["lattices"]
+        found = [r for r in pair if r["q"] is not None]
+        lone = [r for r in pair if r["q"] is None]
+        if found:
+            text = (f"{a} and {b} index these peaks alike; a peak at "
+                    + " or at ".join(_line_words(r, dims[r["lattice"]]) for r in found)
+                    + " would tell them apart")
+        else:
+            text = f"{a} and {b} index these peaks alike"
+        for r in lone:
+            other = b if r["lattice"] == a else a
+            text += (f"; every {r['lattice']} line up to q = {r['searched_to']:.3g} is also a "
+                     f"{other} line")
+        out.append(textwrap.fill(text, 100, initial_indent="  ", subsequent_indent="    "))
+    return out
+
+
 def summary_text(result, top=3):
-    """A few lines for the terminal: the verdict and the best solutions (lengths in nm)."""
+    """A few lines for the terminal: the verdict, the best solutions (lengths in nm), their
+    line-ratio tables and, for an undecided sample, where a peak would decide."""
     ix = result.indexing
     lines = [f"{ix.sample}: {len(ix.q)} peaks; {ix.verdict}"]
     best_score = ix.best.score if ix.best else 0.0
@@ -166,6 +285,17 @@ def summary_text(result, top=3):
                      f"χ² = {s.chi2:.1f}/{s.dof}; indexed {int(s.indexed.sum())}/{len(ix.q)} "
                      f"of {s.n_lines} lines; M = {s.figure_of_merit:.3g}; "
                      f"Δscore = {s.score - best_score:.1f}")
+    if ix.solutions:
+        q_range = measured_range(result)
+        lines.append(RATIO_LEGEND)
+        for s in ix.solutions[:top]:
+            lines.extend(ratio_lines(s.lattice.name, ratio_table(s, ix.q, q_range)))
+        dims = {s.lattice.name: s.lattice.dim for s in ix.solutions}
+        records = distinguishing_lines(ix, q_range)
+        lines.extend(distinguishing_text(records[:2 * _TEXT_PAIRS], dims))
+        if len(records) > 2 * _TEXT_PAIRS:
+            lines.append(f"  ({len(records) // 2 - _TEXT_PAIRS} more rival pairs' "
+                         f"distinguishing lines in the JSON)")
     f = result.fitted
     if f is not None and len(f):
         bragg = np.array([k == "bragg" for k in f.kind], bool)
