@@ -191,8 +191,8 @@ def family_cells(indexing):
 #: Columns of a ratio table per row: 9 keeps a row within 100 characters.
 _RATIO_COLUMNS = 9
 #: The legend of the ratio tables in the terminal text.
-RATIO_LEGEND = ("  line ratios, ideal and seen (q_i/q_1 of the peaks on the lines × the first "
-                "ideal; – none, · outside the data):")
+RATIO_LEGEND = ("  line ratios, ideal and seen (q_i/q_1 × the first ideal; – none seen, "
+                "· outside the data):")
 #: Rival pairs whose distinguishing lines the terminal text names (all are in the JSON).
 _TEXT_PAIRS = 3
 
