@@ -3,7 +3,8 @@
 Modules: :mod:`.lattices` (candidates, reflection conditions, lines), :mod:`.peaks` (finding
 and fitting profile peaks), :mod:`.indexing` (search, refinement, ranking, verdict),
 :mod:`.io` (reading peak lists and profiles, writing ``assess`` rows), :mod:`.profile_series`
-(batches on several processes), :mod:`.results` (JSON records, text), :mod:`.plots`
+(batches on several processes), :mod:`.ratios` (line ratios, lines that tell rivals apart),
+:mod:`.results` (JSON records, text), :mod:`.plots`
 (figures), :mod:`.synthetic` (known-cell test data). Lengths in nm, q in 1/nm.
 """
 
