@@ -2,9 +2,11 @@
 
 Run:  python benchmarks/index.py [--profiles 20] [--series 1000] [--draws 10] [--skip-series]
 
-Targets: peak fitting + indexing against all twelve candidates <= 0.2 s per
-profile on one core; a 1000-profile series with `phasefit index DIR --jobs 2` <= 2 min on
-2 cores. Also printed: for synthetic peak lists of every candidate (10 lines, one dropped,
+Targets: peak fitting + indexing against all twelve candidates <= 0.2 s per clean synthetic
+profile on one core, and <= 1 s per measured-like profile of <= 5000 points (power-law
+background, a bilayer hump, beamstop noise and spikes, masked bins); a 1000-profile series
+with `phasefit index DIR --jobs 2` <= 2 min on 2 cores. The measured public profiles of
+tests/data/real/ are timed and their answers printed beside their known phases. Also printed: for synthetic peak lists of every candidate (10 lines, one dropped,
 one unrelated peak, q_err = 0.002 1/nm) how often the true lattice ranks first, how often
 the verdict is decided, and how often the lengths lie within 3 reported errors; and for
 peak sets of 6 random positions (no lattice) how often a lattice is (wrongly) decided.
@@ -26,8 +28,8 @@ sys.path.insert(0, str(Path(__file__).resolve().parent))
 from _machine import describe  # noqa: E402
 
 from phasefit.scattering import (  # noqa: E402
-    LATTICE_NAMES, Task, analyse, get_lattice, index_peaks, lines, synthetic_peaks,
-    synthetic_profile,
+    LATTICE_NAMES, Task, analyse, get_lattice, index_peaks, lines, measured_like_profile,
+    read_profile, synthetic_peaks, synthetic_profile,
 )
 from phasefit.scattering.lattices import q_of  # noqa: E402
 
@@ -61,6 +63,51 @@ def per_profile(n):
     dt = (time.perf_counter() - t0) / n
     print(f"per profile (fit + index, 12 candidates, 1 core): {dt:.3f} s  [target <= 0.2 s]; "
           f"tetragonal first in {right}/{n}")
+
+
+def measured_like(n):
+    """Per-profile cost and answers on measured-like synthetic profiles of 5000 points."""
+    q = np.linspace(0.3, 3.0, 5000)
+    cases = [("lamellar", 6.0), ("cubic-Pn3m", 9.0), ("hex2d", 5.0), ("cubic-Ia3d", 14.0)]
+    tasks = []
+    for i in range(n):
+        name, length = cases[i % len(cases)]
+        _, X = lines(get_lattice(name), 6)
+        ql = np.unique(np.round(q_of(X, np.array([1 / length ** 2])), 9))
+        ql = ql[(ql > 0.5) & (ql < 2.9)][:8]
+        I, s = measured_like_profile(q, ql, 8 * np.exp(-ql), np.full(len(ql), 0.02), rng=i)
+        ok = np.isfinite(I)
+        tasks.append((name, Task(f"m{i}", q[ok], I=I[ok], sigma=s[ok])))
+    analyse(tasks[0][1], LATTICE_NAMES)
+    times, right = [], 0
+    for name, task in tasks:
+        t0 = time.perf_counter()
+        res = analyse(task, LATTICE_NAMES)
+        times.append(time.perf_counter() - t0)
+        right += res.indexing.best is not None and res.indexing.best.lattice.name == name
+    print(f"measured-like profiles, 5000 points: median {np.median(times):.3f} s, max "
+          f"{max(times):.3f} s per profile  [target <= 1 s]; true lattice first in "
+          f"{right}/{n}")
+
+
+REAL = [("FAIRsaxs_CholPal_20220214.pdh", None, "00l, d = 5.383 nm on raw q"),
+        ("FAIRsaxs_OTAC_070wtp_T025.pdh", None, "H1 (hex2d), a = 2.882 nm raw"),
+        ("FAIRsaxs_OTAC_094wtp_T068.pdh", None, "L-alpha, d = 2.339 nm raw"),
+        ("075774_treated_xye.csv", "A^-1", "lipid cubic, not stated")]
+
+
+def real_profiles():
+    folder = Path(__file__).resolve().parents[1] / "tests" / "data" / "real"
+    print("measured public profiles (tests/data/real/):")
+    for name, unit, known in REAL:
+        p = read_profile(folder / name, unit)
+        t0 = time.perf_counter()
+        res = analyse(Task(p.sample, p.q, I=p.I, sigma=p.sigma), LATTICE_NAMES)
+        dt = time.perf_counter() - t0
+        b = res.indexing.best
+        cell = "none" if b is None else f"{b.lattice.name} {', '.join(f'{x:.4g}' for x in b.lengths)} nm"
+        print(f"  {name:32s} {len(p.q):5d} points {dt:.3f} s; known: {known}; best: {cell}; "
+              f"{'decided' if res.indexing.decided else 'undecided'}")
 
 
 def series(n):
@@ -117,6 +164,8 @@ def main():
     args = ap.parse_args()
     print(describe())
     per_profile(args.profiles)
+    measured_like(args.profiles)
+    real_profiles()
     accuracy(args.draws)
     if not args.skip_series:
         series(args.series)
