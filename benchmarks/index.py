@@ -6,7 +6,8 @@ Targets: peak fitting + indexing against all twelve candidates <= 0.2 s per clea
 profile on one core, and <= 1 s per measured-like profile of <= 5000 points (power-law
 background, a bilayer hump, beamstop noise and spikes, masked bins); a 1000-profile series
 with `phasefit index DIR --jobs 2` <= 2 min on 2 cores. The measured public profiles of
-tests/data/real/ are timed and their answers printed beside their known phases. Also printed: for synthetic peak lists of every candidate (10 lines, one dropped,
+tests/data/real/ are timed and their answers printed beside their known phases. Also
+printed: for synthetic peak lists of every candidate (10 lines, one dropped,
 one unrelated peak, q_err = 0.002 1/nm) how often the true lattice ranks first, how often
 the verdict is decided, and how often the lengths lie within 3 reported errors; and for
 peak sets of 6 random positions (no lattice) how often a lattice is (wrongly) decided.
@@ -105,7 +106,8 @@ def real_profiles():
         res = analyse(Task(p.sample, p.q, I=p.I, sigma=p.sigma), LATTICE_NAMES)
         dt = time.perf_counter() - t0
         b = res.indexing.best
-        cell = "none" if b is None else f"{b.lattice.name} {', '.join(f'{x:.4g}' for x in b.lengths)} nm"
+        lengths = "" if b is None else ", ".join(f"{x:.4g}" for x in b.lengths)
+        cell = "none" if b is None else f"{b.lattice.name} {lengths} nm"
         print(f"  {name:32s} {len(p.q):5d} points {dt:.3f} s; known: {known}; best: {cell}; "
               f"{'decided' if res.indexing.decided else 'undecided'}")
 

@@ -171,7 +171,7 @@ def _cmd_index(args):
         print(json.dumps(payload, indent=2))
     else:
         for r in results:
-            print(printable(summary_text(r)))          # names from files: no ESC reaches the terminal
+            print(printable(summary_text(r)))      # names from files: no ESC reaches the terminal
         print("lengths in nm, q in 1/nm; " + CRITERION)
     if to_assess is not None:
         rows = [row for row in (assess_row(r.indexing) for r in results) if row]

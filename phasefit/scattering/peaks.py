@@ -2,8 +2,9 @@
 
 Detection
 ---------
-Single-bin spikes (:func:`single_bin_spikes`) are left out first. Candidates are the maxima of a Savitzky–Golay-smoothed profile (:func:`scipy.signal.find_peaks`)
-whose prominence is at least ``min_snr`` times the local noise. The noise is the given
+Single-bin spikes (:func:`single_bin_spikes`) are left out first. Candidates are the maxima
+of a Savitzky–Golay-smoothed profile (:func:`scipy.signal.find_peaks`) whose prominence is at
+least ``min_snr`` times the local noise. The noise is the given
 sigma(I) unless the data scatter more than that (:func:`estimate_sigma`: measured profiles
 often carry sigma that is too small near the beamstop, where noise spikes would otherwise be
 found as peaks). At most :data:`MAX_CANDIDATES` candidates, the most prominent, are fitted.
@@ -27,13 +28,13 @@ covariance (J^T J)^-1 at the optimum, with sigma(I) taken as known (not rescaled
 so they scale linearly with the noise.
 
 A fitted peak whose height above the background is below 3 times its error is not
-significant, and one narrower than :data:`MIN_FWHM_POINTS` data intervals not resolved:
-both are dropped. (The height, not the area: a Lorentzian's area lies partly in
-tails that trade off against the background's curvature, so its error can be large for a
-peak the data show plainly.) Flags: ``weak`` when the height is less than 10 times its
-error, ``overlap`` when a neighbour's
-centre is closer than 1.5 times the sum of the two FWHMs (the peaks' wings then share the
-fit), ``edge`` when the peak itself is cut by the end of the data (:data:`EDGE_FWHM`).
+significant, and one narrower than :data:`MIN_FWHM_POINTS` data intervals not resolved: both
+are dropped. (The height, not the area: a Lorentzian's area lies partly in tails that trade
+off against the background's curvature, so its error can be large for a peak the data show
+plainly.) Flags: ``weak`` when the height is less than 10 times its error, ``overlap`` when a
+neighbour's centre is closer than 1.5 times the sum of the two FWHMs (the peaks' wings then
+share the fit), ``edge`` when the peak itself is cut by the end of the data
+(:data:`EDGE_FWHM`).
 """
 
 from dataclasses import dataclass
@@ -43,8 +44,8 @@ import numpy as np
 from ..errors import PhasefitError
 
 __all__ = ["pseudo_voigt", "FittedPeaks", "find_peaks_profile", "fit_peaks", "estimate_sigma",
-           "single_bin_spikes",
-           "MAX_GROUP", "MAX_CANDIDATES", "BROAD_FACTOR", "BROAD_RELATIVE"]
+           "single_bin_spikes", "MAX_GROUP", "MAX_CANDIDATES", "BROAD_FACTOR",
+           "BROAD_RELATIVE"]
 
 _G = 4 * np.log(2)
 #: Median sigma(I) outside this range: the profile is fitted in units of sigma (see fit_peaks).

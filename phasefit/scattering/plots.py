@@ -41,8 +41,8 @@ def plot_indexing(result, fig=None):
     # Labels with the lattice's own indices: h k for 2D lattices, h for lamellar (the
     # trailing zeros of lattices.py's (h, k, 0) and (h, 0, 0) say nothing).
     for x, y, h in zip(qc, qo, sol.hkl[ok]):
-        ax1.annotate(" ".join(map(str, h[:sol.lattice.dim])), (x, y), textcoords="offset points", xytext=(4, -10),
-                     fontsize=7)
+        ax1.annotate(" ".join(map(str, h[:sol.lattice.dim])), (x, y), textcoords="offset points",
+                     xytext=(4, -10), fontsize=7)
     for x in ix.q[~ok]:
         ax1.axhline(x, color="tab:red", lw=0.8, ls=":")
     ax1.set_ylabel("observed q (1/nm)")
@@ -84,8 +84,9 @@ def plot_profile(result, fig=None, top=3):
         if k == 0:
             last = ix.q[-1] * 1.1 if len(ix.q) else t.q[-1]
             for h, x in zip(hkl[ql <= last], ql[ql <= last]):
-                ax.annotate("".join(map(str, h[:sol.lattice.dim])), (x, y), textcoords="offset points",
-                            xytext=(0, 6), fontsize=6, ha="center", rotation=90)
+                ax.annotate("".join(map(str, h[:sol.lattice.dim])), (x, y),
+                            textcoords="offset points", xytext=(0, 6), fontsize=6, ha="center",
+                            rotation=90)
     ax.set_ylim(lo / 2, hi * 1.5 ** (top + 3))
     ax.set_ylabel("I")
     ax.set_title(_wrap(f"{ix.sample}: fit (red), broad features (grey); {ix.verdict}"),
