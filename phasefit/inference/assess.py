@@ -34,7 +34,6 @@ Lengths are in nm throughout.
 from dataclasses import dataclass, field
 
 import numpy as np
-from scipy.stats import truncnorm
 
 from ..errors import OutOfRangeError
 from ..families import get_family
@@ -429,8 +428,7 @@ def _initial_walkers(model, grid, modes, walkers, rng):
         mean, sd = model.conditional_a(omega0)
         # a from its conditional truncated to the prior (clipping would pile walkers onto the
         # prior's edge and leave emcee a degenerate ensemble when the fit wants a far away).
-        a = truncnorm.rvs((model.a_min - mean) / sd, (model.a_max - mean) / sd, loc=mean,
-                          scale=sd, random_state=rng)
+        a = _a_draws(model, mean, sd, rng)
         sign = 1.0 if mode[1] == "second" else -1.0
         rows.append(np.column_stack([sign * omega0, a]))
     return np.vstack(rows)
@@ -530,9 +528,16 @@ def _mode_draws(model, grid, mode, n, rng):
     conditional Gaussian truncated to the prior)."""
     omega0 = grid.sample(mode, n, rng)
     mean, sd = model.conditional_a(omega0)
-    a = truncnorm.rvs((model.a_min - mean) / sd, (model.a_max - mean) / sd, loc=mean,
-                      scale=sd, random_state=rng)
+    a = _a_draws(model, mean, sd, rng)
     return omega0, a, np.full(n, 1 if mode[1] == "second" else 0)
+
+
+def _a_draws(model, mean, sd, rng):
+    """a (nm) from its conditional Gaussian (``mean``, ``sd``) truncated to the prior."""
+    from scipy.stats import truncnorm      # imported here: scipy.stats takes 0.7 s to load
+
+    return truncnorm.rvs((model.a_min - mean) / sd, (model.a_max - mean) / sd, loc=mean,
+                         scale=sd, random_state=rng)
 
 
 def _prior_sensitivity(model, probs, prior):

@@ -38,8 +38,7 @@ k = 0, so the discrete assignment becomes the sign of a continuous coordinate.
 from dataclasses import dataclass
 
 import numpy as np
-from scipy.special import logsumexp, ndtr
-from scipy.stats import chi2
+from scipy.special import chdtrc, logsumexp, ndtr
 
 from ..minimal import landmarks, load_table
 
@@ -406,7 +405,7 @@ class FamilyModel:
         a_best, _ = self.conditional_a(best[1])
         return {"chi2": best[0], "chi2_lattice": float(chi2_lattice), "chi2_phi": float(chi2_phi),
                 "omega0": best[1], "k": best[2], "a": float(a_best), "dof": 1,
-                "p_value": float(chi2.sf(best[0], df=1))}
+                "p_value": float(chdtrc(1, best[0]))}        # the chi2 survival, 1 dof
 
 
 class ModeProposal:

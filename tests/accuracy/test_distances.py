@@ -8,9 +8,10 @@ from phasefit.mesh.distances import (DISTANCE_COLUMNS, SurfaceDistance, labyrint
                                 load_distance_table)
 
 
-# Both methods and the shipped table's interpolation, on one fresh computation per member
-# (between the table's nodes); benchmarks/distances.py sweeps both families across the range.
-@pytest.mark.parametrize("family, omega0", [("ss", 0.8), ("ht", 0.15)])
+# Both methods and the shipped table's interpolation, on one fresh computation (between the
+# table's nodes) of S'-S''; H'-T's fresh row is test_shipped_distance_table_reproduces_its_first_row,
+# and benchmarks/distances.py sweeps both families across the range (the same code for both).
+@pytest.mark.parametrize("family, omega0", [("ss", 0.8)])
 def test_fresh_distances_between_the_nodes(family, omega0):
     r = labyrinth_distances(family, omega0)
     # The voxel maximum sits on a grid of voxel centres and is biased low by up to
