@@ -530,6 +530,13 @@ def _nested(best, other):
 _NEEDED = f"a difference of {DECISION_DELTA:g} (strong evidence) is needed to decide"
 
 
+def _delta(value):
+    """A score difference with one decimal, or two where one would round onto the decision
+    threshold (5.96 is "5.96", not "6.0", beside "6 is needed")."""
+    text = f"{value:.1f}"
+    return f"{value:.2f}" if abs(float(text)) == DECISION_DELTA else text
+
+
 def _judge(res):
     if not res.solutions:
         res.decided, res.verdict = False, "undecided: no candidate indexes the peaks"
@@ -539,23 +546,24 @@ def _judge(res):
     rivals = [(s.score - best.score, s) for s in res.solutions[1:]
               if s.score - best.score < DECISION_DELTA and not _nested(best, s)]
     res.competitors = [s.lattice.name for _, s in rivals]
-    if gap_none < DECISION_DELTA:
+    # Only the first rival carries the word Δscore: the rest are read as the same number.
+    named = [f"{s.lattice.name} ({'Δscore ' if i == 0 else ''}{_delta(d)})"
+             for i, (d, s) in enumerate(rivals)]
+    listed = "" if not named else (named[0] if len(named) == 1 else
+                                   ", ".join(named[:-1]) + " and " + named[-1])
+    if gap_none < 0:
         res.decided = False
-        if gap_none >= 0:
-            res.verdict = (f"undecided: {best.lattice.name} fits best, but taking the peaks "
-                           f"as unrelated fits nearly as well (Δscore {gap_none:.1f}); {_NEEDED}")
+        res.verdict = (f"undecided: taking the peaks as unrelated fits better than the best "
+                       f"candidate, {best.lattice.name} (by Δscore {-gap_none:.1f}); {_NEEDED}")
+    elif gap_none < DECISION_DELTA or rivals:
+        res.decided = False
+        unrelated = f"taking the peaks as unrelated (Δscore {_delta(gap_none)})"
+        if not rivals:
+            close = f"{unrelated} fits nearly as well"
         else:
-            res.verdict = (f"undecided: taking the peaks as unrelated fits better than the best "
-                           f"candidate, {best.lattice.name} (by Δscore {-gap_none:.1f}); "
-                           f"{_NEEDED}")
-    elif rivals:
-        res.decided = False
-        # Only the first rival carries the word Δscore: the rest are read as the same number.
-        named = [f"{s.lattice.name} ({'Δscore ' if i == 0 else ''}{d:.1f})"
-                 for i, (d, s) in enumerate(rivals)]
-        listed = named[0] if len(named) == 1 else ", ".join(named[:-1]) + " and " + named[-1]
-        res.verdict = (f"undecided: {best.lattice.name} fits best, but {listed} "
-                       f"fit{'s' if len(named) == 1 else ''} nearly as well; {_NEEDED}")
+            close = f"{listed} fit{'s' if len(rivals) == 1 else ''} nearly as well" + (
+                f", as does {unrelated}" if gap_none < DECISION_DELTA else "")
+        res.verdict = f"undecided: {best.lattice.name} fits best, but {close}; {_NEEDED}"
     else:
         nxt = [s for s in res.solutions[1:] if not _nested(best, s)]
         margin = (f"Δscore = {nxt[0].score - best.score:.1f} to {nxt[0].lattice.name}" if nxt

@@ -20,11 +20,12 @@ rng = np.random.default_rng(20261215)
 
 # sample, lattice, lengths (nm), peaks, missing, spurious, how the positions are written
 SPECS = [
-    ("T1", "tetragonal", (10.0, 13.0), 10, 1, 1, "q nm^-1"),
+    # c/a = 0.75 lies on S'-S'' (below its maximum 0.783): assess can find its members
+    ("T1", "tetragonal", (10.0, 7.5), 10, 1, 1, "q nm^-1"),
     ("H1", "hexagonal", (9.0, 7.0), 9, 1, 0, "d A"),
     ("G1", "cubic-Ia3d", (14.0,), 8, 0, 0, "q A^-1"),
     ("D1", "cubic-Pn3m", (9.5,), 8, 1, 0, "q nm^-1"),
-    ("U1", "tetragonal", (10.0, 13.0), 3, 0, 0, "q nm^-1"),   # too few peaks: undecided
+    ("U1", "tetragonal", (10.0, 7.5), 3, 0, 0, "q nm^-1"),    # too few peaks: undecided
 ]
 
 
@@ -63,7 +64,7 @@ def write_profiles():
     lat = get_lattice("tetragonal")
     q = np.linspace(0.25, 2.5, 1800)
     for i, a in enumerate((10.0, 10.2, 10.4)):
-        L = np.array([a, 13.0])
+        L = np.array([a, 7.5])
         hkl, X = lines(lat, 6)
         ql = np.sort(q_of(X, 1 / L ** 2))
         ql = ql[(ql > 0.3) & (ql < 2.4)][:9]
@@ -72,7 +73,7 @@ def write_profiles():
                                  background=(0.5, 2.0), noise=0.3, rng=rng)
         with open(folder / f"series_t{i:03d}.dat", "w") as fh:
             fh.write("# SYNTHETIC profile made by make_scattering.py (not a measurement)\n")
-            fh.write(f"# tetragonal P4/mmm a = {a} nm, c = 13.0 nm; pseudo-Voigt peaks, "
+            fh.write(f"# tetragonal P4/mmm a = {a} nm, c = 7.5 nm; pseudo-Voigt peaks, "
                      f"FWHM 0.012 nm^-1\n")
             fh.write("# q_nm^-1 I sigma\n")
             for row in zip(q, I, s):
