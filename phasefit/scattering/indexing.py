@@ -174,6 +174,10 @@ class Indexing:
     decided : bool
     verdict : str
         One sentence: the winner and by how much, or which candidates cannot be separated.
+    pairs : list of coexistence.Pair
+        Two coexisting phases (:mod:`.coexistence`), best first; empty when not searched.
+    coexisting : coexistence.Pair or None
+        The pair the verdict decides for, if it decides for two phases.
     """
 
     sample: str
@@ -184,6 +188,8 @@ class Indexing:
     decided: bool = False
     verdict: str = ""
     competitors: list = field(default_factory=list)
+    pairs: list = field(default_factory=list)
+    coexisting: object = None
 
     @property
     def best(self):
@@ -285,8 +291,9 @@ def _in_range(lengths, cell_range, slack=1.0):
     return np.all((lengths >= lo / slack) & (lengths <= hi * slack), axis=-1)
 
 
-def _search(lat, q, q_err, Q, sQ, width, q_lo=0.0, cell_range=None):
-    """Best refined Solution of one lattice, or None."""
+def _search(lat, q, q_err, Q, sQ, width, q_lo=0.0, cell_range=None, n_refine=3):
+    """Best refined Solution of one lattice (of its ``n_refine`` best distinct trial cells),
+    or None."""
     n = len(q)
     p = _trials(lat, Q)
     # trial cells well outside the range cannot refine into it (refinement moves them little)
@@ -336,11 +343,11 @@ def _search(lat, q, q_err, Q, sQ, width, q_lo=0.0, cell_range=None):
         return None
     best.sort(key=lambda b: b[0])
     seen, out = [], None
-    for s, pt in best[:30]:             # refine the 3 best distinct trial cells
+    for s, pt in best[:30]:             # refine the n_refine best distinct trial cells
         if seen and np.any(np.all(np.abs(np.array(seen) / pt - 1) < 1e-4, axis=1)):
             continue
         seen.append(pt)
-        if len(seen) > 3:
+        if len(seen) > n_refine:
             break
         sol = refine(lat, q, q_err, 1 / np.sqrt(np.array(pt)), width, q_lo)
         if sol is not None and not _in_range(sol.lengths[None, :], cell_range)[0]:
@@ -466,7 +473,7 @@ def _de_wolff(q, q_calc, ok, q_line):
 
 
 def index_peaks(q, q_err, lattices=LATTICES, sample="", q_range=None,
-                q_rel_error=Q_REL_ERROR, cell_range=CELL_RANGE_NM):
+                q_rel_error=Q_REL_ERROR, cell_range=CELL_RANGE_NM, coexistence=True):
     """Index one peak list against candidate lattices and judge which one fits.
 
     Parameters
@@ -485,6 +492,9 @@ def index_peaks(q, q_err, lattices=LATTICES, sample="", q_range=None,
         sum. 0 takes ``q_err`` as the whole error.
     cell_range : (float, float) or None
         Least and largest cell length (nm) a candidate may have; None for no limit.
+    coexistence : bool
+        Also score pairs of coexisting phases (:mod:`.coexistence`) and let a pair that beats
+        the best single lattice by DECISION_DELTA decide the verdict.
 
     Returns
     -------
@@ -511,6 +521,11 @@ def index_peaks(q, q_err, lattices=LATTICES, sample="", q_range=None,
     none = 2 * len(q) * np.log(width) + 2 * np.log(len(q) + 1)    # every peak unrelated
     res = Indexing(sample, q, q_err, sols, score_none=float(none))
     _judge(res)
+    if coexistence:
+        from .coexistence import find_pairs, judge_pairs
+
+        res.pairs = find_pairs(res, lattices, width, q_lo, cell_range)
+        judge_pairs(res)
     return res
 
 
