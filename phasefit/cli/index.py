@@ -149,10 +149,11 @@ def _cmd_index(args):
     # The bar goes to stderr and only on a terminal, so it never mixes with --json output.
     cell_range = tuple(args.cell_range)
     results = analyse_all(tasks, [lat.name for lat in lattices], args.min_snr, args.jobs,
-                          q_rel_error=args.q_rel_error, cell_range=cell_range)
+                          q_rel_error=args.q_rel_error, cell_range=cell_range,
+                          coexistence=args.coexistence)
     payload = {"unit": "nm", "q_unit": "1/nm", "criterion": CRITERION,
                "lattices": [lat.name for lat in lattices], "q_rel_error": args.q_rel_error,
-               "cell_range_nm": list(cell_range),
+               "cell_range_nm": list(cell_range), "coexistence": bool(args.coexistence),
                "samples": [sample_record(r) for r in results]}
     if args.json:
         print(json.dumps(payload, indent=2))
@@ -176,7 +177,7 @@ def _cmd_index(args):
         run_info = {"command": "index", "inputs": [str(i) for i in args.inputs],
                     "lattice": args.lattice, "min_snr": args.min_snr, "jobs": args.jobs,
                     "q_rel_error": args.q_rel_error, "cell_range_nm": list(cell_range),
-                    "q_unit": args.q_unit, "q_range": None if q_range is None else list(q_range),
+                    "coexistence": bool(args.coexistence), "q_unit": args.q_unit, "q_range": None if q_range is None else list(q_range),
                     "wavelength_nm": args.wavelength}
         with folder.staging(run_info):
             _write_report(folder, results, payload)
@@ -235,6 +236,11 @@ def register(sub, parser_class, family_help):
                    help=f"least and largest cell length (nm) of a candidate, each in "
                    f"[0.1, 1e4] (default {CELL_RANGE_NM[0]:g} {CELL_RANGE_NM[1]:g}, the "
                    f"lengths of lyotropic mesophases)")
+    s.add_argument("--coexistence", action="store_true",
+                   help="also score pairs of coexisting phases (Ia3d + Pn3m, a cubic or hex2d "
+                   "phase with a lamellar one, ...) on the same evidence scale; a pair is "
+                   "reported when it beats the best single lattice by 6 (some ten times "
+                   "slower)")
     s.add_argument("--force", action="store_true", help="replace an existing report folder "
                    "(only one phasefit wrote) and an existing --to-assess file")
     s.set_defaults(func=_cmd_index)

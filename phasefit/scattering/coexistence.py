@@ -4,28 +4,36 @@ Definition
 ----------
 Lyotropic patterns often hold two phases at once (Ia3d + Pn3m near the Bonnet ratio
 a_Ia3d / a_Pn3m = 1.576, a cubic or hex2d phase with a lamellar one). The two-phase model
-explains each observed peak as a line of lattice A, a line of lattice B, or an unrelated peak,
+explains each observed peak as a line of phase A, a line of phase B, or an unrelated peak,
 and its score is -2 ln(evidence) in the Laplace approximation with the terms of
-:mod:`.indexing` (whose docstring defines them), each counted once per phase::
+:mod:`.indexing` (whose docstring defines them), the line terms counted per phase::
 
     score = sum over indexed peaks (by A or B) of [r_i^2 + ln(2 pi q_err_i^2)]
-            + 2 n_u ln W                                    (n_u peaks unrelated)
-            + sum over phases P of 2 ln(N_P + 1) + 2 ln C(N_P, n_P)
-            + 2 ln(n + 1) + 2 ln C(n, n_u)
-            + occam(A) + occam(B)                           (every length of both cells)
+            + 2 n_u ln W                                  (n_u peaks unrelated, W the q range)
+            + sum over phases P of [2 ln(N_P + 1) + 2 ln C(N_P, n_P)]      (detection)
+            + 2 ln[(n + 2)! / (2 n_A! n_B! n_u!)]                          (categories)
+            + occam(A) + occam(B)                          (every length of both cells)
             + prior
 
 N_P is the number of distinct calculated lines of phase P from the start of the data to the
-last observed peak (of the whole list, not of P's own peaks: a line P predicts inside the data
-and that is not seen counts against P), n_P the peaks P indexes. With one phase the expression
-is exactly the single-lattice score (:func:`pair_score` of one solution reproduces it).
+last observed peak of the whole list (a line P predicts inside the data and that is not seen
+counts against P, also above P's own last peak), n_P the peaks P indexes.
+
+The category term generalises the single-lattice count term, 2 ln(n + 1) + 2 ln C(n, n_u)
+(each peak indexed or unrelated, the rate uniform, Beta(1, 1)): each peak is of phase A, of
+phase B or unrelated, the three rates uniform (Dirichlet(1, 1, 1)), so a given assignment has
+P = 2 n_A! n_B! n_u! / (n + 2)!. It is what saying *which* peaks belong to the second phase
+costs: without it a second phase would get that choice for free and win on two stray peaks
+whose ratio happens to match two lines of some lattice (which among twelve lattices and their
+line ratios happens to about one list in three with two stray peaks). With one phase
+(n_B = 0, two categories) every term is exactly the single-lattice score.
 
 A peak is indexed by at most one phase: when it lies within the assignment window of a line of
 each, it takes the line with the smaller normalised residual, and the other phase's line then
 counts as unobserved. A phase therefore gains nothing from a peak the other phase already
-explains, and fitting one phase's lines twice (splitting them between two lattices) pays two
-Occam terms and two detection terms for no better fit. Each phase must index at least as many
-peaks as it has lengths (each cell is fixed by its own peaks).
+explains, and splitting one phase's lines between two lattices pays two Occam terms, two
+detection terms and the category term for no better fit. Each phase must index at least as
+many peaks as it has lengths (each cell is fixed by its own peaks).
 
 Prior cost of the second phase
 ------------------------------
@@ -36,50 +44,72 @@ K (K - 1) / 2 unordered pairs of distinct candidates. Against a single lattice a
 
     prior = 2 ln[(1/(2K)) / (1/(K (K - 1)))] = 2 ln((K - 1) / 2),
 
-3.4 for the twelve candidates: the look-elsewhere cost of having more pairs than single
-lattices to choose from. It is floored at 0 (K <= 3), so that no pair is a priori more probable
-than a single lattice.
+3.4 for the twelve candidates: the cost of having more pairs than single lattices to choose
+from. It is floored at 0 (K <= 3), so that no pair is a priori more probable than a single
+lattice.
 
 Search
 ------
 Only lattices of the run that have a single-lattice solution take part, each with its best
-single solution. For the pair (A, B) the search takes A's best solution, searches lattice B on
-the peaks A leaves unindexed (the single-lattice search of :mod:`.indexing`), and then
-alternates assigning every peak to the better of the two cells and refining each cell on its
-own peaks (:func:`.indexing.refine`) until the assignment repeats; the same with A and B
-exchanged, and the better of the two results is kept. Pairs of two cells of the same lattice
-(two lamellar phases) are not considered.
+single solution. For the pair (A, B), in both directions: A's best solution; B searched on the
+peaks A leaves unindexed (the single-lattice search of :mod:`.indexing`, its best trial cell
+refined); when B's lines also claim two or more of A's peaks, A searched again on the peaks
+B's lines leave (A's best single cell may be a supercell that also catches B's lines, Pn3m at
+a sqrt(2) taking lamellar orders, which refinement does not undo); then, from each start,
+assigning every peak to the better of the two cells and refining each cell on its own peaks
+(:func:`.indexing.refine`) until the assignment repeats. The best result per pair is kept.
+Pairs of two cells of one lattice (two lamellar phases) are not considered.
 
 Verdict
 -------
 A pair is decided ("A + B coexisting") when it beats the best single lattice and the "none"
-model by Δscore >= DECISION_DELTA and no other pair comes within it (other than a pair that
-differs only by a nested extension of a phase, as for single lattices). A pair better than the
-best single lattice by less than that leaves the sample undecided between one phase and two.
-A pair that scores worse than the best single lattice while containing it only adds a phase
-the data do not ask for and changes nothing.
+model by Δscore >= DECISION_DELTA and no other pair comes within DECISION_DELTA of it (other
+than one that differs only by a nested extension of a phase, as for single lattices). A pair
+better than the best single lattice by less leaves the sample undecided between one phase and
+two. A pair that scores worse than the best single lattice changes nothing.
+
+Validation
+----------
+``tests/scattering/test_coexistence.py``: merged synthetic lists of Ia3d + Pn3m at the Bonnet
+ratio, Pn3m + lamellar and hex2d + lamellar are decided as the pair with both cells within 3.5
+reported errors; single-lattice lists of every candidate (a missing line, one or two unrelated
+peaks) are not called coexisting; one phase through :func:`pair_score` gives the
+single-lattice score.
 """
 
 from dataclasses import dataclass, field, replace
 
 import numpy as np
 
-from .indexing import (ASSIGN_SIGMA, DECISION_DELTA, _de_wolff, _distinct, _log_binom,
-                       _nested, _occam, _search, _unique_assignment, refine)
+from .indexing import (
+    ASSIGN_SIGMA,
+    DECISION_DELTA,
+    _de_wolff,
+    _distinct,
+    _in_range,
+    _log_binom,
+    _nested,
+    _occam,
+    _search,
+    _unique_assignment,
+    refine,
+)
 
-__all__ = ["Pair", "find_pairs", "judge_pairs", "pair_prior", "pair_score", "pair_record",
-           "pair_line"]
+__all__ = [
+    "Pair",
+    "find_pairs",
+    "judge_pairs",
+    "pair_line",
+    "pair_prior",
+    "pair_record",
+    "pair_score",
+]
 
 _TWO_PI = 2 * np.pi
 #: Alternations of assignment and refinement of the two cells; the assignment settles in two
 #: or three on every synthetic case (a cell moves by less than its error once its peaks are
 #: fixed).
 _MAX_ROUNDS = 5
-#: Pairs whose least possible score (:func:`_bound`) is above the best single lattice (or the
-#: "none" model) by more than this are not searched: they cannot change the verdict (a pair
-#: counts only when it beats the best single lattice), and the margin covers what the joint
-#: refinement can gain on the bound by moving badly fitted peaks of the first phase.
-_BOUND_MARGIN = DECISION_DELTA
 
 
 @dataclass
@@ -135,6 +165,21 @@ def _detection(n_lines, n_i):
     return float(2 * (np.log(n_lines + 1) + _log_binom(n_lines, n_i)))
 
 
+def _categories(counts):
+    """-2 ln P of which peak is of which phase (or unrelated), the rates marginalised.
+
+    Each peak is of one of c categories (the phases and "unrelated") with unknown rates under
+    a uniform Dirichlet(1, ..., 1) prior; a given assignment with n_j peaks in category j then
+    has P = (c - 1)! prod(n_j!) / (n + c - 1)!. For one phase (c = 2) this is the count term
+    of :mod:`.indexing`, 1 / ((n + 1) C(n, n_u)).
+    """
+    from scipy.special import gammaln
+
+    counts = np.asarray(counts, float)
+    c, n = len(counts), counts.sum()
+    return float(2 * (gammaln(n + c) - gammaln(c) - gammaln(counts + 1).sum()))
+
+
 def _n_lines(sol, q_max, q_lo, resolution):
     _, q_line = sol.calculated_lines(q_max)
     return _distinct(q_line[q_line >= q_lo], resolution), q_line
@@ -175,7 +220,8 @@ def pair_score(sols, q, q_err, width, q_lo=0.0, prior=0.0):
         occam += _occam(s.lengths, s.cov, width)
         indexed |= ok
     n_u = int(n - indexed.sum())
-    m2ll += 2 * n_u * np.log(width) + 2 * (np.log(n + 1) + _log_binom(n, n_u))
+    m2ll += 2 * n_u * np.log(width)
+    m2ll += _categories([int(s.indexed.sum()) for s in sols] + [n_u])
     return float(m2ll + occam + prior), float(m2ll)
 
 
@@ -229,8 +275,6 @@ def _joint(first, second, q, q_err, width, q_lo, cell_range):
     Returns the two Solutions (over the whole list) or None when a phase keeps too few peaks,
     leaves the cell range or no longer refines.
     """
-    from .indexing import _in_range
-
     q_max = q[-1] + 3 * q_err[-1]
     sols, prev = [first, second], None
     for _ in range(_MAX_ROUNDS):
@@ -258,38 +302,15 @@ def _joint(first, second, q, q_err, width, q_lo, cell_range):
     return out
 
 
-def _bound(s1, other, q_err, width, n):
-    """Least score (without the prior) of a pair of ``s1`` and lattice ``other``, ``s1``
-    keeping its peaks.
-
-    The second phase at best indexes every peak ``s1`` leaves, each on its line (r = 0), sees
-    every line it predicts, and for one length pays the least Occam term one peak allows
-    (sigma_u^-2 = sum X_i / q_err_i^2 >= 1 / max q_err^2 with X >= 1 for the first line; for
-    two lengths 0): s1's own terms (its score without the unrelated-peak and count terms)
-    plus ln(2 pi q_err^2) per remaining peak, 2 ln(n_B + 1), the Occam bound and the count
-    term with no peak unrelated. A bound only while s1 keeps its peaks: the joint refinement
-    may move a badly fitted peak of s1 to the second phase, hence the margin (_BOUND_MARGIN)
-    it is compared with.
-    """
-    rest = ~s1.indexed
-    n_u = int(rest.sum())
-    if n_u < other.n_params:
-        return np.inf
-    own = s1.score - 2 * n_u * np.log(width) - 2 * (np.log(n + 1) + _log_binom(n, n_u))
-    occam = (2 * np.log(width / q_err[rest].max()) - np.log(_TWO_PI)
-             if other.n_params == 1 else 0.0)
-    return float(own + np.sum(np.log(_TWO_PI * q_err[rest] ** 2)) + 2 * np.log(n_u + 1)
-                 + 2 * np.log(n + 1) + max(occam, 0.0))
-
-
 def find_pairs(res, lattices, width, q_lo=0.0, cell_range=None):
-    """The pairs of the run's lattices with a solution that can matter, scored; best first.
+    """Every pair of the run's lattices with a solution, scored; best first.
 
-    Each unordered pair (A, B) of lattices with a single solution is tried in both directions
-    (A's best solution, B searched on the peaks it leaves; and the reverse), most promising
-    first (by :func:`_bound`). A direction is skipped when its bound shows it cannot beat the
-    best single lattice (or the "none" model), nor come within DECISION_DELTA of the best pair
-    found so far: such a pair changes no verdict.
+    Each unordered pair (A, B) of lattices with a single solution is tried in both directions:
+    A's best solution with B searched on the peaks it leaves, and the reverse; the better
+    result is kept. No direction is skipped on a bound: a first phase that indexes peaks of
+    the other phase by chance (a cubic cell with many lines at high q takes the lamellar
+    orders there) gives them up in the joint refinement, so what it leaves unindexed does not
+    bound what the pair explains.
 
     Parameters
     ----------
@@ -316,7 +337,6 @@ def find_pairs(res, lattices, width, q_lo=0.0, cell_range=None):
     n = len(q)
     Q, sQ = (q / _TWO_PI) ** 2, 2 * q * q_err / _TWO_PI ** 2
     prior = pair_prior(len(lattices))
-    single = min(res.best.score, res.score_none)
     searched = {}
 
     def search_rest(lat, rest):
@@ -330,32 +350,40 @@ def find_pairs(res, lattices, width, q_lo=0.0, cell_range=None):
             searched[key] = None if sub is None else _expand(sub, rest)
         return searched[key]
 
-    directions = sorted(
-        (_bound(best[one], best[other].lattice, q_err, width, n) + prior, one, other)
-        for one in best for other in best if one != other)
-    found, top = {}, np.inf
-    for bound, one, other in directions:
-        if bound > min(single, top + DECISION_DELTA) + _BOUND_MARGIN:
-            break                           # sorted: every later direction is bounded too
+    q_max = q[-1] + 3 * q_err[-1]
+    found = {}
+    for one, other in ((a, b) for a in best for b in best if a != b):
         s1 = best[one]
         s2 = search_rest(best[other].lattice, ~s1.indexed)
         if s2 is None:
             continue
+        # The first phase again, on the peaks the second's lines leave (over the whole list):
+        # its best single cell may be
+        # one that also catches the other phase's lines (Pn3m at a sqrt(2) taking lamellar
+        # orders), which refining it on its own peaks does not undo.
+        takes = np.isfinite(_residuals(s2, q, q_err, q_max))
+        firsts = [s1]
+        if (takes & s1.indexed).sum() >= 2:
+            # only when the second phase's lines claim peaks of the first: one chance peak
+            # is common and not worth another search
+            again = search_rest(s1.lattice, ~takes)
+            if again is not None and not _same_cell(again, s1):
+                firsts.append(again)
         key = tuple(sorted((one, other), key=order.__getitem__))
-        start = (s1, s2) if key[0] == one else (s2, s1)
-        old = found.get(key)
-        if old is not None and all(_same_cell(x, y) for x, y in zip(start, old.solutions)):
-            continue            # the other direction starts where the first one ended
-        sols = _joint(*start, q, q_err, width, q_lo, cell_range)
-        if sols is None:
-            continue
-        score, m2ll = pair_score(sols, q, q_err, width, q_lo, prior)
-        if old is None or score < old.score:
-            assignment = np.full(n, -1)
-            for k, s in enumerate(sols):
-                assignment[s.indexed] = k
-            found[key] = Pair(tuple(sols), score, m2ll, prior, assignment)
-            top = min(top, score)
+        for f in firsts:
+            start = (f, s2) if key[0] == one else (s2, f)
+            old = found.get(key)
+            if old is not None and all(_same_cell(x, y) for x, y in zip(start, old.solutions)):
+                continue            # starts where an earlier start ended
+            sols = _joint(*start, q, q_err, width, q_lo, cell_range)
+            if sols is None:
+                continue
+            score, m2ll = pair_score(sols, q, q_err, width, q_lo, prior)
+            if old is None or score < old.score:
+                assignment = np.full(n, -1)
+                for k, s in enumerate(sols):
+                    assignment[s.indexed] = k
+                found[key] = Pair(tuple(sols), score, m2ll, prior, assignment)
     return sorted(found.values(), key=lambda p: p.score)
 
 

@@ -473,7 +473,7 @@ def _de_wolff(q, q_calc, ok, q_line):
 
 
 def index_peaks(q, q_err, lattices=LATTICES, sample="", q_range=None,
-                q_rel_error=Q_REL_ERROR, cell_range=CELL_RANGE_NM, coexistence=True):
+                q_rel_error=Q_REL_ERROR, cell_range=CELL_RANGE_NM, coexistence=False):
     """Index one peak list against candidate lattices and judge which one fits.
 
     Parameters
@@ -494,7 +494,9 @@ def index_peaks(q, q_err, lattices=LATTICES, sample="", q_range=None,
         Least and largest cell length (nm) a candidate may have; None for no limit.
     coexistence : bool
         Also score pairs of coexisting phases (:mod:`.coexistence`) and let a pair that beats
-        the best single lattice by DECISION_DELTA decide the verdict.
+        the best single lattice by DECISION_DELTA decide the verdict. Off by default: it costs
+        some ten times the single-lattice search (every pair of lattices, in both directions),
+        too much for long series, and leaves every single-lattice result as it was.
 
     Returns
     -------

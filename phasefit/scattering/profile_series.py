@@ -49,15 +49,17 @@ class Result:
     fitted: object = None
 
 
-def analyse(task, lattice_names, min_snr=5.0, q_rel_error=Q_REL_ERROR, cell_range=CELL_RANGE_NM):
+def analyse(task, lattice_names, min_snr=5.0, q_rel_error=Q_REL_ERROR, cell_range=CELL_RANGE_NM,
+            coexistence=False):
     """Fit the peaks of a profile (if it is one) and index them against ``lattice_names``.
 
     A profile's peaks cut by the end of the data (``edge``) and its broad features are not
-    indexed; ``q_rel_error`` and ``cell_range`` are those of
+    indexed; ``q_rel_error``, ``cell_range`` and ``coexistence`` are those of
     :func:`~phasefit.scattering.index_peaks`.
     """
     lattices = tuple(get_lattice(n) for n in lattice_names)
-    settings = {"q_rel_error": q_rel_error, "cell_range": cell_range}
+    settings = {"q_rel_error": q_rel_error, "cell_range": cell_range,
+                "coexistence": coexistence}
     if not task.is_profile:
         # A peak list cut to a q range was measured there: lines outside are not unobserved.
         q_range = (task.meta or {}).get("q_range")
@@ -78,7 +80,7 @@ def _run(args):
 
 
 def analyse_all(tasks, lattice_names, min_snr=5.0, jobs=1, progress=True,
-                q_rel_error=Q_REL_ERROR, cell_range=CELL_RANGE_NM):
+                q_rel_error=Q_REL_ERROR, cell_range=CELL_RANGE_NM, coexistence=False):
     """Analyse ``tasks`` (in order) on ``jobs`` processes with a tqdm progress bar.
 
     Parameters
@@ -90,7 +92,7 @@ def analyse_all(tasks, lattice_names, min_snr=5.0, jobs=1, progress=True,
         Worker processes (1: in this process).
     progress : bool
         Show a progress bar on stderr (only for more than one task).
-    q_rel_error, cell_range
+    q_rel_error, cell_range, coexistence
         As for :func:`~phasefit.scattering.index_peaks`.
 
     Returns
@@ -103,7 +105,8 @@ def analyse_all(tasks, lattice_names, min_snr=5.0, jobs=1, progress=True,
     # disable=None: the bar only on a terminal, so logs and pipes stay clean.
     quiet = not progress or len(tasks) < 2
     bar = tqdm(total=len(tasks), unit="sample", disable=True if quiet else None, desc="indexing")
-    settings = {"q_rel_error": q_rel_error, "cell_range": cell_range}
+    settings = {"q_rel_error": q_rel_error, "cell_range": cell_range,
+                "coexistence": coexistence}
     args = [(t, names, min_snr, settings) for t in tasks]
     out = []
     try:

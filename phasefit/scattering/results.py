@@ -7,6 +7,7 @@ import math
 
 import numpy as np
 
+from .coexistence import pair_line, pair_record
 from .indexing import DECISION_DELTA
 from .peaks import MAX_CANDIDATES
 
@@ -50,6 +51,8 @@ def sample_record(result):
 
     ``sigma_estimated`` (a profile without a sigma column) and ``masked_bins`` (NaN/inf I or
     sigma <= 0, skipped) say how the input was read; a peak list has false and 0.
+    ``coexisting`` is the best pair of phases (:func:`.coexistence.pair_record`), or None when
+    pairs were not searched or none was found.
     """
     ix = result.indexing
     best_score = ix.best.score if ix.best else float("nan")
@@ -60,7 +63,8 @@ def sample_record(result):
            "verdict": ix.verdict, "competitors": list(ix.competitors),
            "score_no_lattice": _f(ix.score_none),
            "solutions": [solution_record(s, best_score, ix.q, result.task.hkl_user)
-                         for s in ix.solutions]}
+                         for s in ix.solutions],
+           "coexisting": pair_record(ix)}
     f = result.fitted
     if f is not None:
         # a broad feature is not fitted: its errors, area and eta are null
@@ -97,6 +101,11 @@ def assess_row(indexing):
     if best is None:
         return None
     if indexing.decided:
+        pair = getattr(indexing, "coexisting", None)
+        if pair is not None:        # two phases decided: the row takes the phase assess reads
+            best = next((s for s in pair.solutions if s.lattice.name in ASSESS_LATTICES), None)
+            if best is None:
+                return None
         if best.lattice.name not in ASSESS_LATTICES:
             return None
         return {"sample": indexing.sample, "lattice": ASSESS_LATTICES[best.lattice.name],
@@ -166,6 +175,9 @@ def summary_text(result, top=3):
                      f"χ² = {s.chi2:.1f}/{s.dof}; indexed {int(s.indexed.sum())}/{len(ix.q)} "
                      f"of {s.n_lines} lines; M = {s.figure_of_merit:.3g}; "
                      f"Δscore = {s.score - best_score:.1f}")
+    coexisting = pair_line(ix)
+    if coexisting:
+        lines.append(coexisting)
     f = result.fitted
     if f is not None and len(f):
         bragg = np.array([k == "bragg" for k in f.kind], bool)
