@@ -176,8 +176,9 @@ def _cmd_index(args):
     if folder is not None:
         run_info = {"command": "index", "inputs": [str(i) for i in args.inputs],
                     "lattice": args.lattice, "min_snr": args.min_snr, "jobs": args.jobs,
+                    "coexistence": bool(args.coexistence),
                     "q_rel_error": args.q_rel_error, "cell_range_nm": list(cell_range),
-                    "coexistence": bool(args.coexistence), "q_unit": args.q_unit, "q_range": None if q_range is None else list(q_range),
+                    "q_unit": args.q_unit, "q_range": None if q_range is None else list(q_range),
                     "wavelength_nm": args.wavelength}
         with folder.staging(run_info):
             _write_report(folder, results, payload)

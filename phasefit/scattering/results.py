@@ -49,10 +49,11 @@ def solution_record(sol, best_score, q, hkl_user=None):
 def sample_record(result):
     """One sample (a :class:`~.profile_series.Result`) as the JSON record of the ``index`` command.
 
-    ``sigma_estimated`` (a profile without a sigma column) and ``masked_bins`` (NaN/inf I or
-    sigma <= 0, skipped) say how the input was read; a peak list has false and 0.
     ``coexisting`` is the best pair of phases (:func:`.coexistence.pair_record`), or None when
     pairs were not searched or none was found.
+
+    ``sigma_estimated`` (a profile without a sigma column) and ``masked_bins`` (NaN/inf I or
+    sigma <= 0, skipped) say how the input was read; a peak list has false and 0.
     """
     ix = result.indexing
     best_score = ix.best.score if ix.best else float("nan")
@@ -61,10 +62,10 @@ def sample_record(result):
            "sigma_estimated": bool(meta.get("sigma_estimated", False)),
            "masked_bins": int(meta.get("masked_bins", 0)), "decided": bool(ix.decided),
            "verdict": ix.verdict, "competitors": list(ix.competitors),
+           "coexisting": pair_record(ix),
            "score_no_lattice": _f(ix.score_none),
            "solutions": [solution_record(s, best_score, ix.q, result.task.hkl_user)
-                         for s in ix.solutions],
-           "coexisting": pair_record(ix)}
+                         for s in ix.solutions]}
     f = result.fitted
     if f is not None:
         # a broad feature is not fitted: its errors, area and eta are null
@@ -168,6 +169,9 @@ def summary_text(result, top=3):
     ix = result.indexing
     lines = [f"{ix.sample}: {len(ix.q)} peaks; {ix.verdict}"]
     best_score = ix.best.score if ix.best else 0.0
+    coexisting = pair_line(ix)          # under the verdict, which names or rivals the pair
+    if coexisting:
+        lines.append(coexisting)
     for s in ix.solutions[:top]:
         c = "" if s.c is None else f", {'b' if s.lattice.name == 'rect2d' else 'c'} = " \
             f"{s.c:.6g} ± {s.c_err:.2g} nm (corr {s.ac_corr:+.2f})"
@@ -175,9 +179,6 @@ def summary_text(result, top=3):
                      f"χ² = {s.chi2:.1f}/{s.dof}; indexed {int(s.indexed.sum())}/{len(ix.q)} "
                      f"of {s.n_lines} lines; M = {s.figure_of_merit:.3g}; "
                      f"Δscore = {s.score - best_score:.1f}")
-    coexisting = pair_line(ix)
-    if coexisting:
-        lines.append(coexisting)
     f = result.fitted
     if f is not None and len(f):
         bragg = np.array([k == "bragg" for k in f.kind], bool)
