@@ -17,8 +17,16 @@ import numpy as np
 import pytest
 
 from phasefit.cli.main import main
-from phasefit.scattering import (DECISION_DELTA, Result, Task, get_lattice, index_peaks,
-                                 sample_record, summary_text, synthetic_peaks)
+from phasefit.scattering import (
+    DECISION_DELTA,
+    Result,
+    Task,
+    get_lattice,
+    index_peaks,
+    sample_record,
+    summary_text,
+    synthetic_peaks,
+)
 from phasefit.scattering.coexistence import pair_prior, pair_score
 
 from .test_indexing import CELLS, Q_ERR
