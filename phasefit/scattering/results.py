@@ -8,6 +8,7 @@ import textwrap
 
 import numpy as np
 
+from .coexistence import pair_line, pair_record
 from .indexing import DECISION_DELTA
 from .peaks import MAX_CANDIDATES
 from .ratios import distinguishing_lines, ratio_table
@@ -77,6 +78,9 @@ def solution_record(sol, best_score, q, hkl_user=None, q_range=None):
 def sample_record(result):
     """One sample (a :class:`~.profile_series.Result`) as the JSON record of the ``index`` command.
 
+    ``coexisting`` is the best pair of phases (:func:`.coexistence.pair_record`), or None when
+    pairs were not searched or none was found.
+
     ``sigma_estimated`` (a profile without a sigma column) and ``masked_bins`` (NaN/inf I or
     sigma <= 0, skipped) say how the input was read; a peak list has false and 0. Each
     solution's ``ratios`` is its :func:`~.ratios.ratio_table`; ``distinguishing_lines`` is
@@ -91,6 +95,7 @@ def sample_record(result):
            "sigma_estimated": bool(meta.get("sigma_estimated", False)),
            "masked_bins": int(meta.get("masked_bins", 0)), "decided": bool(ix.decided),
            "verdict": ix.verdict, "competitors": list(ix.competitors),
+           "coexisting": pair_record(ix),
            "score_no_lattice": _f(ix.score_none),
            "solutions": [solution_record(s, best_score, ix.q, result.task.hkl_user, q_range)
                          for s in ix.solutions],
@@ -132,6 +137,11 @@ def assess_row(indexing):
     if best is None:
         return None
     if indexing.decided:
+        pair = getattr(indexing, "coexisting", None)
+        if pair is not None:        # two phases decided: the row takes the phase assess reads
+            best = next((s for s in pair.solutions if s.lattice.name in ASSESS_LATTICES), None)
+            if best is None:
+                return None
         if best.lattice.name not in ASSESS_LATTICES:
             return None
         return {"sample": indexing.sample, "lattice": ASSESS_LATTICES[best.lattice.name],
@@ -279,6 +289,9 @@ def summary_text(result, top=3):
     ix = result.indexing
     lines = [f"{ix.sample}: {len(ix.q)} peaks; {ix.verdict}"]
     best_score = ix.best.score if ix.best else 0.0
+    coexisting = pair_line(ix)          # under the verdict, which names or rivals the pair
+    if coexisting:
+        lines.append(coexisting)
     for s in ix.solutions[:top]:
         c = "" if s.c is None else f", {'b' if s.lattice.name == 'rect2d' else 'c'} = " \
             f"{s.c:.6g} ± {s.c_err:.2g} nm (corr {s.ac_corr:+.2f})"
