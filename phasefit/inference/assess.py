@@ -40,7 +40,8 @@ from ..errors import OutOfRangeError
 from ..families import get_family
 from .calibration import bootstrap_p_value
 from .next_measurement import next_measurement
-from .likelihood import MODES, OMEGA0_PRIORS, FamilyModel, ModeProposal, Observation
+from .likelihood import (A_PRIOR_RANGE_NM, MODES, OMEGA0_PRIORS, FamilyModel, ModeProposal,
+                         Observation)
 from .mcmc import run_ensemble
 from .samples_csv import LYOTROPIC_CELL_NM
 
@@ -117,7 +118,9 @@ def ratio_text(log10_ratio):
 #: overflows or underflows, or the shipped tables (interpolated to ~1e-8 relative) are no
 #: longer far more accurate than the measurement, so a verdict would be silently wrong.
 LIMITS = {
-    "length_nm": (1e-3, 1e6),          # a, c, chain_length: 1 pm to 1 mm
+    # a, c, chain_length: 1 pm to 1 mm; the prior on a spans the same range, so that every
+    # accepted cell lies inside it.
+    "length_nm": A_PRIOR_RANGE_NM,
     "c_over_a": (1e-3, 1e3),           # the families span c/a ~0.0014-0.82
     "relative_error_min": 1e-6,        # a_err / a, c_err / c, and phi_err
     "chain_volume_nm3": (1e-9, 1e18),

@@ -8,8 +8,12 @@ assignment k (k = 1: the apolar region is the second-listed labyrinth, S'' resp.
 
 Priors: ω0 uniform over the shipped table's range [1e-4, 0.9999] (``omega0_prior="uniform"``,
 the default) or uniform in logit(ω0) over the same range (``"logit"``, density
-1 / (ω0 (1 − ω0) Δu) with Δu = logit(0.9999) − logit(1e-4)); k = 0, 1 with probability ½ each; a uniform on [a_obs/2, 2 a_obs] (a generous range around the measurement, the same
-for both families, so it cancels in their Bayes factor).
+1 / (ω0 (1 − ω0) Δu) with Δu = logit(0.9999) − logit(1e-4)); k = 0, 1 with probability ½ each;
+a uniform on the fixed range :data:`A_PRIOR_RANGE_NM` (1e-3 to 1e6 nm, every length phasefit
+accepts). The a prior is one density, the same whichever family's cell it is evaluated on, so
+it cancels exactly in Bayes factors, also when each family is judged on its own cell indexed
+from the peaks (a range centred on each family's measured a would add ln(a_2 / a_1) to the
+log Bayes factor; a log-uniform prior, 1/a, would do the same).
 
 Predictions: c = a · (c/a)(ω0), φ_apolar as above (spline-interpolated tables).
 
@@ -44,12 +48,16 @@ from scipy.stats import chi2
 from ..minimal import landmarks, load_table
 
 __all__ = ["Observation", "FamilyModel", "GridPosterior", "ModeProposal", "MODES",
-           "OMEGA0_PRIORS", "with_model_error"]
+           "OMEGA0_PRIORS", "A_PRIOR_RANGE_NM", "with_model_error"]
 
 _LOG_2PI = np.log(2.0 * np.pi)
 
 #: The ω0 priors on offer (the first is the default).
 OMEGA0_PRIORS = ("uniform", "logit")
+#: Range (nm) of the uniform prior on the lattice constant a: fixed, shared by every family,
+#: and as wide as the lengths phasefit accepts (``assess.LIMITS["length_nm"]``), so that no
+#: accepted cell lies outside it.
+A_PRIOR_RANGE_NM = (1e-3, 1e6)
 
 #: The four posterior modes: (branch, apolar labyrinth).
 MODES = (("left", "first"), ("left", "second"), ("right", "first"), ("right", "second"))
@@ -221,10 +229,14 @@ class FamilyModel:
         Prior of ω0 over the table range (see the module notes).
     model_error_c_over_a, model_error_phi : float
         Absolute model errors added in quadrature (dimensionless; default 0).
+    a_prior_range : (float, float)
+        Range of the uniform prior on a, in the observation's length unit (default
+        :data:`A_PRIOR_RANGE_NM`, for an observation in nm). It must not depend on the
+        observation when evidences of different cells are compared.
     """
 
     def __init__(self, family, observation, omega0_prior="uniform", model_error_c_over_a=0.0,
-                 model_error_phi=0.0):
+                 model_error_phi=0.0, a_prior_range=A_PRIOR_RANGE_NM):
         if omega0_prior not in OMEGA0_PRIORS:
             raise ValueError(f"omega0_prior must be one of {OMEGA0_PRIORS}, got {omega0_prior!r}")
         table = load_table(family)
@@ -242,13 +254,22 @@ class FamilyModel:
         self.omega0_max = float(table.omega0[-1])
         self.omega0_peak = landmarks(self.family).c_over_a_max.omega0
         self.c_over_a_max = landmarks(self.family).c_over_a_max.value
-        self.a_min, self.a_max = 0.5 * observation.a, 2.0 * observation.a
+        self.a_min, self.a_max = (float(x) for x in a_prior_range)
+        if not 0 <= self.a_min < self.a_max:
+            raise ValueError(f"a_prior_range must be 0 <= min < max, got {a_prior_range}")
         cov = observation.covariance
         self._icov = np.linalg.inv(cov)
         self._log_norm = -_LOG_2PI - 0.5 * np.log(np.linalg.det(cov)) \
             - 0.5 * _LOG_2PI - np.log(observation.phi_err)
         # Prior of k (½) and a; the ω0 part is :meth:`log_prior_omega0`.
         self._log_prior = -np.log(2.0) - np.log(self.a_max - self.a_min)
+
+    def log_prior_a(self, a):
+        """Log prior density of a (per length unit of the observation): uniform on
+        ``[a_min, a_max]``, -inf outside; the same function for every family and cell."""
+        a = np.asarray(a, dtype=float)
+        inside = (a >= self.a_min) & (a <= self.a_max)
+        return np.where(inside, -np.log(self.a_max - self.a_min), -np.inf)
 
     def log_prior_omega0(self, omega0, prior=None):
         """Log prior density of ω0 (inside the table range), for ``prior`` (default: the

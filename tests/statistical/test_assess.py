@@ -122,9 +122,13 @@ def test_marginal_over_a_matches_numerical_integration():
 
 def test_log_probability_support():
     model = FamilyModel("ht", Observation(10, 0.1, 8, 0.1, 0, 0.5, 0.02))
-    lp = model.log_probability(np.array([[0.5, 10.0], [-0.5, 10.0], [0.99995, 10], [0.5, 4.9],
-                                         [0.5, 20.1], [0.00005, 10]]))
-    assert np.all(np.isfinite(lp[:2])) and np.all(np.isneginf(lp[2:]))
+    # The a prior is uniform on the fixed range A_PRIOR_RANGE_NM = (1e-3, 1e6) nm, not on one
+    # around the measured a: 4.9 and 20.1 nm are inside it (the likelihood is tiny there, the
+    # density finite).
+    lp = model.log_probability(np.array([[0.5, 10.0], [-0.5, 10.0], [0.5, 4.9], [0.5, 20.1],
+                                         [0.99995, 10], [0.5, 9e-4], [0.5, 1.01e6],
+                                         [0.00005, 10]]))
+    assert np.all(np.isfinite(lp[:4])) and np.all(np.isneginf(lp[4:]))
 
 
 def test_grid_posterior_intervals_are_calibrated():

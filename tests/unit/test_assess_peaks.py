@@ -22,6 +22,7 @@ from phasefit.cli.main import main
 from phasefit.inference.likelihood import FamilyModel, Observation
 from phasefit.inference.samples_csv import read_samples
 from phasefit.scattering import LATTICES, family_cells, get_lattice, index_peaks, synthetic_peaks
+from tests import reference_evidence
 
 FAST = ["--walkers", "16", "--max-steps", "1000", "--calibration-sims", "50", "--no-plots"]
 OMEGA0, A = 0.35, 10.0
@@ -231,3 +232,56 @@ def test_peaks_from_several_sources(data, capsys):
                              str(root / "peaks.csv"), "--peaks", str(d_list))
     assert code == 2 and out == "" and not (root / "rep_twice").exists()
     assert err.count("\n") == 1 and "--peaks" in err and "'T1' appears twice" in err
+
+
+# -- the prior on a is shared: it cancels in the Bayes factor -------------------------------
+def test_a_prior_is_one_density_whichever_cell_it_is_evaluated_on():
+    # Two families judged on cells of different a (7 nm tetragonal, 9 nm hexagonal, as the
+    # peaks of one sample index): the prior on a must be the same function of a for both,
+    # or its ratio (before: 1/(1.5 a_obs) each, so ln(9/7)) enters the Bayes factor.
+    ss = FamilyModel("ss", Observation(7.0, 0.01, 7.8, 0.01, 0.3, 0.45, 0.01))
+    ht = FamilyModel("ht", Observation(9.0, 0.01, 7.0, 0.01, -0.2, 0.45, 0.01))
+    a = np.array([1e-3, 2.0, 7.0, 9.0, 50.0, 1e6, 5e-4, 2e6])
+    assert np.array_equal(ss.log_prior_a(a), ht.log_prior_a(a))
+    assert np.all(np.isfinite(ss.log_prior_a(a[:6]))) and np.all(np.isneginf(ss.log_prior_a(a[6:])))
+    assert ss._log_prior == ht._log_prior
+    # The joint density at the same (ω0, a) differs only by the likelihood, not the prior.
+    theta = np.array([[0.4, 8.0], [-0.6, 8.0]])
+    for m in (ss, ht):
+        log_lik = m.log_probability(theta) - m.log_prior_a(8.0) - m.log_prior_omega0(0.4)
+        assert np.all(np.isfinite(log_lik))
+
+
+def test_bayes_factor_with_peaks_is_the_ratio_of_likelihood_integrals(data, with_peaks):
+    # Independent route (tests/reference_evidence.py): each family's evidence on its own
+    # indexed cell by quad over ω0, a integrated out by a change of variables, with no a prior
+    # (a shared constant cancels). The tetragonal and hexagonal cells of these peaks have
+    # different a, so a prior centred on each family's a (as before) shifted log10 B by
+    # log10(a_HT / a_SS); a shared prior leaves B the ratio of the likelihood integrals
+    # (tolerance 1e-6 in log10: the grid and quad agree to ~1e-11, the JSON rounds).
+    _, q, e, phi = data
+    cells = family_cells(index_peaks(q, e, LATTICES, "T1"))
+    tet, hexa = cells["tetragonal"], cells["hexagonal"]
+    assert abs(np.log10(hexa["a"] / tet["a"])) > 0.01     # the centrings differ
+
+    def obs(cell):
+        return Observation(cell["a"], cell["a_err"], cell["c"], cell["c_err"], cell["ac_corr"],
+                           phi, 0.01)
+
+    ln_b = (reference_evidence.log_evidence("ss", obs(tet)) + tet["log_peak_evidence"]
+            - reference_evidence.log_evidence("ht", obs(hexa)) - hexa["log_peak_evidence"])
+    assert with_peaks["log10_bayes_factor_ss_ht"] == pytest.approx(ln_b / np.log(10), abs=1e-6)
+
+
+def test_bayes_factor_without_peaks_is_unchanged_by_the_shared_a_prior():
+    # Without --peaks both families see the same measured a, so the former prior, uniform on
+    # [a_obs/2, 2 a_obs], was already shared and cancelled: the Bayes factor under it and under
+    # the fixed range agree to rounding (both priors hold the whole likelihood of a).
+    obs = Observation(10.9709, 0.03, 8.6040, 0.03, 0.0, 0.4758, 0.01)      # example S4
+    old = [FamilyModel(f, obs, a_prior_range=(obs.a / 2, 2 * obs.a)).grid_posterior()
+           for f in ("ss", "ht")]
+    new = [FamilyModel(f, obs).grid_posterior() for f in ("ss", "ht")]
+    ln_b_old = old[0].log_evidence - old[1].log_evidence
+    ln_b_new = new[0].log_evidence - new[1].log_evidence
+    assert ln_b_new == pytest.approx(ln_b_old, abs=1e-10)
+    assert np.allclose(old[0].density, new[0].density, rtol=1e-10, atol=0)
