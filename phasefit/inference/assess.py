@@ -24,7 +24,9 @@ For each sample and each family with the sample's symmetry:
    mode is reported;
 5. the prior sensitivity: the mode probabilities (and, for two families, the Bayes factor)
    under the other ω0 prior, flagged when a mode probability moves by more than 0.1 (or the
-   Bayes factor by more than a factor 2);
+   Bayes factor by more than a factor 2); for two families also the Bayes factor's range over
+   the priors of :data:`PRIOR_TEXT` (the grid posterior reweighted) and the evidence words at
+   the weakest of them;
 6. what to measure next when the two leading candidates are not decided
    (:mod:`phasefit.inference.next_measurement`).
 
@@ -40,8 +42,8 @@ from ..errors import OutOfRangeError
 from ..families import get_family
 from .calibration import bootstrap_p_value
 from .next_measurement import next_measurement
-from .likelihood import (A_PRIOR_RANGE_NM, MODES, OMEGA0_PRIORS, FamilyModel, ModeProposal,
-                         Observation)
+from .likelihood import (A_PRIOR_RANGE_NM, BAYES_FACTOR_PRIORS, MODES, OMEGA0_PRIORS,
+                         FamilyModel, ModeProposal, Observation)
 from .mcmc import run_ensemble
 from .samples_csv import LYOTROPIC_CELL_NM
 
@@ -49,7 +51,7 @@ __all__ = ["AssessOptions", "FamilyResult", "SampleAssessment", "assess_sample",
            "assess_family", "VERDICTS", "check_sample", "check_options", "LIMITS",
            "evidence_in_words", "ratio_text", "value_with_error", "p_value_text",
            "REPORTED_MODE_MASS", "ACROSS_MAXIMUM_VALLEY", "PRIOR_SHIFT_FLAG",
-           "BAYES_FACTOR_SHIFT_FLAG"]
+           "BAYES_FACTOR_SHIFT_FLAG", "PRIOR_TEXT", "PRIOR_DEFINITIONS"]
 
 VERDICTS = ("consistent", "inconsistent", "not applicable")
 _MODE_MIN_MASS = 1e-3
@@ -59,6 +61,17 @@ REPORTED_MODE_MASS = 0.01
 #: probability shifted by more than 0.1, or the Bayes factor changed by more than a factor 2.
 PRIOR_SHIFT_FLAG = 0.1
 BAYES_FACTOR_SHIFT_FLAG = 2.0
+#: The ω0 priors over which the Bayes factor's range is stated, as named in the text.
+PRIOR_TEXT = {"uniform": "uniform omega0", "logit": "logit omega0", "phi_apolar": "phi_apolar",
+              "c_over_a": "c/a"}
+#: Their definitions, as written into the JSON (normalised over ω0 in [1e-4, 0.9999]).
+PRIOR_DEFINITIONS = {
+    "uniform": "uniform in omega0",
+    "logit": "uniform in logit(omega0)",
+    "phi_apolar": "uniform in phi_apolar: |dphi/domega0| / (its integral), the same for both "
+                  "apolar labyrinths (k = 0, 1 each 1/2)",
+    "c_over_a": "uniform in c/a on each branch: |d(c/a)/domega0| / (its integral), each "
+                "branch weighted by its span of c/a"}
 #: An assignment whose density at the c/a maximum is at least this fraction of the lower of
 #: its two branches' highest densities (no valley deeper than a factor 2 between them) is one
 #: mode across the maximum (``branch = "across"``), reported with P(right branch), not as a
@@ -104,6 +117,11 @@ def p_value_text(calib, threshold, pm="+/-"):
     while digits < 17 and (float(f"{p:.{digits}g}") >= threshold) != (p >= threshold):
         digits += 1
     return f"p = {p:.{digits}g} {pm} {calib['mc_error']:.1g}"
+
+
+def _ratio_number(log10_ratio):
+    """A ratio >= 1 without its ``: 1``: ``"4.46"``, ``"10^12.35"`` above 1000."""
+    return ratio_text(log10_ratio).removesuffix(" : 1")
 
 
 def ratio_text(log10_ratio):
@@ -246,6 +264,7 @@ class FamilyResult:
     pooled_summary: str = None
     cell_from_peaks: dict = None
     modes_across: list = field(default_factory=list)
+    log_evidence_priors: dict = field(repr=False, default=None)
     draws: dict = field(repr=False, default=None)
     chain: np.ndarray = field(repr=False, default=None)
     grid: object = field(repr=False, default=None)
@@ -297,6 +316,7 @@ class SampleAssessment:
     log_evidence_other_prior: dict = None
     omega0_prior: str = "uniform"
     next_measurement: dict = None
+    log_evidence_priors: dict = None
 
     @property
     def bayes_factor_log10(self):
@@ -347,6 +367,66 @@ class SampleAssessment:
                 "ratio_to_chosen_prior": 10.0 ** (lg_other - lg),
                 "flagged": bool(abs(lg_other - lg) > np.log10(BAYES_FACTOR_SHIFT_FLAG))}
 
+    @property
+    def bayes_factor_prior_range(self):
+        """The Bayes factor under each prior of :data:`PRIOR_TEXT` (both families judged),
+        its range and the evidence words at the weakest, else None.
+
+        Returns
+        -------
+        dict
+            ``min``, ``max`` (Bayes factor S'-S'' : H'-T; None beyond 10^±300),
+            ``log10_min``, ``log10_max``, ``priors`` (prior -> Bayes factor),
+            ``log10_priors``, ``chosen_prior``, ``weakest_prior`` (the one least in favour
+            of the family the chosen prior favours), ``evidence_at_weakest`` (Kass & Raftery
+            words for that family under it, or why there are none), ``short`` (those words in
+            brief for the overview table; None when they are the chosen prior's or withheld),
+            ``statement`` (the terminal line),
+            ``definitions`` and ``source``.
+        """
+        lg = self.bayes_factor_log10
+        z = self.log_evidence_priors
+        if lg is None or not z:
+            return None
+        logs = {p: float((z["ss"][p] - z["ht"][p]) / np.log(10)) for p in BAYES_FACTOR_PRIORS}
+        sign = 1.0 if lg >= 0 else -1.0
+        weakest = min(logs, key=lambda p: sign * logs[p])
+        st = self.bayes_factor_statement
+        other = get_family("ht" if sign > 0 else "ss").name
+        # The range in the direction of the favoured family ("2.93-4.62 : 1 for S'-S''").
+        low, high = min(sign * v for v in logs.values()), max(sign * v for v in logs.values())
+        names = ", ".join(PRIOR_TEXT[p] for p in BAYES_FACTOR_PRIORS)
+        head = (f"Bayes factor {ratio_text(abs(lg))} for {st['favoured']} "
+                f"({PRIOR_TEXT[self.omega0_prior]})")
+        if st["withheld"]:
+            words, short = f"none: {st['withheld']}", None
+            tail = f"no evidence words ({st['withheld']})"
+        elif low > 0:
+            words = f"{evidence_in_words(10.0 ** min(low, 300))} for {st['favoured']}"
+            level = words.removesuffix(f" for {st['favoured']}")
+            tail = f"{level} at the weakest ({PRIOR_TEXT[weakest]})"
+            short = (None if level == st["evidence"] else
+                     f"{level} under the {PRIOR_TEXT[weakest]} prior")
+        else:
+            words = f"none: the {PRIOR_TEXT[weakest]} prior favours {other}"
+            short = f"reversed under the {PRIOR_TEXT[weakest]} prior"
+            tail = f"no evidence at the weakest: the {PRIOR_TEXT[weakest]} prior reverses it"
+        span = (f"{_ratio_number(low)}-{_ratio_number(high)} : 1 for {st['favoured']}"
+                if low > 0 else f"from {ratio_text(-low)} for {other} to "
+                f"{ratio_text(high)} for {st['favoured']}")
+
+        def ratio(x):
+            return 10.0 ** x if abs(x) < 300 else None
+
+        return {"min": ratio(min(logs.values())), "max": ratio(max(logs.values())),
+                "log10_min": min(logs.values()), "log10_max": max(logs.values()),
+                "priors": {p: ratio(v) for p, v in logs.items()}, "log10_priors": logs,
+                "chosen_prior": self.omega0_prior, "weakest_prior": weakest,
+                "evidence_at_weakest": words, "short": short,
+                "statement": f"{head}; {span} over the priors {names}: {tail}",
+                "definitions": dict(PRIOR_DEFINITIONS),
+                "source": "exact grid posterior reweighted to each prior"}
+
     def as_dict(self):
         s = self.sample
         d = {"sample": s.sample, "lattice": s.lattice, "notes": list(s.notes),
@@ -372,6 +452,7 @@ class SampleAssessment:
             d["bayes_factor_withheld"] = st["withheld"]
             d["bayes_factor_scale"] = "Kass & Raftery 1995"
             d["bayes_factor_other_prior"] = self.bayes_factor_other_prior
+            d["bayes_factor_prior_range"] = self.bayes_factor_prior_range
         if self.results:
             d["next_measurement"] = self.next_measurement
         return d
@@ -698,6 +779,8 @@ def assess_family(sample, family, options=AssessOptions(), seed=None):
                                        "probability": dominant["probability"]}
     grid_other, sensitivity = _prior_sensitivity(model, probs_grid, options.omega0_prior)
     sensitivity["log_evidence"] = float(grid_other.log_evidence)
+    # The evidence under each prior of the Bayes factor's range: the same grid reweighted.
+    log_z_priors = {p: model.log_evidence_under(grid, p) for p in BAYES_FACTOR_PRIORS}
     p_second = probs_grid[("left", "second")] + probs_grid[("right", "second")]
     return FamilyResult(
         family=fam.key, verdict=verdict, p_value=p_value, reason=reason,
@@ -712,7 +795,7 @@ def assess_family(sample, family, options=AssessOptions(), seed=None):
         p_value_chi2=fit["p_value"], p_value_calibration=calib,
         omega0_prior=options.omega0_prior, model_error=dict(model.model_error),
         prior_sensitivity=sensitivity, pooled_summary=pooled_summary,
-        modes_across=modes_across,
+        modes_across=modes_across, log_evidence_priors=log_z_priors,
         draws={"omega0": omega0, "a": a, "k": k, "branch": branch},
         chain=run.chain, grid=grid)
 
@@ -741,7 +824,7 @@ def assess_sample(sample, options=AssessOptions(), seed=None):
     judged = {family: sample.for_family(family) for family in sample.families}
     seed = options.seed if seed is None else seed
     children = np.random.SeedSequence(seed).spawn(len(sample.families))
-    results, log_z, log_z_other = [], {}, {}
+    results, log_z, log_z_other, log_z_priors = [], {}, {}, {}
     for family, child in zip(sample.families, children):
         res = assess_family(judged[family], family, options,
                             seed=int(child.generate_state(1)[0]))
@@ -752,10 +835,12 @@ def assess_sample(sample, options=AssessOptions(), seed=None):
         results.append(res)
         log_z[family] = res.grid.log_evidence + peaks
         log_z_other[family] = res.prior_sensitivity["log_evidence"] + peaks
+        log_z_priors[family] = {p: v + peaks for p, v in res.log_evidence_priors.items()}
     two = len(results) == 2
     return SampleAssessment(sample=sample, results=results,
                             log_evidence=log_z if two else None,
                             log_evidence_other_prior=log_z_other if two else None,
+                            log_evidence_priors=log_z_priors if two else None,
                             omega0_prior=options.omega0_prior,
                             next_measurement=next_measurement(sample, results, log_z, options,
                                                               judged=judged))

@@ -15,6 +15,14 @@ it cancels exactly in Bayes factors, also when each family is judged on its own 
 from the peaks (a range centred on each family's measured a would add ln(a_2 / a_1) to the
 log Bayes factor; a log-uniform prior, 1/a, would do the same).
 
+For the Bayes factor's prior range (:data:`BAYES_FACTOR_PRIORS`) two more ω0 priors are
+defined, each the density over ω0 that makes a predicted quantity uniform: ``"phi_apolar"``,
+|dφ/dω0| / TV(φ), and ``"c_over_a"``, |d(c/a)/dω0| / TV(c/a), with TV the total variation of
+the tabulated function over the ω0 range (φ is monotone; c/a rises to its maximum and falls,
+so its prior makes c/a uniform on each branch, each branch weighted by its span of c/a). As
+|d(1 − φ)/dω0| = |dφ/dω0|, the φ_apolar prior is the same density for both assignments k: φ_apolar
+is uniform over each assignment's range, the two mixed with weight ½ as k is.
+
 Predictions: c = a · (c/a)(ω0), φ_apolar as above (spline-interpolated tables).
 
 Likelihood: (a_obs, c_obs) bivariate normal about (a, c) with the given errors and
@@ -48,12 +56,15 @@ from scipy.stats import chi2
 from ..minimal import landmarks, load_table
 
 __all__ = ["Observation", "FamilyModel", "GridPosterior", "ModeProposal", "MODES",
-           "OMEGA0_PRIORS", "A_PRIOR_RANGE_NM", "with_model_error"]
+           "OMEGA0_PRIORS", "BAYES_FACTOR_PRIORS", "A_PRIOR_RANGE_NM", "with_model_error"]
 
 _LOG_2PI = np.log(2.0 * np.pi)
 
 #: The ω0 priors on offer (the first is the default).
 OMEGA0_PRIORS = ("uniform", "logit")
+#: The ω0 priors over which the Bayes factor's range is stated (module notes): uniform in ω0,
+#: in logit(ω0), in φ_apolar and in c/a.
+BAYES_FACTOR_PRIORS = ("uniform", "logit", "phi_apolar", "c_over_a")
 #: Range (nm) of the uniform prior on the lattice constant a: fixed, shared by every family,
 #: and as wide as the lengths phasefit accepts (``assess.LIMITS["length_nm"]``), so that no
 #: accepted cell lies outside it.
@@ -205,6 +216,17 @@ def _trapezoid(y, x):
 
 
 _SEARCH_GRIDS = {}
+_TOTAL_VARIATIONS = {}
+
+
+def _total_variation(family, spline, lo, hi):
+    """Total variation of a tabulated function over [lo, hi]: the sum of |Δf| over 200001
+    nodes (exact for a piecewise monotone f up to ~f'' h² at its extrema, ~1e-10 here), per
+    family and column, evaluated once."""
+    key = (family, spline.name)
+    if key not in _TOTAL_VARIATIONS:
+        _TOTAL_VARIATIONS[key] = float(np.abs(np.diff(spline(np.linspace(lo, hi, 200001)))).sum())
+    return _TOTAL_VARIATIONS[key]
 
 
 def _search_grid(family, lo, hi, ratio, phi):
@@ -273,13 +295,52 @@ class FamilyModel:
 
     def log_prior_omega0(self, omega0, prior=None):
         """Log prior density of ω0 (inside the table range), for ``prior`` (default: the
-        model's)."""
+        model's), one of :data:`BAYES_FACTOR_PRIORS`; the same for both assignments k.
+
+        ``"phi_apolar"`` and ``"c_over_a"`` are |df/dω0| / TV(f) for f = φ resp. c/a
+        (module notes); the c/a prior is 0 (log: -inf) at the c/a maximum.
+        """
         prior = self.omega0_prior if prior is None else prior
         lo, hi = self.omega0_min, self.omega0_max
         if prior == "uniform":
             return np.full(np.shape(omega0), -np.log(hi - lo))
-        span = np.log(hi / (1 - hi)) - np.log(lo / (1 - lo))
-        return -np.log(omega0 * (1.0 - omega0)) - np.log(span)
+        if prior == "logit":
+            span = np.log(hi / (1 - hi)) - np.log(lo / (1 - lo))
+            return -np.log(omega0 * (1.0 - omega0)) - np.log(span)
+        if prior in ("phi_apolar", "c_over_a"):
+            spline = self.phi_second if prior == "phi_apolar" else self.c_over_a
+            # Clipped: the sampler asks about points outside the range, which it masks.
+            slope = np.abs(spline(np.clip(omega0, lo, hi), 1))
+            with np.errstate(divide="ignore"):
+                return np.log(slope) - np.log(_total_variation(self.family, spline, lo, hi))
+        raise ValueError(f"prior must be one of {BAYES_FACTOR_PRIORS}, got {prior!r}")
+
+    def log_evidence_under(self, grid, prior):
+        """log evidence under another ω0 prior, by reweighting the grid posterior.
+
+        Z' = Z ∫ Σ_k p(ω0, k | data) p'(ω0) / p(ω0) dω0, with the grid's trapezoid rule (the
+        one that normalises it, so ``prior = grid.prior`` gives ``grid.log_evidence``
+        exactly). The grid spans every ω0 where the posterior exceeds 1e-14 of its peak, and
+        the densities of :data:`BAYES_FACTOR_PRIORS` differ by factors < 1e4 over the range,
+        so the mass the reweighted posterior has outside the grid is negligible.
+
+        Parameters
+        ----------
+        grid : GridPosterior
+            From :meth:`grid_posterior` of this model.
+        prior : str
+            One of :data:`BAYES_FACTOR_PRIORS`.
+
+        Returns
+        -------
+        float
+            log of the marginal likelihood (densities in the length unit of the observation).
+        """
+        w = grid.omega0
+        with np.errstate(divide="ignore"):
+            log_ratio = self.log_prior_omega0(w, prior) - self.log_prior_omega0(w, grid.prior)
+        mass = _trapezoid(grid.density.sum(axis=0) * np.exp(log_ratio), w)
+        return float(grid.log_evidence + np.log(max(mass, 1e-300)))
 
     # -- predictions ----------------------------------------------------------------------
     def phi_apolar(self, omega0, k):

@@ -251,10 +251,12 @@ def _bayes_lines(assessment):
     peaks = " with the peak evidence" if assessment.sample.peak_cells else ""
     words = (f"; {st['withheld']} (exact grid evidence{peaks})" if st["withheld"] else
              f": {st['evidence']} evidence (exact grid evidence{peaks}, Kass & Raftery)")
+    spread = assessment.bayes_factor_prior_range
     return [f"  Bayes factor S'-S'' : H'-T = 10^{lg:.2f}, i.e. {st['odds']} for "
             f"{st['favoured']}{words}",
             f"    with the {other['prior']} omega0 prior: 10^"
-            f"{other['log10_bayes_factor_ss_ht']:.2f}, {flag}"]
+            f"{other['log10_bayes_factor_ss_ht']:.2f}, {flag}",
+            *([f"    {spread['statement']}"] if spread else [])]
 
 
 #: The columns of the overview table (terminal and summary.md), one row per sample.
@@ -286,6 +288,10 @@ def overview_row(assessment):
     else:
         words = st["withheld"] or f"{st['evidence']} evidence"
         bayes = f"{st['odds']} for {st['favoured']}: {words}"
+        spread = assessment.bayes_factor_prior_range
+        # The weakest reasonable prior's words, where they are weaker than the chosen one's.
+        if spread and spread["short"]:
+            bayes += f" ({spread['short']})"
     return (s.sample, s.lattice, *verdicts, best, bayes)
 
 

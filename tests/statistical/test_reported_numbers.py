@@ -17,6 +17,7 @@ from phasefit.inference.likelihood import FamilyModel, Observation
 from phasefit.inference.samples_csv import Sample
 from phasefit.mesh import load_distance_table
 from phasefit.minimal import landmarks
+from tests import reference_evidence
 
 
 def _sample(family, a, c, phi, a_err=0.1, c_err=0.1, phi_err=0.02, lattice=None, **kw):
@@ -123,6 +124,60 @@ def test_bayes_factor_matches_independent_quadrature(prior):
     ref_other = _log_evidence_2d("ss", s, other) - _log_evidence_2d("ht", s, other)
     got_other = res.bayes_factor_other_prior["log10_bayes_factor_ss_ht"] * np.log(10)
     assert abs(got_other - ref_other) < 0.01
+
+
+# -- the Bayes factor over a set of ω0 priors --------------------------------------------------
+def test_bayes_factor_prior_range_matches_quadrature_per_prior():
+    # Example S4 (both families fit, S'-S'' across its c/a maximum). Reference: per family and
+    # prior, quad over ω0 of the likelihood (a integrated out by a change of variables) times
+    # the prior density written out (tests/reference_evidence.py), not the grid reweighting
+    # the code uses. Tolerance 1e-6 in log10 B: the two agree to ~1e-8 (the c/a prior's kink
+    # at the maximum, on the grid's trapezoid), the uniform and logit ones to ~1e-12.
+    s = _sample("ss", 10.9709, 8.6040, 0.4758, a_err=0.03, c_err=0.03, phi_err=0.01,
+                lattice="unknown")
+    res = assess_sample(s, AssessOptions(seed=0, walkers=16, max_steps=1000,
+                                         calibration_sims=50))
+    obs = Observation(s.a, s.a_err, s.c, s.c_err, 0.0, s.phi_apolar, s.phi_err)
+    spread = res.as_dict()["bayes_factor_prior_range"]
+    assert set(spread["priors"]) == {"uniform", "logit", "phi_apolar", "c_over_a"}
+    for prior, lg in spread["log10_priors"].items():
+        ref = (reference_evidence.log_evidence("ss", obs, prior)
+               - reference_evidence.log_evidence("ht", obs, prior)) / np.log(10)
+        assert lg == pytest.approx(ref, abs=1e-6), prior
+        assert spread["priors"][prior] == pytest.approx(10.0 ** ref, rel=1e-5), prior
+    # The chosen prior's entry is the reported Bayes factor; the logit one the other-prior line.
+    assert spread["log10_priors"]["uniform"] == pytest.approx(res.bayes_factor_log10, abs=1e-9)
+    assert spread["log10_priors"]["logit"] == pytest.approx(
+        res.bayes_factor_other_prior["log10_bayes_factor_ss_ht"], abs=1e-7)
+    assert spread["min"] == min(spread["priors"].values())
+    assert spread["max"] == max(spread["priors"].values())
+    # The review's figure: uniform in φ_apolar gives 2.93 against 4.46; uniform in c/a, whose
+    # density vanishes at the c/a maximum where S'-S'' sits, reverses the favoured family.
+    assert round(spread["priors"]["phi_apolar"], 2) == 2.93
+    assert spread["weakest_prior"] == "c_over_a" and spread["priors"]["c_over_a"] < 1
+    assert spread["evidence_at_weakest"] == "none: the c/a prior favours H'-T"
+    assert ("over the priors uniform omega0, logit omega0, phi_apolar, c/a: no evidence at "
+            "the weakest: the c/a prior reverses it") in spread["statement"]
+
+
+def test_prior_range_words_are_those_of_the_weakest_prior():
+    # Evidences chosen by hand (log Z in nats): S'-S'' favoured 4.5 : 1 under the uniform
+    # prior ("positive"), 2.9 : 1 at the weakest (φ_apolar: "not worth more than a bare
+    # mention"); the text and the overview say so.
+    z = {"uniform": np.log(4.5), "logit": np.log(4.6), "phi_apolar": np.log(2.9),
+         "c_over_a": np.log(3.5)}
+    res = SampleAssessment(sample=_sample("ss", 10, 7, 0.5, lattice="unknown"), results=[],
+                           log_evidence={"ss": z["uniform"], "ht": 0.0},
+                           log_evidence_priors={"ss": z, "ht": dict.fromkeys(z, 0.0)})
+    spread = res.bayes_factor_prior_range
+    assert spread["min"] == pytest.approx(2.9) and spread["max"] == pytest.approx(4.6)
+    assert spread["weakest_prior"] == "phi_apolar"
+    assert spread["evidence_at_weakest"] == "not worth more than a bare mention for S'-S''"
+    assert spread["statement"] == (
+        "Bayes factor 4.5 : 1 for S'-S'' (uniform omega0); 2.9-4.6 : 1 for S'-S'' over the "
+        "priors uniform omega0, logit omega0, phi_apolar, c/a: not worth more than a bare "
+        "mention at the weakest (phi_apolar)")
+    assert spread["short"] == "not worth more than a bare mention under the phi_apolar prior"
 
 
 # -- options round-trip ------------------------------------------------------------------------
