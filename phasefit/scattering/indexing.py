@@ -188,6 +188,7 @@ class Indexing:
     decided: bool = False
     verdict: str = ""
     competitors: list = field(default_factory=list)
+    user_hkl_constraints: int = 0       # peaks whose reflection the user gave (index_peaks)
     pairs: list = field(default_factory=list)
     coexisting: object = None
 
@@ -293,11 +294,27 @@ def _in_range(lengths, cell_range, slack=1.0):
     return np.all((lengths >= lo / slack) & (lengths <= hi * slack), axis=-1)
 
 
-def _search(lat, q, q_err, Q, sQ, width, q_lo=0.0, cell_range=None, n_refine=3):
-    """Best refined Solution of one lattice (of its ``n_refine`` best distinct trial cells),
-    or None."""
+def _user_trial(lat, Q, hkl_user):
+    """The trial p fixed by the user-indexed peaks alone (least squares), or None."""
+    from .lattices import _design
+
+    idx = [i for i, u in enumerate(hkl_user or []) if u is not None]
+    if len(idx) < lat.n_params:
+        return None
+    X = _design(lat.metric, np.asarray([hkl_user[i] for i in idx], int))
+    if np.linalg.matrix_rank(X) < lat.n_params:
+        return None
+    p = np.linalg.lstsq(X, Q[idx], rcond=None)[0]
+    return p if np.all(p > 0) else None
+
+
+def _search(lat, q, q_err, Q, sQ, width, q_lo=0.0, cell_range=None, n_refine=3,
+            hkl_user=None):
+    """Best refined Solution of one lattice (of its ``n_refine`` best distinct trial cells,
+    and the cell the user-indexed peaks fix, if any), or None."""
     n = len(q)
     p = _trials(lat, Q)
+    user = _user_trial(lat, Q, hkl_user)
     # trial cells well outside the range cannot refine into it (refinement moves them little)
     p = p[_in_range(1 / np.sqrt(p), cell_range, slack=1.2)] if len(p) else p
     if len(p) == 0:
@@ -341,9 +358,11 @@ def _search(lat, q, q_err, Q, sQ, width, q_lo=0.0, cell_range=None, n_refine=3):
         score = _bic_batch(r, ok, q_err, n, n_lines, width, lat.n_params)
         keep = ok.sum(1) >= lat.n_params
         best.extend(zip(score[keep], map(tuple, pt[keep])))
+    best.sort(key=lambda b: b[0])
+    if user is not None:
+        best.insert(0, (-np.inf, tuple(user)))       # refined first, whatever its trial score
     if not best:
         return None
-    best.sort(key=lambda b: b[0])
     seen, out = [], None
     for s, pt in best[:30]:             # refine the n_refine best distinct trial cells
         if seen and np.any(np.all(np.abs(np.array(seen) / pt - 1) < 1e-4, axis=1)):
@@ -351,7 +370,8 @@ def _search(lat, q, q_err, Q, sQ, width, q_lo=0.0, cell_range=None, n_refine=3):
         seen.append(pt)
         if len(seen) > n_refine:
             break
-        sol = refine(lat, q, q_err, 1 / np.sqrt(np.array(pt)), width, q_lo)
+        sol = refine(lat, q, q_err, 1 / np.sqrt(np.array(pt)), width, q_lo,
+                     hkl_user=hkl_user)
         if sol is not None and not _in_range(sol.lengths[None, :], cell_range)[0]:
             continue
         if sol is not None and (out is None or sol.score < out.score):
@@ -379,7 +399,27 @@ def _distinct(q_line, resolution):
     return int(1 + np.sum(np.diff(s) > resolution))
 
 
-def refine(lat, q, q_err, lengths, width=None, q_lo=0.0, max_iter=8):
+def _force_user_lines(lat, hkl_user, X, j, ok):
+    """Assign each peak that the user indexed to the line of its hkl (the same X row), in
+    place; a line so taken is freed by any other peak. False when a user hkl is not a line
+    of ``lat`` in range (absent, or beyond the data): the lattice contradicts the user."""
+    from .lattices import _design
+
+    for i, u in enumerate(hkl_user):
+        if u is None:
+            continue
+        if any(u[lat.dim:]):
+            return False                  # (h k l) with l != 0 is no line of a 2D lattice
+        row = _design(lat.metric, np.asarray([u], int))[0]
+        match = np.nonzero(np.all(np.abs(X - row) < 1e-9, axis=1))[0]
+        if not len(match):
+            return False
+        ok[(j == match[0]) & ok] = False
+        j[i], ok[i] = match[0], True
+    return True
+
+
+def refine(lat, q, q_err, lengths, width=None, q_lo=0.0, max_iter=8, hkl_user=None):
     """Refine a cell of ``lat`` against a peak list, starting from ``lengths`` (nm).
 
     Alternates assigning peaks to the nearest allowed lines (each line at most one peak,
@@ -397,12 +437,15 @@ def refine(lat, q, q_err, lengths, width=None, q_lo=0.0, max_iter=8):
         q range of the data (1/nm) for the score; default the last peak plus 3 errors.
     q_lo : float
         Start of the data (1/nm): lines below it are not counted as unobserved.
+    hkl_user : list of tuple or None, optional
+        Per peak the reflection the user assigned (or None): such a peak is indexed by that
+        line whatever its residual.
 
     Returns
     -------
     Solution or None
-        None when fewer peaks are indexed than the lattice has lengths, or the fit does not
-        fix every length.
+        None when fewer peaks are indexed than the lattice has lengths, the fit does not fix
+        every length, or a user-assigned reflection is not a line of ``lat`` in range.
     """
     from scipy.optimize import least_squares
 
@@ -423,6 +466,8 @@ def refine(lat, q, q_err, lengths, width=None, q_lo=0.0, max_iter=8):
         if len(q_line) == 0:
             return None
         j, ok = _unique_assignment(q, q_err, q_line, ASSIGN_SIGMA)
+        if hkl_user is not None and not _force_user_lines(lat, hkl_user, X, j, ok):
+            return None
         key = tuple(np.where(ok, j, -1))
         if ok.sum() < lat.n_params:
             return None
@@ -475,7 +520,8 @@ def _de_wolff(q, q_calc, ok, q_line):
 
 
 def index_peaks(q, q_err, lattices=LATTICES, sample="", q_range=None,
-                q_rel_error=Q_REL_ERROR, cell_range=CELL_RANGE_NM, coexistence=False):
+                q_rel_error=Q_REL_ERROR, cell_range=CELL_RANGE_NM, coexistence=False,
+                hkl_user=None):
     """Index one peak list against candidate lattices and judge which one fits.
 
     Parameters
@@ -494,6 +540,10 @@ def index_peaks(q, q_err, lattices=LATTICES, sample="", q_range=None,
         sum. 0 takes ``q_err`` as the whole error.
     cell_range : (float, float) or None
         Least and largest cell length (nm) a candidate may have; None for no limit.
+    hkl_user : list, optional
+        Per peak (in the order of ``q``) a reflection the user assigned, or None: each
+        candidate must index such a peak by that line (a lattice in which it is absent is
+        not a candidate). Pairs of coexisting phases do not use them.
     coexistence : bool
         Also score pairs of coexisting phases (:mod:`.coexistence`) and let a pair that beats
         the best single lattice by DECISION_DELTA decide the verdict. Off by default: it costs
@@ -514,16 +564,23 @@ def index_peaks(q, q_err, lattices=LATTICES, sample="", q_range=None,
         raise PhasefitError(f"sample {sample!r}: q and q_err must be positive and finite")
     order = np.argsort(q)
     q, q_err = q[order], effective_errors(q[order], q_err[order], q_rel_error)
+    if hkl_user is not None and not any(u is not None for u in hkl_user):
+        hkl_user = None
+    if hkl_user is not None:
+        if len(hkl_user) != len(order):
+            raise PhasefitError(f"sample {sample!r}: one hkl (or None) per peak")
+        hkl_user = [None if hkl_user[i] is None else tuple(hkl_user[i]) for i in order]
     Q, sQ = (q / _TWO_PI) ** 2, 2 * q * q_err / _TWO_PI ** 2
     if q_range is None:
         q_range = (0.0, float(q[-1] + 3 * q_err[-1]))
     q_lo, q_hi = float(q_range[0]), float(max(q_range[1], q[-1]))
     width = q_hi - q_lo
-    sols = [s for s in (_search(lat, q, q_err, Q, sQ, width, q_lo, cell_range)
-                        for lat in lattices) if s]
+    sols = [s for s in (_search(lat, q, q_err, Q, sQ, width, q_lo, cell_range,
+                                hkl_user=hkl_user) for lat in lattices) if s]
     sols.sort(key=lambda s: s.score)
     none = 2 * len(q) * np.log(width) + 2 * np.log(len(q) + 1)    # every peak unrelated
-    res = Indexing(sample, q, q_err, sols, score_none=float(none))
+    res = Indexing(sample, q, q_err, sols, score_none=float(none),
+                   user_hkl_constraints=sum(u is not None for u in hkl_user or []))
     _judge(res)
     if coexistence:
         from .coexistence import find_pairs, judge_pairs

@@ -65,7 +65,7 @@ def analyse(task, lattice_names, min_snr=5.0, q_rel_error=Q_REL_ERROR, cell_rang
         q_range = (task.meta or {}).get("q_range")
         return Result(task, index_peaks(task.q, task.q_err, lattices, task.sample,
                                         q_range=None if q_range is None else tuple(q_range),
-                                        **settings))
+                                        hkl_user=task.hkl_user, **settings))
     fitted = fit_peaks(task.q, task.I, task.sigma, min_snr=min_snr)
     use = fitted.bragg
     q_range = (float(task.q[0]), float(task.q[-1]))

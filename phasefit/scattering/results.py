@@ -97,6 +97,7 @@ def sample_record(result):
            "verdict": ix.verdict, "competitors": list(ix.competitors),
            "coexisting": pair_record(ix),
            "score_no_lattice": _f(ix.score_none),
+           "user_hkl_constraints": int(ix.user_hkl_constraints),
            "solutions": [solution_record(s, best_score, ix.q, result.task.hkl_user, q_range)
                          for s in ix.solutions],
            "distinguishing_lines": distinguishing_lines(ix, q_range)}
@@ -288,6 +289,9 @@ def summary_text(result, top=3):
     line-ratio tables and, for an undecided sample, where a peak would decide."""
     ix = result.indexing
     lines = [f"{ix.sample}: {len(ix.q)} peaks; {ix.verdict}"]
+    if ix.user_hkl_constraints:
+        lines.append(f"  {ix.user_hkl_constraints} peak(s) indexed as the file's hkl column says "
+                     f"(a lattice without such a line is not a candidate)")
     best_score = ix.best.score if ix.best else 0.0
     coexisting = pair_line(ix)          # under the verdict, which names or rivals the pair
     if coexisting:

@@ -9,8 +9,8 @@ from phasefit.mesh.distances import (DISTANCE_COLUMNS, SurfaceDistance, labyrint
 
 
 # Both methods and the shipped table's interpolation, on one fresh computation (between the
-# table's nodes) of S'-S''; H'-T's fresh row is test_shipped_distance_table_reproduces_its_first_row,
-# and benchmarks/distances.py sweeps both families across the range (the same code for both).
+# table's nodes) of S'-S'' (the same code serves both families); benchmarks/distances.py sweeps
+# both across the range, and the slow test below recomputes H'-T's first row.
 @pytest.mark.parametrize("family, omega0", [("ss", 0.8)])
 def test_fresh_distances_between_the_nodes(family, omega0):
     r = labyrinth_distances(family, omega0)
@@ -68,6 +68,7 @@ def test_shipped_distance_table(family):
         t("max_first", 0.995)
 
 
+@pytest.mark.slow          # a regression of the table build (~20 s); the fresh test covers the code
 def test_shipped_distance_table_reproduces_its_first_row():
     # Regression against a fresh computation of one row with the table's own method, to
     # rounding (1e-9 a). One family: the method is the same code for both, and

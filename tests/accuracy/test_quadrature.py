@@ -30,8 +30,11 @@ def test_order_doubling_converges(family, omega0):
     assert errors[3] < 1e-13
 
 
-@pytest.mark.parametrize("n, family, omega0", [(4, "ss", 0.5), (6, "ht", 0.3),
-                                               (4, "ss", 1e-4), (6, "ht", 0.9999)])
+# One middle and one end point by default (one per family); the other two with -m slow.
+@pytest.mark.parametrize("n, family, omega0", [
+    (4, "ss", 0.5), (6, "ht", 0.9999),
+    pytest.param(6, "ht", 0.3, marks=pytest.mark.slow),
+    pytest.param(4, "ss", 1e-4, marks=pytest.mark.slow)])
 def test_against_40_digit_mpmath(n, family, omega0):
     # tests/reference_mpmath.py: mpmath tanh-sinh quadrature at 40 digits, no shared code.
     # Measured agreement: ~1e-15 in the middle, ~3e-12 at the ends of the accurate range

@@ -64,8 +64,11 @@ def test_p_value_is_exact_when_no_simulation_exceeds():
     assert res["mc_error"] == pytest.approx(np.sqrt(res["p_value"] * (1 - res["p_value"]) / 300))
 
 
-@pytest.mark.parametrize("family", ["ss", "ht"])
-@pytest.mark.parametrize("where", ["prior", "max"])
+# Both families and both places run by default once each; the other two pairings with -m slow.
+@pytest.mark.parametrize("family, where", [
+    ("ss", "prior"), ("ht", "max"),
+    pytest.param("ss", "max", marks=pytest.mark.slow),
+    pytest.param("ht", "prior", marks=pytest.mark.slow)])
 def test_calibrated_p_value_is_uniform_under_the_null(family, where):
     # Requirement: under data simulated from the model (errors 0.1 nm on a and c,
     # 0.02 on phi), the calibrated p is uniform: 1000 draws, Kolmogorov-Smirnov p > 0.001
