@@ -72,7 +72,7 @@ def test_p_value_is_exact_when_no_simulation_exceeds():
 def test_calibrated_p_value_is_uniform_under_the_null(family, where):
     # Requirement: under data simulated from the model (errors 0.1 nm on a and c,
     # 0.02 on phi), the calibrated p is uniform: 1000 draws, Kolmogorov-Smirnov p > 0.001
-    # (false alarm 0.1 % per case, 0.4 % over the four cases) and the rejection rate at 0.05
+    # (false alarm 0.1 % per case) and the rejection rate at 0.05
     # within its binomial 3 sigma (0.05 +/- 0.021). 200 bootstrap simulations per draw (the
     # p-values' grid of 1/201 is far finer than what KS resolves with 1000 draws). The chi2_1
     # reference fails this: its measured rates were 0.03-0.04 at a nominal 0.05.
