@@ -50,17 +50,18 @@ def _death(processes, settle=10.0):
     """The message for a broken pool: which worker died, and of what.
 
     The pool breaks as soon as a worker's pipes close, which the kernel does before the
-    worker becomes a reapable zombie: wait (at most ``settle`` seconds) for every worker's
-    exit status before naming one, or a loaded machine finds none.
+    worker becomes a reapable zombie: wait (at most ``settle`` seconds) for an exit status
+    that names the cause, or for every worker's, or a loaded machine finds none.
     """
     deadline = time.monotonic() + settle
-    while (any(p.exitcode is None for p in processes.values())
-           and time.monotonic() < deadline):
+    while True:
+        codes = [(pid, p.exitcode) for pid, p in processes.items()]
+        # The pool ends the survivors with SIGTERM once one has died: prefer any other cause.
+        cause = [(pid, c) for pid, c in codes if c not in (None, 0, -signal.SIGTERM)]
+        if cause or all(c is not None for _, c in codes) or time.monotonic() >= deadline:
+            break
         time.sleep(0.01)
-    codes = [(pid, p.exitcode) for pid, p in processes.items()]
-    # The pool ends the survivors with SIGTERM once one has died: prefer any other cause.
-    dead = [(pid, c) for pid, c in codes if c not in (None, 0, -signal.SIGTERM)] or \
-           [(pid, c) for pid, c in codes if c not in (None, 0)]
+    dead = cause or [(pid, c) for pid, c in codes if c not in (None, 0)]
     if not dead:
         return "a worker process died"
     pid, code = dead[0]
@@ -103,9 +104,16 @@ def in_processes(fn, items, jobs, ordered=True, chunk=1, initializer=None, inita
         pending = chunks(items, max(1, int(chunk)))
         flight = deque()
 
+        def died():
+            processes.update(getattr(pool, "_processes", None) or {})
+            return WorkerDiedError(_death(processes))
+
         def submit():
             for part in pending:
-                flight.append(pool.submit(_chunk, fn, part))
+                try:
+                    flight.append(pool.submit(_chunk, fn, part))
+                except BrokenProcessPool:       # broken between two results: same ending
+                    raise died() from None
                 processes.update(getattr(pool, "_processes", None) or {})
                 return True
             return False
@@ -123,8 +131,7 @@ def in_processes(fn, items, jobs, ordered=True, chunk=1, initializer=None, inita
             try:
                 results = done.result()
             except BrokenProcessPool:
-                processes.update(getattr(pool, "_processes", None) or {})
-                raise WorkerDiedError(_death(processes)) from None
+                raise died() from None
             submit()
             yield from results
         clean = True
