@@ -39,6 +39,7 @@ def _write_report(folder, results, payload):
     import csv
 
     import matplotlib
+    import numpy as np
 
     matplotlib.use("Agg")
     import matplotlib.pyplot as plt
@@ -58,6 +59,7 @@ def _write_report(folder, results, payload):
     cell = spreadsheet_cell
     with open(folder.path("peaks.csv"), "w", newline="", encoding="utf-8") as fh:
         w = csv.writer(fh)
+        # q_err: the error the indexing used, the peak's own with --q-rel-error in quadrature
         w.writerow(["sample", "lattice", "q_nm^-1", "q_err_nm^-1", "h", "k", "l",
                     "q_calc_nm^-1", "residual_sigma"])
         for r in results:
@@ -77,13 +79,19 @@ def _write_report(folder, results, payload):
         with open(folder.path("fitted_peaks.csv"), "w", newline="", encoding="utf-8") as fh:
             w = csv.writer(fh)
             w.writerow(["sample", "q_nm^-1", "q_err_nm^-1", "fwhm_nm^-1", "fwhm_err_nm^-1",
-                        "area", "area_err", "eta", "flags"])
+                        "area", "area_err", "eta", "flags", "kind", "indexed_input"])
+
+            def number(x, form):          # a broad feature is not fitted: empty, not nan
+                return format(x, form) if np.isfinite(x) else ""
+
             for r in fitted:
                 f = r.fitted
                 for i in range(len(f)):
-                    w.writerow([cell(r.indexing.sample), f"{f.q[i]:.6g}", f"{f.q_err[i]:.3g}",
-                                f"{f.fwhm[i]:.4g}", f"{f.fwhm_err[i]:.3g}", f"{f.area[i]:.4g}",
-                                f"{f.area_err[i]:.3g}", f"{f.eta[i]:.3f}", f.flags[i]])
+                    w.writerow([cell(r.indexing.sample), f"{f.q[i]:.6g}",
+                                number(f.q_err[i], ".3g"), f"{f.fwhm[i]:.4g}",
+                                number(f.fwhm_err[i], ".3g"), number(f.area[i], ".4g"),
+                                number(f.area_err[i], ".3g"), number(f.eta[i], ".3f"),
+                                f.flags[i], f.kind[i], int(f.bragg[i])])
     meta = {"Software": None}
     for r in ([] if many else results):
         names = figures[r.indexing.sample]

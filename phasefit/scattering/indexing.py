@@ -189,6 +189,7 @@ class Indexing:
     verdict: str = ""
     competitors: list = field(default_factory=list)
     user_hkl_constraints: int = 0       # peaks whose reflection the user gave (index_peaks)
+    hkl_user: list = None               # those reflections, in the order of q (None: not given)
     pairs: list = field(default_factory=list)
     coexisting: object = None
 
@@ -311,10 +312,16 @@ def _user_trial(lat, Q, hkl_user):
 def _search(lat, q, q_err, Q, sQ, width, q_lo=0.0, cell_range=None, n_refine=3,
             hkl_user=None):
     """Best refined Solution of one lattice (of its ``n_refine`` best distinct trial cells,
-    and the cell the user-indexed peaks fix, if any), or None."""
+    or the cell the user-indexed peaks fix), or None."""
     n = len(q)
-    p = _trials(lat, Q)
     user = _user_trial(lat, Q, hkl_user)
+    if user is not None:
+        # the user's hkl fix the cell: refine it alone (a lattice where it fails is out)
+        sol = refine(lat, q, q_err, 1 / np.sqrt(user), width, q_lo, hkl_user=hkl_user)
+        if sol is None or not _in_range(sol.lengths[None, :], cell_range)[0]:
+            return None
+        return sol
+    p = _trials(lat, Q)
     # trial cells well outside the range cannot refine into it (refinement moves them little)
     p = p[_in_range(1 / np.sqrt(p), cell_range, slack=1.2)] if len(p) else p
     if len(p) == 0:
@@ -358,11 +365,9 @@ def _search(lat, q, q_err, Q, sQ, width, q_lo=0.0, cell_range=None, n_refine=3,
         score = _bic_batch(r, ok, q_err, n, n_lines, width, lat.n_params)
         keep = ok.sum(1) >= lat.n_params
         best.extend(zip(score[keep], map(tuple, pt[keep])))
-    best.sort(key=lambda b: b[0])
-    if user is not None:
-        best.insert(0, (-np.inf, tuple(user)))       # refined first, whatever its trial score
     if not best:
         return None
+    best.sort(key=lambda b: b[0])
     seen, out = [], None
     for s, pt in best[:30]:             # refine the n_refine best distinct trial cells
         if seen and np.any(np.all(np.abs(np.array(seen) / pt - 1) < 1e-4, axis=1)):
@@ -402,13 +407,21 @@ def _distinct(q_line, resolution):
 def _force_user_lines(lat, hkl_user, X, j, ok):
     """Assign each peak that the user indexed to the line of its hkl (the same X row), in
     place; a line so taken is freed by any other peak. False when a user hkl is not a line
-    of ``lat`` in range (absent, or beyond the data): the lattice contradicts the user."""
+    of ``lat`` in range (absent, or beyond the data): the lattice contradicts the user. A
+    line is matched by its metric row, so an hkl stands for the whole line (in a cubic
+    lattice (3 0 0) is the line of (2 2 1)); a lamellar order may be written (0 0 l)."""
     from .lattices import _design
 
     for i, u in enumerate(hkl_user):
         if u is None:
             continue
-        if any(u[lat.dim:]):
+        if lat.dim == 1:
+            # a lamellar order however it is written: (0 0 l), (h 0 0), (0 k 0)
+            order = [x for x in u if x]
+            if len(order) != 1:
+                return False
+            u = (order[0], 0, 0)
+        elif any(u[lat.dim:]):
             return False                  # (h k l) with l != 0 is no line of a 2D lattice
         row = _design(lat.metric, np.asarray([u], int))[0]
         match = np.nonzero(np.all(np.abs(X - row) < 1e-9, axis=1))[0]
@@ -482,7 +495,12 @@ def refine(lat, q, q_err, lengths, width=None, q_lo=0.0, max_iter=8, hkl_user=No
             # the residual (q_obs - q)/sigma has the opposite sign.
             return (_TWO_PI ** 2 / qc)[:, None] * Xi / (th ** 3)[None, :] / si[:, None]
 
-        fit = least_squares(resid, theta, jac=jac, x_scale=theta, method="lm")
+        # Forced user lines far from a trial cell can send the lengths towards 0 on the way
+        # (1/th^2 overflows): such a trial has failed, not the user.
+        with np.errstate(divide="ignore", over="ignore", invalid="ignore"):
+            fit = least_squares(resid, theta, jac=jac, x_scale=theta, method="lm")
+        if not np.all(np.isfinite(fit.x)) or not np.all(np.abs(fit.x) > 0):
+            return None
         theta = np.abs(fit.x)
         if key == prev:
             break
@@ -580,7 +598,8 @@ def index_peaks(q, q_err, lattices=LATTICES, sample="", q_range=None,
     sols.sort(key=lambda s: s.score)
     none = 2 * len(q) * np.log(width) + 2 * np.log(len(q) + 1)    # every peak unrelated
     res = Indexing(sample, q, q_err, sols, score_none=float(none),
-                   user_hkl_constraints=sum(u is not None for u in hkl_user or []))
+                   user_hkl_constraints=sum(u is not None for u in hkl_user or []),
+                   hkl_user=hkl_user)
     _judge(res)
     if coexistence:
         from .coexistence import find_pairs, judge_pairs
@@ -613,7 +632,8 @@ def _delta(value):
 
 def _judge(res):
     if not res.solutions:
-        res.decided, res.verdict = False, "undecided: no candidate indexes the peaks"
+        res.decided, res.verdict = False, "undecided: no candidate indexes the peaks" + (
+            " with the given hkl" if res.user_hkl_constraints else "")
         return
     best = res.best
     gap_none = res.score_none - best.score

@@ -206,6 +206,12 @@ def _hkl(text, path, line):
         raise DataFormatError(f"{_where(path, line, 'hkl')}: expected one, two or three whole "
                               f"numbers such as '1 0 1', '1 1' (2D lattices: h k 0) or '2' "
                               f"(lamellar: h 0 0), got {text!r}")
+    if len(parts) == 1 and len(parts[0].lstrip("+-")) > 1:
+        # '110' could be (1 1 0) or the 110th order: hkl are constraints, so ask
+        raise DataFormatError(f"{_where(path, line, 'hkl')}: {text!r} is one number; write "
+                              f"the indices apart, e.g. '{' '.join(parts[0].lstrip('+-'))}'")
+    if not any(hkl):
+        raise DataFormatError(f"{_where(path, line, 'hkl')}: (0 0 0) is no reflection")
     return hkl + (0,) * (3 - len(hkl))       # as lattices.py labels lines: (h, k, 0), (h, 0, 0)
 
 

@@ -20,8 +20,9 @@ the Bragg peaks' fit windows, which would otherwise chain across it.
 Fitting
 -------
 Bragg candidates are grouped where their peaks overlap (:data:`OVERLAP`), at most
-:data:`MAX_GROUP` to a group; a group's window reaches ``window`` rough FWHMs beyond its
-outer peaks but stops short of the neighbouring candidates. Each group is fitted by weighted
+:data:`MAX_GROUP` to a group (an overlapping neighbour beyond that is fitted with the group as
+context); a group's window reaches ``window`` rough FWHMs beyond its outer peaks but stops
+short of the next candidate that does not overlap them. Each group is fitted by weighted
 least squares (:func:`scipy.optimize.least_squares`, residuals (I - model)/sigma) as a sum of
 area-normalised pseudo-Voigt peaks on a quadratic local background. Errors come from the
 covariance (J^T J)^-1 at the optimum, with sigma(I) taken as known (not rescaled by χ²/dof),
@@ -50,9 +51,11 @@ __all__ = ["pseudo_voigt", "FittedPeaks", "find_peaks_profile", "fit_peaks", "es
 _G = 4 * np.log(2)
 #: Median sigma(I) outside this range: the profile is fitted in units of sigma (see fit_peaks).
 UNIT_RANGE = (1e-30, 1e30)
-#: Most peaks fitted together: a chain of overlapping windows is cut into groups this size
-#: (the cost of one fit grows with the cube of its parameters).
-MAX_GROUP = 4
+#: Most peaks fitted together: a longer chain of overlapping peaks is cut into groups this
+#: size (the cost of a fit grows with the cube of its parameters; a noise profile once made
+#: one group of 1,042). A cut biases the peaks next to it (measured: 3.3 % of the FWHM for
+#: ten equal peaks 1.2 FWHM apart; within the errors for six, one group).
+MAX_GROUP = 8
 #: Most candidates fitted per profile (the most prominent): a lyotropic pattern has tens of
 #: Bragg lines at most, and a profile of pure noise must not take minutes.
 MAX_CANDIDATES = 60
@@ -414,20 +417,35 @@ def fit_peaks(q, I, sigma, min_snr=5.0, smooth=7, window=3.0):
     curve = np.full(len(q), np.nan)
     narrow = np.nonzero(~broad)[0]
     centres, widths = q[idx[narrow]], w0[narrow]
+    def overlapping(i, j):
+        return abs(centres[i] - centres[j]) <= OVERLAP * (widths[i] + widths[j])
+
     for g in _groups(centres, widths):
-        k = narrow[g]
-        lo, hi = centres[g[0]] - window * widths[g[0]], centres[g[-1]] + window * widths[g[-1]]
-        if g[0] > 0:
-            lo = max(lo, centres[g[0] - 1] + EDGE_FWHM * widths[g[0] - 1])
-        if g[-1] + 1 < len(centres):
-            hi = min(hi, centres[g[-1] + 1] - EDGE_FWHM * widths[g[-1] + 1])
+        # A neighbour that overlaps the group (the chain was cut only at MAX_GROUP) is fitted
+        # with it as context, its own values left to its group; one apart bounds the window.
+        fit = list(g)
+        if g[0] > 0 and overlapping(g[0] - 1, g[0]):
+            fit.insert(0, g[0] - 1)
+        if g[-1] + 1 < len(centres) and overlapping(g[-1], g[-1] + 1):
+            fit.append(g[-1] + 1)
+        own = [fit.index(i) for i in g]
+        k = narrow[fit]
+        lo, hi = (centres[fit[0]] - window * widths[fit[0]],
+                  centres[fit[-1]] + window * widths[fit[-1]])
+        # stop short of the next candidates, but keep EDGE_FWHM widths beyond the outer peaks
+        if fit[0] > 0:
+            lo = max(lo, min(centres[fit[0] - 1] + EDGE_FWHM * widths[fit[0] - 1],
+                             centres[fit[0]] - EDGE_FWHM * widths[fit[0]]))
+        if fit[-1] + 1 < len(centres):
+            hi = min(hi, max(centres[fit[-1] + 1] - EDGE_FWHM * widths[fit[-1] + 1],
+                             centres[fit[-1]] + EDGE_FWHM * widths[fit[-1]]))
         done = _fit_group(q, I, sigma, q[idx[k]], w0[k], I[idx[k]], lo, hi)
         if done is None:
             continue
         x, cov, chi2_red, sel, model = done
         err = np.sqrt(np.clip(np.diag(cov), 0, None))
         curve[sel] = model * unit
-        for j in range(len(k)):
+        for j in own:
             c, w, a, e = x[3 + 4 * j: 7 + 4 * j]
             ce, we, ae = err[3 + 4 * j: 6 + 4 * j]
             block = slice(4 + 4 * j, 7 + 4 * j)

@@ -98,7 +98,7 @@ def sample_record(result):
            "coexisting": pair_record(ix),
            "score_no_lattice": _f(ix.score_none),
            "user_hkl_constraints": int(ix.user_hkl_constraints),
-           "solutions": [solution_record(s, best_score, ix.q, result.task.hkl_user, q_range)
+           "solutions": [solution_record(s, best_score, ix.q, ix.hkl_user, q_range)
                          for s in ix.solutions],
            "distinguishing_lines": distinguishing_lines(ix, q_range)}
     f = result.fitted

@@ -117,7 +117,7 @@ def measured_like_profile(q, centers, heights, fwhm, rng=None, hump=(0.3, 0.4, 3
         Centre as a fraction of q's range from its start, FWHM over that centre, and height:
         a bilayer form-factor maximum.
     spikes : int
-        Noise spikes (single bins, 5-30 times the noise) in the first ``beamstop`` of the range,
+        Noise spikes (single bins, 5-30 times the noise) in the first half of ``beamstop``,
         where the noise is also up to five times larger than the sigma written for it
         (falling off with q, as away from a beamstop).
     masked : int

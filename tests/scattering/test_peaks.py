@@ -13,6 +13,7 @@ import pytest
 from scipy.integrate import quad
 
 from phasefit.scattering import fit_peaks, pseudo_voigt, synthetic_profile
+from phasefit.scattering.peaks import MAX_GROUP
 
 Q = np.linspace(0.3, 2.6, 1600)
 CENTRES = np.array([0.62, 0.88, 1.20, 1.235, 1.80])      # 1.20 / 1.235 overlap
@@ -79,3 +80,21 @@ def test_errors_scale_with_noise():
     assert len(fits[0]) == len(fits[1]) == len(CENTRES)
     np.testing.assert_allclose(fits[1].q_err / fits[0].q_err, 4.0, rtol=0.05)
     np.testing.assert_allclose(fits[1].area_err / fits[0].area_err, 4.0, rtol=0.05)
+
+
+def test_a_chain_of_overlapping_peaks_keeps_every_peak():
+    # Equal peaks 1.2 FWHM apart. Six are one group: centres within 3.5 reported errors of
+    # those put in. Ten are cut into groups of MAX_GROUP, and each group's window must still
+    # hold its own outer peaks (the neighbour across the cut is fitted with it): all ten
+    # found, within 5 % of the FWHM (the cut's bias, measured 3.3 %; peaks.MAX_GROUP).
+    q = np.linspace(0.5, 2.0, 3000)
+    for n in (6, 10):
+        centres = 1.0 + np.arange(n) * 0.048
+        I, s = synthetic_profile(q, centres, np.full(n, 0.05), np.full(n, 0.04), 0.5,
+                                 (0.5, 2.0), 0.005, np.random.default_rng(0))
+        f = fit_peaks(q, I, s)
+        assert len(f) == n
+        if n <= MAX_GROUP:
+            np.testing.assert_array_less(np.abs(f.q - centres), 3.5 * f.q_err)
+        else:
+            np.testing.assert_array_less(np.abs(f.q - centres), 0.05 * 0.04)

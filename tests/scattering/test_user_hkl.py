@@ -5,6 +5,7 @@ sqrt 8) indexes just as well: without hkl the pattern is undecided (Im3m within 
 """
 
 import numpy as np
+import pytest
 
 from phasefit.scattering import index_peaks
 
@@ -32,3 +33,31 @@ def test_one_hkl_holds_its_peak_on_that_line_in_every_candidate():
     assert ix.best.lattice.name == "cubic-Im3m"
     for s in ix.solutions:
         assert s.indexed[0] and s.hkl[0].tolist() == [1, 1, 0], s.lattice.name
+
+
+@pytest.mark.parametrize("hkl", [[(1, 0, 0), (2, 0, 0), (3, 0, 0)],
+                                 [(0, 0, 1), (0, 0, 2), (0, 0, 3)]])
+def test_lamellar_orders_however_written(hkl):
+    # Orders 1, 2, 3 of d = 2 pi nm, written h00 or 00l: lamellar stays a candidate (under
+    # the suite's warnings-as-errors: no overflow on the way), d within 3.5 errors.
+    q = np.array([1.0, 2.0, 3.0])
+    ix = index_peaks(q, 1e-3 * q, hkl_user=hkl)
+    assert ix.best.lattice.name == "lamellar"
+    assert abs(ix.best.a - 2 * np.pi) < 3.5 * ix.best.a_err
+
+
+def test_hkl_no_lattice_has_is_said():
+    q = np.array([1.0, 2.0, 3.0])
+    ix = index_peaks(q, 1e-3 * q, hkl_user=[(1, 1, 1), (2, 2, 2), (7, 7, 7)])
+    assert ix.verdict == "undecided: no candidate indexes the peaks with the given hkl"
+
+
+@pytest.mark.parametrize("cell, message", [("110", "'1 1 0'"), ("0 0 0", "no reflection")])
+def test_ambiguous_or_empty_hkl_is_refused_on_reading(tmp_path, cell, message):
+    from phasefit.errors import DataFormatError
+    from phasefit.scattering import read_peak_list
+
+    path = tmp_path / "p.csv"
+    path.write_text(f"sample,q,q_err,unit,hkl\nA,1.0,0.001,nm^-1,{cell}\n")
+    with pytest.raises(DataFormatError, match=message):
+        read_peak_list(path)
