@@ -282,8 +282,9 @@ class FamilyModel:
         self._icov = np.linalg.inv(cov)
         self._log_norm = -_LOG_2PI - 0.5 * np.log(np.linalg.det(cov)) \
             - 0.5 * _LOG_2PI - np.log(observation.phi_err)
-        # Prior of k (½) and a; the ω0 part is :meth:`log_prior_omega0`.
-        self._log_prior = -np.log(2.0) - np.log(self.a_max - self.a_min)
+        # Prior of k (½) and a (its density inside the range, :meth:`log_prior_a`); the ω0
+        # part is :meth:`log_prior_omega0`.
+        self._log_prior = -np.log(2.0) + float(self.log_prior_a(self.a_min))
 
     def log_prior_a(self, a):
         """Log prior density of a (per length unit of the observation): uniform on
@@ -368,7 +369,7 @@ class FamilyModel:
         omega0 = np.abs(x)
         k = (x > 0).astype(int)
         inside = (omega0 >= self.omega0_min) & (omega0 <= self.omega0_max) \
-            & (a >= self.a_min) & (a <= self.a_max)
+            & np.isfinite(self.log_prior_a(a))
         ratio = self.c_over_a.unchecked(omega0)
         d_a = self.obs.a - a
         d_c = self.obs.c - a * ratio
