@@ -112,6 +112,17 @@ def _read_text(path):
     return text
 
 
+def _given_q_unit(q_unit, found, where, what):
+    """The size in 1/nm of the q unit the caller gave, checked against ``found``, the one the
+    file names (None when it names none); ``where`` and ``what`` name the latter."""
+    given = parse_q_unit(q_unit)
+    if given is None:
+        raise DataFormatError(f"unknown q unit {q_unit!r}; expected nm^-1 or A^-1")
+    if found is not None and given != found:
+        raise DataFormatError(f"{where}: {what} differs from the given q unit {q_unit!r}")
+    return given
+
+
 def parse_q_unit(text):
     """Size in 1/nm of the q unit ``text`` (``nm^-1``, ``A^-1``, ...), or None."""
     t = text.strip().lower().replace("\u212b", "å").replace(" ", "")
@@ -272,13 +283,8 @@ def read_peak_list(path, q_unit=None, q_range=None):
     # The unit: a unit column (per row), else the column name's, else --q-unit (q only).
     file_scale = header_units.get(kind)
     if q_unit is not None and "unit" not in header and kind == "q":
-        given = parse_q_unit(q_unit)
-        if given is None:
-            raise DataFormatError(f"unknown q unit {q_unit!r}; expected nm^-1 or A^-1")
-        if file_scale is not None and given != file_scale:
-            raise DataFormatError(f"{_where(path, hline)}: the q unit in the column name "
-                                  f"differs from the given q unit {q_unit!r}")
-        file_scale = given
+        file_scale = _given_q_unit(q_unit, file_scale, _where(path, hline),
+                                   "the q unit in the column name")
     if "unit" not in header and file_scale is None:
         how = ("a column 'unit' (nm^-1 or A^-1), a unit in the column name ('q_nm^-1', "
                "'q [1/A]') or --q-unit" if kind == "q" else
@@ -600,13 +606,9 @@ def read_profile(path, q_unit=None, wavelength=None, q_range=None, sigma_from_sc
         header_scale = axis[1] if axis is not None else None
         scale, meta["q_unit_from"] = header_scale, "header"
         if q_unit is not None:
-            given = parse_q_unit(q_unit)
-            if given is None:
-                raise DataFormatError(f"unknown q unit {q_unit!r}; expected nm^-1 or A^-1")
-            if header_scale is not None and given != header_scale:
-                raise DataFormatError(f"{_where(path, header_line)}: the header's q unit "
-                                      f"differs from the given q unit {q_unit!r}")
-            scale, meta["q_unit_from"] = given, "argument"
+            scale = _given_q_unit(q_unit, header_scale, _where(path, header_line),
+                                  "the header's q unit")
+            meta["q_unit_from"] = "argument"
         if scale is None and unknown_unit and unknown_unit[1] == "2theta":
             raise DataFormatError(f"{_where(path, unknown_unit[0])}: unknown 2theta unit "
                                   f"{unknown_unit[2]!r}; expected deg or rad")
