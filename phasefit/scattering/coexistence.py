@@ -82,9 +82,11 @@ from dataclasses import dataclass, field, replace
 import numpy as np
 
 from .indexing import (
+    _NEEDED,
     ASSIGN_SIGMA,
     DECISION_DELTA,
     _de_wolff,
+    _delta,
     _distinct,
     _in_range,
     _log_binom,
@@ -432,17 +434,16 @@ def judge_pairs(res):
         return
     res.decided = False
     if gain >= DECISION_DELTA and gap_none >= DECISION_DELTA:
-        res.verdict = ("undecided between " + text + " and "
-                       + ", ".join(f"{p.name} (Δscore = {p.score - pair.score:.1f})"
-                                   for p in rivals) + f"; {DECISION_DELTA:g} needed")
+        named = [f"{p.name} ({'Δscore ' if i == 0 else ''}{_delta(p.score - pair.score)})"
+                 for i, p in enumerate(rivals)]
+        res.verdict = (f"undecided: {text} fits best, but {', '.join(named)} "
+                       f"fit{'s' if len(named) == 1 else ''} nearly as well; {_NEEDED}")
     elif gain >= DECISION_DELTA:
-        res.verdict = (f"undecided: the best pair, {text}, is not decisively better than "
-                       f"taking the peaks as unrelated (Δscore = {gap_none:.1f}, "
-                       f"{DECISION_DELTA:g} needed)")
+        res.verdict = (f"undecided: {text} fits best, but taking the peaks as unrelated "
+                       f"(Δscore {_delta(gap_none)}) fits nearly as well; {_NEEDED}")
     else:
-        res.verdict = (f"undecided between one phase and two: {text} is better than "
-                       f"{single.lattice.name} alone by Δscore = {gain:.1f} "
-                       f"({DECISION_DELTA:g} needed)")
+        res.verdict = (f"undecided between one phase and two: {text} fits better than "
+                       f"{single.lattice.name} alone by Δscore {_delta(gain)}; {_NEEDED}")
 
 
 def pair_record(ix):
