@@ -106,16 +106,44 @@ def assess_many(samples, options=AssessOptions(), jobs=1, scheduler=None, finish
                                 initializer=_init_worker, initargs=(finish,))
 
 
+#: Seconds to wait for a Dask scheduler's answer, the connection and the handshake together.
+CONNECT_TIMEOUT = 10.0
+
+
+def _connect(client_class, address, timeout=CONNECT_TIMEOUT):
+    """A Dask client of the scheduler at ``address``, or PhasefitError within ``timeout``.
+
+    ``Client(timeout=...)`` bounds the TCP connection but not the handshake after it: a peer
+    that accepts the connection and never answers as a scheduler (an HTTP server, say) held
+    it forever. The client is made in a daemon thread, so a peer that never answers leaves
+    nothing behind that keeps the process alive.
+    """
+    import threading
+
+    made = {}
+
+    def make():
+        try:
+            made["client"] = client_class(address, timeout=timeout)
+        except Exception as exc:          # reported below, in the caller's thread
+            made["error"] = exc
+
+    thread = threading.Thread(target=make, daemon=True, name="dask-connect")
+    thread.start()
+    thread.join(timeout + 2.0)
+    if "client" in made:
+        return made["client"]
+    why = made.get("error") or f"no answer as a Dask scheduler within {timeout:g} s"
+    raise PhasefitError(f"cannot reach the Dask scheduler at {address}: {why}")
+
+
 def _on_dask(samples, options, address):
     try:
         from distributed import Client, as_completed
     except ImportError:
         raise PhasefitError("--scheduler needs Dask distributed: pip install "
                             "'phasefit[dask]'") from None
-    try:
-        client = Client(address, timeout=10)
-    except (OSError, TimeoutError) as exc:
-        raise PhasefitError(f"cannot reach the Dask scheduler at {address}: {exc}") from None
+    client = _connect(Client, address)
     try:
         # Twice as many samples in flight as the cluster has threads (at least 2): every
         # worker busy, and only a bounded number of results waiting here.

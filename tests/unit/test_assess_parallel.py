@@ -5,6 +5,8 @@ sample's seed comes from the run seed and its name only, so local worker process
 real Dask ``LocalCluster`` must reproduce its chains and summary exactly.
 """
 
+import time
+
 import pytest
 
 from phasefit.cli.main import main
@@ -44,6 +46,39 @@ def test_dask_local_cluster_gives_the_bytes_of_a_local_run(capsys, tmp_path):
                                   dashboard_address=None) as cluster:
         remote, _ = report(capsys, tmp_path, "dask", "--scheduler", cluster.scheduler_address)
     assert local == remote
+
+
+def test_a_peer_that_is_no_scheduler_is_one_line_not_a_hang(tmp_path):
+    # An HTTP server on the loopback accepts the connection and never answers Dask's
+    # handshake; Client(timeout=...) alone waited forever there. A subprocess: the stuck
+    # connection attempt stays behind in a daemon thread until its process ends.
+    import subprocess
+    import sys
+    import threading
+    from http.server import SimpleHTTPRequestHandler, ThreadingHTTPServer
+
+    from phasefit.inference.batch import CONNECT_TIMEOUT
+
+    # a thread per connection: the one Dask opens waits forever, and must not block shutdown
+    server = ThreadingHTTPServer(("127.0.0.1", 0), SimpleHTTPRequestHandler)
+    server.daemon_threads = True
+    threading.Thread(target=server.serve_forever, daemon=True).start()
+    path = tmp_path / "in.csv"
+    path.write_text(HEADER + "\n" + ROWS[0] + "\n")
+    try:
+        start = time.monotonic()
+        done = subprocess.run([sys.executable, "-m", "phasefit", "assess", str(path), "--out",
+                               str(tmp_path / "r"), *FAST, "--scheduler",
+                               f"tcp://127.0.0.1:{server.server_port}"],
+                              capture_output=True, text=True, timeout=CONNECT_TIMEOUT + 60)
+        took = time.monotonic() - start
+    finally:
+        server.shutdown()
+        server.server_close()
+    assert done.returncode == 2 and "no answer as a Dask scheduler" in done.stderr, done.stderr
+    assert len(done.stderr.strip().splitlines()) == 1
+    assert took < CONNECT_TIMEOUT + 30                # bounded, not a hang
+    assert not (tmp_path / "r").exists()
 
 
 def test_unreachable_scheduler_is_one_line(capsys, tmp_path):
