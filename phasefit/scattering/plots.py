@@ -72,9 +72,9 @@ def plot_profile(result, fig=None, top=3):
     fitted = np.isfinite(curve)
     ax.plot(t.q, curve, color="tab:red", lw=1.0, label="fitted peaks + local background")
     if f is not None:
-        for x, kind in zip(f.q, f.kind):
-            if kind == "broad":
-                ax.axvspan(x - 0.01 * x, x + 0.01 * x, color="0.8", zorder=0)
+        for x, width, kind in zip(f.q, f.fwhm, f.kind):
+            if kind == "broad":                    # shaded over its rough FWHM
+                ax.axvspan(x - width / 2, x + width / 2, color="0.9", zorder=0)
     colours = ("tab:blue", "tab:orange", "tab:purple")
     for k, sol in enumerate(ix.solutions[:top]):
         hkl, ql = sol.calculated_lines(t.q[-1])
