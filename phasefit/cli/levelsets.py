@@ -8,7 +8,7 @@ from pathlib import Path
 import numpy as np
 
 from ..errors import PhasefitError
-from .argument_types import edge_length, finite_float, positive_int, ranged_float
+from .argument_types import OMEGA0_HELP, edge_length, finite_float, positive_int, ranged_float
 from .output import print_json, save_figure
 
 _DIM = {0: "pockets", 1: "channels", 2: "layers", 3: "labyrinth", None: "empty"}
@@ -183,7 +183,7 @@ def register(sub, parser_class, family_help):
     s = sub.add_parser("series", help="Fourier level functions of an exact member and their "
                        "error as the number of terms grows")
     s.add_argument("family", help=family_help)
-    s.add_argument("--omega0", type=finite_float, required=True, help="family parameter in (0, 1)")
+    s.add_argument("--omega0", type=finite_float, required=True, help=OMEGA0_HELP)
     s.add_argument("--terms", type=positive_int, nargs="+", default=[3, 8, 16, 24, 32],
                    help="numbers of cosine terms (default 3 8 16 24 32)")
     s.add_argument("--edge-length", type=edge_length, default=0.01, dest="edge_length",
