@@ -624,9 +624,9 @@ def _a_draws(model, mean, sd, rng):
                          scale=sd, random_state=rng)
 
 
-def _prior_sensitivity(model, probs, prior):
+def _prior_sensitivity(model, grid, probs, prior):
     other = _other_prior(prior)
-    grid_other = model.grid_posterior(prior=other)
+    grid_other = model.grid_under(grid, other)
     probs_other = grid_other.mode_probabilities()
     shift = max(abs(probs_other[m] - probs[m]) for m in MODES)
     return grid_other, {
@@ -782,7 +782,7 @@ def assess_family(sample, family, options=AssessOptions(), seed=None):
     omega0_summary["dominant_mode"] = {**dominant["omega0"], "branch": dominant["branch"],
                                        "apolar_labyrinth": dominant["apolar_labyrinth"],
                                        "probability": dominant["probability"]}
-    grid_other, sensitivity = _prior_sensitivity(model, probs_grid, options.omega0_prior)
+    grid_other, sensitivity = _prior_sensitivity(model, grid, probs_grid, options.omega0_prior)
     sensitivity["log_evidence"] = float(grid_other.log_evidence)
     # The evidence under each prior of the Bayes factor's range: the same grid reweighted.
     log_z_priors = {p: model.log_evidence_under(grid, p) for p in BAYES_FACTOR_PRIORS}

@@ -271,6 +271,7 @@ class FamilyModel:
         self.c_over_a = table.spline("c_over_a")
         self.phi_second = table.spline("phi")
         self.sigma = table.spline("sigma")
+        self._ratio_and_phi = table.columns_spline("c_over_a", "phi")
         self.omega0_min = float(table.omega0[0])
         self.omega0_max = float(table.omega0[-1])
         self.omega0_peak = landmarks(self.family).c_over_a_max.omega0
@@ -336,11 +337,31 @@ class FamilyModel:
         float
             log of the marginal likelihood (densities in the length unit of the observation).
         """
+        return self.grid_under(grid, prior).log_evidence
+
+    def grid_under(self, grid, prior):
+        """The grid posterior under another ω0 prior: ``grid`` reweighted by p'(ω0)/p(ω0) on
+        its own nodes (see :meth:`log_evidence_under` for why no mass is lost outside it).
+
+        Parameters
+        ----------
+        grid : GridPosterior
+            From :meth:`grid_posterior` of this model.
+        prior : str
+            One of :data:`BAYES_FACTOR_PRIORS`.
+
+        Returns
+        -------
+        GridPosterior
+        """
         w = grid.omega0
         with np.errstate(divide="ignore"):
             log_ratio = self.log_prior_omega0(w, prior) - self.log_prior_omega0(w, grid.prior)
-        mass = _trapezoid(grid.density.sum(axis=0) * np.exp(log_ratio), w)
-        return float(grid.log_evidence + np.log(max(mass, 1e-300)))
+        weighted = grid.density * np.exp(log_ratio)
+        mass = max(_trapezoid(weighted.sum(axis=0), w), 1e-300)
+        return GridPosterior(omega0=w, density=weighted / mass,
+                             log_evidence=float(grid.log_evidence + np.log(mass)),
+                             omega0_peak=grid.omega0_peak, prior=prior)
 
     # -- predictions ----------------------------------------------------------------------
     def phi_apolar(self, omega0, k):
@@ -367,15 +388,15 @@ class FamilyModel:
         theta = np.atleast_2d(theta)
         x, a = theta[:, 0], theta[:, 1]
         omega0 = np.abs(x)
-        k = (x > 0).astype(int)
         inside = (omega0 >= self.omega0_min) & (omega0 <= self.omega0_max) \
-            & np.isfinite(self.log_prior_a(a))
-        ratio = self.c_over_a.unchecked(omega0)
+            & (a >= self.a_min) & (a <= self.a_max)
+        ratio, phi_second = self._ratio_and_phi(omega0)
         d_a = self.obs.a - a
         d_c = self.obs.c - a * ratio
         q = self._icov[0, 0] * d_a ** 2 + 2 * self._icov[0, 1] * d_a * d_c \
             + self._icov[1, 1] * d_c ** 2
-        d_phi = (self.obs.phi_apolar - self.phi_apolar(omega0, k)) / self.obs.phi_err
+        d_phi = (self.obs.phi_apolar - np.where(x > 0, phi_second, 1.0 - phi_second)) \
+            / self.obs.phi_err
         with np.errstate(divide="ignore", invalid="ignore"):
             log_prior = self._log_prior + self.log_prior_omega0(omega0)
         out = np.where(inside, self._log_norm + log_prior - 0.5 * (q + d_phi ** 2), -np.inf)
@@ -412,18 +433,24 @@ class FamilyModel:
     def _log_marginal(self, omega0, k, prior=None, tabulated=None):
         """log of the posterior density of (ω0, k) with a integrated out (unnormalised);
         ``tabulated = (c/a, φ of the second labyrinth)`` at ``omega0`` skips the splines."""
+        return self._log_marginal_both(omega0, prior, tabulated)[k]
+
+    def _log_marginal_both(self, omega0, prior=None, tabulated=None):
+        """:meth:`_log_marginal` for k = 0 and 1 at once, ``(2,) + omega0.shape`` (the a
+        integral does not depend on k: it is done once)."""
         ratio, phi_second = tabulated if tabulated is not None else \
-            (self.c_over_a(omega0), self.phi_second(omega0))
+            self._ratio_and_phi(omega0)
         mean, prec, chi2_lattice = self._a_gaussian(ratio)
         sd = 1.0 / np.sqrt(prec)
         hi = (self.a_max - mean) / sd
         lo = (self.a_min - mean) / sd
         # Prior mass of the truncated Gaussian in a (~1 unless the fit wants a far from a_obs).
         log_mass = np.log(np.maximum(ndtr(hi) - ndtr(lo), 1e-300))
-        phi_apolar = phi_second if k == 1 else 1.0 - phi_second
-        chi2_phi = ((self.obs.phi_apolar - phi_apolar) / self.obs.phi_err) ** 2
-        return (self._log_norm + self._log_prior + self.log_prior_omega0(omega0, prior)
-                + 0.5 * _LOG_2PI + np.log(sd) + log_mass - 0.5 * (chi2_lattice + chi2_phi))
+        common = (self._log_norm + self._log_prior + self.log_prior_omega0(omega0, prior)
+                  + 0.5 * _LOG_2PI + np.log(sd) + log_mass - 0.5 * chi2_lattice)
+        chi2_phi = [((self.obs.phi_apolar - phi) / self.obs.phi_err) ** 2
+                    for phi in (1.0 - phi_second, phi_second)]
+        return np.array([common - 0.5 * chi2_phi[0], common - 0.5 * chi2_phi[1]])
 
     def grid_posterior(self, points=20001, prior=None):
         """Exact posterior of (ω0, k) with a integrated out, on an adaptive uniform grid.
@@ -439,14 +466,14 @@ class FamilyModel:
             tab = (ratio, phi_second)
         else:
             w, tab = np.linspace(self.omega0_min, self.omega0_max, points), None
-        logp = np.array([self._log_marginal(w, k, prior, tab) for k in (0, 1)])
+        logp = self._log_marginal_both(w, prior, tab)
         for _ in range(2):
             keep = np.nonzero((logp > logp.max() + np.log(1e-14)).any(axis=0))[0]
             lo, hi = w[max(keep[0] - 1, 0)], w[min(keep[-1] + 1, len(w) - 1)]
             if (hi - lo) > 0.5 * (w[-1] - w[0]):
                 break
             w = np.linspace(lo, hi, points)
-            logp = np.array([self._log_marginal(w, k, prior) for k in (0, 1)])
+            logp = self._log_marginal_both(w, prior)
         trapezoid = np.full(len(w), w[1] - w[0])
         trapezoid[[0, -1]] *= 0.5
         log_z = logsumexp(logp + np.log(trapezoid))
@@ -516,7 +543,11 @@ class ModeProposal:
         self.modes = list(modes)
         self.a_inflate = a_inflate
         w, peak = grid.omega0, grid.omega0_peak
-        self._w, self._cdf, self._density = [], [], []
+        # The conditional of a, once on the grid: constant over each grid interval, in
+        # sample() and logpdf() alike, so the proposal stays exactly what it says (and the
+        # sampler's many small calls need no spline).
+        mean, sd = model.conditional_a(w)
+        self._w, self._cdf, self._log_density, self._a_mean, self._a_sd = [], [], [], [], []
         for branch, lab in self.modes:
             k = 1 if lab == "second" else 0
             at_peak = np.interp(peak, w, grid.density[k])
@@ -532,15 +563,28 @@ class ModeProposal:
             cdf /= cdf[-1]
             self._w.append(wm)
             self._cdf.append(cdf)
-            self._density.append(np.diff(cdf) / np.diff(wm))
+            with np.errstate(divide="ignore"):
+                # log of the piecewise-constant ω0 density and of the mode's equal weight
+                self._log_density.append(np.log(np.diff(cdf) / np.diff(wm))
+                                         - np.log(len(self.modes)))
+            middle = 0.5 * (wm[1:] + wm[:-1])
+            self._a_mean.append(np.interp(middle, w, mean))
+            self._a_sd.append(self.a_inflate * np.interp(middle, w, sd))
+
+    def _a_conditional(self, i, omega0):
+        """Mean and spread of the proposal's a at ``omega0`` (inside mode ``i``'s grid),
+        and the grid interval of each point."""
+        wm = self._w[i]
+        j = np.minimum(np.searchsorted(wm, omega0, side="right") - 1, len(wm) - 2)
+        return self._a_mean[i][j], self._a_sd[i][j], j
 
     def _mode_index(self, omega0, k):
-        branch = np.where(omega0 >= self.grid.omega0_peak, "right", "left")
-        lab = np.where(k == 1, "second", "first")
-        idx = np.full(omega0.shape, -1)
-        for i, (b, l) in enumerate(self.modes):
-            idx[(branch == b) & (lab == l)] = i
-        return idx
+        """Index into ``modes`` of each point (-1: a mode the proposal does not cover)."""
+        code = 2 * (omega0 >= self.grid.omega0_peak) + (k == 1)
+        table = np.full(4, -1)
+        for i, (b, lab) in enumerate(self.modes):
+            table[2 * (b == "right") + (lab == "second")] = i
+        return table[code]
 
     def sample(self, n, random):
         """Draw ``n`` points ``(x, a)``; ``random`` is a numpy RandomState."""
@@ -550,8 +594,8 @@ class ModeProposal:
             sel = pick == i
             m = int(sel.sum())
             omega0 = np.interp(random.uniform(0.0, 1.0, m), self._cdf[i], self._w[i])
-            mean, sd = self.model.conditional_a(omega0)
-            a = mean + self.a_inflate * sd * random.standard_normal(m)
+            mean, sd, _ = self._a_conditional(i, omega0)
+            a = mean + sd * random.standard_normal(m)
             out[sel] = np.column_stack([(1.0 if lab == "second" else -1.0) * omega0, a])
         return out
 
@@ -567,10 +611,7 @@ class ModeProposal:
             sel = (idx == i) & (omega0 >= w[0]) & (omega0 < w[-1])
             if not sel.any():
                 continue
-            j = np.searchsorted(w, omega0[sel], side="right") - 1
-            mean, sd = self.model.conditional_a(omega0[sel])
-            sd = self.a_inflate * sd
-            with np.errstate(divide="ignore"):
-                out[sel] = (np.log(self._density[i][j]) - np.log(len(self.modes))
-                            - 0.5 * ((a[sel] - mean) / sd) ** 2 - np.log(sd) - 0.5 * _LOG_2PI)
+            mean, sd, j = self._a_conditional(i, omega0[sel])
+            out[sel] = (self._log_density[i][j] - 0.5 * ((a[sel] - mean) / sd) ** 2
+                        - np.log(sd) - 0.5 * _LOG_2PI)
         return out

@@ -69,8 +69,8 @@ class SamplerResult:
         return self.chain[::thin].reshape(-1, self.chain.shape[-1])
 
 
-def run_ensemble(log_probability, initial, seed, proposal=None, tau_multiple=50, min_steps=1000,
-                 max_steps=20000, burn_in=200, chunk=1000, jump_fraction=0.5):
+def run_ensemble(log_probability, initial, seed, proposal=None, tau_multiple=50, min_steps=300,
+                 max_steps=20000, burn_in=50, jump_fraction=0.5):
     """Sample ``log_probability`` with emcee until the chain is ``tau_multiple`` τ long.
 
     Parameters
@@ -87,11 +87,13 @@ def run_ensemble(log_probability, initial, seed, proposal=None, tau_multiple=50,
     tau_multiple : float
         Required chain length after burn-in, in units of the largest autocorrelation time.
     min_steps, max_steps : int
-        Bounds on the kept steps.
+        Bounds on the kept steps. The first check of the criterion comes after ``burn_in +
+        min_steps`` steps; each further run is as long as the last estimate of τ says is still
+        missing (plus 10 %), so the chain is about as long as the criterion needs.
     burn_in : int
-        Steps discarded at the start (raised to 5 τ if that is longer).
-    chunk : int
-        Steps between convergence checks.
+        Steps discarded at the start (raised to 5 τ if that is longer). The walkers start
+        inside the modes, drawn from the exact grid posterior (only the modes' shares are off),
+        so a short burn-in suffices.
     jump_fraction : float
         Share of the moves that use ``proposal`` (the rest are emcee's stretch move).
 
@@ -124,9 +126,14 @@ def run_ensemble(log_probability, initial, seed, proposal=None, tau_multiple=50,
         tau = emcee.autocorr.integrated_time(sampler.get_chain(discard=burn_in), tol=0)
         burn = max(burn_in, int(np.ceil(5 * np.max(tau))))
         kept = sampler.iteration - burn
-        if kept >= max(min_steps, tau_multiple * np.max(tau)) or sampler.iteration >= burn + max_steps:
+        needed = max(min_steps, tau_multiple * np.max(tau))
+        if kept >= needed or sampler.iteration >= burn + max_steps:
             break
-        state = sampler.run_mcmc(state, chunk, progress=False)
+        # What τ says is missing, with a margin (τ grows as the chain does) and a floor that
+        # keeps the number of checks small; never past max_steps.
+        more = max(int(np.ceil(1.1 * needed - kept)), min_steps // 4)
+        more = min(more, burn + max_steps - sampler.iteration)
+        state = sampler.run_mcmc(state, more, progress=False)
     converged = kept >= tau_multiple * np.max(tau)
     return SamplerResult(chain=sampler.get_chain(discard=burn), log_prob=sampler.get_log_prob(discard=burn),
                          tau=np.asarray(tau), acceptance=float(np.mean(sampler.acceptance_fraction)),

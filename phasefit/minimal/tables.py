@@ -26,8 +26,9 @@ from ..errors import DataFormatError, OutOfRangeError
 from ..families import get_family
 from .geometry import DEFAULT_ORDER, QUANTITIES, compute_member
 
-__all__ = ["GeometryTable", "FamilySpline", "build_table", "load_table", "read_table", "check_tables",
-           "write_table", "table_filename", "DEFAULT_NODES", "SPLINE_DEGREE"]
+__all__ = ["GeometryTable", "FamilySpline", "ColumnsSpline", "build_table", "load_table",
+           "read_table", "check_tables", "write_table", "table_filename", "DEFAULT_NODES",
+           "SPLINE_DEGREE"]
 
 #: Grid size of the shipped tables.
 DEFAULT_NODES = 601
@@ -122,6 +123,41 @@ class FamilySpline:
         return np.where(inside, out, np.nan)
 
 
+class ColumnsSpline:
+    """Several columns of one table as one vector-valued spline, for many small calls.
+
+    The same quintic B-spline interpolation in logit(ω0) as :class:`FamilySpline` (the same
+    nodes and knots, so the same values to rounding), with every column evaluated in one call
+    and no range check: the sampler evaluates c/a and φ at a few dozen points thousands of
+    times per sample, where the per-call overhead is what costs.
+
+    Parameters
+    ----------
+    table : GeometryTable
+    names : tuple of str
+        Column names.
+    """
+
+    def __init__(self, table, names):
+        from scipy.interpolate import make_interp_spline
+
+        self.names = tuple(names)
+        self.omega0_min = float(table.omega0[0])
+        self.omega0_max = float(table.omega0[-1])
+        values = np.column_stack([table.columns[name] for name in self.names])
+        self._spline = make_interp_spline(_logit(table.omega0), values, k=SPLINE_DEGREE)
+
+    def __call__(self, omega0):
+        """The columns at ``omega0``, shape ``(len(names),) + omega0.shape``; NaN outside the
+        table range."""
+        omega0 = np.asarray(omega0, dtype=float)
+        inside = (omega0 >= self.omega0_min) & (omega0 <= self.omega0_max)
+        w = np.where(inside, omega0, 0.5)
+        out = np.where(inside[..., None], self._spline(np.log(w) - np.log1p(-w)), np.nan)
+        # .T is a view (np.moveaxis costs more than the spline at these sizes)
+        return out.T if out.ndim <= 2 else np.moveaxis(out, -1, 0)
+
+
 @dataclass(frozen=True, eq=False)
 class GeometryTable:
     """A family table: exact quantities on an ω0 grid, with provenance.
@@ -151,6 +187,14 @@ class GeometryTable:
             raise KeyError(f"no column {name!r}; columns: {', '.join(QUANTITIES)}")
         return _spline_cache(self, name)
 
+    def columns_spline(self, *names) -> ColumnsSpline:
+        """A :class:`ColumnsSpline` of several columns (cached), e.g.
+        ``columns_spline("c_over_a", "phi")``."""
+        for name in names:
+            if name not in QUANTITIES:
+                raise KeyError(f"no column {name!r}; columns: {', '.join(QUANTITIES)}")
+        return _columns_cache(self, names)
+
     def to_frame(self):
         """The table as a :class:`pandas.DataFrame` (columns ``omega0`` + quantities)."""
         import pandas as pd
@@ -161,6 +205,11 @@ class GeometryTable:
 @lru_cache(maxsize=64)
 def _spline_cache(table, name):
     return FamilySpline(table.omega0, table.columns[name], name, table.family)
+
+
+@lru_cache(maxsize=16)
+def _columns_cache(table, names):
+    return ColumnsSpline(table, names)
 
 
 def build_table(family, nodes=DEFAULT_NODES, omega0_range=None, order=DEFAULT_ORDER,

@@ -67,3 +67,18 @@ def test_write_read_round_trip(tmp_path):
     assert back.provenance == t.provenance
     for name in ("omega0",) + QUANTITIES:
         np.testing.assert_array_equal(back.columns[name], t.columns[name])
+
+
+@pytest.mark.parametrize("family", ["ss", "ht"])
+def test_columns_spline_equals_the_column_splines(family):
+    # The sampler's vector-valued spline is the same interpolation as the per-column splines
+    # (same nodes and knots): equal to rounding (1e-13 relative), NaN outside the range, where
+    # the column splines raise.
+    table = load_table(family)
+    both = table.columns_spline("c_over_a", "phi")
+    w = np.concatenate([np.random.default_rng(3).uniform(1e-4, 0.9999, 2000), [1e-4, 0.9999]])
+    ratio, phi = both(w)
+    assert ratio == pytest.approx(table.spline("c_over_a")(w), rel=1e-13)
+    assert phi == pytest.approx(table.spline("phi")(w), rel=1e-13)
+    assert both(0.5).shape == (2,)
+    assert np.isnan(both(np.array([5e-5, 1.0, np.nan]))).all()

@@ -184,6 +184,9 @@ def test_prior_range_words_are_those_of_the_weakest_prior():
 def test_omega0_prior_option_round_trip(tmp_path, capsys):
     # The CLI's --omega0-prior reaches the model: the logit run's mode probabilities are the
     # uniform run's "other prior" probabilities and vice versa (two runs, one reference each).
+    # The "other prior" numbers reweight the run's own grid, the reference is a fresh grid on
+    # other nodes: each is within ~2e-6 of a 160,001-node grid here (the modes' split at the
+    # c/a maximum falls between nodes), so they agree to 1e-5; the priors differ by > 1e-3.
     csv = tmp_path / "s.csv"
     csv.write_text("sample,lattice,a,a_err,c,c_err,phi_apolar,phi_err\n"
                    "P,hexagonal,10,0.1,7.9,0.1,0.48,0.02\n")
@@ -199,7 +202,7 @@ def test_omega0_prior_option_round_trip(tmp_path, capsys):
     for a, b in (("uniform", "logit"), ("logit", "uniform")):
         assert runs[a]["prior_sensitivity"]["prior"] == b
         got = [m["probability"] for m in runs[a]["prior_sensitivity"]["modes"]]
-        assert got == pytest.approx([m["probability"] for m in runs[b]["modes"]], abs=1e-12)
+        assert got == pytest.approx([m["probability"] for m in runs[b]["modes"]], abs=1e-5)
     # The sampler's density carries the same prior as the grid (an independent route): the
     # MCMC check agrees with the logit grid within its Monte Carlo tolerance.
     d = runs["logit"]["diagnostics"]
