@@ -1,4 +1,12 @@
-"""The two surface families, their names, and the range where they are computed accurately.
+"""The surface families, their names, and the range where they are computed accurately.
+
+Two one-parameter (ω0) families and three single cubic surfaces:
+
+* the genus-4 families S'-S'' and H'-T (:data:`FAMILIES`, :func:`get_family`), every command
+  that takes ``--omega0`` works on these;
+* the cubic bicontinuous surfaces P, D and G of the Bonnet family of Schwarz's D surface
+  (:data:`CUBIC_SURFACES`), which have no ω0; :func:`get_surface` accepts either kind, while
+  :func:`get_family` refuses the cubic names in one line.
 
 Definition
 ----------
@@ -31,7 +39,8 @@ from dataclasses import dataclass
 
 from .errors import UnknownFamilyError
 
-__all__ = ["Family", "FAMILIES", "get_family", "FAMILY_NAMES"]
+__all__ = ["Family", "FAMILIES", "get_family", "FAMILY_NAMES", "CubicSurface", "CUBIC_SURFACES",
+           "CUBIC_NAMES", "SURFACE_NAMES", "get_surface"]
 
 
 @dataclass(frozen=True)
@@ -100,6 +109,10 @@ FAMILY_NAMES = ("ss", "S'-S''", "tetragonal", "P4/mmm", "123",
                 "ht", "H'-T", "hexagonal", "P6/mmm", "191")
 
 
+def _normalised(name):
+    return str(name).strip().lower().replace("\u2032", "'").replace("\u2033", "''")
+
+
 def get_family(name) -> Family:
     """Return the :class:`Family` for any accepted name (case-insensitive).
 
@@ -112,12 +125,99 @@ def get_family(name) -> Family:
     Raises
     ------
     UnknownFamilyError
-        If the name matches neither family.
+        If the name matches neither family; also for the cubic surfaces P, D, G, which have
+        no ω0 (the message says so and names the ω0 families).
     """
     if isinstance(name, Family):
         return name
-    key = str(name).strip().lower().replace("\u2032", "'").replace("\u2033", "''")
+    key = _normalised(name)
     for fam in FAMILIES.values():
         if key in fam.aliases:
             return fam
+    cubic = _cubic_for(key)
+    if cubic is not None:
+        raise UnknownFamilyError(
+            f"{name!r} is the cubic {cubic.name} surface ({cubic.space_group}), which has no "
+            f"omega0; this needs an omega0 family: ss or ht (see `phasefit family "
+            f"{cubic.key}` for the cubic surface)")
     raise UnknownFamilyError(f"unknown family {name!r}; valid names: {', '.join(FAMILY_NAMES)}")
+
+
+@dataclass(frozen=True)
+class CubicSurface:
+    """Static description of one cubic bicontinuous minimal surface (no family parameter).
+
+    Attributes
+    ----------
+    key : str
+        Short name used in JSON (``"p"``, ``"d"`` or ``"g"``).
+    name : str
+        Printable name (``"P"``, ``"D"``, ``"G"``).
+    long_name : str
+        ``"Schwarz P"``, ``"Schwarz D"``, ``"Schoen gyroid G"``.
+    space_group : str
+        Hermann-Mauguin symbol of the full symmetry group (labyrinth exchange included), whose
+        conventional cubic cell of edge ``a`` all per-cell quantities refer to.
+    space_group_number : int
+        International Tables number.
+    aliases : tuple of str
+        Accepted names, lower case (the first is the key).
+    """
+
+    key: str
+    name: str
+    long_name: str
+    space_group: str
+    space_group_number: int
+    aliases: tuple
+
+
+CUBIC_SURFACES = {
+    "p": CubicSurface(key="p", name="P", long_name="Schwarz P", space_group="Im-3m",
+                      space_group_number=229, aliases=("p", "im3m", "im-3m", "229", "schwarz p")),
+    "d": CubicSurface(key="d", name="D", long_name="Schwarz D", space_group="Pn-3m",
+                      space_group_number=224, aliases=("d", "pn3m", "pn-3m", "224", "schwarz d",
+                                                       "diamond")),
+    "g": CubicSurface(key="g", name="G", long_name="Schoen gyroid G", space_group="Ia-3d",
+                      space_group_number=230, aliases=("g", "ia3d", "ia-3d", "230", "gyroid")),
+}
+
+#: The accepted cubic-surface names, as printed in messages and help texts.
+CUBIC_NAMES = ("p", "Im3m", "d", "Pn3m", "g", "Ia3d", "gyroid")
+
+#: Every name :func:`get_surface` accepts (the ω0 families first).
+SURFACE_NAMES = FAMILY_NAMES + CUBIC_NAMES
+
+
+def _cubic_for(key):
+    for surface in CUBIC_SURFACES.values():
+        if key in surface.aliases:
+            return surface
+    return None
+
+
+def get_surface(name):
+    """Return the :class:`Family` or the :class:`CubicSurface` for any accepted name.
+
+    Parameters
+    ----------
+    name : str, Family or CubicSurface
+        A family name (see :func:`get_family`) or a cubic-surface name: ``p``, ``Im3m``,
+        ``Im-3m``, ``229``; ``d``, ``Pn3m``, ``Pn-3m``, ``224``, ``diamond``; ``g``, ``Ia3d``,
+        ``Ia-3d``, ``230``, ``gyroid`` (case-insensitive).
+
+    Raises
+    ------
+    UnknownFamilyError
+        If the name matches no family and no cubic surface.
+    """
+    if isinstance(name, (Family, CubicSurface)):
+        return name
+    key = _normalised(name)
+    for fam in FAMILIES.values():
+        if key in fam.aliases:
+            return fam
+    cubic = _cubic_for(key)
+    if cubic is not None:
+        return cubic
+    raise UnknownFamilyError(f"unknown surface {name!r}; valid names: {', '.join(SURFACE_NAMES)}")
