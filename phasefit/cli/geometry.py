@@ -1,10 +1,11 @@
-"""Geometry commands: ``family``, ``table``, ``landmarks``, ``omega0``, ``tables`` and ``figures``."""
+"""Geometry commands: ``family`` (ω0 families and the cubic P, D, G), ``table``, ``landmarks``,
+``omega0``, ``tables`` and ``figures``."""
 
 import sys
 from pathlib import Path
 
 from ..errors import PhasefitError
-from ..families import FAMILIES, get_family
+from ..families import CUBIC_SURFACES, FAMILIES, SURFACE_NAMES, get_family, get_surface
 from ..minimal import QUANTITIES, compute_member
 from .argument_types import OMEGA0_HELP, finite_float, positive_int, seed_value
 from .output import UNITS_NOTE, json_float, print_json
@@ -15,8 +16,20 @@ _LABELS = {
     "phi": "phi (second labyrinth)",
 }
 
+_CUBIC_LABELS = {
+    "area_over_a2": "A0 = S/a^2", "euler_characteristic": "chi (Euler characteristic)",
+    "genus": "genus = 1 - chi/2", "sigma": "sigma = S/V^(2/3)", "phi": "phi (each labyrinth)",
+}
+
+
 def _cmd_family(args):
-    fam = get_family(args.family)
+    surface = get_surface(args.family)
+    if surface.key in CUBIC_SURFACES:
+        return _cubic_family(surface, args)
+    if args.omega0 is None:
+        raise PhasefitError(f"{surface.name} needs --omega0, in [{surface.omega0_min}, "
+                            f"{surface.omega0_max}]")
+    fam = surface
     member = compute_member(fam, args.omega0)
     d = {k: (float(v) if k != "family" else v) for k, v in member.as_dict().items()}
     if args.json:
@@ -27,6 +40,31 @@ def _cmd_family(args):
     for k in ("omega0",) + QUANTITIES:
         print(f"  {_LABELS[k]:<24} {d[k]:.12g}")
     print(f"  ({UNITS_NOTE})")
+    return 0
+
+
+def _cubic_family(surface, args):
+    from ..minimal import CUBIC_QUANTITIES, cubic_geometry
+
+    if args.omega0 is not None:
+        raise PhasefitError(f"the cubic {surface.name} surface ({surface.space_group}) has no "
+                            f"omega0; leave out --omega0")
+    geometry = cubic_geometry(surface)
+    d = geometry.as_dict()
+    # c/a of the genus-4 output, here exactly 1: the keys that apply are kept side by side.
+    d = {"family": d.pop("family"), "name": d.pop("name"), "c_over_a": 1.0, **d}
+    if args.json:
+        print_json(d)
+        return 0
+    print(f"{surface.long_name} ({surface.name}; cubic, {surface.space_group}, No. "
+          f"{surface.space_group_number}); Bonnet angle {geometry.bonnet_angle_deg:.10g} deg "
+          f"from D")
+    for k in CUBIC_QUANTITIES:
+        value = d[k]
+        print(f"  {_CUBIC_LABELS[k]:<28} {value:.12g}" if isinstance(value, float)
+              else f"  {_CUBIC_LABELS[k]:<28} {value}")
+    print("  (per conventional cubic cell of edge a: S its surface area, V = a^3 its volume;\n"
+          "   all quantities dimensionless)")
     return 0
 
 
@@ -164,9 +202,11 @@ def _cmd_figures(args):
 
 def register(sub, parser_class, family_help):
     """Add this module's commands to the subparsers ``sub``."""
-    s = sub.add_parser("family", help="exact geometry of one family member")
-    s.add_argument("family", help=family_help)
-    s.add_argument("--omega0", type=finite_float, required=True, help=OMEGA0_HELP)
+    s = sub.add_parser("family", help="exact geometry of one family member, or of the cubic "
+                       "P, D or G surface")
+    s.add_argument("family", help="family or cubic surface: " + ", ".join(SURFACE_NAMES))
+    s.add_argument("--omega0", type=finite_float, help=OMEGA0_HELP + "; required for ss and ht, "
+                   "refused for p, d, g")
     s.add_argument("--json", action="store_true", help="print one JSON object")
     s.set_defaults(func=_cmd_family)
 

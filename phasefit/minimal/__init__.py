@@ -1,9 +1,10 @@
-"""The exact S'-S'' and H'-T minimal-surface families.
+"""The exact S'-S'' and H'-T minimal-surface families, and the cubic P, D and G surfaces.
 
 Weierstrass kernels (:mod:`.weierstrass`), Gauss-Legendre rules (:mod:`.gauss_rules`), one member's
 geometry from boundary integrals (:mod:`.geometry`), independent cross-check routes
 (:mod:`.crosscheck`), landmarks and the inverse map c/a -> ω0 (:mod:`.landmarks`), and the
-shipped spline tables (:mod:`.tables`, package data in ``minimal/data/``).
+shipped spline tables (:mod:`.tables`, package data in ``minimal/data/``); the cubic surfaces
+(:mod:`.cubic`, with independent routes in :mod:`.cubic_checks`).
 """
 
 from .geometry import (
@@ -16,6 +17,17 @@ from .geometry import (
                        check_omega0,
                        compute_member,
                        surface_points,
+)
+from .cubic import (
+                       CUBIC_DEFAULT_ORDER,
+                       CUBIC_QUANTITIES,
+                       CubicGeometry,
+                       cubic_geometry,
+                       cubic_lattice_parameters,
+                       film_thickness_limit,
+                       film_thickness_over_a,
+                       film_volume_fraction,
+                       sheet_area,
 )
 from .landmarks import Extremum, Landmarks, landmarks, omega0_for_c_over_a
 from .gauss_rules import gauss_legendre
@@ -37,5 +49,7 @@ __all__ = [
     "check_omega0", "compute_member", "surface_points", "Extremum", "Landmarks", "landmarks",
     "omega0_for_c_over_a", "gauss_legendre", "DEFAULT_NODES", "INTERPOLATION_TARGET",
     "GeometryTable", "build_table", "check_tables", "load_table", "read_table", "table_filename",
-    "write_table", "sheet_R", "weierstrass_vector",
+    "write_table", "sheet_R", "weierstrass_vector", "CUBIC_DEFAULT_ORDER", "CUBIC_QUANTITIES",
+    "CubicGeometry", "cubic_geometry", "cubic_lattice_parameters", "film_thickness_limit",
+    "film_thickness_over_a", "film_volume_fraction", "sheet_area",
 ]

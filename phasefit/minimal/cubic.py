@@ -128,9 +128,9 @@ class CubicGeometry:
         σ = S/V^(2/3) of the conventional cell (V = a³, so σ = A₀).
     phi : float
         Volume fraction of either labyrinth (½: the two are congruent).
-    lattice_parameter : float
+    weierstrass_lattice_parameter : float
         a in the units of the Weierstrass data above (R(0) = 1).
-    sheet_area : float
+    weierstrass_sheet_area : float
         S₁, area of one sheet of the Gauss map in the same units squared (the same for P,
         D, G).
     """
@@ -145,8 +145,8 @@ class CubicGeometry:
     genus: int
     sigma: float
     phi: float
-    lattice_parameter: float
-    sheet_area: float
+    weierstrass_lattice_parameter: float
+    weierstrass_sheet_area: float
 
     def as_dict(self):
         """All fields as a dict (the keys of ``phasefit family p --json``)."""
@@ -257,7 +257,8 @@ def cubic_geometry(name, order=CUBIC_DEFAULT_ORDER) -> CubicGeometry:
         family=surface.key, name=surface.name, space_group=surface.space_group,
         space_group_number=surface.space_group_number, bonnet_angle_deg=angle,
         area_over_a2=area_over_a2, euler_characteristic=chi, genus=1 - chi // 2,
-        sigma=area_over_a2, phi=0.5, lattice_parameter=a, sheet_area=s1)
+        sigma=area_over_a2, phi=0.5, weierstrass_lattice_parameter=a,
+        weierstrass_sheet_area=s1)
 
 
 # --- the film model --------------------------------------------------------------------------
@@ -306,7 +307,8 @@ def film_volume_fraction(name, thickness_over_a, order=CUBIC_DEFAULT_ORDER):
     if not np.all(np.isfinite(x)) or np.any(x < 0.0) or np.any(x > limit):
         raise OutOfRangeError(f"L/a must lie in [0, {limit:.6f}] for {geometry.name} (beyond, "
                               f"the parallel surfaces are singular), got {thickness_over_a!r}")
-    phi = 2.0 * geometry.area_over_a2 * x + (4.0 * math.pi / 3.0) * geometry.euler_characteristic * x ** 3
+    chi = geometry.euler_characteristic
+    phi = 2.0 * geometry.area_over_a2 * x + (4.0 * math.pi / 3.0) * chi * x ** 3
     return float(phi) if phi.ndim == 0 else phi
 
 
@@ -342,7 +344,8 @@ def film_thickness_over_a(name, phi_film, order=CUBIC_DEFAULT_ORDER):
     phi = float(phi_film)
     if not math.isfinite(phi) or not 0.0 <= phi <= phi_max:
         raise OutOfRangeError(f"phi_film must lie in [0, {phi_max:.6f}] for {geometry.name} "
-                              f"(the film half-thickness limit L/a = {limit:.6f}), got {phi_film!r}")
+                              f"(the film half-thickness limit L/a = {limit:.6f}), "
+                              f"got {phi_film!r}")
     c3 = (4.0 * math.pi / 3.0) * geometry.euler_characteristic
     c1 = 2.0 * geometry.area_over_a2
     roots = np.roots([c3, 0.0, c1, -phi])

@@ -33,7 +33,8 @@ __all__ = ["sheet_area_2d", "half_periods", "period_lattice", "gauss_bonnet_eule
            "patch_mesh", "mesh_area", "bonnet_angle_rad", "CUBE_FRAME"]
 
 #: Rows: the cube axes (e_x + e_y)/√2, (e_x − e_y)/√2, e_z in the Weierstrass frame.
-CUBE_FRAME = np.array([[1.0, 1.0, 0.0], [1.0, -1.0, 0.0], [0.0, 0.0, math.sqrt(2.0)]]) / math.sqrt(2.0)
+CUBE_FRAME = np.array([[1.0, 1.0, 0.0], [1.0, -1.0, 0.0],
+                       [0.0, 0.0, math.sqrt(2.0)]]) / math.sqrt(2.0)
 
 _R1 = FLAT_POINT_RADIUS
 _ALPHA_CORNER = float(np.angle(np.exp(0.25j * np.pi) - _R1))
@@ -60,6 +61,14 @@ def _minus_q(omega):
     [0°, 105°], so its principal square root is continuous there."""
     r2_4 = 1.0 / _R1 ** 4
     return -(omega + _R1) * (omega * omega + _R1 ** 2) * (omega ** 4 - r2_4)
+
+
+def _unit_panels(order, panels):
+    """Composite Gauss-Legendre nodes and weights on [0, 1] (``panels`` equal panels)."""
+    x, w, _ = gauss_legendre(order)
+    edges = np.linspace(0.0, 1.0, panels + 1)
+    lo, hi = edges[:-1, None], edges[1:, None]
+    return (0.5 * (lo + hi) + 0.5 * (hi - lo) * x).ravel(), (0.5 * (hi - lo) * w).ravel()
 
 
 def _alpha_panels(order, panels_per_side):
@@ -92,10 +101,7 @@ def sheet_area_2d(order=24, panels=4):
         S₁ in Weierstrass units squared.
     """
     alpha, w_alpha = _alpha_panels(order, panels)
-    x, w, _ = gauss_legendre(order)
-    edges = np.linspace(0.0, 1.0, panels + 1)
-    frac = np.concatenate([0.5 * (a + b) + 0.5 * (b - a) * x for a, b in zip(edges[:-1], edges[1:])])
-    w_frac = np.concatenate([0.5 * (b - a) * w for a, b in zip(edges[:-1], edges[1:])])
+    frac, w_frac = _unit_panels(order, panels)
     rho_max = _rho_max(alpha)
     rho = frac[None, :] * rho_max[:, None]
     omega = _R1 + rho * np.exp(1j * alpha)[:, None]
@@ -116,10 +122,7 @@ def gauss_bonnet_euler_characteristic(name, order=24, panels=4):
         χ (close to an integer; not rounded).
     """
     alpha, w_alpha = _alpha_panels(order, panels)
-    x, w, _ = gauss_legendre(order)
-    edges = np.linspace(0.0, 1.0, panels + 1)
-    frac = np.concatenate([0.5 * (a + b) + 0.5 * (b - a) * x for a, b in zip(edges[:-1], edges[1:])])
-    w_frac = np.concatenate([0.5 * (b - a) * w for a, b in zip(edges[:-1], edges[1:])])
+    frac, w_frac = _unit_panels(order, panels)
     rho_max = _rho_max(alpha)
     rho = frac[None, :] * rho_max[:, None]
     omega = _R1 + rho * np.exp(1j * alpha)[:, None]
@@ -154,10 +157,7 @@ def _signed_sqrt_along(values):
 
 
 def _path_integral(omega_of, domega_of, order, panels):
-    x, w, _ = gauss_legendre(order)
-    edges = np.linspace(0.0, 1.0, panels + 1)
-    tau = np.concatenate([0.5 * (a + b) + 0.5 * (b - a) * x for a, b in zip(edges[:-1], edges[1:])])
-    w_tau = np.concatenate([0.5 * (b - a) * w for a, b in zip(edges[:-1], edges[1:])])
+    tau, w_tau = _unit_panels(order, panels)
     omega = omega_of(tau)
     return omega, w_tau[:, None] * _phi_vector(omega) * domega_of(tau)[:, None]
 
@@ -185,7 +185,8 @@ def half_periods(order=24, panels=64):
     for k in range(4):
         d = np.exp(1j * (k + 0.5) * np.pi / 2)
         start = k * np.pi / 2 + np.pi / 4
-        omega1, terms1 = _path_integral(lambda t: r2 * d * t, lambda t: r2 * d + 0 * t, order, panels)
+        omega1, terms1 = _path_integral(lambda t: r2 * d * t, lambda t: r2 * d + 0 * t,
+                                        order, panels)
         omega2, terms2 = _path_integral(
             lambda t: r2 * np.exp(1j * (start - np.pi / 4 * (1 - (1 - t) ** 2))),
             lambda t: r2 * 1j * np.exp(1j * (start - np.pi / 4 * (1 - (1 - t) ** 2)))
