@@ -11,7 +11,9 @@
   K and dA evaluated from R on the 2-D rule and the number of sheets per cell from the period
   lattice.
 * :func:`patch_mesh` - a triangulated Weierstrass patch: the surface points of 1/16 of a
-  Gauss-map sheet on a grid, joined into triangles; its area converges as h² to S₁/16.
+  Gauss-map sheet on a grid, joined into triangles; its area converges as h² to S₁/16, and
+  :func:`parallel_volume` gives the volume of the film of half-thickness ℓ over it (the
+  offset patches X ± ℓN joined into prisms), for a check of Steiner's formula.
 
 The 1/16 of the plane is the sector W = {|ω| ≤ 1, 0 ≤ arg ω ≤ π/4} (|p| with
 p = ω⁸ − 14ω⁴ + 1 is invariant under ω → iω, ω → ω̄ and ω → 1/ω̄, and so is the area density).
@@ -30,7 +32,7 @@ from .cubic import FLAT_POINT_RADIUS, _cubic, cubic_lattice_parameters
 from .gauss_rules import gauss_legendre
 
 __all__ = ["sheet_area_2d", "half_periods", "period_lattice", "gauss_bonnet_euler_characteristic",
-           "patch_mesh", "mesh_area", "bonnet_angle_rad", "CUBE_FRAME"]
+           "patch_mesh", "mesh_area", "parallel_volume", "bonnet_angle_rad", "CUBE_FRAME"]
 
 #: Rows: the cube axes (e_x + e_y)/√2, (e_x − e_y)/√2, e_z in the Weierstrass frame.
 CUBE_FRAME = np.array([[1.0, 1.0, 0.0], [1.0, -1.0, 0.0],
@@ -253,7 +255,10 @@ def patch_mesh(name, n_radial, n_angular):
     vertices : (V, 3) ndarray
         Surface points in Weierstrass units.
     triangles : (T, 3) int ndarray
-        Vertex indices.
+        Vertex indices, increasing along each row's grid order (consistently oriented).
+    normals : (V, 3) ndarray
+        Unit normals N = (2u, 2v, |ω|² − 1)/(1 + |ω|²) at the vertices (the Gauss map, the
+        same for P, D and G).
     """
     theta = bonnet_angle_rad(name)
     tau = np.linspace(0.0, 1.0, n_radial + 1)
@@ -274,10 +279,44 @@ def patch_mesh(name, n_radial, n_angular):
     v00, v01 = idx[:-1, :-1].ravel(), idx[:-1, 1:].ravel()
     v10, v11 = idx[1:, :-1].ravel(), idx[1:, 1:].ravel()
     triangles = np.concatenate([np.stack([v00, v10, v11], 1), np.stack([v00, v11, v01], 1)])
-    return vertices, triangles
+    omega_vertices = (_R1 + s_end ** 2 * np.exp(1j * alpha)[:, None]).ravel()
+    normals = np.stack([2.0 * omega_vertices.real, 2.0 * omega_vertices.imag,
+                        np.abs(omega_vertices) ** 2 - 1.0], axis=1)
+    normals /= (1.0 + np.abs(omega_vertices) ** 2)[:, None]
+    return vertices, triangles, normals
 
 
 def mesh_area(vertices, triangles):
     """Sum of the triangle areas of a mesh (units of the vertices, squared)."""
     p0, p1, p2 = (vertices[triangles[:, k]] for k in range(3))
     return 0.5 * float(np.linalg.norm(np.cross(p1 - p0, p2 - p0), axis=1).sum())
+
+
+def parallel_volume(vertices, triangles, normals, half_thickness, order=8):
+    """Volume of the region {X + tN : X on the patch, |t| ≤ ℓ} from the offset meshes.
+
+    The normal lines meet every parallel surface at right angles, so dV = dA_t dt and the
+    volume is ∫_{−ℓ}^{ℓ} A(t) dt, with A(t) the area of the mesh X + tN (Gauss-Legendre in t).
+    A(t) converges as h², like the mesh area; joining the offsets into prisms instead would
+    err by O(h) through the patch's side faces (twisted quadrilaterals cut into triangles).
+    Valid while ℓ stays below the focal distance (the offset meshes do not fold).
+
+    Parameters
+    ----------
+    vertices, normals : (V, 3) ndarray
+        Mesh points and unit normals.
+    triangles : (T, 3) int ndarray
+        Triangles.
+    half_thickness : float
+        ℓ, in the units of the vertices.
+    order : int
+        Gauss-Legendre nodes in t (A(t) of one triangle is the square root of a quartic in t).
+
+    Returns
+    -------
+    float
+        The volume (units of the vertices, cubed).
+    """
+    x, w, _ = gauss_legendre(order)
+    return float(sum(wk * half_thickness * mesh_area(vertices + half_thickness * xk * normals,
+                                                     triangles) for xk, wk in zip(x, w)))
