@@ -57,8 +57,8 @@ def _cubic_family(surface, args):
         print_json(d)
         return 0
     print(f"{surface.long_name} ({surface.name}; cubic, {surface.space_group}, No. "
-          f"{surface.space_group_number}); Bonnet angle {geometry.bonnet_angle_deg:.10g} deg "
-          f"from D")
+          f"{surface.space_group_number}); Bonnet association angle "
+          f"{geometry.bonnet_angle_deg:.10g} deg (D 0, P 90)")
     for k in CUBIC_QUANTITIES:
         value = d[k]
         print(f"  {_CUBIC_LABELS[k]:<28} {value:.12g}" if isinstance(value, float)

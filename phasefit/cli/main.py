@@ -35,7 +35,8 @@ class _Parser(argparse.ArgumentParser):
 def build_parser():
     """The argument parser of the ``phasefit`` command."""
     p = _Parser(prog="phasefit", description="Minimal-surface models of lyotropic "
-                "intermediate phases: the S'-S'' (P4/mmm) and H'-T (P6/mmm) families.")
+                "intermediate phases: the S'-S'' (P4/mmm) and H'-T (P6/mmm) families; the "
+                "cubic P, D and G surfaces (phasefit family p|d|g).")
     p.add_argument("--version", action="version", version=f"phasefit {__version__}")
     sub = p.add_subparsers(dest="command", metavar="COMMAND", parser_class=_Parser)
     family_help = "family: " + ", ".join(FAMILY_NAMES)
