@@ -130,6 +130,7 @@ def test_fast_commands_load_no_heavy_library():
             "import contextlib, io\n"
             "with contextlib.redirect_stdout(io.StringIO()):\n"
             "    main(['family', 'ss', '--omega0', '0.5'])\n"
+            "    main(['family', 'gyroid', '--json'])\n"
             f"print([m for m in {heavy!r} if m in sys.modules])")
     out = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, check=True)
     assert out.stdout.strip() == "[]"
