@@ -122,6 +122,18 @@ def test_period_lattice(key, primitive_volume):
     assert lattice["primitive_volume_over_a3"] == primitive_volume
 
 
+def test_slit_cycle_period():
+    """The cycle around the slit [r₁, 1/r₁] has the complex period (0, √2 a_D, ∓i a_P), the
+    relation behind tan θ_G = a_D/a_P (docs/cubic.md); half-periods to ~1e-12, tolerance 1e-10."""
+    half = checks.half_periods()
+    period = 2 * (half[0] - half[4])          # rows: r₁ and r₂ = 1/r₁ on the real axis
+    lattice = cubic_lattice_parameters()
+    assert np.abs(period[0]) < 1e-10
+    assert abs(period[1].real) == pytest.approx(math.sqrt(2) * lattice["d"], abs=1e-10)
+    assert abs(period[2].imag) == pytest.approx(lattice["p"], abs=1e-10)
+    assert abs(period[1].imag) < 1e-10 and abs(period[2].real) < 1e-10
+
+
 def test_gyroid_angle_is_pinned_by_the_periods():
     """Away from θ_G (by 1e-3 rad) the periods are no longer a lattice of edge a_G."""
     theta = checks.bonnet_angle_rad("g")
