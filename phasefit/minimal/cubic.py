@@ -56,10 +56,10 @@ Validation
 ----------
 Against the closed forms (1e-14), 30-digit mpmath quadrature (1e-13), the printed constants
 A₀ = 2.3451, 1.9189, 3.0915 (4 decimals; the gyroid's printed 3.0915 is 5.6e-5 above the exact
-3.091444, one unit of the last digit), an independent 2-D area integral and a triangulated
-Weierstrass patch (:mod:`phasefit.minimal.cubic_checks`), the period lattice computed from
-the Weierstrass integrals to every branch point (which gives χ and confirms θ_G), and
-Gauss-Bonnet (∫K dA = 2πχ).
+3.091444, which rounds to 3.0914; checked within 1e-4), an independent 2-D area integral
+and a triangulated Weierstrass patch (:mod:`phasefit.minimal.cubic_checks`), the period
+lattice computed from the Weierstrass integrals to every branch point (which gives χ and
+confirms θ_G), and Gauss-Bonnet (∫K dA = 2πχ).
 
 References
 ----------

@@ -35,7 +35,7 @@ def test_printed_constants(key):
 
     Half a unit of the last digit (5e-5) for P and D. The gyroid's printed 3.0915 is 5.6e-5
     above the exact 3.0914438 (closed form, and 30-digit mpmath below: the exact value rounds
-    to 3.0914), so it gets one unit, 1e-4.
+    to 3.0914), so it is checked within one unit of the last digit, 1e-4.
     """
     g = cubic_geometry(key)
     printed_area, printed_chi = PRINTED[key]
