@@ -7,7 +7,6 @@ constant φ (``--cell constant-phi``).
 """
 
 import json
-from pathlib import Path
 
 from ..errors import PhasefitError
 from .argument_types import OMEGA0_HELP, finite_float, positive_int, ranged_float, ranged_int
@@ -95,9 +94,10 @@ def _mesh_companion(args, fam, out):
               f"{c.phi_error:.1e}), sigma {c.sigma:.7f} ({c.sigma_error:.1e}){measured}")
         print(f"  cotangent H·a at the vertices (5/50/95 %): {lo:+.4f} {mid:+.4f} {hi:+.4f}")
     if out is not None:
-        out.mkdir(parents=True, exist_ok=True)
-        (out / "cmc.json").write_text(json.dumps(result, indent=2) + "\n")
-        write_mesh(cell, out / "cell.stl")
+        with out.staging(_run_info(args)):
+            out.write_text("cmc.json", json.dumps(result, indent=2) + "\n")
+            write_mesh(cell, out.path("cell.stl"))
+        out = out.out
         if not args.json:
             print(f"wrote {out}/cmc.json and {out}/cell.stl (the unit cell's companion, "
                   "lengths in units of a)")
@@ -105,12 +105,20 @@ def _mesh_companion(args, fam, out):
 
 
 def _out_dir(args):
+    """The checked ``--out`` folder (a :class:`phasefit.report.ReportFolder`: staged,
+    manifest, lock, renamed into place when complete), or None; checked before any solving."""
+    from ..report import ReportFolder
+
     if args.out is None:
         return None
-    out = Path(args.out)
-    if out.exists() and not args.force:
-        raise PhasefitError(f"{out} already exists; pass --force to overwrite")
-    return out
+    return ReportFolder(args.out, args.force, what="cmc folder").check()
+
+
+def _run_info(args):
+    """The run's options for the folder's manifest."""
+    keys = ("family", "omega0", "h_times_a", "scan", "label", "steps", "ds", "cell", "solver",
+            "edge_length", "terms")
+    return {"command": "cmc", **{k: getattr(args, k, None) for k in keys}}
 
 
 def _line(fam, point):
@@ -227,9 +235,10 @@ def _cmd_cmc(args):
             print(f"  dA/dV = 2H along the branch: largest relative error "
                   f"{max(e for _, e in identity):.2e} over {len(identity)} steps")
     if out is not None:
-        out.mkdir(parents=True, exist_ok=True)
-        _write_branch(out / "branch.csv", rows)
-        _plot_branch(out / "branch.png", fam, points, series.c_over_a)
+        with out.staging(_run_info(args)):
+            _write_branch(out.path("branch.csv"), rows)
+            _plot_branch(out.path("branch.png"), fam, points, series.c_over_a)
+        out = out.out
         if not args.json:
             print(f"wrote {out}/branch.csv and {out}/branch.png")
     return 0
@@ -256,10 +265,11 @@ def _report_one(args, fam, series, cell, state, arclength, out, path=()):
                 print("  " + _crossing_line(a, b))
         print("  " + _line(fam, point))
     if out is not None:
-        out.mkdir(parents=True, exist_ok=True)
-        (out / "cmc.json").write_text(json.dumps(result, indent=2) + "\n")
-        _write_coefficients(out / "coefficients.csv", state.series)
-        _picture(out / "surface.png", fam, point)
+        with out.staging(_run_info(args)):
+            out.write_text("cmc.json", json.dumps(result, indent=2) + "\n")
+            _write_coefficients(out.path("coefficients.csv"), state.series)
+            _picture(out.path("surface.png"), fam, point)
+        out = out.out
         if not args.json:
             print(f"wrote {out}/cmc.json, {out}/coefficients.csv (level function: "
                   f"plus side = {fam.labyrinths[1]}, lengths in units of a) and "
@@ -396,5 +406,6 @@ def register(sub, parser_class, family_help):
                    "for ss)")
     s.add_argument("--json", action="store_true", help="print JSON")
     s.add_argument("--out", help="write the result into this folder")
-    s.add_argument("--force", action="store_true", help="write into an existing folder")
+    s.add_argument("--force", action="store_true", help="replace an existing --out folder "
+                   "(only one phasefit wrote)")
     s.set_defaults(func=_cmd_cmc)

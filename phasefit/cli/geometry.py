@@ -76,9 +76,17 @@ def _cmd_omega0(args):
 
 
 def _rebuild(args, data_package, filename, nodes, label, build, write):
-    """Shared body of the table-rebuilding commands: refuse to overwrite, show progress,
-    write each file atomically (never a half-written table)."""
+    """Shared body of the table-rebuilding commands: check the outputs before any work, show
+    progress, build both families, then write; the written paths with their results.
+
+    ``--out FOLDER`` is a folder of phasefit's own, written as a report folder is (staged,
+    manifest, lock, renamed into place when both tables are written). ``--into-package``
+    replaces each installed file whole or not at all (the package folder also holds code, so
+    it is never replaced as a whole)."""
     from tqdm import tqdm
+
+    from ..atomic import check_file_place
+    from ..report import ReportFolder
 
     if args.out is None and not args.into_package:
         # Rewriting the installed package's data changes every later result: never by
@@ -89,20 +97,33 @@ def _rebuild(args, data_package, filename, nodes, label, build, write):
         raise PhasefitError("--out and --into-package exclude each other")
     if args.out == "":
         raise PhasefitError("--out: expected a folder name, got an empty string")
-    out = Path(args.out) if args.out else _package_data_dir(data_package)
-    out.mkdir(parents=True, exist_ok=True)
-    targets = [(key, out / filename(key)) for key in FAMILIES]
-    existing = [str(p) for _, p in targets if p.exists()]
-    if existing and not args.force:
-        raise PhasefitError(f"{', '.join(existing)} already exist(s); pass --force to overwrite")
-    for key, path in targets:
-        with tqdm(total=nodes, desc=f"{FAMILIES[key].name} {label}", unit="member",
-                  file=sys.stderr, disable=args.quiet) as bar:
-            result = build(key, progress=lambda _w: bar.update())
-        tmp = path.with_name(path.name + ".tmp")
-        write(result, tmp)
-        tmp.replace(path)
-        yield path, result
+    folder = None
+    if args.out is not None:
+        folder = ReportFolder(args.out, args.force, what="tables folder").check()
+        out = folder.out
+    else:
+        out = _package_data_dir(data_package)
+        for key in FAMILIES:
+            check_file_place(out / filename(key), args.force, "table file")
+
+    def built():
+        for key in FAMILIES:
+            with tqdm(total=nodes, desc=f"{FAMILIES[key].name} {label}", unit="member",
+                      file=sys.stderr, disable=args.quiet) as bar:
+                yield key, build(key, progress=lambda _w: bar.update())
+
+    written = []
+    if folder is not None:
+        with folder.staging({"command": f"tables {args.tables_command}"}):
+            for key, result in built():
+                write(result, folder.path(filename(key)))
+                written.append((out / filename(key), result))
+        return written
+    results = list(built())            # both built before either installed file changes
+    for key, result in results:
+        write(result, out / filename(key))             # atomic: whole or not at all
+        written.append((out / filename(key), result))
+    return written
 
 
 def _cmd_tables_build(args):

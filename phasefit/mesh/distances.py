@@ -25,6 +25,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
+from ..atomic import replaced_file
 from ..families import get_family
 from .meshing import cell_mesh, lattice_vectors, piece_mesh
 
@@ -282,10 +283,15 @@ def build_distance_table(family, nodes=DISTANCE_TABLE_NODES, omega0_range=DISTAN
 
 
 def write_distance_table(columns, provenance, path):
+    """Write a distance table (``columns`` as from :func:`build_distance_table`) as CSV with
+    a ``#``-prefixed JSON provenance line; a regular file is replaced whole or not at all,
+    a symbolic link refused."""
     import json
 
     names = ("omega0",) + DISTANCE_COLUMNS
-    with open(path, "w", encoding="utf-8", newline="\n") as fh:
+    # Whole or not at all: staged beside the file, fsynced, renamed over it.
+    with replaced_file(path, overwrite=True, what="distance table") as stage, \
+            open(stage, "w", encoding="utf-8", newline="\n") as fh:
         fh.write("# " + json.dumps(provenance, sort_keys=True) + "\n")
         fh.write(",".join(names) + "\n")
         for row in np.column_stack([columns[k] for k in names]):

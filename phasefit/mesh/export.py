@@ -15,6 +15,7 @@ curves lie on the cell faces and close up only under the lattice translations.
 from pathlib import Path
 
 from .._version import __version__
+from ..atomic import check_file_place, write_file_atomically
 from ..errors import PhasefitError
 from ..families import get_family
 
@@ -63,14 +64,31 @@ def _with_provenance(data, fmt, lines):
 
 
 def write_mesh(mesh, path, overwrite=False):
-    """Write ``mesh`` (a :class:`phasefit.mesh.meshing.SurfaceMesh`) to ``path``.
+    """Write ``mesh`` (a :class:`phasefit.mesh.meshing.SurfaceMesh`) to ``path``, whole or
+    not at all.
 
-    The format follows the extension (.stl, .obj or .ply).
+    The format follows the extension (.stl, .obj or .ply). The file is written beside its
+    place, fsynced and renamed over it in one atomic step (:mod:`phasefit.atomic`): a failed
+    write (a full disk, a file-size limit, Ctrl-C) leaves no truncated file and a previous
+    file as it was. A symbolic link at ``path`` is refused, never written through.
+
+    Parameters
+    ----------
+    mesh : phasefit.mesh.meshing.SurfaceMesh
+    path : str or Path
+        The file to write (.stl, .obj or .ply).
+    overwrite : bool
+        Replace an existing regular file.
+
+    Returns
+    -------
+    Path
 
     Raises
     ------
     PhasefitError
-        Unknown extension, existing file without ``overwrite``, or an unwritable path.
+        Unknown extension, a symbolic link, existing file without ``overwrite``, a missing
+        folder, or a failed write.
     """
     import trimesh
 
@@ -79,17 +97,8 @@ def write_mesh(mesh, path, overwrite=False):
     if fmt not in MESH_FORMATS:
         raise PhasefitError(f"unknown mesh format {path.suffix or '(none)'!r} for {path}; "
                             f"use .stl, .obj or .ply")
-    if path.exists() and not overwrite:
-        raise PhasefitError(f"{path} already exists; pass --force to overwrite")
-    if not path.parent.is_dir():
-        raise PhasefitError(f"cannot write {path}: folder {path.parent} does not exist")
+    check_file_place(path, overwrite, "mesh file")      # before the export's work
     tm = trimesh.Trimesh(vertices=mesh.vertices, faces=mesh.faces, process=False)
     kwargs = {"obj": {"include_normals": False}, "ply": {"vertex_normal": True}}.get(fmt, {})
-    try:
-        data = _with_provenance(tm.export(file_type=fmt, **kwargs), fmt, provenance(mesh))
-        mode = "w" if isinstance(data, str) else "wb"
-        with open(path, mode) as fh:
-            fh.write(data)
-    except OSError as exc:
-        raise PhasefitError(f"cannot write {path}: {exc.strerror or exc}") from None
-    return path
+    data = _with_provenance(tm.export(file_type=fmt, **kwargs), fmt, provenance(mesh))
+    return write_file_atomically(path, data, overwrite, "mesh file")

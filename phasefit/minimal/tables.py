@@ -22,6 +22,7 @@ from pathlib import Path
 
 import numpy as np
 
+from ..atomic import replaced_file
 from ..errors import DataFormatError, OutOfRangeError
 from ..families import get_family
 from .geometry import DEFAULT_ORDER, QUANTITIES, compute_member
@@ -234,12 +235,15 @@ def table_filename(family):
 def write_table(table, path):
     """Write ``table`` as CSV with a ``#``-prefixed JSON provenance line.
 
-    The caller decides about overwriting; this function writes unconditionally.
+    The caller decides about overwriting; this function replaces a regular file
+    unconditionally, whole or not at all (:func:`phasefit.atomic.replaced_file`: staged
+    beside it, fsynced, renamed over it), and refuses a symbolic link.
     """
     path = Path(path)
     names = ("omega0",) + QUANTITIES
     data = np.column_stack([table.columns[k] for k in names])
-    with path.open("w", encoding="utf-8", newline="\n") as fh:
+    with replaced_file(path, overwrite=True, what="table file") as stage, \
+            stage.open("w", encoding="utf-8", newline="\n") as fh:
         fh.write("# " + json.dumps(table.provenance, sort_keys=True) + "\n")
         fh.write(",".join(names) + "\n")
         for row in data:

@@ -31,6 +31,7 @@ from pathlib import Path
 import numpy as np
 
 from .._version import __version__
+from ..atomic import commit_stage, stage_beside
 from ..errors import PhasefitError
 from ..processes import chunks
 
@@ -213,6 +214,11 @@ class ReportFolder(_Staged):
         The report folder.
     force : bool
         Replace an existing report folder (only one that phasefit wrote).
+    option : str
+        The command-line option that named the folder, for messages.
+    what : str
+        What the folder is called in messages (default "report folder"; e.g. "figures
+        folder" for ``phasefit figures --out``).
 
     Use :meth:`check` before any expensive work; then ``with folder.staging(): ...`` writes
     into :attr:`stage` (paths from :meth:`path`) and renames it into place on success, or
@@ -222,8 +228,10 @@ class ReportFolder(_Staged):
     what = "report folder"
     is_folder = True
 
-    def __init__(self, out, force=False, option="--out"):
+    def __init__(self, out, force=False, option="--out", what=None):
         super().__init__(out, force, option)
+        if what is not None:
+            self.what = what
         self._files = []
 
     # -- checks -------------------------------------------------------------------------
@@ -233,13 +241,13 @@ class ReportFolder(_Staged):
         self._check_place()
         why = _refused_place(out)
         if why:
-            raise PhasefitError(f"refusing to use {out} as the report folder: {why}")
+            raise PhasefitError(f"refusing to use {out} as the {self.what}: {why}")
         if out.exists() or os.path.lexists(out):
             if not out.is_dir():
                 raise PhasefitError(f"{out} exists and is not a folder")
             if any(out.iterdir()):
                 if not self.force:
-                    raise PhasefitError(f"report folder {out} already exists and is not "
+                    raise PhasefitError(f"{self.what} {out} already exists and is not "
                                         f"empty; pass --force to replace it or {self.option} "
                                         f"to choose another")
                 self._check_replaceable()
@@ -250,7 +258,7 @@ class ReportFolder(_Staged):
         manifest = out / MANIFEST
         if manifest.is_symlink() or not manifest.is_file():
             raise PhasefitError(f"refusing to replace {out}: it has no {MANIFEST}, so it is "
-                                f"not a report folder phasefit wrote (it may hold your own "
+                                f"not a {self.what} phasefit wrote (it may hold your own "
                                 f"files); choose another {self.option}")
         try:
             listed = set(json.loads(manifest.read_text(encoding="utf-8"))["files"])
@@ -363,15 +371,10 @@ class OutputFile(_Staged):
         return self
 
     def _make_stage(self):
-        fd, name = tempfile.mkstemp(prefix=f".{self.out.name}.tmp-", suffix=self.out.suffix,
-                                    dir=self.parent)
-        os.close(fd)
-        self.stage = Path(name)
+        self.stage = stage_beside(self.out)
 
     def _commit(self, run_info):
-        with open(self.stage, "rb+") as fh:
-            os.fsync(fh.fileno())        # the data on disk before the name points at it
-        os.replace(self.stage, self.out)
+        commit_stage(self.stage, self.out)    # fsync, then one atomic rename over the file
         self.stage = None
 
     def _abort(self):

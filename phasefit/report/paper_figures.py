@@ -5,11 +5,8 @@ from the shipped tables, landmarks from :func:`phasefit.minimal.landmarks.landma
 matplotlib is imported only here.
 """
 
-from pathlib import Path
-
 import numpy as np
 
-from ..errors import PhasefitError
 from ..families import FAMILIES
 from ..minimal import landmarks, load_table
 
@@ -126,33 +123,42 @@ _FIGURES = {
 
 
 def write_paper_figures(out, overwrite=False):
-    """Write figures 4-7 as PNG files into the folder ``out``.
+    """Write figures 4-7 as PNG files into the folder ``out``, a folder of phasefit's own.
+
+    The folder is written as a report folder is (:class:`~phasefit.report.ReportFolder`):
+    checked before any drawing, staged beside its place, closed with a manifest
+    (``phasefit-manifest.json``) and renamed into place only when every figure is written,
+    under a lock; a failed or interrupted run leaves a previous folder as it was.
 
     Parameters
     ----------
     out : str or Path
-        Output folder (created if missing).
+        Output folder (created if missing; an existing one must be empty, or with
+        ``overwrite`` one that phasefit wrote).
     overwrite : bool
-        Replace existing files; otherwise existing files raise :class:`PhasefitError`.
+        Replace an existing figures folder phasefit wrote; a folder holding other files, a
+        symbolic link, ``.`` and the home folder are always refused.
 
     Returns
     -------
     list of Path
-        The files written.
+        The figures written (not the manifest).
+
+    Raises
+    ------
+    PhasefitError
+        The folder may not be written or replaced, or a write failed.
     """
     import matplotlib.pyplot as plt
 
-    out = Path(out)
-    paths = [out / name for name in _FIGURES]
-    existing = [str(p) for p in paths if p.exists()]
-    if existing and not overwrite:
-        raise PhasefitError(f"{', '.join(existing)} already exist(s); pass --force to overwrite")
-    try:
-        out.mkdir(parents=True, exist_ok=True)
-    except OSError as exc:
-        raise PhasefitError(f"cannot create output folder {out}: {exc.strerror}") from None
-    for path, make in zip(paths, _FIGURES.values()):
-        fig = make()
-        fig.savefig(path, dpi=120, metadata={"Software": None})
-        plt.close(fig)
-    return paths
+    from .folder import ReportFolder
+
+    folder = ReportFolder(out, overwrite, what="figures folder").check()
+    with folder.staging({"command": "figures"}):
+        for name, make in _FIGURES.items():
+            fig = make()
+            try:
+                fig.savefig(folder.path(name), dpi=120, metadata={"Software": None})
+            finally:
+                plt.close(fig)
+    return [folder.out / name for name in _FIGURES]

@@ -62,6 +62,7 @@ from pathlib import Path
 
 import numpy as np
 
+from ..atomic import replaced_file
 from ..errors import DataFormatError
 from .peaks import SIGMA_WINDOW, estimate_sigma
 
@@ -712,12 +713,14 @@ def write_assess_rows(path, rows, overwrite=False):
     """Write ``assess`` input rows (dicts with ASSESS_COLUMNS keys; lengths in nm) as CSV.
 
     The volume-fraction columns are left empty for the user to fill; the text cells
-    (sample, notes) are spreadsheet-safe (:func:`spreadsheet_cell`).
+    (sample, notes) are spreadsheet-safe (:func:`spreadsheet_cell`). The file is written
+    whole or not at all (:func:`phasefit.atomic.replaced_file`); a symbolic link is refused.
     """
     path = Path(path)
     if path.exists() and not overwrite:
         raise DataFormatError(f"{path} already exists; pass --force to overwrite")
-    with open(path, "w", newline="", encoding="utf-8") as fh:
+    with replaced_file(path, overwrite=True, what="assess input file") as stage, \
+            open(stage, "w", newline="", encoding="utf-8") as fh:
         w = csv.writer(fh)
         w.writerow(ASSESS_COLUMNS)
         for r in rows:

@@ -15,7 +15,7 @@ import pytest
 
 ROOT = Path(__file__).resolve().parents[2]
 PACKAGE = ROOT / "phasefit"
-BASICS = {"errors", "families", "_version", "processes"}
+BASICS = {"errors", "families", "_version", "processes", "atomic"}
 
 
 def allowed_arrows():
