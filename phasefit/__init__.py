@@ -14,14 +14,39 @@ pointing one way down (docs/ARCHITECTURE.md): :mod:`phasefit.cli` -> :mod:`phase
 (:mod:`phasefit.families`, :mod:`phasefit.errors`).
 """
 
-from ._version import __version__
-from .errors import DataFormatError, OutOfRangeError, PhasefitError, UnknownFamilyError
-from .families import FAMILIES, Family, get_family
-from .minimal import (QUANTITIES, GeometryTable, Landmarks, MemberGeometry, build_table,
-                      compute_member, landmarks, load_table, omega0_for_c_over_a)
+# Every public name is loaded on first use (PEP 562), so that ``import phasefit``, which every
+# ``phasefit`` command runs before the command itself can turn Ctrl-C into one line, executes
+# no import at all; ``from phasefit import compute_member`` works as before.
+_PUBLIC = {
+    "__version__": "_version",
+    "PhasefitError": "errors", "UnknownFamilyError": "errors", "OutOfRangeError": "errors",
+    "DataFormatError": "errors",
+    "FAMILIES": "families", "Family": "families", "get_family": "families",
+    **dict.fromkeys(("QUANTITIES", "MemberGeometry", "compute_member", "Landmarks",
+                     "landmarks", "omega0_for_c_over_a", "GeometryTable", "build_table",
+                     "load_table"), "minimal"),
+}
+#: The modules ``import phasefit`` used to load, still reachable as attributes.
+_MODULES = ("minimal", "errors", "families", "_version")
 
 __all__ = [
     "__version__", "PhasefitError", "UnknownFamilyError", "OutOfRangeError", "DataFormatError",
     "FAMILIES", "Family", "get_family", "QUANTITIES", "MemberGeometry", "compute_member",
     "Landmarks", "landmarks", "omega0_for_c_over_a", "GeometryTable", "build_table", "load_table",
 ]
+
+
+def __getattr__(name):
+    import importlib
+
+    if name in _PUBLIC:
+        value = getattr(importlib.import_module(f"{__name__}.{_PUBLIC[name]}"), name)
+        globals()[name] = value           # looked up once
+        return value
+    if name in _MODULES:
+        return importlib.import_module(f"{__name__}.{name}")
+    raise AttributeError(f"module {__name__!r} has no attribute {name!r}")
+
+
+def __dir__():
+    return sorted(set(globals()) | set(__all__))

@@ -5,18 +5,12 @@ subcommands; each subcommand parses its options, calls the library and prints th
 :class:`~phasefit.errors.PhasefitError` becomes a one-line message on stderr and exit status 2;
 Ctrl-C becomes "phasefit: interrupted" and exit status 130; a worker process that died
 becomes one line and exit status 1.
-Only the modules a command needs are imported, so ``phasefit --help`` stays fast.
+Only the modules a command needs are imported, so ``phasefit --help`` stays fast; the command
+modules themselves are imported inside :func:`main`, so a Ctrl-C while numpy and scipy load is
+one line too.
 """
 
-import argparse
-import signal
 import sys
-
-from .._version import __version__
-from ..errors import PhasefitError, WorkerDiedError
-from ..families import FAMILY_NAMES
-from . import assess, cmc, geometry, index, levelsets, surface
-from .output import printable
 
 __all__ = ["main", "build_parser"]
 
@@ -25,27 +19,103 @@ class _UsageError(Exception):
     pass
 
 
-class _Parser(argparse.ArgumentParser):
-    """argparse whose errors reach :func:`main` as exceptions (one line, exit status 2)."""
+def _parser_class():
+    """argparse's parser whose errors reach :func:`main` as exceptions (one line, exit status
+    2); made on first use, so that importing this module imports nothing."""
+    import argparse
 
-    def error(self, message):
-        raise _UsageError(message)
+    global _Parser
+    if _Parser is None:
+        class Parser(argparse.ArgumentParser):
+            def error(self, message):
+                raise _UsageError(message)
+
+        _Parser = Parser
+    return _Parser
+
+
+_Parser = None
 
 
 def build_parser():
     """The argument parser of the ``phasefit`` command."""
-    p = _Parser(prog="phasefit", description="Minimal-surface models of lyotropic "
-                "intermediate phases: the S'-S'' (P4/mmm) and H'-T (P6/mmm) families.")
+    # Here, not at the top: `import phasefit.cli` stays light, so that main() is running (and
+    # turns Ctrl-C into one line) before numpy and scipy are loaded.
+    from .._version import __version__
+    from ..families import FAMILY_NAMES
+    from . import assess, cmc, geometry, index, levelsets, surface
+
+    parser_class = _parser_class()
+    p = parser_class(prog="phasefit", description="Minimal-surface models of lyotropic "
+                     "intermediate phases: the S'-S'' (P4/mmm) and H'-T (P6/mmm) families.")
     p.add_argument("--version", action="version", version=f"phasefit {__version__}")
-    sub = p.add_subparsers(dest="command", metavar="COMMAND", parser_class=_Parser)
+    sub = p.add_subparsers(dest="command", metavar="COMMAND", parser_class=parser_class)
     family_help = "family: " + ", ".join(FAMILY_NAMES)
     for module in (geometry, assess, surface, index, levelsets, cmc):
-        module.register(sub, _Parser, family_help)
+        module.register(sub, parser_class, family_help)
     return p
 
 
 def main(argv=None) -> int:
-    """Run the ``phasefit`` command with ``argv`` (default: ``sys.argv[1:]``)."""
+    """Run the ``phasefit`` command with ``argv`` (default: ``sys.argv[1:]``); the exit
+    status.
+
+    Ctrl-C at any moment of the run, from the first import of the command's modules to the
+    last line printed, is "phasefit: interrupted" and 130. Called for the command line itself
+    (``argv`` None: the ``phasefit`` console entry, ``python -m phasefit``), Ctrl-C is ignored
+    once the status is decided, so the interpreter's own shutdown prints no traceback.
+    """
+    interrupt = {"seen": False, "previous": None}
+    try:
+        interrupt["previous"] = _note_interrupts(interrupt)
+        return _run(argv)
+    except KeyboardInterrupt:
+        # Also while the command's modules (numpy, scipy, ...) are still being imported.
+        print("phasefit: interrupted", file=sys.stderr)
+        return 130
+    except BaseException:
+        if interrupt["seen"]:
+            # Some extension modules turn a Ctrl-C during their import into another error
+            # (numpy: an ImportError naming the module it was loading): still an interrupt.
+            print("phasefit: interrupted", file=sys.stderr)
+            return 130
+        raise
+    finally:
+        _after_run(argv, interrupt["previous"])
+
+
+def _note_interrupts(interrupt):
+    """SIGINT raises KeyboardInterrupt, as Python's default handler does, and is noted in
+    ``interrupt``; the previous handler (None outside the main thread)."""
+    import _signal          # built in: no Python-level import (signal.py loads enum)
+
+    def handler(signum, frame):
+        interrupt["seen"] = True
+        raise KeyboardInterrupt
+
+    try:
+        return _signal.signal(_signal.SIGINT, handler)
+    except ValueError:           # not the main thread: leave the signal alone
+        return None
+
+
+def _after_run(argv, previous):
+    import _signal
+
+    if previous is None:
+        return
+    # The command line's status is decided: a late Ctrl-C could only interrupt the
+    # interpreter's shutdown (a traceback from Python itself). In a caller's process the
+    # caller's handler comes back.
+    _signal.signal(_signal.SIGINT, _signal.SIG_IGN if argv is None else previous)
+
+
+def _run(argv):
+    import signal
+
+    from ..errors import PhasefitError, WorkerDiedError
+    from .output import printable
+
     previous = _on_sigterm()
     try:
         parser = build_parser()
@@ -91,6 +161,8 @@ class _Terminated(BaseException):
 
 
 def _on_sigterm():
+    import signal
+
     def handler(signum, frame):
         raise _Terminated()
 

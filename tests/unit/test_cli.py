@@ -104,9 +104,13 @@ def test_tables_check_reports_worst_error(capsys):
 
 def test_figures_written_and_not_overwritten(tmp_path, capsys):
     code, out, _ = run(capsys, "figures", "--out", str(tmp_path))
-    names = sorted(p.name for p in tmp_path.iterdir())
+    names = sorted(p.name for p in tmp_path.iterdir() if p.suffix == ".png")
     assert code == 0
     assert names == ["fig4_c_over_a.png", "fig5_vertices.png", "fig6_sigma.png", "fig7_phi.png"]
+    # A folder of phasefit's own: the figures and the manifest listing them, nothing else.
+    manifest = json.loads((tmp_path / "phasefit-manifest.json").read_text())
+    assert sorted(manifest["files"]) == names and manifest["command"] == "figures"
+    assert sorted(p.name for p in tmp_path.iterdir()) == names + ["phasefit-manifest.json"]
     # Real pictures, not just PNG headers: decodable, of a plausible size, and not blank.
     import matplotlib.image as mpimg
 
