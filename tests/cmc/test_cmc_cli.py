@@ -17,9 +17,21 @@ MEMBERS = {"ht": "0.526452772191", "ss": "0.771393713348"}
 
 
 @pytest.mark.parametrize("family, h", [("ht", "0.10"), ("ss", "-0.10")])
-def test_default_companion_is_the_mesh_solver_within_its_stated_accuracy(capsys, family, h):
-    code = main(["cmc", family, "--omega0", MEMBERS[family], "--h-times-a", h, "--json"])
+def test_default_companion_is_the_mesh_solver_within_its_stated_accuracy(capsys, tmp_path,
+                                                                         family, h):
+    folder = tmp_path / "companion"
+    code = main(["cmc", family, "--omega0", MEMBERS[family], "--h-times-a", h, "--json",
+                 "--out", str(folder)])
     out = json.loads(capsys.readouterr().out)
+    # --out is a folder of phasefit's own: the printed result, the cell mesh and the
+    # manifest listing both (tests/unit/test_safe_writes.py: links and user folders refused).
+    assert json.loads((folder / "cmc.json").read_text()) == out
+    assert (folder / "cell.stl").stat().st_size > 84                 # header, count, faces
+    manifest = json.loads((folder / "phasefit-manifest.json").read_text())
+    assert sorted(manifest["files"]) == ["cell.stl", "cmc.json"]
+    assert manifest["command"] == "cmc" and manifest["h_times_a"] == float(h)
+    assert sorted(p.name for p in folder.iterdir()) == ["cell.stl", "cmc.json",
+                                                        "phasefit-manifest.json"]
     ref = next(r for r in reference_rows(family) if r["h_times_a"] == h)
     assert code == 0 and out["solver"] == "mesh"
     # phi is the h² extrapolation x + (x − x_coarse)/3 of the finer mesh's x, whose error
