@@ -214,14 +214,16 @@ def register(sub, parser_class, family_help):
     b.add_argument("--out", help="write the new tables into this folder")
     b.add_argument("--into-package", action="store_true", dest="into_package",
                    help="replace the tables installed with phasefit (instead of --out)")
-    b.add_argument("--force", action="store_true", help="overwrite existing table files")
+    b.add_argument("--force", action="store_true", help="replace an existing --out folder "
+                   "(only one phasefit wrote) or the installed tables")
     b.add_argument("--quiet", action="store_true", help="no progress bar")
     b.set_defaults(func=_cmd_tables_build)
     d = tsub.add_parser("distances", help="recompute the labyrinth distance tables (minutes)")
     d.add_argument("--out", help="write the new tables into this folder")
     d.add_argument("--into-package", action="store_true", dest="into_package",
                    help="replace the tables installed with phasefit (instead of --out)")
-    d.add_argument("--force", action="store_true", help="overwrite existing table files")
+    d.add_argument("--force", action="store_true", help="replace an existing --out folder "
+                   "(only one phasefit wrote) or the installed tables")
     d.add_argument("--quiet", action="store_true", help="no progress bar")
     d.set_defaults(func=_cmd_tables_distances)
     c = tsub.add_parser("check", help="compare the splines with exact members")
@@ -230,6 +232,8 @@ def register(sub, parser_class, family_help):
     c.set_defaults(func=_cmd_tables_check)
 
     s = sub.add_parser("figures", help="redraw figures 4-7 of Fogden (1996) as PNG")
-    s.add_argument("--out", required=True, help="output folder")
-    s.add_argument("--force", action="store_true", help="overwrite existing files")
+    s.add_argument("--out", required=True, help="output folder (the four PNG files and "
+                   "phasefit-manifest.json; staged and renamed into place when complete)")
+    s.add_argument("--force", action="store_true", help="replace an existing --out folder "
+                   "(only one phasefit wrote)")
     s.set_defaults(func=_cmd_figures)
