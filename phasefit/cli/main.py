@@ -86,16 +86,20 @@ def main(argv=None) -> int:
 
 def _note_interrupts(interrupt):
     """SIGINT raises KeyboardInterrupt, as Python's default handler does, and is noted in
-    ``interrupt``; the previous handler (None outside the main thread)."""
+    ``interrupt``; the previous handler, or None when SIGINT is left alone: outside the main
+    thread, and when it is not Python's default (ignored, as for a job started in the
+    background by a shell script, or a caller's own handler)."""
     import _signal          # built in: no Python-level import (signal.py loads enum)
 
     def handler(signum, frame):
         interrupt["seen"] = True
         raise KeyboardInterrupt
 
+    if _signal.getsignal(_signal.SIGINT) is not _signal.default_int_handler:
+        return None
     try:
         return _signal.signal(_signal.SIGINT, handler)
-    except ValueError:           # not the main thread: leave the signal alone
+    except ValueError:           # not the main thread
         return None
 
 

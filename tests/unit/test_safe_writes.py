@@ -305,6 +305,39 @@ def test_early_ctrl_c_is_one_line_and_130(tmp_path, entry, delays):
     assert 130 in statuses                # the early delays did interrupt the command
 
 
+def test_an_ignored_sigint_stays_ignored(tmp_path):
+    # A job started in the background by a shell script inherits SIGINT ignored; Python
+    # keeps it so, and phasefit's own Ctrl-C handling must not undo that.
+    p = subprocess.Popen([sys.executable, "-c", ENTRY, *SURFACE, "--out", tmp_path / "x.stl"],
+                         cwd=tmp_path, stdout=subprocess.DEVNULL, stderr=subprocess.PIPE,
+                         text=True, preexec_fn=lambda: signal.signal(signal.SIGINT,
+                                                                     signal.SIG_IGN))
+    with p.stderr:
+        assert p.stderr.readline() == "entry\n"
+        for _ in range(5):
+            time.sleep(0.1)
+            p.send_signal(signal.SIGINT)
+        err = p.stderr.read()
+    assert p.wait(timeout=60) == 0 and "interrupted" not in err, err
+    assert (tmp_path / "x.stl").read_bytes().startswith(b"phasefit")      # the STL header
+
+
+def test_into_package_refuses_before_any_work(capsys, tmp_path, monkeypatch):
+    # --into-package replaces each installed table whole (phasefit.atomic); it needs --force
+    # for the existing files and never writes through a link placed among them.
+    import phasefit.cli.geometry as geometry
+
+    (tmp_path / "ss.csv").write_text("installed")
+    (tmp_path / "ht.csv").symlink_to(tmp_path / "elsewhere.csv")
+    monkeypatch.setattr(geometry, "_package_data_dir", lambda package: tmp_path)
+    code, _, err = run(capsys, "tables", "build", "--quiet", "--into-package")
+    one_line_error(code, err, "already exists; pass --force")
+    code, _, err = run(capsys, "tables", "build", "--quiet", "--into-package", "--force")
+    one_line_error(code, err, "symbolic link")
+    assert (tmp_path / "ss.csv").read_text() == "installed"
+    assert not (tmp_path / "elsewhere.csv").exists()
+
+
 def test_import_phasefit_cli_loads_nothing_but_itself():
     # The console entry imports phasefit.cli before main() can catch Ctrl-C: that import must
     # stay this light, and the public API must still be there on first use.
