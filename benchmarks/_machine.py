@@ -17,5 +17,9 @@ def describe():
                     break
     except OSError:
         pass
+    try:
+        load = "load average %.2f %.2f %.2f (1, 5, 15 min)" % os.getloadavg()
+    except OSError:
+        load = "load average unknown"
     return (f"machine: {cpu}; {os.cpu_count()} cores; Python {platform.python_version()}; "
-            f"numpy {np.__version__}; {platform.system()} {platform.release()}")
+            f"numpy {np.__version__}; {platform.system()} {platform.release()}; {load}")

@@ -2,8 +2,10 @@
 
 Run:  python benchmarks/assess.py [--calibration N] [--p-values N]
 
-Targets (2-core machine): per sample and family, with --no-plots, converged and including the
-p-value calibration (1000 bootstrap simulations), <= 2 s; a batch of 100 samples <= 2 min.
+Targets (2-core machine, idle): per sample and family, with --no-plots, converged and including
+the p-value calibration (1000 bootstrap simulations), <= 0.3 s; a batch of 100 samples <= 2 min.
+The per-sample figure is given as wall and as CPU time (the CPU time is less sensitive to other
+jobs on the machine; the load average is printed with the machine).
 Calibration: over draws from the prior, the 68 % and 95 % MCMC intervals of ω0 cover the
 truth at their nominal rates within sampling error. p-values: under data simulated
 from the model (300 per family, ω0 uniform in [0.02, 0.98] and, separately, c/a within 0.01
@@ -58,15 +60,17 @@ def main():
 
     print("\n1. per-sample time (API, one family, converged, no plots, p-value calibration "
           "with 1000 simulations included)")
-    times, conv = [], 0
+    times, cpu, conv = [], [], 0
+    assess_sample(draw(rng)[0], AssessOptions(seed=0))     # start-up (tables, landmarks) once
     for i in range(20):
         sample, _ = draw(rng)
-        t0 = time.perf_counter()
+        t0, c0 = time.perf_counter(), time.process_time()
         res = assess_sample(sample, AssessOptions(seed=i))
         times.append(time.perf_counter() - t0)
+        cpu.append(time.process_time() - c0)
         conv += res.results[0].diagnostics["converged"]
-    print(f"   median {np.median(times):.2f} s, max {np.max(times):.2f} s over 20 samples "
-          f"({conv}/20 converged)   (target <= 2 s)")
+    print(f"   median {np.median(times):.3f} s wall ({np.median(cpu):.3f} s CPU), max "
+          f"{np.max(times):.3f} s over 20 samples ({conv}/20 converged)   (target <= 0.3 s)")
 
     print("\n2. batch of 100 samples through the CLI (--no-plots, --json to a buffer)")
     with tempfile.TemporaryDirectory() as tmp:
