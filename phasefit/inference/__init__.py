@@ -9,7 +9,8 @@ locally or on a Dask cluster (:mod:`.batch`).
 
 from .assess import (LIMITS, VERDICTS, AssessOptions, FamilyResult, SampleAssessment,
                      assess_family, assess_sample, check_options, check_sample,
-                     evidence_in_words, p_value_text, ratio_text, value_with_error)
+                     evidence_in_words, number_beside_threshold, p_value_text, ratio_text,
+                     value_with_error)
 from .batch import SampleFailure, assess_many, assess_one, sample_seed
 from .calibration import bootstrap_p_value
 from .likelihood import (MODES, OMEGA0_PRIORS, FamilyModel, GridPosterior, ModeProposal,
@@ -20,7 +21,7 @@ from .samples_csv import (CELL_COLUMNS, COLUMNS, LENGTH_UNITS, RowError, Sample,
 __all__ = [
     "LIMITS", "VERDICTS", "AssessOptions", "FamilyResult", "SampleAssessment", "assess_family",
     "assess_sample", "check_options", "check_sample", "evidence_in_words", "ratio_text",
-    "value_with_error", "p_value_text",
+    "value_with_error", "p_value_text", "number_beside_threshold",
     "SampleFailure",
     "assess_many", "assess_one", "sample_seed", "bootstrap_p_value", "MODES", "OMEGA0_PRIORS",
     "FamilyModel", "GridPosterior", "ModeProposal", "Observation", "with_model_error",

@@ -38,6 +38,8 @@ from dataclasses import dataclass, field
 import numpy as np
 
 from ..errors import OutOfRangeError
+from scipy.special import chdtrc
+
 from ..families import get_family
 from .calibration import bootstrap_p_value
 from .next_measurement import next_measurement
@@ -49,8 +51,10 @@ from .samples_csv import LYOTROPIC_CELL_NM
 __all__ = ["AssessOptions", "FamilyResult", "SampleAssessment", "assess_sample",
            "assess_family", "VERDICTS", "check_sample", "check_options", "LIMITS",
            "evidence_in_words", "ratio_text", "value_with_error", "p_value_text",
+           "number_beside_threshold",
            "REPORTED_MODE_MASS", "ACROSS_MAXIMUM_VALLEY", "PRIOR_SHIFT_FLAG",
-           "BAYES_FACTOR_SHIFT_FLAG", "PRIOR_TEXT", "PRIOR_DEFINITIONS"]
+           "BAYES_FACTOR_SHIFT_FLAG", "PRIOR_TEXT", "PRIOR_DEFINITIONS", "also_consistent",
+           "mode_chi2"]
 
 VERDICTS = ("consistent", "inconsistent", "not applicable")
 _MODE_MIN_MASS = 1e-3
@@ -112,10 +116,17 @@ def p_value_text(calib, threshold, pm="+/-"):
     inconsistent verdict at 0.05); an upper bound when no simulation reached the χ²."""
     if calib["n_exceeding"] == 0:
         return f"p < {1.0 / (calib['n_simulations'] + 1):.2g}"
-    p, digits = calib["p_value"], 3
-    while digits < 17 and (float(f"{p:.{digits}g}") >= threshold) != (p >= threshold):
+    return f"p = {number_beside_threshold(calib['p_value'], threshold)} {pm} " \
+        f"{calib['mc_error']:.1g}"
+
+
+def number_beside_threshold(value, threshold, digits=3):
+    """``value`` with at least ``digits`` significant digits and as many more as it takes to
+    show on which side of ``threshold`` it lies (0.04995 is not printed as 0.05 when it is
+    compared with 0.05)."""
+    while digits < 17 and (float(f"{value:.{digits}g}") >= threshold) != (value >= threshold):
         digits += 1
-    return f"p = {p:.{digits}g} {pm} {calib['mc_error']:.1g}"
+    return f"{value:.{digits}g}"
 
 
 def _ratio_number(log10_ratio):
@@ -263,6 +274,8 @@ class FamilyResult:
     pooled_summary: str = None
     cell_from_peaks: dict = None
     modes_across: list = field(default_factory=list)
+    also_consistent: list = None
+    mode_fits: dict = field(repr=False, default=None)
     log_evidence_priors: dict = field(repr=False, default=None)
     draws: dict = field(repr=False, default=None)
     chain: np.ndarray = field(repr=False, default=None)
@@ -282,6 +295,7 @@ class FamilyResult:
                 "mode_odds": self.mode_odds,
                 "modes_across_maximum": self.modes_across,
                 "conditional_on_rejected_model": self.verdict == "inconsistent",
+                "also_consistent": self.also_consistent,
                 **({"cell_from_peaks": self.cell_from_peaks} if self.cell_from_peaks else {})}
 
     @property
@@ -462,8 +476,22 @@ def _other_prior(prior):
 
 
 def _quantiles(values, unit):
-    q16, q50, q84 = np.percentile(values, [16, 50, 84])
-    return {"median": float(q50), "q16": float(q16), "q84": float(q84), "unit": unit}
+    """16/50/84 % quantiles of posterior draws, with their Monte Carlo error.
+
+    ``mc_error`` is the largest standard error of the three sample quantiles, estimated
+    without a density: for a quantile q of n draws the rank of the sample quantile has
+    binomial spread sqrt(q (1 − q) n), so half the distance between the sample quantiles at
+    q ± sqrt(q (1 − q) / n) is one standard error (Hogg, McKean & Craig, order statistics).
+    """
+    values = np.asarray(values, dtype=float)
+    levels = np.array([0.16, 0.5, 0.84])
+    half = np.sqrt(levels * (1.0 - levels) / max(len(values), 1))
+    q = np.percentile(values, 100.0 * np.concatenate([levels, np.clip(levels - half, 0, 1),
+                                                      np.clip(levels + half, 0, 1)]))
+    q16, q50, q84 = q[:3]
+    mc_error = float(np.max(0.5 * (q[6:] - q[3:6])))
+    return {"median": float(q50), "q16": float(q16), "q84": float(q84), "unit": unit,
+            "mc_error": mc_error}
 
 
 def _observation(sample):
@@ -497,6 +525,77 @@ def _reason(model, fit, threshold, name, calib):
     return (f"no {name} member matches c/a and phi_apolar together: {stats} < {threshold:g}; "
             f"the misfit is mostly in {part} (chi2 {fit['chi2_lattice']:.2f} from a and c, "
             f"{fit['chi2_phi']:.2f} from phi){close}")
+
+
+def mode_chi2(model, branch, labyrinth):
+    """Minimum χ² of a, c and φ_apolar within one mode: over a and over ω0 on one branch
+    (``"across"``: both) of one labyrinth assignment.
+
+    A grid of 20001 ω0 nodes locates the minimum, a bounded scalar search between its
+    neighbours refines it (as :meth:`FamilyModel.best_fit` does over all modes).
+
+    Returns
+    -------
+    float
+    """
+    from scipy.optimize import minimize_scalar
+
+    k = 1 if labyrinth == "second" else 0
+    w = np.linspace(model.omega0_min, model.omega0_max, 20001)
+    sel = (np.ones(len(w), bool) if branch == "across" else
+           w < model.omega0_peak if branch == "left" else w >= model.omega0_peak)
+    idx = np.nonzero(sel)[0]
+    total = np.sum(model.profile_chi2(w[idx], k), axis=0)
+    i = int(np.argmin(total))
+    lo, hi = w[idx[max(i - 1, 0)]], w[idx[min(i + 1, len(idx) - 1)]]
+    res = minimize_scalar(lambda v: float(sum(model.profile_chi2(v, k))), bounds=(lo, hi),
+                          method="bounded", options={"xatol": 1e-12})
+    return float(min(res.fun, total[i]))
+
+
+def _mode_of_fit(result):
+    """The mode (branch, labyrinth) of a family result that holds its best fit (a mode
+    across the c/a maximum when that labyrinth is reported as one)."""
+    lab = "second" if result.best_fit["k"] == 1 else "first"
+    if any(m["apolar_labyrinth"] == lab for m in result.modes_across):
+        return ("across", lab)
+    peak = result.grid.omega0_peak
+    return ("right" if result.best_fit["omega0"] >= peak else "left", lab)
+
+
+def also_consistent(results, threshold):
+    """For each consistent family result, the other candidates that fit about as well.
+
+    A candidate is another mode of the same family (branch × labyrinth assignment, a mode
+    across the c/a maximum counted as one) or a mode of another family judged on the same
+    sample. It fits "about as well" when it would pass the verdict's threshold on its own:
+    the best mode of another consistent family by that family's calibrated p; every other
+    mode by the χ²₁ p-value of its own minimum χ² (:func:`mode_chi2`; one residual degree of
+    freedom, as for the family's χ²₁ p; near a table end χ²₁ is liberal, so a mode there
+    may be left out).
+
+    Sets ``result.also_consistent`` (None for an inconsistent result) and returns nothing.
+    """
+    for r in results:
+        r.also_consistent = None
+    live = [r for r in results if r.verdict == "consistent"]
+    for r in live:
+        out = []
+        for o in live:
+            own = _mode_of_fit(o)
+            for (branch, lab), fit in o.mode_fits.items():
+                if o is not r and (branch, lab) == own:
+                    p, source = o.p_value, "calibrated"
+                elif (branch, lab) == own:
+                    continue
+                else:
+                    p, source = fit["p_value_chi2"], "chi2_1 of the mode's own minimum chi2"
+                if p >= threshold:
+                    out.append({"family": o.family, "branch": branch, "apolar_labyrinth": lab,
+                                "labyrinth": get_family(o.family).labyrinths[
+                                    1 if lab == "second" else 0],
+                                "chi2": fit["chi2"], "p_value": p, "p_value_source": source})
+        r.also_consistent = sorted(out, key=lambda c: c["chi2"])
 
 
 def _occupied_modes(probs):
@@ -787,6 +886,19 @@ def assess_family(sample, family, options=AssessOptions(), seed=None):
     # The evidence under each prior of the Bayes factor's range: the same grid reweighted.
     log_z_priors = {p: model.log_evidence_under(grid, p) for p in BAYES_FACTOR_PRIORS}
     p_second = probs_grid[("left", "second")] + probs_grid[("right", "second")]
+    # Each mode's own best χ² (a mode across the maximum as one), for the power statement.
+    across_labs = {m["apolar_labyrinth"] for m in modes_across}
+    units = ([("across", lab) for lab in ("first", "second") if lab in across_labs]
+             + [(br, lab) for br, lab in MODES if lab not in across_labs])
+    mode_fits = {}
+    for unit in units:
+        chi2 = mode_chi2(model, *unit)
+        mode_fits[unit] = {"chi2": chi2, "p_value_chi2": float(chdtrc(1, chi2))}
+    for entry in modes + modes_across:
+        unit = ((entry["branch"], entry["apolar_labyrinth"])
+                if (entry["branch"], entry["apolar_labyrinth"]) in mode_fits
+                else ("across", entry["apolar_labyrinth"]))
+        entry["chi2_min"] = mode_fits[unit]["chi2"]
     return FamilyResult(
         family=fam.key, verdict=verdict, p_value=p_value, reason=reason,
         omega0=omega0_summary, modes=modes, p_second_apolar=float(p_second),
@@ -800,7 +912,7 @@ def assess_family(sample, family, options=AssessOptions(), seed=None):
         p_value_chi2=fit["p_value"], p_value_calibration=calib,
         omega0_prior=options.omega0_prior, model_error=dict(model.model_error),
         prior_sensitivity=sensitivity, pooled_summary=pooled_summary,
-        modes_across=modes_across, log_evidence_priors=log_z_priors,
+        modes_across=modes_across, log_evidence_priors=log_z_priors, mode_fits=mode_fits,
         draws={"omega0": omega0, "a": a, "k": k, "branch": branch},
         chain=run.chain, grid=grid)
 
@@ -841,6 +953,7 @@ def assess_sample(sample, options=AssessOptions(), seed=None):
         log_z[family] = res.grid.log_evidence + peaks
         log_z_other[family] = res.prior_sensitivity["log_evidence"] + peaks
         log_z_priors[family] = {p: v + peaks for p, v in res.log_evidence_priors.items()}
+    also_consistent(results, options.threshold)
     two = len(results) == 2
     return SampleAssessment(sample=sample, results=results,
                             log_evidence=log_z if two else None,
@@ -848,4 +961,4 @@ def assess_sample(sample, options=AssessOptions(), seed=None):
                             log_evidence_priors=log_z_priors if two else None,
                             omega0_prior=options.omega0_prior,
                             next_measurement=next_measurement(sample, results, log_z, options,
-                                                              judged=judged))
+                                                              judged=judged, seed=seed))

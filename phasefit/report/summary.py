@@ -30,10 +30,36 @@ UNIT = "nm"
 GRID_TOLERANCE = 0.02
 
 
+def _mc_text(q):
+    """``", MC 0.3"``: the Monte Carlo error of quantiles from posterior draws (none for the
+    exact grid's)."""
+    return f", MC {q['mc_error']:.1g}" if q.get("mc_error") is not None else ""
+
+
 def _fmt(q, digits=4):
     if q is None:
         return "-"
-    return f"{q['median']:.{digits}g} (+{q['q84'] - q['median']:.2g} / -{q['median'] - q['q16']:.2g})"
+    return (f"{q['median']:.{digits}g} (+{q['q84'] - q['median']:.2g} / "
+            f"-{q['median'] - q['q16']:.2g}{_mc_text(q)})")
+
+
+def _also_text(r, threshold):
+    """``"but so is H'-T right/H' (chi2 0.40, chi2_1 p = 0.53)"`` for a consistent result
+    whose data other candidates fit about as well, else None."""
+    from ..inference import number_beside_threshold
+
+    if not r.also_consistent:
+        return None
+    names = []
+    for c in r.also_consistent:
+        fam = get_family(c["family"])
+        where = "" if c["family"] == r.family else f"{fam.name} "
+        kind = "calibrated p" if c["p_value_source"] == "calibrated" else "chi2_1 p"
+        names.append(f"{where}{c['branch']}/{c['labyrinth']} (chi2 {c['chi2']:.2f}, {kind} = "
+                     f"{number_beside_threshold(c['p_value'], threshold)})")
+    verb = "is" if len(names) == 1 else "are"
+    return (f"but so {verb} {', '.join(names)}: each passes the threshold {threshold:g} on its "
+            f"own, so CONSISTENT does not single out this mode")
 
 
 def _mode_name(m, fam):
@@ -222,10 +248,11 @@ def format_sample(assessment, threshold=0.05, plots=True):
         return "\n".join(lines)
     for r in assessment.results:
         fam = get_family(r.family)
+        also = _also_text(r, threshold)
         lines += [
             f"  {fam.name} ({fam.space_group}): {r.verdict.upper()} (calibrated "
             f"{_p_value_text(r, threshold)}; "
-            f"threshold {threshold:g})",
+            f"threshold {threshold:g})" + (f" - {also}" if also else ""),
             f"    {r.reason}",
             *([f"    {_peak_cell_line(r)}"] if r.cell_from_peaks else []),
             _settings_line(r),
@@ -264,6 +291,15 @@ OVERVIEW_COLUMNS = ("sample", "lattice", "S'-S''", "H'-T", "best mode (P)",
                     "Bayes factor S'-S'' : H'-T")
 
 
+def _verdict_cell(r):
+    """A family's verdict for the overview: ``consistent (not unique: 2 others fit)`` when
+    other candidates pass the threshold too."""
+    n = len(r.also_consistent or ())
+    if r.verdict != "consistent" or not n:
+        return r.verdict
+    return f"consistent (not unique: {n} other{'s' if n > 1 else ''} fit{'' if n > 1 else 's'})"
+
+
 def overview_row(assessment):
     """One sample's row of the overview: sample, lattice, each family's verdict ("-" where
     the lattice does not ask for it), the most probable mode of the family in the lead (the
@@ -273,7 +309,7 @@ def overview_row(assessment):
     if assessment.verdict is not None:
         return (s.sample, s.lattice, assessment.verdict, assessment.verdict, "-", "-")
     by = {r.family: r for r in assessment.results}
-    verdicts = tuple(by[f].verdict if f in by else "-" for f in FAMILIES)
+    verdicts = tuple(_verdict_cell(by[f]) if f in by else "-" for f in FAMILIES)
     live = [r for r in assessment.results if r.verdict == "consistent"]
     st = assessment.bayes_factor_statement
     if len(live) == 2:
@@ -369,7 +405,8 @@ def plot_files(assessment, stem):
 def _md_q(q, digits=4):
     if q is None:
         return "-"
-    return (f"{q['median']:.{digits}g} ({q['q16']:.{digits}g} to {q['q84']:.{digits}g})")
+    mc = f", MC ±{q['mc_error']:.1g}" if q.get("mc_error") is not None else ""
+    return (f"{q['median']:.{digits}g} ({q['q16']:.{digits}g} to {q['q84']:.{digits}g}{mc})")
 
 
 _MD_PACKING = (("cell volume V (nm³)", "cell_volume"),
@@ -387,6 +424,8 @@ def _md_family(r, threshold):
     rejected = r.verdict == "inconsistent"
     lines = [f"### {fam.name} ({fam.space_group}): **{r.verdict.upper()}**", "",
              f"{r.reason}.", "",
+             *([f"**Not unique:** {_also_text(r, threshold)}.", ""]
+               if r.also_consistent else []),
              f"Calibrated {_p_value_text(r, threshold, '±')} (parametric bootstrap from the "
              f"best-fit member; "
              f"threshold {threshold:g}). " + _settings_line(r).strip().capitalize() + ".", ""]
