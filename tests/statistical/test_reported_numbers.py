@@ -433,33 +433,7 @@ def test_p_value_prints_enough_digits_to_show_its_side_of_the_threshold():
     assert printed < p * (1 + 1e-6)
 
 
-# -- what to measure next ----------------------------------------------------------------------
-def test_next_measurement_decides_at_the_suggested_error_and_not_at_twice_it():
-    # Example S7 (two S'-S'' modes at 2 : 1). Requirement: simulate the suggested
-    # error: a sample measured exactly at the leading mode's prediction with that phi error,
-    # run through the whole assessment, gives the two modes odds >= 20 : 1; with twice the
-    # error it does not.
-    s = _sample("ss", 9.9647, 6.4374, 0.5775, a_err=0.03, c_err=0.03, phi_err=0.02)
-    res = assess_sample(s, AssessOptions(seed=0, calibration_sims=50))
-    hint = res.as_dict()["next_measurement"]
-    assert not hint["decided"] and hint["odds_now"] < 20
-    assert hint["phi_err"] is not None and hint["phi_err"] < s.phi_err
-    assert "phi_apolar error of +/-" in hint["statement"]
-    first, second = hint["candidates"]
-    lead = next(m for m in res.results[0].reported_modes
-                if (m["branch"], m["apolar_labyrinth"]) == (first["branch"], first["apolar_labyrinth"]))
-    at = dict(a=s.a, c=s.a * lead["c_over_a"]["median"], phi=lead["phi_apolar"]["median"],
-              a_err=s.a_err, c_err=s.c_err)
-
-    def odds(phi_err):
-        r = assess_family(_sample("ss", phi_err=phi_err, **at), "ss",
-                          AssessOptions(seed=0, calibration_sims=50))
-        p = {(m["branch"], m["apolar_labyrinth"]): m["probability"] for m in r.modes}
-        return (p[(first["branch"], first["apolar_labyrinth"])]
-                / p[(second["branch"], second["apolar_labyrinth"])])
-
-    assert odds(hint["phi_err"]) >= 20
-    assert odds(2 * hint["phi_err"]) < 20
+# What to measure next: tests/statistical/test_next_measurement.py (simulated repeats).
 
 
 # -- pictures ------------------------------------------------------------------------------------
@@ -492,29 +466,3 @@ def test_plane_plot_zooms_on_the_measurement_and_labels_the_curves_near_it():
     not_applicable = assess_sample(Sample(**{**s.__dict__, "lattice": "cubic", "families": ()}))
     assert plot_files(not_applicable, "S7") == []
 
-
-def test_next_measurement_between_families():
-    # Lattice unknown, c/a = 0.70, phi = 0.42: S'-S'' left/S'' and H'-T right/H' at ~1 : 1.
-    # Simulated as in the test above, now through both families: the odds of the two
-    # candidates are the Bayes factor times the ratio of their mode probabilities.
-    s = _sample("ss", 10.0, 7.0, 0.42, a_err=0.03, c_err=0.03, phi_err=0.01, lattice="unknown")
-    res = assess_sample(s, AssessOptions(seed=0, calibration_sims=50))
-    hint = res.next_measurement
-    first, second = hint["candidates"]
-    assert first["family"] != second["family"] and hint["phi_err"] < s.phi_err
-    lead = next(m for r in res.results if r.family == first["family"] for m in r.reported_modes
-                if (m["branch"], m["apolar_labyrinth"]) == (first["branch"], first["apolar_labyrinth"]))
-
-    def odds(phi_err):
-        t = _sample("ss", s.a, s.a * lead["c_over_a"]["median"], lead["phi_apolar"]["median"],
-                    a_err=0.03, c_err=0.03, phi_err=phi_err, lattice="unknown")
-        out = assess_sample(t, AssessOptions(seed=0, calibration_sims=50))
-        p = {(r.family, m["branch"], m["apolar_labyrinth"]): m["probability"]
-             for r in out.results for m in r.modes}
-        log_z = out.log_evidence
-        w = [np.log(p[(c["family"], c["branch"], c["apolar_labyrinth"])]) + log_z[c["family"]]
-             for c in (first, second)]
-        return np.exp(w[0] - w[1])
-
-    assert odds(hint["phi_err"]) >= 20
-    assert odds(2 * hint["phi_err"]) < 20
