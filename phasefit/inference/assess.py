@@ -527,6 +527,9 @@ def _reason(model, fit, threshold, name, calib):
             f"{fit['chi2_phi']:.2f} from phi){close}")
 
 
+_MODE_GRIDS = {}
+
+
 def mode_chi2(model, branch, labyrinth):
     """Minimum χ² of a, c and φ_apolar within one mode: over a and over ω0 on one branch
     (``"across"``: both) of one labyrinth assignment.
@@ -541,11 +544,20 @@ def mode_chi2(model, branch, labyrinth):
     from scipy.optimize import minimize_scalar
 
     k = 1 if labyrinth == "second" else 0
-    w = np.linspace(model.omega0_min, model.omega0_max, 20001)
+    if model.family not in _MODE_GRIDS:     # the nodes do not depend on the data
+        w = np.linspace(model.omega0_min, model.omega0_max, 20001)
+        _MODE_GRIDS[model.family] = (w, model.c_over_a(w), model.phi_second(w))
+    w, ratio, phi_second = _MODE_GRIDS[model.family]
     sel = (np.ones(len(w), bool) if branch == "across" else
            w < model.omega0_peak if branch == "left" else w >= model.omega0_peak)
     idx = np.nonzero(sel)[0]
-    total = np.sum(model.profile_chi2(w[idx], k), axis=0)
+    obs = model.obs
+    # The lattice χ² minimised over a in closed form: one residual direction, c − r a.
+    lattice_var = (obs.c_err ** 2 - 2 * obs.ac_corr * ratio[idx] * obs.a_err * obs.c_err
+                   + ratio[idx] ** 2 * obs.a_err ** 2)
+    phi = phi_second[idx] if k == 1 else 1.0 - phi_second[idx]
+    total = ((obs.c - ratio[idx] * obs.a) ** 2 / lattice_var
+             + ((obs.phi_apolar - phi) / obs.phi_err) ** 2)
     i = int(np.argmin(total))
     lo, hi = w[idx[max(i - 1, 0)]], w[idx[min(i + 1, len(idx) - 1)]]
     res = minimize_scalar(lambda v: float(sum(model.profile_chi2(v, k))), bounds=(lo, hi),
