@@ -6,9 +6,11 @@ Targets (2-core machine): per sample and family, with --no-plots, converged and 
 p-value calibration (1000 bootstrap simulations), <= 2 s; a batch of 100 samples <= 2 min.
 Calibration: over draws from the prior, the 68 % and 95 % MCMC intervals of ω0 cover the
 truth at their nominal rates within sampling error. p-values: under data simulated
-from the model (300 per family, ω0 uniform in [0.02, 0.98] and, separately, c/a within 0.01
-of the maximum; errors 0.1 nm and 0.02) the calibrated p falls below 0.05 / 0.2 / 0.5 at
-those rates (binomial 3 sigma at N = 300: 0.038 / 0.069 / 0.087); the chi2_1 p beside it.
+from the model (300 per family, ω0 uniform in [0.02, 0.98], separately c/a within 0.01 of the
+maximum, and the truth at a table end, ω0 = 1e-4 or 0.9999; errors 0.1 nm and 0.02) the
+calibrated p falls below 0.05 / 0.2 / 0.5 at those rates (binomial 3 sigma at N = 300:
+0.038 / 0.069 / 0.087); the chi2_1 p beside it (conservative inside the range, liberal at
+its ends).
 """
 
 import argparse
@@ -122,11 +124,15 @@ def p_value_rates(n, rng):
         ratio, phi = table.spline("c_over_a"), table.spline("phi")
         grid = np.linspace(1e-4, 0.9999, 100001)
         near = grid[ratio(grid) >= landmarks(family).c_over_a_max.value - 0.01]
-        for case in ("prior", "c/a max - 0.01"):
+        # "table end": the truth at an end member (omega0 = 1e-4 or 0.9999), where the
+        # distance to the curve's end point behaves like chi2_2 rather than chi2_1.
+        for case in ("prior", "c/a max - 0.01", "table end"):
             cal, asy = [], []
             t0 = time.perf_counter()
             for _ in range(n):
-                w = rng.uniform(0.02, 0.98) if case == "prior" else rng.choice(near)
+                w = (rng.uniform(0.02, 0.98) if case == "prior" else
+                     rng.choice(near) if case == "c/a max - 0.01" else
+                     rng.choice([1e-4, 0.9999]))
                 ph = phi(w) if rng.integers(2) else 1 - phi(w)
                 obs = Observation(10 + 0.1 * rng.standard_normal(), 0.1,
                                   10 * ratio(w) + 0.1 * rng.standard_normal(), 0.1, 0.0,

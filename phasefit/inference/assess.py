@@ -27,7 +27,11 @@ For each sample and each family with the sample's symmetry:
    Bayes factor by more than a factor 2); for two families also the Bayes factor's range over
    the priors of :data:`PRIOR_TEXT` (the grid posterior reweighted) and the evidence words at
    the weakest of them;
-6. what to measure next when the two leading candidates are not decided
+6. for a consistent family, the other candidates that pass the threshold too
+   (:func:`also_consistent`: other modes by their own minimum χ², the other family judged on
+   the sample by its calibrated p), so that CONSISTENT is not read as unique;
+7. what to measure next when the two leading candidates are not decided: the error at which
+   a simulated repeat measurement decides against every other candidate in 90 % of cases
    (:mod:`phasefit.inference.next_measurement`).
 
 Lengths are in nm throughout.

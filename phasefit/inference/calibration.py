@@ -4,8 +4,9 @@ The statistic is χ²_min, the χ² of a, c and φ_apolar minimised over ω0, a 
 k (:meth:`phasefit.inference.likelihood.FamilyModel.best_fit`). Its χ²₁ reference is only
 asymptotic: the families are curves that end, turn at the c/a maximum and come in two
 assignments, so the null distribution of χ²_min is not χ²₁ (the χ²₁ p-value's measured
-rejection rates were 0.03-0.04 at a nominal 0.05). The calibrated p-value instead refers
-χ²_min to its distribution under the best-fitting member itself:
+rejection rates at a nominal 0.05 were 0.02-0.03 inside the range and 0.08-0.10 with the
+truth at a table end, where the distance to an end point behaves like χ²₂). The calibrated
+p-value instead refers χ²_min to its distribution under the best-fitting member itself:
 
 1. draw ``n_sims`` data sets (a, c) ~ N((a*, a* (c/a)*), Σ) and φ ~ N(φ*, σ_φ) from the best
    fit (ω0*, a*, k*), with the same errors (model error included) as the measurement;
