@@ -22,7 +22,7 @@ at which a repeat measurement decides **against every other candidate** with pro
    random numbers: the reach probability is then a smooth function of the error);
 3. each data set is assessed with the exact posterior of the assessment (a integrated out in
    closed form, the ω0 integral by the trapezoid rule), vectorised over the data sets: the
-   ω0 nodes lie along each family curve at 1/4 standard error of the trial measurement in the
+   ω0 nodes lie along each family curve at 1/2 standard error of the trial measurement in the
    (c/a, φ) plane, inside the region that any data set can reach within 8 standard errors
    (outside it a candidate's density is below e^-32 of the peak's). Each candidate's mass is
    the integral over its mode, so the odds between any two are the Bayes factor times the
@@ -31,9 +31,11 @@ at which a repeat measurement decides **against every other candidate** with pro
    odds >= 20 : 1 against every other one (every mode of every family judged consistent),
    with Monte Carlo error sqrt(p (1 − p) / N).
 
-The search is a bisection in log(error) to 2 %, returning the largest error whose reach
-probability is >= 90 %. It stops at 1/50 of the present error: below that the measurement is
-out of practical reach, and the hint says "not decidable by this measurement alone". When
+The search is a bisection in log(error) to 5 % (finer than the Monte Carlo error allows),
+returning the largest error whose reach probability is >= 90 %. It stops at 1/50 of the
+present error: below that the measurement is out of practical reach, and the hint says "not
+decidable by this measurement alone" (or, when only all three errors improved together
+decide, says so and gives them). When
 the present errors already reach 90 %, the data at hand are an unlucky draw (they lie between
 the predictions), and the hint says to repeat the measurement. The draws are seeded (the
 sample's seed), so the hint is reproducible under ``--seed``.
@@ -42,7 +44,7 @@ sample's seed), so the hint is reproducible under ``--seed``.
 import numpy as np
 
 from ..families import get_family
-from .likelihood import MODES, FamilyModel, Observation, with_model_error
+from .likelihood import MODES, FamilyModel, Observation
 
 __all__ = ["next_measurement", "candidate_odds", "reach_probability", "TARGET_ODDS",
            "REACH_TARGET", "N_SIMULATIONS"]
@@ -55,12 +57,14 @@ REACH_TARGET = 0.9
 #: Simulated repeat data sets per trial error (Monte Carlo error 0.021 at p = 0.9).
 N_SIMULATIONS = 200
 _FLOOR = 0.02
-_RTOL = 0.02
+#: Relative precision of the suggested error: finer would be below the Monte Carlo error
+#: of the reach probability (0.021 at 0.9 moves the error by a few per cent).
+_RTOL = 0.05
 #: ω0 node spacing along a curve and reach of the node region, in standard errors of the
 #: trial measurement in the (c/a, φ) plane. The trapezoid rule on a Gaussian with a spacing
-#: of 1/4 of its width is exact to ~e^-300; beyond 8 standard errors the density is
-#: < e^-32 of the best member's, too little to matter against 20 : 1.
-_NODE_STEP = 0.25
+#: of half its width errs by ~2 exp(−2π²/0.5²) ~ e^-78; beyond 8 standard errors the density
+#: is < e^-32 of the best member's, too little to matter against 20 : 1.
+_NODE_STEP = 0.5
 _NODE_REACH = 8.0
 _BASE = {}
 
@@ -167,7 +171,7 @@ def _nodes(model, ratio_box, phi_box, sd_ratio_of, phi_err):
     return out
 
 
-def _log_unit_masses(model, units, data, errors, prior):
+def _log_unit_masses(model, units, data, errors, prior, model_error=(0.0, 0.0)):
     """log of each mode's posterior mass (unnormalised, the constants common to every family
     dropped) for every simulated data set.
 
@@ -180,9 +184,13 @@ def _log_unit_masses(model, units, data, errors, prior):
     data : (a, c, phi), each (N,) ndarray
         Data sets (nm).
     errors : Observation
-        The trial errors, model error included (its values are not used).
+        The trial measurement's errors, without model error (its values are not used).
     prior : str
         The ω0 prior.
+    model_error : (float, float)
+        Model errors of c/a and φ_apolar, added in quadrature as the assessment adds them
+        (:func:`with_model_error`: the c/a term enters c's variance as (a E_c/a)², with each
+        data set's own a, the (a, c) covariance unchanged).
 
     Returns
     -------
@@ -190,17 +198,17 @@ def _log_unit_masses(model, units, data, errors, prior):
         unit -> (N,) ndarray (``-inf`` where a mode has no node within reach).
     """
     a, c, phi = data
-    sa, sc, rho, sp = errors.a_err, errors.c_err, errors.ac_corr, errors.phi_err
+    sa, cov = errors.a_err, errors.ac_corr * errors.a_err * errors.c_err
+    # Inflated variance of c per data set (a column, so that it broadcasts over the nodes).
+    sc2 = (errors.c_err ** 2 + (a * model_error[0]) ** 2)[:, None]
+    sp = float(np.hypot(errors.phi_err, model_error[1]))
     ratio_data = c / a
-    a_ref = float(np.median(a))
-
-    def lattice_variance(r):
-        return sc * sc - 2.0 * rho * r * sa * sc + r * r * sa * sa
+    a_ref, sc2_max = float(np.median(a)), float(sc2.max())
 
     def sd_ratio_of(r):
-        return np.sqrt(lattice_variance(r)) / a_ref
+        # The widest data set's spread of c/a, so that the node region reaches every set.
+        return np.sqrt(sc2_max - 2.0 * r * cov + r * r * sa * sa) / a_ref
 
-    icov = np.linalg.inv(errors.covariance)
     stretches = _nodes(model, (ratio_data.min(), ratio_data.max()), (phi.min(), phi.max()),
                        sd_ratio_of, sp)
     out = {u: np.full(len(a), -np.inf) for u in units}
@@ -209,13 +217,14 @@ def _log_unit_masses(model, units, data, errors, prior):
     for k, w in stretches:
         r = model.c_over_a.unchecked(w)
         phi_k = model.phi_apolar(w, k)
-        prec = icov[0, 0] + 2.0 * icov[0, 1] * r + icov[1, 1] * r * r
-        # log prior of ω0 + log of the a integral's width: the parts of the exact grid
-        # posterior that depend on ω0 but not on the data.
-        base = model.log_prior_omega0(w, prior) - 0.5 * np.log(prec)
+        # Variance of c − r a. The a integral's width is 1/sqrt(precision) with precision =
+        # V / det(Σ); det(Σ) is the same for every family and node of a data set, so the
+        # width enters as V^(-1/2), beside the ω0 prior.
+        lattice_var = sc2 - 2.0 * r[None, :] * cov + (r * r * sa * sa)[None, :]
         z = c[:, None] - r[None, :] * a[:, None]
         d = (phi[:, None] - phi_k[None, :]) / sp
-        log_f = base[None, :] - 0.5 * (z * z / lattice_variance(r)[None, :] + d * d)
+        log_f = (model.log_prior_omega0(w, prior)[None, :] - 0.5 * np.log(lattice_var)
+                 - 0.5 * (z * z / lattice_var + d * d))
         shift = log_f.max(axis=1, keepdims=True)
         f = np.exp(log_f - shift)
         interval = 0.5 * (f[:, 1:] + f[:, :-1]) * np.diff(w)[None, :]
@@ -262,27 +271,32 @@ class _Simulation:
                            model_error_phi=o.model_error_phi)
 
     def errors(self, scale_lattice=1.0, scale_phi=1.0):
-        """The trial measurement's errors, model error included."""
-        s, o = self.sample, self.options
-        trial = Observation(s.a, s.a_err * scale_lattice, s.c, s.c_err * scale_lattice,
-                            s.ac_corr, s.phi_apolar, s.phi_err * scale_phi)
-        return with_model_error(trial, o.model_error_c_over_a, o.model_error_phi)
+        """The trial measurement's errors (without model error)."""
+        s = self.sample
+        return Observation(s.a, s.a_err * scale_lattice, s.c, s.c_err * scale_lattice,
+                           s.ac_corr, s.phi_apolar, s.phi_err * scale_phi)
 
     def reach(self, scale_lattice=1.0, scale_phi=1.0):
         """Fraction of the repeat data sets in which the leading candidate has odds >=
         :data:`TARGET_ODDS` against every other one, at the scaled errors."""
         err = self.errors(scale_lattice, scale_phi)
+        o = self.options
+        model_error = (o.model_error_c_over_a, o.model_error_phi)
         a_t, ratio_t, phi_t = self.truth
         z_a, z_c, z_p = self.normals
-        # (a, c) correlated as measured: c's deviate mixes a's by the correlation.
+        # (a, c) with the measured covariance; c's variance inflated by the c/a model error
+        # at the member's a, as the assessment inflates it.
+        cov = err.ac_corr * err.a_err * err.c_err
+        c_var = err.c_err ** 2 + (a_t * model_error[0]) ** 2
         a = a_t + err.a_err * z_a
-        c = a_t * ratio_t + err.c_err * (err.ac_corr * z_a
-                                         + np.sqrt(1.0 - err.ac_corr ** 2) * z_c)
-        phi = phi_t + err.phi_err * z_p
+        c = a_t * ratio_t + cov / err.a_err * z_a \
+            + np.sqrt(np.maximum(c_var - cov ** 2 / err.a_err ** 2, 0.0)) * z_c
+        phi = phi_t + float(np.hypot(err.phi_err, model_error[1])) * z_p
         masses = {}
         for fam, units in self.units.items():
             masses.update({(fam, *u): v for u, v in _log_unit_masses(
-                self.models[fam], units, (a, c, phi), err, self.options.omega0_prior).items()})
+                self.models[fam], units, (a, c, phi), err, o.omega0_prior,
+                model_error).items()})
         lead = masses.pop(self.lead)
         if not masses:
             return 1.0
