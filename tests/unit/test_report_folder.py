@@ -326,7 +326,15 @@ def test_closing_overview_on_the_terminal_and_in_summary_md(capsys, tmp_path):
     assert header[-1] == "Bayes factor S'-S'' : H'-T" and list(cells) == ["T", "U", "C"]
     u = data["U"]
     st = u["bayes_factor_evidence"].split(" for ")[0]
-    assert cells["U"][:3] == ["unknown", u["results"][0]["verdict"], u["results"][1]["verdict"]]
+    def verdict_cell(r):
+        # A consistent verdict says how many other candidates pass too (also_consistent).
+        n = len(r["also_consistent"] or ())
+        if r["verdict"] != "consistent" or not n:
+            return r["verdict"]
+        return f"consistent (not unique: {n} other{'s' if n > 1 else ''} fit{'' if n > 1 else 's'})"
+
+    assert cells["U"][:3] == ["unknown", *(verdict_cell(r) for r in u["results"])]
+    assert any(r["also_consistent"] for r in u["results"])
     assert cells["U"][-1] == f"{u['bayes_factor_odds']}: {st} evidence"
     t_top = max(data["T"]["results"][0]["modes"], key=lambda m: m["probability"])
     assert cells["T"][-2].endswith(f"({t_top['probability']:.3f})")
