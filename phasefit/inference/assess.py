@@ -514,6 +514,13 @@ def _reason(model, fit, threshold, name, calib):
     close = ("; p is within 2 Monte Carlo errors of the threshold: more simulations "
              "(--calibration-sims) would sharpen the verdict"
              if abs(p - threshold) < 2 * calib["mc_error"] else "")
+    # The best fit on a table end: members beyond the range are not in the model (nor in the
+    # bootstrap's null), so the verdict is about the end member, not about them.
+    at_end = min(fit["omega0"] - model.omega0_min, model.omega0_max - fit["omega0"]) \
+        <= 1e-6 * (model.omega0_max - model.omega0_min)
+    close += (f"; the best fit is the end member omega0 = {fit['omega0']:.4g} of the table: "
+              f"members beyond [1e-4, 0.9999] are not modelled, and one there would be judged "
+              f"by its distance from this end" if at_end else "")
     if p >= threshold:
         note = (f"; note: the measured c/a = {value_with_error(r, r_err)} lies "
                 f"{excess:.1f} standard errors above the {name} maximum "
