@@ -430,7 +430,11 @@ def next_measurement(sample, results, log_evidence, options, judged=None, seed=N
            "target_odds": TARGET_ODDS,
            "candidates": [{k: c[k] for k in ("family", "branch", "apolar_labyrinth", "labyrinth")}
                           for c in (first, second)],
-           "phi_err": None, "a_err": None, "c_err": None, "c_over_a_err": None}
+           "phi_err": None, "a_err": None, "c_err": None, "c_over_a_err": None,
+           # Filled below when there is something to decide (null when decided already).
+           "combined": None, "rivals": None, "reach_probability": None,
+           "reach_probability_mc_error": None, "reach_target": REACH_TARGET,
+           "n_simulations": None, "simulation": None}
     if out["decided"]:
         out["statement"] = (f"decided: {names[0]} against {names[1]} at {odds_now:.3g} : 1 "
                             f"(>= {TARGET_ODDS:g} : 1)")
@@ -454,7 +458,7 @@ def next_measurement(sample, results, log_evidence, options, judged=None, seed=N
     probs = {"phi_apolar": p_phi if s_phi else None, "a_and_c": p_lat if s_lat else None,
              "combined": p_both if s_both else None, "present_errors": present}
     out.update({
-        "combined": None, "rivals": rivals,
+        "rivals": rivals,
         "reach_probability": probs,
         "reach_probability_mc_error": {k: None if p is None else _mc_error(p, n_sims)
                                        for k, p in probs.items()},
