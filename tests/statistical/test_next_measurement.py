@@ -75,7 +75,7 @@ def _se(p, n):
 def test_suggested_phi_error_reaches_the_odds_in_90_percent_of_repeats():
     # Example S7: S'-S'' right/S'' and left/S' at 2 : 1. The reference is the independent
     # simulation above. The earlier hint (noise-free data at the prediction, a median)
-    # suggested phi_err 0.011 here, where only about half the repeats reach 20 : 1.
+    # suggested phi_err 0.011 here, where only about half the repeats reach 20 : 1 (0.53 of 80).
     s = _sample(9.9647, 6.4374, 0.5775, 0.03, 0.03, 0.02)
     res = assess_sample(s, _OPTIONS)
     hint = res.next_measurement
