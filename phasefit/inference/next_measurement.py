@@ -263,6 +263,7 @@ class _Simulation:
             self.units.setdefault(fam, []).append((branch, lab))
         self.models = {fam: self._model(fam, _observation(sample)) for fam in self.units}
         self.n = n_sims
+        self._reached = {}
 
     def _model(self, family, observation):
         o = self.options
@@ -279,6 +280,12 @@ class _Simulation:
     def reach(self, scale_lattice=1.0, scale_phi=1.0):
         """Fraction of the repeat data sets in which the leading candidate has odds >=
         :data:`TARGET_ODDS` against every other one, at the scaled errors."""
+        key = (float(scale_lattice), float(scale_phi))
+        if key not in self._reached:        # the search asks for the present errors twice
+            self._reached[key] = self._reach(*key)
+        return self._reached[key]
+
+    def _reach(self, scale_lattice, scale_phi):
         err = self.errors(scale_lattice, scale_phi)
         o = self.options
         model_error = (o.model_error_c_over_a, o.model_error_phi)
