@@ -356,8 +356,53 @@ def _plot_branch(path, fam, points, c_over_a):
     plt.close(fig)
 
 
+def _cmd_cmc_table(args):
+    """One companion from the shipped CMC table: no solve, microseconds."""
+    from ..cmc import cmc_table
+    from ..families import get_family
+
+    fam = get_family(args.family)
+    table = cmc_table(fam.key)
+    phi = table.phi(args.omega0, args.h_times_a)           # refuses out-of-region requests
+    sigma = table.sigma(args.omega0, args.h_times_a)
+    lo, hi = table.fold_h_times_a(args.omega0)
+    kinds = table.edge_kind(args.omega0)
+    result = {"family": fam.key, "omega0": args.omega0,
+              "c_over_a": table.c_over_a_at(args.omega0), "h_times_a": args.h_times_a,
+              "phi": phi, "sigma": sigma, "fold_h_times_a": [lo, hi],
+              "phi_accuracy": json_float(table.phi_accuracy),
+              "sigma_rel_accuracy": json_float(table.sigma_rel_accuracy), "source": "table",
+              "edge_kind": list(kinds)}
+    if args.json:
+        print_json(result)
+        return 0
+    words = {"fold": "fold in H", "end": "end of the exact-mesh continuation",
+             "limit": "arclength limit of the build"}
+    print(f"{fam.name} omega0 = {args.omega0:g}, c/a = {result['c_over_a']:.6g} (fixed), from "
+          f"the shipped CMC table; H in units of 1/a, positive towards {fam.labyrinths[1]}")
+    print(f"  H·a {args.h_times_a:+.5f}  phi({fam.labyrinths[1]}) {phi:.7f}  sigma {sigma:.7f}")
+    print(f"  tabled H·a at this omega0: [{lo:+.5f} ({words[kinds[0]]}), {hi:+.5f} "
+          f"({words[kinds[1]]})]")
+    if table.phi_accuracy is not None:
+        print(f"  table accuracy (held-out exact-mesh solves): phi within "
+              f"{table.phi_accuracy:.1e}, sigma within {table.sigma_rel_accuracy:.1e} "
+              f"relative")
+    return 0
+
+
 def register(sub, parser_class, family_help):
-    """Add ``cmc`` to the subparsers ``sub``."""
+    """Add ``cmc`` and ``cmc-table`` to the subparsers ``sub``."""
+    s = sub.add_parser("cmc-table", help="a CMC companion from the shipped table (instant)")
+    s.add_argument("family", help=family_help)
+    s.add_argument("--omega0", type=finite_float, required=True,
+                   help="omega0 of the minimal member whose cell (c/a) is kept; the table's "
+                   "range: phasefit.cmc.cmc_table(family).omega0_min/max (docs/cmc.md)")
+    s.add_argument("--h-times-a", type=finite_float, required=True, dest="h_times_a",
+                   help="mean curvature H·a (positive: the surface bulges around the "
+                   "second-listed labyrinth), between the folds the command reports")
+    s.add_argument("--json", action="store_true", help="print JSON")
+    s.set_defaults(func=_cmd_cmc_table)
+
     s = sub.add_parser("cmc", help="constant-mean-curvature companions of a member at its "
                        "fixed c/a")
     s.add_argument("family", help=family_help)

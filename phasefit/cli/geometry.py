@@ -106,6 +106,8 @@ def _rebuild(args, data_package, filename, nodes, label, build, write):
 
 
 def _cmd_tables_build(args):
+    if args.cmc:
+        return _cmd_tables_build_cmc(args)
     from ..minimal import DEFAULT_NODES, build_table, table_filename, write_table
 
     for path, table in _rebuild(args, "phasefit.minimal.data", table_filename, DEFAULT_NODES,
@@ -130,6 +132,92 @@ def _cmd_tables_distances(args):
     return 0
 
 
+def _cmd_tables_build_cmc(args):
+    """``tables build --cmc``: the CMC tables of both families from the exact-mesh solver,
+    resumable through the cache folder; both files are written at the end."""
+    import time
+
+    from tqdm import tqdm
+
+    from ..cmc import build_cmc_table, write_cmc_table
+    from ..cmc.tables import cmc_table_filename
+
+    if args.out is None and not args.into_package:
+        raise PhasefitError(f"pass --out FOLDER to write new CMC tables there, or "
+                            f"--into-package to replace the installed ones in "
+                            f"{_package_data_dir('phasefit.cmc.data')}")
+    if args.out is not None and args.into_package:
+        raise PhasefitError("--out and --into-package exclude each other")
+    if args.out == "" or args.cache == "":
+        raise PhasefitError("--out/--cache: expected a folder name, got an empty string")
+    out = Path(args.out) if args.out else _package_data_dir("phasefit.cmc.data")
+    targets = [(key, out / cmc_table_filename(key)) for key in FAMILIES]
+    existing = [str(p) for _, p in targets if p.exists()]
+    if existing and not args.force:
+        raise PhasefitError(f"{', '.join(existing)} already exist(s); pass --force to overwrite")
+    cache = Path(args.cache)
+    cpu0, wall0 = time.process_time(), time.perf_counter()
+    tables = []
+    for key, path in targets:
+        with tqdm(total=1, desc=f"{FAMILIES[key].name} CMC table", unit="solve",
+                  file=sys.stderr, disable=args.quiet) as bar:
+            def progress(done, total, cached, bar=bar):
+                bar.total = total
+                bar.update(done - bar.n)
+                if cached:
+                    bar.set_postfix_str("from the cache", refresh=False)
+            table, _ = build_cmc_table(key, cache / key, progress=progress)
+        tables.append((path, table))
+    out.mkdir(parents=True, exist_ok=True)
+    for path, table in tables:
+        tmp = path.with_name(path.name + ".tmp")
+        write_cmc_table(table, tmp)
+        tmp.replace(path)
+        p = table.provenance
+        print(f"wrote {path} ({len(table.omega0)} omega0 x {len(table.xi)} xi x 2 sides, omega0 "
+              f"in [{p['omega0_min']:g}, {p['omega0_max']:g}]; held-out accuracy: phi "
+              f"{p['phi_accuracy']:.1e} (target {p['phi_target']:.0e}), sigma "
+              f"{p['sigma_rel_accuracy']:.1e} relative (target {p['sigma_rel_target']:.0e}); "
+              f"build CPU {p['build_cpu_seconds'] / 60:.1f} min in all)")
+    print(f"this run: {(time.process_time() - cpu0) / 60:.1f} min CPU, "
+          f"{(time.perf_counter() - wall0) / 60:.1f} min wall (solves found in {cache} were "
+          f"not repeated)")
+    return 0
+
+
+def _cmd_tables_check_cmc(args):
+    """``tables check --cmc``: the shipped CMC tables against fresh exact-mesh solves."""
+    from ..cmc import cmc_table, discrete_cmc
+    from ..cmc.table_build import HELDOUT_XI, PHI_TARGET, SIGMA_REL_TARGET
+
+    import numpy as np
+
+    rng = np.random.default_rng(args.seed)
+    samples = 2 if args.samples is None else args.samples
+    ok = True
+    for key in FAMILIES:
+        table = cmc_table(key)
+        worst_phi = worst_sigma = 0.0
+        for _ in range(samples):
+            w = float(rng.uniform(table.omega0_min, table.omega0_max))
+            lo, hi = table.fold_h_times_a(w)
+            xi = float(rng.uniform(0.05, max(HELDOUT_XI)))
+            edge = lo if rng.random() < 0.5 else hi
+            h = edge * (2 * xi - xi * xi)
+            r = discrete_cmc(key, w, h_times_a=h, edge_length=0.007)
+            dphi = abs(table.phi(w, h) - r.phi_extrapolated)
+            dsig = abs(table.sigma(w, h) / r.sigma_extrapolated - 1)
+            worst_phi, worst_sigma = max(worst_phi, dphi), max(worst_sigma, dsig)
+            print(f"{FAMILIES[key].name}: omega0 {w:.6f} H·a {h:+.5f}: table - solve: phi "
+                  f"{dphi:.1e}, sigma {dsig:.1e} relative")
+        good = worst_phi <= PHI_TARGET and worst_sigma <= SIGMA_REL_TARGET
+        ok &= good
+        print(f"{FAMILIES[key].name}: worst phi {worst_phi:.1e} (target {PHI_TARGET:.0e}), "
+              f"sigma {worst_sigma:.1e} relative (target {SIGMA_REL_TARGET:.0e})")
+    print("OK" if ok else "FAILED: table error above target")
+    return 0 if ok else 1
+
+
 def _package_data_dir(package):
     from importlib import resources
 
@@ -137,12 +225,15 @@ def _package_data_dir(package):
 
 
 def _cmd_tables_check(args):
+    if args.cmc:
+        return _cmd_tables_check_cmc(args)
     from ..minimal import check_tables
 
-    report = check_tables(samples=args.samples, seed=args.seed)
+    report = check_tables(samples=200 if args.samples is None else args.samples,
+                          seed=args.seed)
     ok = True
     for key, res in report.items():
-        print(f"{FAMILIES[key].name}: {args.samples} random members, omega0 in "
+        print(f"{FAMILIES[key].name}: {args.samples or 200} random members, omega0 in "
               f"[{res['omega0_min']:g}, {res['omega0_max']:g}]; worst relative interpolation "
               f"error {res['worst_relative_error']:.2e} ({res['worst_column']} at omega0 = "
               f"{res['worst_omega0']:.6f}); target {res['target']:.0e}")
@@ -195,6 +286,12 @@ def register(sub, parser_class, family_help):
                    help="replace the tables installed with phasefit (instead of --out)")
     b.add_argument("--force", action="store_true", help="overwrite existing table files")
     b.add_argument("--quiet", action="store_true", help="no progress bar")
+    b.add_argument("--cmc", action="store_true",
+                   help="build the CMC tables (phasefit/cmc/data/*_cmc.csv) with the "
+                   "exact-mesh solver instead (about 40 min of CPU; resumable via --cache)")
+    b.add_argument("--cache", default="phasefit-cmc-cache",
+                   help="with --cmc: folder of the finished solves; a build that stopped "
+                   "continues from it (default ./phasefit-cmc-cache)")
     b.set_defaults(func=_cmd_tables_build)
     d = tsub.add_parser("distances", help="recompute the labyrinth distance tables (minutes)")
     d.add_argument("--out", help="write the new tables into this folder")
@@ -204,7 +301,11 @@ def register(sub, parser_class, family_help):
     d.add_argument("--quiet", action="store_true", help="no progress bar")
     d.set_defaults(func=_cmd_tables_distances)
     c = tsub.add_parser("check", help="compare the splines with exact members")
-    c.add_argument("--samples", type=positive_int, default=200, help="random members per family")
+    c.add_argument("--samples", type=positive_int, default=None,
+                   help="random members per family (default 200; with --cmc 2 companions, "
+                   "about 10 s each)")
+    c.add_argument("--cmc", action="store_true",
+                   help="check the CMC tables against fresh exact-mesh solves instead")
     c.add_argument("--seed", type=seed_value, default=0, help="random seed, >= 0")
     c.set_defaults(func=_cmd_tables_check)
 

@@ -15,6 +15,9 @@ the second-listed labyrinth (S'' resp. T):
   dA/dV_T = 2H along a branch (:mod:`.fourier_folds`), and the necks where a surface pinches,
   crossed onto the branch of the next topology (:mod:`.pinches`).
 
+The shipped tables of the exact-mesh companions over (ω0, H·a) with their folds in H
+(:mod:`.tables`, instant vectorised lookups: :func:`cmc_table`) are built by :mod:`.table_build`.
+
 The level-set machinery (bases, quadrature, topology, curvature) is :mod:`phasefit.levelsets`.
 """
 
@@ -27,6 +30,8 @@ from .fourier_solve import S_C, S_H, S_PHI, solve_cmc
 from .mesh_branch import BranchExtremum, DiscreteBranch, DiscreteBranchPoint, discrete_branch
 from .mesh_reference import ReferencePoint, reference_points
 from .mesh_solve import COMPANION_EDGE_LENGTH, DiscreteCMC, discrete_cmc
+from .tables import CMCTable, cmc_table, read_cmc_table, write_cmc_table
+from .table_build import build_cmc_table
 from .pinches import Neck, cross_neck, narrowest_neck, neck_at, necks, open_neck
 
 __all__ = [
@@ -36,5 +41,6 @@ __all__ = [
     "with_coefficients", "S_C", "S_H", "S_PHI", "solve_cmc",
     "BranchExtremum", "DiscreteBranch", "DiscreteBranchPoint", "discrete_branch",
     "ReferencePoint", "reference_points", "COMPANION_EDGE_LENGTH", "DiscreteCMC", "discrete_cmc",
+    "CMCTable", "cmc_table", "read_cmc_table", "write_cmc_table", "build_cmc_table",
     "Neck", "cross_neck", "narrowest_neck", "neck_at", "necks", "open_neck",
 ]
