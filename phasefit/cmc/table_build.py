@@ -43,7 +43,7 @@ EDGE_MARGIN = 0.95
 S_LIMIT = 2.5
 
 #: Continuation steps: first, largest and smallest arclength step.
-_STEP, _MAX_STEP, _MIN_STEP = 0.01, 0.05, 1e-4
+_STEP, _MAX_STEP, _MIN_STEP = 0.01, 0.05, 2e-3
 
 
 def branch_samples(family, omega0, edge_length, s_limit=S_LIMIT, h_limit=2.0):
@@ -293,14 +293,10 @@ TABLE_RANGES = {"ss": (0.6, 0.95), "ht": (0.47, 0.95)}
 
 #: ω0 nodes of a first build per family (uniform in logit ω0); the held-out check adds the
 #: midpoints of the gaps where it fails.
-FIRST_NODES = 9
+FIRST_NODES = 5
 
 #: The normalised-curvature nodes ξ of every ω0 (both sides).
 XI_NODES = np.linspace(0.0, 1.0, 13)
-
-#: ξ of the held-out points, midway between nodes (one in the middle of a side, one next to
-#: its edge, at H·a = 0.956 E).
-HELDOUT_XI = (5.5 / 12.0, 9.5 / 12.0)
 
 #: Accuracy targets of the table at held-out points: |Δφ| and |Δσ|/σ.
 PHI_TARGET, SIGMA_REL_TARGET = 2e-5, 1e-5
@@ -323,44 +319,6 @@ def omega0_grid(family, nodes=FIRST_NODES):
     grid = _expit(np.linspace(_logit(lo), _logit(hi), nodes))
     grid[0], grid[-1] = lo, hi
     return grid
-
-
-def _heldout_path(cache_dir, family, omega0, h_times_a, edge_length):
-    return (Path(cache_dir) / "heldout"
-            / f"{family}_{omega0:.12f}_{h_times_a:+.10f}_{edge_length:.5f}.json")
-
-
-def cached_heldout(cache_dir, family, omega0, h_times_a, edge_length=TABLE_EDGE_LENGTH):
-    """A companion solved afresh by :func:`.mesh_solve.discrete_cmc` (meshes h and 2h,
-    Richardson), read from ``cache_dir`` if an earlier build solved it.
-
-    Returns
-    -------
-    (dict, bool)
-        ``phi``, ``sigma`` (extrapolated; NaN if the solver found no companion there, with
-        its message in ``error``), ``cpu_seconds``; and whether it came from the cache.
-    """
-    from .mesh_solve import discrete_cmc
-
-    path = _heldout_path(cache_dir, family, omega0, h_times_a, edge_length)
-    if path.exists():
-        try:
-            return json.loads(path.read_text(encoding="utf-8")), True
-        except (OSError, ValueError):
-            pass
-    start = time.process_time()
-    try:
-        r = discrete_cmc(family, omega0, h_times_a=h_times_a, edge_length=edge_length)
-        data = {"phi": r.phi_extrapolated, "sigma": r.sigma_extrapolated, "error": None}
-    except PhasefitError as exc:
-        data = {"phi": float("nan"), "sigma": float("nan"), "error": str(exc)}
-    data.update(family=family, omega0=omega0, h_times_a=h_times_a, edge_length=edge_length,
-                cpu_seconds=time.process_time() - start)
-    path.parent.mkdir(parents=True, exist_ok=True)
-    tmp = path.with_name(path.name + ".tmp")
-    tmp.write_text(json.dumps(data), encoding="utf-8")
-    tmp.replace(path)
-    return data, False
 
 
 def table_from_nodes(family, nodes, xi=XI_NODES, provenance=None):
@@ -389,21 +347,29 @@ def table_from_nodes(family, nodes, xi=XI_NODES, provenance=None):
                     edges=edges, edge_kinds=kinds, values=values, provenance=provenance or {})
 
 
-def heldout_points(table, gaps=None):
-    """(ω0, H·a) of the held-out points: the logit-midpoint of each ω0 gap (all, or the
-    given gap indices) at ξ = :data:`HELDOUT_XI` on both sides."""
-    x = _logit(table.omega0)
-    out = []
-    for k in (range(len(x) - 1) if gaps is None else gaps):
-        w = float(_expit(0.5 * (x[k] + x[k + 1])))
-        lo, hi = table.fold_h_times_a(w)
-        for edge in (lo, hi):
-            for xi in HELDOUT_XI:
-                out.append((w, float(edge * (2 * xi - xi * xi))))
-    return out
+def _compare(table, w, values):
+    """Largest |Δφ| and |Δσ|/σ of ``table`` against one held-out ω0's :func:`node_values`,
+    over its nodes inside the table's region, and how far (in H·a) the table's edges reach
+    beyond the held-out ω0's own (> 0: the table claims companions past a fold or end)."""
+    lo, hi = table.fold_h_times_a(w)
+    dphi = dsig = 0.0
+    for s in ("lo", "hi"):
+        v = values[s]
+        h = v["h_times_a"][1:]
+        inside = (h >= lo) & (h <= hi)
+        if np.any(inside):
+            dphi = max(dphi, float(np.max(np.abs(table.phi(w, h[inside]) - v["phi"][1:][inside]))))
+            dsig = max(dsig, float(np.max(np.abs(table.sigma(w, h[inside])
+                                                 / v["sigma"][1:][inside] - 1))))
+    overreach = max(values["lo"]["edge"] - lo, hi - values["hi"]["edge"])
+    return dphi, dsig, float(overreach)
 
 
-def build_cmc_table(family, cache_dir, nodes=FIRST_NODES, refine_rounds=2,
+#: A held-out ω0 fails when the table's edge lies beyond its own by more than this (H·a).
+OVERREACH_TOLERANCE = 2e-3
+
+
+def build_cmc_table(family, cache_dir, nodes=FIRST_NODES, refine_rounds=1,
                     edge_length=TABLE_EDGE_LENGTH, progress=None):
     """Build (or continue building) the CMC table of one family.
 
@@ -412,92 +378,78 @@ def build_cmc_table(family, cache_dir, nodes=FIRST_NODES, refine_rounds=2,
     family : str
         ``"ss"`` or ``"ht"``.
     cache_dir : path
-        Folder for the per-branch and per-held-out-point results; a build that stopped
-        continues from what it holds.
+        Folder for the per-branch results; a build that stopped continues from what it holds.
     nodes : int
         ω0 nodes of the first grid (uniform in logit ω0 over :data:`TABLE_RANGES`).
     refine_rounds : int
-        How many times the gaps whose held-out points miss the targets are halved.
+        How many times the gaps whose held-out ω0 misses a target are halved.
     edge_length : float
         The finer mesh's edge length (units of a); the coarser is twice it.
     progress : callable, optional
-        Called with (done, total, cached) after each branch or held-out solve.
+        Called with (done, total, cached) after each branch.
 
     Returns
     -------
     (CMCTable, list of dict)
-        The table, with the measured held-out accuracy in its provenance, and the held-out
-        points (``omega0``, ``h_times_a``, ``phi``, ``sigma`` solved afresh, ``phi_table``,
-        ``sigma_table``).
+        The table, with the measured held-out accuracy in its provenance, and one record per
+        gap of the final grid: the held-out ω0 (the gap's logit-midpoint, solved afresh on
+        both meshes like a node), ``phi_error``, ``sigma_rel_error`` (the table without it
+        against its values at its own nodes inside the region) and ``overreach``.
+
+    Notes
+    -----
+    The held-out ω0 of a failing gap becomes a node (its branches are already solved), and
+    the two halves are checked at their own midpoints, up to ``refine_rounds`` times. A gap
+    fails when |Δφ| > :data:`PHI_TARGET`, |Δσ|/σ > :data:`SIGMA_REL_TARGET` or the table's
+    edge reaches more than :data:`OVERREACH_TOLERANCE` beyond the held-out ω0's own.
     """
     from .._version import __version__
     from ..families import get_family
 
     fam = get_family(family)
     key = fam.key
-    node_data, cpu, count = {}, {"branches": 0.0, "heldout": 0.0}, [0]
-
-    def tick(total, cached):
-        count[0] += 1
-        if progress is not None:
-            progress(count[0], total, cached)
-
-    def add_nodes(omegas, total):
-        for w in omegas:
-            pair = []
-            for h in (edge_length, 2.0 * edge_length):
-                d, cached = cached_branch_samples(cache_dir, key, float(w), h)
-                cpu["branches"] += d["cpu_seconds"]
-                pair.append(d)
-                tick(total, cached)
-            node_data[float(w)] = node_values(pair[0], pair[1], XI_NODES)
-
+    cpu, count = [0.0], [0]
     first = omega0_grid(key, nodes)
-    total = 2 * len(first) + 4 * (len(first) - 1)
-    add_nodes(first, total)
+    total = [2 * (2 * len(first) - 1)]
+
+    def solve_node(w):
+        pair = []
+        for h in (edge_length, 2.0 * edge_length):
+            d, cached = cached_branch_samples(cache_dir, key, float(w), h)
+            cpu[0] += d["cpu_seconds"]
+            pair.append(d)
+            count[0] += 1
+            if progress is not None:
+                progress(count[0], total[0], cached)
+        return node_values(pair[0], pair[1], XI_NODES)
+
+    node_data = {float(w): solve_node(w) for w in first}
     table = table_from_nodes(key, node_data)
-    gaps = list(range(len(first) - 1))
+    gaps = [(float(a), float(b)) for a, b in zip(first[:-1], first[1:])]
     records = []
     for round_ in range(refine_rounds + 1):
-        new = []
-        for k in gaps:
-            for w, h in heldout_points(table, [k]):
-                d, cached = cached_heldout(cache_dir, key, w, h, edge_length)
-                cpu["heldout"] += d["cpu_seconds"]
-                tick(total, cached)
-                new.append({"omega0": w, "h_times_a": h, "phi": d["phi"], "sigma": d["sigma"],
-                            "gap": k, "solver_error": d["error"]})
-        for r in new:
-            r["phi_table"] = table.phi(r["omega0"], r["h_times_a"])
-            r["sigma_table"] = table.sigma(r["omega0"], r["h_times_a"])
-        records += new
-        bad = sorted({r["gap"] for r in new if not (
-            abs(r["phi_table"] - r["phi"]) <= PHI_TARGET
-            and abs(r["sigma_table"] / r["sigma"] - 1) <= SIGMA_REL_TARGET)})
-        if not bad or round_ == refine_rounds:
+        next_gaps = []
+        for a, b in gaps:
+            w = float(_expit(0.5 * (_logit(a) + _logit(b))))
+            values = solve_node(w)
+            dphi, dsig, over = _compare(table, w, values)
+            good = dphi <= PHI_TARGET and dsig <= SIGMA_REL_TARGET and (
+                over <= OVERREACH_TOLERANCE)
+            if good or round_ == refine_rounds:
+                records.append({"omega0": w, "phi_error": dphi, "sigma_rel_error": dsig,
+                                "overreach": over, "values": values})
+            else:
+                node_data[w] = values
+                next_gaps += [(a, w), (w, b)]
+        if not next_gaps:
             break
-        x = _logit(table.omega0)
-        mids = [float(_expit(0.5 * (x[k] + x[k + 1]))) for k in bad]
-        total += 2 * len(mids) + 8 * len(mids)
-        add_nodes(mids, total)
-        # the held-out points of the halved gaps are now nodes' neighbours: keep them as
-        # records of the coarser grid, and check the new gaps afresh
-        for r in records:
-            if r["gap"] in bad:
-                r["superseded"] = True
+        total[0] += 4 * len(next_gaps)
         table = table_from_nodes(key, node_data)
-        omegas = list(table.omega0)
-        gaps = sorted({omegas.index(m) - 1 for m in mids} | {omegas.index(m) for m in mids})
-        for r in records:                       # re-index the surviving records
-            if not r.get("superseded"):
-                r["gap"] = int(np.searchsorted(table.omega0, r["omega0"]) - 1)
-    final = [r for r in records if not r.get("superseded")]
-    for r in final:                             # against the final table
-        r["phi_table"] = table.phi(r["omega0"], r["h_times_a"])
-        r["sigma_table"] = table.sigma(r["omega0"], r["h_times_a"])
-    solved = [r for r in final if r["solver_error"] is None]
-    dphi = [abs(r["phi_table"] - r["phi"]) for r in solved]
-    dsig = [abs(r["sigma_table"] / r["sigma"] - 1) for r in solved]
+        gaps = next_gaps
+    # every record against the final table (a later node may have changed its gap's spline)
+    for r in records:
+        r["phi_error"], r["sigma_rel_error"], r["overreach"] = _compare(table, r["omega0"],
+                                                                      r.pop("values"))
     rich = max(float(np.max(table.values[s]["phi_error"])) for s in ("lo", "hi"))
     rich_s = max(float(np.max(table.values[s]["sigma_error"] / table.values[s]["sigma"]))
                  for s in ("lo", "hi"))
@@ -511,31 +463,30 @@ def build_cmc_table(family, cache_dir, nodes=FIRST_NODES, refine_rounds=2,
         "edge_lengths": [edge_length, 2 * edge_length],
         "omega0_min": float(table.omega0[0]), "omega0_max": float(table.omega0[-1]),
         "omega0_nodes": len(table.omega0),
-        "omega0_grid": (f"{nodes} points uniform in logit(omega0), gaps whose held-out points "
-                        f"missed the targets halved (up to {refine_rounds} times)"),
+        "omega0_grid": (f"{nodes} points uniform in logit(omega0); a gap whose held-out "
+                        f"midpoint missed a target halved (up to {refine_rounds} times)"),
         "xi_nodes": len(XI_NODES),
         "coordinates": ("per side (H < 0, H > 0) with edge E(omega0): h_times_a = "
                         "E*(2 xi - xi^2), xi in [0, 1]"),
         "interpolation": ("bicubic interpolating spline (RectBivariateSpline) of phi - phi0 "
                           "and sigma/sigma0 - 1 in (logit omega0, xi); edges E by a cubic "
                           "spline in logit omega0; phi0, sigma0 from the minimal tables"),
-        "edge_margin": EDGE_MARGIN,
-        "phi_accuracy": float(max(dphi)) if dphi else None,
-        "sigma_rel_accuracy": float(max(dsig)) if dsig else None,
+        "edge_margin": EDGE_MARGIN, "s_limit": S_LIMIT,
+        "phi_accuracy": max(r["phi_error"] for r in records),
+        "sigma_rel_accuracy": max(r["sigma_rel_error"] for r in records),
+        "edge_overreach_max": max(r["overreach"] for r in records),
         "phi_target": PHI_TARGET, "sigma_rel_target": SIGMA_REL_TARGET,
-        "accuracy_method": (f"largest |table - discrete_cmc| (edge {edge_length:g} a, "
-                            f"Richardson) over {len(solved)} held-out points at the "
-                            f"logit-midpoints of the omega0 gaps, xi = 0.458 and 0.792, both "
-                            f"sides"),
-        "heldout_unsolved": len(final) - len(solved),
+        "accuracy_method": (f"largest |table - fresh solve| over {len(records)} held-out "
+                            f"omega0 (the logit-midpoint of every gap, its branches solved "
+                            f"like a node's), at its {2 * (len(XI_NODES) - 1)} nodes inside "
+                            f"the region"),
+        "heldout_omega0": [r["omega0"] for r in records],
         "richardson_phi_error_max": rich, "richardson_sigma_rel_error_max": rich_s,
-        "build_cpu_seconds": round(cpu["branches"] + cpu["heldout"], 1),
-        "build_cpu_seconds_branches": round(cpu["branches"], 1),
-        "build_cpu_seconds_heldout": round(cpu["heldout"], 1),
+        "build_cpu_seconds": round(cpu[0], 1),
         "sign_convention": "H*a > 0 when the mean-curvature vector points into the "
                            "second-listed labyrinth; phi of the second-listed labyrinth",
         "phasefit_version": __version__,
         "units": "dimensionless (H times a, phi, sigma = S/V^(2/3))",
     }
     table = table_from_nodes(key, node_data, provenance=provenance)
-    return table, final
+    return table, records

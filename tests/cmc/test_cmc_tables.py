@@ -1,0 +1,148 @@
+"""The shipped CMC tables (phasefit/cmc/data/*_cmc.csv) and ``phasefit cmc-table``.
+
+References, each independent of the table's interpolation:
+
+* H = 0: the exact minimal member (phasefit.minimal.compute_member, boundary integrals; the
+  minimal tables agree with it to ~1e-13);
+* tests/data/cmc_reference.csv: the exact-mesh solver on meshes of 0.01, 0.005 and 0.0025 a
+  with h² extrapolation (own error ≤ 1.9e-5 in φ, ≤ 1.6e-6 relative in σ), at two members
+  that are no table nodes;
+* the fold in H of H'-T at c/a = 0.80 from ``discrete_branch`` on other meshes (0.02 a and
+  0.04 a, h² extrapolated) and from the refined reference branch of docs/cmc.md (−0.1506 ±
+  0.0002 from meshes 0.01 and 0.005 a);
+* a fresh ``discrete_cmc`` solve on coarser meshes (0.014 and 0.028 a) at a point that is no
+  node.
+"""
+
+import json
+
+import numpy as np
+import pytest
+
+from phasefit.cli import main
+from phasefit.cmc import cmc_table, discrete_branch, discrete_cmc
+from phasefit.errors import OutOfRangeError, PhasefitError
+from phasefit.minimal import compute_member
+
+from . import reference_rows
+
+MEMBERS = {"ht": 0.526452772191, "ss": 0.771393713348}
+
+
+@pytest.mark.parametrize("family", ["ss", "ht"])
+def test_at_h_zero_the_table_is_the_minimal_member(family):
+    table = cmc_table(family)
+    omegas = np.linspace(table.omega0_min, table.omega0_max, 7)
+    phi = table.phi(omegas, 0.0)
+    sigma = table.sigma(omegas, np.zeros(7))
+    exact = [compute_member(family, w) for w in omegas]
+    # Target 1e-8 (the ξ = 0 rows hold the exact member; the changes Δφ, σ/σ0 − 1 are
+    # interpolated and vanish there): equal to rounding.
+    assert np.max(np.abs(phi - [m.phi for m in exact])) < 1e-8
+    assert np.max(np.abs(sigma / [m.sigma for m in exact] - 1)) < 1e-8
+
+
+@pytest.mark.parametrize("family", ["ss", "ht"])
+def test_table_against_the_refined_reference_points(family):
+    table = cmc_table(family)
+    omega0 = MEMBERS[family]
+    lo, hi = table.fold_h_times_a(omega0)
+    rows = [r for r in reference_rows(family) if lo <= float(r["h_times_a"]) <= hi]
+    assert len(rows) >= 10
+    h = np.array([float(r["h_times_a"]) for r in rows])
+    phi, sigma = table.phi(omega0, h), table.sigma(omega0, h)
+    # Tolerance: the table's values are the 0.007/0.014 a extrapolation of the solver, which
+    # is within 2.2e-5 in φ and 2e-6 relative in σ of this reference (docs/cmc.md, measured
+    # at H·a = −0.1, 0.1, 0.2), plus the table's own interpolation accuracy measured at
+    # held-out points (its provenance), plus the reference's own error (up to 1.9e-5).
+    tol_phi = 2.2e-5 + table.phi_accuracy + max(float(r["phi_error"]) for r in rows)
+    tol_sigma = 2e-6 + table.sigma_rel_accuracy + max(
+        float(r["sigma_error"]) / float(r["sigma"]) for r in rows)
+    assert np.max(np.abs(phi - [float(r["phi"]) for r in rows])) < tol_phi
+    assert np.max(np.abs(sigma / [float(r["sigma"]) for r in rows] - 1)) < tol_sigma
+
+
+def test_fold_line_of_ht_at_c_over_a_080_against_discrete_branch():
+    table = cmc_table("ht")
+    omega0 = MEMBERS["ht"]                   # no node of the table: the fold line interpolated
+    lo, hi = table.fold_h_times_a(omega0)
+    assert table.edge_kind(omega0)[0] == "fold"
+    folds = []
+    for h in (0.02, 0.04):
+        b = discrete_branch("ht", omega0, edge_length=h, sides=("negative",), s_limit=0.8,
+                            rebase=False)
+        folds.append(next(e for e in b.extrema if e.kind == "h_min"))
+    ext_h = folds[0].h_times_a + (folds[0].h_times_a - folds[1].h_times_a) / 3
+    ext_phi = folds[0].phi + (folds[0].phi - folds[1].phi) / 3
+    # The refined reference branch (meshes 0.01, 0.005 a): H·a >= −0.1506 ± 0.0002.
+    assert lo == pytest.approx(-0.1506, abs=3e-4)
+    # The coarse meshes' extrapolation leaves O(h⁴) ~ 1e-4 in H·a; φ at the fold lies on a
+    # square-root branch, so 1e-4 in H·a moves it by ~ 1e-4 (measured difference: in the
+    # assertion's tolerance).
+    assert lo == pytest.approx(ext_h, abs=3e-4)
+    assert table.phi(omega0, lo) == pytest.approx(ext_phi, abs=3e-4)
+
+
+def test_a_fresh_solve_off_the_nodes():
+    table = cmc_table("ss")
+    omega0, h = 0.7, 0.15
+    r = discrete_cmc("ss", omega0, h_times_a=h, edge_length=0.014)
+    # The fresh solve on meshes twice as coarse as the table's (0.014 and 0.028 a): its
+    # Richardson estimate times 4 (h² scaling) bounds how far its extrapolation can be from
+    # the table's, plus the table's held-out accuracy.
+    tol = 4 * max(r.phi_error, 1e-6) + table.phi_accuracy
+    assert abs(table.phi(omega0, h) - r.phi_extrapolated) < tol
+    assert abs(table.sigma(omega0, h) / r.sigma_extrapolated - 1) < (
+        4 * max(r.sigma_error, 1e-7) / r.sigma + table.sigma_rel_accuracy)
+
+
+def test_vectorised_equals_pointwise():
+    table = cmc_table("ht")
+    rng = np.random.default_rng(3)
+    w = rng.uniform(table.omega0_min, table.omega0_max, 40)
+    lo, hi = table.fold_h_times_a(w)
+    h = lo + (hi - lo) * rng.uniform(0, 1, 40)
+    assert np.array_equal(table.phi(w, h), [table.phi(a, b) for a, b in zip(w, h)])
+    grid = table.phi(w[:, None], np.zeros((1, 5)))            # broadcast like numpy
+    assert grid.shape == (40, 5) and np.array_equal(grid[:, 3], table.phi(w, 0.0))
+
+
+@pytest.mark.parametrize("omega0, h, words", [
+    (0.3, 0.0, "covers omega0 in"),
+    (0.8, 5.0, "covers H·a in"),
+    (0.8, -5.0, "covers H·a in"),
+])
+def test_out_of_region_refused(omega0, h, words):
+    with pytest.raises(OutOfRangeError, match=words):
+        cmc_table("ss").phi(omega0, h)
+
+
+def test_just_beyond_the_fold_refused():
+    table = cmc_table("ht")
+    lo, hi = table.fold_h_times_a(MEMBERS["ht"])
+    table.phi(MEMBERS["ht"], lo)                      # the fold itself is tabled
+    with pytest.raises(PhasefitError, match="first fold in H"):
+        table.phi(MEMBERS["ht"], lo - 1e-3)
+
+
+def test_cli_answers_from_the_table(capsys):
+    code = main(["cmc-table", "ht", "--omega0", "0.526452772191", "--h-times-a", "-0.1",
+                 "--json"])
+    out = json.loads(capsys.readouterr().out)
+    table = cmc_table("ht")
+    assert code == 0
+    assert set(out) >= {"family", "omega0", "c_over_a", "h_times_a", "phi", "sigma",
+                        "fold_h_times_a", "phi_accuracy", "sigma_rel_accuracy", "source"}
+    assert out["source"] == "table" and out["family"] == "ht"
+    assert out["phi"] == table.phi(0.526452772191, -0.1)
+    assert out["c_over_a"] == pytest.approx(0.8, abs=1e-9)
+    assert out["fold_h_times_a"] == list(table.fold_h_times_a(0.526452772191))
+    assert out["phi_accuracy"] == table.phi_accuracy
+
+
+@pytest.mark.parametrize("args", [["--omega0", "0.2", "--h-times-a", "0"],
+                                  ["--omega0", "0.6", "--h-times-a", "3"]])
+def test_cli_out_of_region_is_one_line_and_exit_2(capsys, args):
+    code = main(["cmc-table", "ss", *args])
+    err = capsys.readouterr().err
+    assert code == 2 and len(err.strip().splitlines()) == 1 and "CMC table" in err
