@@ -2,13 +2,12 @@
 
     python benchmarks/cmc_tables.py                     # the shipped tables' figures
     python benchmarks/cmc_tables.py --cache DIR         # (re)build through DIR, then the figures
-    python benchmarks/cmc_tables.py --cache DIR --heldout-csv tests/data/cmc_table_heldout.csv
 
 Prints per family: the ω0 range and nodes, how each side ends (folds in H, ends of the
 exact-mesh continuation), the build's CPU time (branches and held-out solves, from the
 table's provenance and, with --cache, this run's own), the held-out accuracy against the
-targets (|Δφ| ≤ 2e-5, |Δσ|/σ ≤ 1e-5: the table against fresh ``discrete_cmc`` solves at the
-logit-midpoints of the ω0 gaps, between the ξ nodes), H = 0 against the exact minimal member,
+targets (|Δφ| ≤ 2e-5, |Δσ|/σ ≤ 1e-5: the table against fresh branches at the logit-midpoint
+of every ω0 gap, at their own nodes), H = 0 against the exact minimal member,
 the table against the refined reference points (tests/data/cmc_reference.csv, meshes 0.01,
 0.005, 0.0025 a), the lookup speed, and the machine. A full build from an empty cache is
 ~40 min of CPU; with a complete cache it takes seconds.
@@ -46,25 +45,18 @@ def _report(family, table, records=None, run_cpu=None):
                           for k in ("fold", "end", "limit") if k in kinds))
         for w, edge, k in zip(table.omega0, e, kinds):
             print(f"    omega0 {w:.4f}  c/a {table.c_over_a_at(w):.4f}  edge {edge:+.5f} ({k})")
-    print(f"  build CPU: {p['build_cpu_seconds'] / 60:.1f} min (branches "
-          f"{p['build_cpu_seconds_branches'] / 60:.1f}, held-out solves "
-          f"{p['build_cpu_seconds_heldout'] / 60:.1f})"
-          + (f"; this run {run_cpu / 60:.1f} min" if run_cpu is not None else ""))
+    print(f"  build CPU: {p['build_cpu_seconds'] / 60:.1f} min (all branches, held-out ones "
+          f"included)" + (f"; this run {run_cpu / 60:.1f} min" if run_cpu is not None else ""))
     print(f"  held-out accuracy: phi {p['phi_accuracy']:.2e} (target {PHI_TARGET:.0e}), sigma "
-          f"{p['sigma_rel_accuracy']:.2e} relative (target {SIGMA_REL_TARGET:.0e}); "
-          f"{p['accuracy_method']}; unsolved {p['heldout_unsolved']}")
+          f"{p['sigma_rel_accuracy']:.2e} relative (target {SIGMA_REL_TARGET:.0e}), edges "
+          f"beyond the held-out ones by up to {p['edge_overreach_max']:+.1e} in H·a; "
+          f"{p['accuracy_method']}")
     print(f"  Richardson estimate of the finer mesh's own error (largest over the nodes): phi "
           f"{p['richardson_phi_error_max']:.1e}, sigma {p['richardson_sigma_rel_error_max']:.1e}"
           f" relative")
-    if records:
-        for r in records:
-            if r["solver_error"] is not None:
-                print(f"    omega0 {r['omega0']:.4f} H·a {r['h_times_a']:+.5f}: no fresh "
-                      f"solve ({r['solver_error'][:80]})")
-                continue
-            print(f"    omega0 {r['omega0']:.4f} H·a {r['h_times_a']:+.5f}: table - solve "
-                  f"phi {r['phi_table'] - r['phi']:+.2e}, sigma "
-                  f"{r['sigma_table'] / r['sigma'] - 1:+.2e}")
+    for r in records or ():
+        print(f"    held-out omega0 {r['omega0']:.4f}: phi {r['phi_error']:.1e}, sigma "
+              f"{r['sigma_rel_error']:.1e}, edge overreach {r['overreach']:+.1e}")
     omegas = np.linspace(table.omega0_min, table.omega0_max, 25)
     exact = [compute_member(family, w) for w in omegas]
     print(f"  H = 0 against the exact member (25 omega0): phi "
@@ -98,30 +90,15 @@ def main():
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     ap.add_argument("--cache", help="build through this cache folder (resumable) instead of "
                     "reporting the shipped tables")
-    ap.add_argument("--heldout-csv", help="with --cache: write the held-out points here")
     args = ap.parse_args()
     print(describe())
-    rows = []
     for family in ("ss", "ht"):
         if args.cache:
             t0 = time.process_time()
             table, records = build_cmc_table(family, Path(args.cache) / family)
             _report(family, table, records, time.process_time() - t0)
-            rows += [dict(r, family=family) for r in records]
         else:
             _report(family, cmc_table(family))
-    if args.heldout_csv:
-        keys = ("family", "omega0", "h_times_a", "phi", "sigma", "phi_table", "sigma_table")
-        with open(args.heldout_csv, "w", newline="") as fh:
-            fh.write("# Held-out CMC companions: discrete_cmc (meshes 0.007 and 0.014 a, "
-                     "Richardson) at the logit-midpoints of the table's omega0 gaps, and the "
-                     "table there; written by benchmarks/cmc_tables.py\n")
-            w = csv.writer(fh)
-            w.writerow(keys)
-            for r in rows:
-                if r["solver_error"] is None:
-                    w.writerow([r["family"]] + [repr(float(r[k])) for k in keys[1:]])
-        print(f"\nwrote {args.heldout_csv}")
 
 
 if __name__ == "__main__":

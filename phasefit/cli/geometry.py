@@ -6,7 +6,7 @@ from pathlib import Path
 from ..errors import PhasefitError
 from ..families import FAMILIES, get_family
 from ..minimal import QUANTITIES, compute_member
-from .argument_types import OMEGA0_HELP, finite_float, positive_int, seed_value
+from .argument_types import OMEGA0_HELP, finite_float, positive_int, ranged_int, seed_value
 from .output import UNITS_NOTE, json_float, print_json
 
 _LABELS = {
@@ -166,7 +166,8 @@ def _cmd_tables_build_cmc(args):
                 bar.update(done - bar.n)
                 if cached:
                     bar.set_postfix_str("from the cache", refresh=False)
-            table, _ = build_cmc_table(key, cache / key, progress=progress)
+            table, _ = build_cmc_table(key, cache / key, refine_rounds=args.refine_rounds,
+                                       progress=progress)
         tables.append((path, table))
     out.mkdir(parents=True, exist_ok=True)
     for path, table in tables:
@@ -188,7 +189,7 @@ def _cmd_tables_build_cmc(args):
 def _cmd_tables_check_cmc(args):
     """``tables check --cmc``: the shipped CMC tables against fresh exact-mesh solves."""
     from ..cmc import cmc_table, discrete_cmc
-    from ..cmc.table_build import HELDOUT_XI, PHI_TARGET, SIGMA_REL_TARGET
+    from ..cmc.table_build import PHI_TARGET, SIGMA_REL_TARGET
 
     import numpy as np
 
@@ -201,7 +202,7 @@ def _cmd_tables_check_cmc(args):
         for _ in range(samples):
             w = float(rng.uniform(table.omega0_min, table.omega0_max))
             lo, hi = table.fold_h_times_a(w)
-            xi = float(rng.uniform(0.05, max(HELDOUT_XI)))
+            xi = float(rng.uniform(0.05, 0.8))       # up to H·a = 0.96 of the edge
             edge = lo if rng.random() < 0.5 else hi
             h = edge * (2 * xi - xi * xi)
             r = discrete_cmc(key, w, h_times_a=h, edge_length=0.007)
@@ -292,6 +293,10 @@ def register(sub, parser_class, family_help):
     b.add_argument("--cache", default="phasefit-cmc-cache",
                    help="with --cmc: folder of the finished solves; a build that stopped "
                    "continues from it (default ./phasefit-cmc-cache)")
+    b.add_argument("--refine-rounds", type=ranged_int(0, 4, "a number of rounds"), default=1,
+                   dest="refine_rounds",
+                   help="with --cmc: how often a gap of the omega0 grid whose held-out "
+                   "midpoint misses the accuracy targets is halved (0 to 4, default 1)")
     b.set_defaults(func=_cmd_tables_build)
     d = tsub.add_parser("distances", help="recompute the labyrinth distance tables (minutes)")
     d.add_argument("--out", help="write the new tables into this folder")

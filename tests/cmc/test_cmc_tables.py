@@ -22,7 +22,7 @@ import pytest
 from phasefit.cli import main
 from phasefit.cmc import cmc_table, discrete_branch, discrete_cmc
 from phasefit.errors import OutOfRangeError, PhasefitError
-from phasefit.minimal import compute_member
+from phasefit.minimal import compute_member, load_table
 
 from . import reference_rows
 
@@ -32,14 +32,19 @@ MEMBERS = {"ht": 0.526452772191, "ss": 0.771393713348}
 @pytest.mark.parametrize("family", ["ss", "ht"])
 def test_at_h_zero_the_table_is_the_minimal_member(family):
     table = cmc_table(family)
-    omegas = np.linspace(table.omega0_min, table.omega0_max, 7)
+    omegas = np.linspace(table.omega0_min, table.omega0_max, 201)
     phi = table.phi(omegas, 0.0)
-    sigma = table.sigma(omegas, np.zeros(7))
-    exact = [compute_member(family, w) for w in omegas]
+    sigma = table.sigma(omegas, np.zeros(201))
     # Target 1e-8 (the ξ = 0 rows hold the exact member; the changes Δφ, σ/σ0 − 1 are
-    # interpolated and vanish there): equal to rounding.
-    assert np.max(np.abs(phi - [m.phi for m in exact])) < 1e-8
-    assert np.max(np.abs(sigma / [m.sigma for m in exact] - 1)) < 1e-8
+    # interpolated and vanish there). Reference: the minimal tables' splines (within ~1e-13
+    # of the exact members, tests/accuracy/test_tables.py) and, at two ω0, the exact member.
+    minimal = load_table(family)
+    assert np.max(np.abs(phi - minimal.spline("phi")(omegas))) < 1e-8
+    assert np.max(np.abs(sigma / minimal.spline("sigma")(omegas) - 1)) < 1e-8
+    for w in (table.omega0_min, 0.5 * (table.omega0_min + table.omega0_max)):
+        m = compute_member(family, w)
+        assert abs(table.phi(w, 0.0) - m.phi) < 1e-8
+        assert abs(table.sigma(w, 0.0) / m.sigma - 1) < 1e-8
 
 
 @pytest.mark.parametrize("family", ["ss", "ht"])
@@ -69,7 +74,8 @@ def test_fold_line_of_ht_at_c_over_a_080_against_discrete_branch():
     assert table.edge_kind(omega0)[0] == "fold"
     folds = []
     for h in (0.02, 0.04):
-        b = discrete_branch("ht", omega0, edge_length=h, sides=("negative",), s_limit=0.8,
+        # the side where V_T (so φ) first grows holds the fold in H at this member
+        b = discrete_branch("ht", omega0, edge_length=h, sides=("positive",), s_limit=1.5,
                             rebase=False)
         folds.append(next(e for e in b.extrema if e.kind == "h_min"))
     ext_h = folds[0].h_times_a + (folds[0].h_times_a - folds[1].h_times_a) / 3
