@@ -25,7 +25,7 @@ sys.path.insert(0, str(Path(__file__).resolve().parent))
 from _machine import describe  # noqa: E402
 
 from phasefit.cmc import build_cmc_table, cmc_table  # noqa: E402
-from phasefit.cmc.table_build import PHI_TARGET, SIGMA_REL_TARGET  # noqa: E402
+from phasefit.cmc import TABLE_PHI_TARGET, TABLE_SIGMA_REL_TARGET  # noqa: E402
 from phasefit.minimal import compute_member  # noqa: E402
 
 REFERENCE = Path(__file__).resolve().parents[1] / "tests" / "data" / "cmc_reference.csv"
@@ -47,8 +47,8 @@ def _report(family, table, records=None, run_cpu=None):
             print(f"    omega0 {w:.4f}  c/a {table.c_over_a_at(w):.4f}  edge {edge:+.5f} ({k})")
     print(f"  build CPU: {p['build_cpu_seconds'] / 60:.1f} min (all branches, held-out ones "
           f"included)" + (f"; this run {run_cpu / 60:.1f} min" if run_cpu is not None else ""))
-    print(f"  held-out accuracy: phi {p['phi_accuracy']:.2e} (target {PHI_TARGET:.0e}), sigma "
-          f"{p['sigma_rel_accuracy']:.2e} relative (target {SIGMA_REL_TARGET:.0e}), edges "
+    print(f"  held-out accuracy: phi {p['phi_accuracy']:.2e} (target {TABLE_PHI_TARGET:.0e}), "
+          f"sigma {p['sigma_rel_accuracy']:.2e} relative (target {TABLE_SIGMA_REL_TARGET:.0e}), edges "
           f"beyond the held-out ones by up to {p['edge_overreach_max']:+.1e} in H·a; "
           f"{p['accuracy_method']}")
     print(f"  Richardson estimate of the finer mesh's own error (largest over the nodes): phi "

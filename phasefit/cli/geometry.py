@@ -140,7 +140,7 @@ def _cmd_tables_build_cmc(args):
     from tqdm import tqdm
 
     from ..cmc import build_cmc_table, write_cmc_table
-    from ..cmc.tables import cmc_table_filename
+    from ..cmc import cmc_table_filename
 
     if args.out is None and not args.into_package:
         raise PhasefitError(f"pass --out FOLDER to write new CMC tables there, or "
@@ -189,7 +189,7 @@ def _cmd_tables_build_cmc(args):
 def _cmd_tables_check_cmc(args):
     """``tables check --cmc``: the shipped CMC tables against fresh exact-mesh solves."""
     from ..cmc import cmc_table, discrete_cmc
-    from ..cmc.table_build import PHI_TARGET, SIGMA_REL_TARGET
+    from ..cmc import TABLE_PHI_TARGET, TABLE_SIGMA_REL_TARGET
 
     import numpy as np
 
@@ -211,10 +211,10 @@ def _cmd_tables_check_cmc(args):
             worst_phi, worst_sigma = max(worst_phi, dphi), max(worst_sigma, dsig)
             print(f"{FAMILIES[key].name}: omega0 {w:.6f} H·a {h:+.5f}: table - solve: phi "
                   f"{dphi:.1e}, sigma {dsig:.1e} relative")
-        good = worst_phi <= PHI_TARGET and worst_sigma <= SIGMA_REL_TARGET
+        good = worst_phi <= TABLE_PHI_TARGET and worst_sigma <= TABLE_SIGMA_REL_TARGET
         ok &= good
-        print(f"{FAMILIES[key].name}: worst phi {worst_phi:.1e} (target {PHI_TARGET:.0e}), "
-              f"sigma {worst_sigma:.1e} relative (target {SIGMA_REL_TARGET:.0e})")
+        print(f"{FAMILIES[key].name}: worst phi {worst_phi:.1e} (target "
+              f"{TABLE_PHI_TARGET:.0e}), sigma {worst_sigma:.1e} relative (target {TABLE_SIGMA_REL_TARGET:.0e})")
     print("OK" if ok else "FAILED: table error above target")
     return 0 if ok else 1
 

@@ -299,7 +299,7 @@ FIRST_NODES = 5
 XI_NODES = np.linspace(0.0, 1.0, 13)
 
 #: Accuracy targets of the table at held-out points: |Δφ| and |Δσ|/σ.
-PHI_TARGET, SIGMA_REL_TARGET = 2e-5, 1e-5
+TABLE_PHI_TARGET, TABLE_SIGMA_REL_TARGET = 2e-5, 1e-5
 
 #: Edge length (units of a) of the finer mesh; the coarser one is twice it.
 TABLE_EDGE_LENGTH = 0.007
@@ -400,8 +400,8 @@ def build_cmc_table(family, cache_dir, nodes=FIRST_NODES, refine_rounds=1,
     -----
     The held-out ω0 of a failing gap becomes a node (its branches are already solved), and
     the two halves are checked at their own midpoints, up to ``refine_rounds`` times. A gap
-    fails when |Δφ| > :data:`PHI_TARGET`, |Δσ|/σ > :data:`SIGMA_REL_TARGET` or the table's
-    edge reaches more than :data:`OVERREACH_TOLERANCE` beyond the held-out ω0's own.
+    fails when |Δφ| > :data:`TABLE_PHI_TARGET`, |Δσ|/σ > :data:`TABLE_SIGMA_REL_TARGET` or the
+    table's edge reaches more than :data:`OVERREACH_TOLERANCE` beyond the held-out ω0's own.
     """
     from .._version import __version__
     from ..families import get_family
@@ -433,7 +433,7 @@ def build_cmc_table(family, cache_dir, nodes=FIRST_NODES, refine_rounds=1,
             w = float(_expit(0.5 * (_logit(a) + _logit(b))))
             values = solve_node(w)
             dphi, dsig, over = _compare(table, w, values)
-            good = dphi <= PHI_TARGET and dsig <= SIGMA_REL_TARGET and (
+            good = dphi <= TABLE_PHI_TARGET and dsig <= TABLE_SIGMA_REL_TARGET and (
                 over <= OVERREACH_TOLERANCE)
             if good or round_ == refine_rounds:
                 records.append({"omega0": w, "phi_error": dphi, "sigma_rel_error": dsig,
@@ -475,7 +475,7 @@ def build_cmc_table(family, cache_dir, nodes=FIRST_NODES, refine_rounds=1,
         "phi_accuracy": max(r["phi_error"] for r in records),
         "sigma_rel_accuracy": max(r["sigma_rel_error"] for r in records),
         "edge_overreach_max": max(r["overreach"] for r in records),
-        "phi_target": PHI_TARGET, "sigma_rel_target": SIGMA_REL_TARGET,
+        "phi_target": TABLE_PHI_TARGET, "sigma_rel_target": TABLE_SIGMA_REL_TARGET,
         "accuracy_method": (f"largest |table - fresh solve| over {len(records)} held-out "
                             f"omega0 (the logit-midpoint of every gap, its branches solved "
                             f"like a node's), at its {2 * (len(XI_NODES) - 1)} nodes inside "
