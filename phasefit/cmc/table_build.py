@@ -24,7 +24,7 @@ import numpy as np
 
 from ..errors import PhasefitError
 from .mesh_branch import _locate
-from .mesh_newton import arclength_weights, branch_start, march
+from .mesh_newton import NoConvergence, arclength_weights, branch_start, march
 from .mesh_problem import PieceProblem
 
 __all__ = ["branch_samples", "cached_branch_samples", "node_values", "EDGE_KINDS",
@@ -72,7 +72,11 @@ def branch_samples(family, omega0, edge_length, s_limit=S_LIMIT, h_limit=2.0):
     prob = PieceProblem(family, omega0, edge_length)
     w = arclength_weights(prob)
     nv = prob.nv
-    y0, tau0, _, _ = branch_start(prob, w)
+    try:
+        y0, tau0, _, _ = branch_start(prob, w)
+    except NoConvergence as exc:
+        raise PhasefitError(f"{prob.family} omega0 = {omega0:g}: no discrete minimal surface on "
+                            f"the mesh of edge {edge_length:g} a ({exc})") from None
     first = [0.0, y0[nv] / 2.0, float(prob.phi(y0[:nv])), float(prob.sigma(y0[:nv]))]
     out = {"family": prob.family, "omega0": prob.omega0, "c_over_a": prob.member.c_over_a,
            "edge_length": prob.edge_length}
@@ -118,16 +122,23 @@ def cached_branch_samples(cache_dir, family, omega0, edge_length, s_limit=S_LIMI
     if path.exists():
         try:
             data = json.loads(path.read_text(encoding="utf-8"))
-            if data.get("s_limit") == s_limit:
-                return data, True
         except (OSError, ValueError):
-            pass                            # a damaged cache file is recomputed
-    data = branch_samples(family, omega0, edge_length, s_limit=s_limit)
+            data = {}                       # a damaged cache file is recomputed
+        if data.get("s_limit") == s_limit:
+            if "failed" in data:
+                raise PhasefitError(data["failed"])
+            return data, True
+    try:
+        data = branch_samples(family, omega0, edge_length, s_limit=s_limit)
+    except PhasefitError as exc:
+        data = {"failed": str(exc)}         # remembered, so that a resumed build skips it
     data["s_limit"] = s_limit
     path.parent.mkdir(parents=True, exist_ok=True)
     tmp = path.with_name(path.name + ".tmp")
     tmp.write_text(json.dumps(data), encoding="utf-8")
     tmp.replace(path)
+    if "failed" in data:
+        raise PhasefitError(data["failed"])
     return data, False
 
 
@@ -362,7 +373,8 @@ def _compare(table, w, values):
             dsig = max(dsig, float(np.max(np.abs(table.sigma(w, h[inside])
                                                  / v["sigma"][1:][inside] - 1))))
     overreach = max(values["lo"]["edge"] - lo, hi - values["hi"]["edge"])
-    return dphi, dsig, float(overreach)
+    return dphi, dsig, float(overreach), float(max(abs(values["lo"]["edge"] - lo),
+                                                   abs(values["hi"]["edge"] - hi)))
 
 
 #: A held-out ω0 fails when the table's edge lies beyond its own by more than this (H·a).
@@ -370,7 +382,7 @@ OVERREACH_TOLERANCE = 2e-3
 
 
 def build_cmc_table(family, cache_dir, nodes=FIRST_NODES, refine_rounds=1,
-                    edge_length=TABLE_EDGE_LENGTH, progress=None):
+                    edge_length=TABLE_EDGE_LENGTH, progress=None, solve_heldout=True):
     """Build (or continue building) the CMC table of one family.
 
     Parameters
@@ -387,6 +399,9 @@ def build_cmc_table(family, cache_dir, nodes=FIRST_NODES, refine_rounds=1,
         The finer mesh's edge length (units of a); the coarser is twice it.
     progress : callable, optional
         Called with (done, total, cached) after each branch.
+    solve_heldout : bool
+        Solve the held-out ω0 that the cache does not hold (default); with False, they are
+        reported as unsolved (a table from a partial build, its accuracy from fewer gaps).
 
     Returns
     -------
@@ -431,8 +446,16 @@ def build_cmc_table(family, cache_dir, nodes=FIRST_NODES, refine_rounds=1,
         next_gaps = []
         for a, b in gaps:
             w = float(_expit(0.5 * (_logit(a) + _logit(b))))
-            values = solve_node(w)
-            dphi, dsig, over = _compare(table, w, values)
+            try:
+                if not solve_heldout and not all(
+                        _cache_path(cache_dir, key, w, h).exists()
+                        for h in (edge_length, 2.0 * edge_length)):
+                    raise PhasefitError("not solved in this build (solve_heldout=False)")
+                values = solve_node(w)
+            except PhasefitError as exc:        # e.g. no discrete minimal surface on a mesh
+                records.append({"omega0": w, "unsolved": str(exc)})
+                continue
+            dphi, dsig, over, _ = _compare(table, w, values)
             good = dphi <= TABLE_PHI_TARGET and dsig <= TABLE_SIGMA_REL_TARGET and (
                 over <= OVERREACH_TOLERANCE)
             if good or round_ == refine_rounds:
@@ -447,9 +470,11 @@ def build_cmc_table(family, cache_dir, nodes=FIRST_NODES, refine_rounds=1,
         table = table_from_nodes(key, node_data)
         gaps = next_gaps
     # every record against the final table (a later node may have changed its gap's spline)
+    unsolved = [r for r in records if "unsolved" in r]
+    records = [r for r in records if "unsolved" not in r]
     for r in records:
-        r["phi_error"], r["sigma_rel_error"], r["overreach"] = _compare(table, r["omega0"],
-                                                                      r.pop("values"))
+        (r["phi_error"], r["sigma_rel_error"], r["overreach"],
+         r["edge_error"]) = _compare(table, r["omega0"], r.pop("values"))
     rich = max(float(np.max(table.values[s]["phi_error"])) for s in ("lo", "hi"))
     rich_s = max(float(np.max(table.values[s]["sigma_error"] / table.values[s]["sigma"]))
                  for s in ("lo", "hi"))
@@ -475,12 +500,14 @@ def build_cmc_table(family, cache_dir, nodes=FIRST_NODES, refine_rounds=1,
         "phi_accuracy": max(r["phi_error"] for r in records),
         "sigma_rel_accuracy": max(r["sigma_rel_error"] for r in records),
         "edge_overreach_max": max(r["overreach"] for r in records),
+        "edge_accuracy": max(r["edge_error"] for r in records),
         "phi_target": TABLE_PHI_TARGET, "sigma_rel_target": TABLE_SIGMA_REL_TARGET,
         "accuracy_method": (f"largest |table - fresh solve| over {len(records)} held-out "
                             f"omega0 (the logit-midpoint of every gap, its branches solved "
                             f"like a node's), at its {2 * (len(XI_NODES) - 1)} nodes inside "
                             f"the region"),
         "heldout_omega0": [r["omega0"] for r in records],
+        "heldout_unsolved": [[r["omega0"], r["unsolved"]] for r in unsolved],
         "richardson_phi_error_max": rich, "richardson_sigma_rel_error_max": rich_s,
         "build_cpu_seconds": round(cpu[0], 1),
         "sign_convention": "H*a > 0 when the mean-curvature vector points into the "

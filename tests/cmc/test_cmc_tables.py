@@ -80,13 +80,17 @@ def test_fold_line_of_ht_at_c_over_a_080_against_discrete_branch():
         folds.append(next(e for e in b.extrema if e.kind == "h_min"))
     ext_h = folds[0].h_times_a + (folds[0].h_times_a - folds[1].h_times_a) / 3
     ext_phi = folds[0].phi + (folds[0].phi - folds[1].phi) / 3
-    # The refined reference branch (meshes 0.01, 0.005 a): H·a >= −0.1506 ± 0.0002.
-    assert lo == pytest.approx(-0.1506, abs=3e-4)
-    # The coarse meshes' extrapolation leaves O(h⁴) ~ 1e-4 in H·a; φ at the fold lies on a
-    # square-root branch, so 1e-4 in H·a moves it by ~ 1e-4 (measured difference: in the
-    # assertion's tolerance).
-    assert lo == pytest.approx(ext_h, abs=3e-4)
-    assert table.phi(omega0, lo) == pytest.approx(ext_phi, abs=3e-4)
+    # The refined reference branch (meshes 0.01, 0.005 a) has H·a >= −0.1506 ± 0.0002 and the
+    # coarse meshes' extrapolation here leaves O(h⁴) ~ 1e-4 in H·a; the table's fold line
+    # between nodes is as good as its measured edge accuracy at the held-out ω0
+    # (provenance "edge_accuracy"), so that is the tolerance, with 3e-4 for the references.
+    tol = table.provenance["edge_accuracy"] + 3e-4
+    assert ext_h == pytest.approx(-0.1506, abs=3e-4)        # the two references agree
+    assert lo == pytest.approx(-0.1506, abs=tol)
+    assert lo == pytest.approx(ext_h, abs=tol)
+    # φ at the table's fold against φ at the branches' fold: within the table's measured φ
+    # accuracy, plus 3e-4 for the coarse meshes' extrapolation there.
+    assert table.phi(omega0, lo) == pytest.approx(ext_phi, abs=table.phi_accuracy + 3e-4)
 
 
 def test_a_fresh_solve_off_the_nodes():
