@@ -377,7 +377,7 @@ def _cmd_cmc_table(args):
         print_json(result)
         return 0
     words = {"fold": "fold in H", "end": "end of the exact-mesh continuation",
-             "limit": "arclength limit of the build"}
+             "limit": "the build's limit |H·a| <= 0.1"}
     print(f"{fam.name} omega0 = {args.omega0:g}, c/a = {result['c_over_a']:.6g} (fixed), from "
           f"the shipped CMC table; H in units of 1/a, positive towards {fam.labyrinths[1]}")
     print(f"  H·a {args.h_times_a:+.5f}  phi({fam.labyrinths[1]}) {phi:.7f}  sigma {sigma:.7f}")

@@ -39,14 +39,24 @@ EDGE_KINDS = ("fold", "end", "limit")
 #: meshes reached, so that every tabled point has a solved neighbour beyond it.
 EDGE_MARGIN = 0.95
 
+#: The tables stop at |H·a| = H_CAP where no fold in H comes first: the exact-mesh
+#: continuation on fixed normal lines ends irregularly in ω0 further out (measured: its reach
+#: jumps by 0.1-0.4 in H·a between neighbouring ω0), and edges that follow it make the
+#: interpolation in ω0 20-100 times worse than this smooth cap (leave-one-out over the H'-T
+#: nodes: 1e-3 to 3e-2 in φ against 4e-5 to 8e-4).
+H_CAP = 0.1
+
+#: Branches are followed a little beyond the cap, so that the splines in arclength hold it.
+_H_LIMIT = H_CAP + 0.03
+
 #: Arclength limit of a build's branches, per direction (ds² = (dH·a)² + (dφ/0.02)² + <du²>/0.05²).
 S_LIMIT = 2.5
 
 #: Continuation steps: first, largest and smallest arclength step.
-_STEP, _MAX_STEP, _MIN_STEP = 0.01, 0.05, 2e-3
+_STEP, _MAX_STEP, _MIN_STEP = 0.01, 0.05, 1e-4
 
 
-def branch_samples(family, omega0, edge_length, s_limit=S_LIMIT, h_limit=2.0):
+def branch_samples(family, omega0, edge_length, s_limit=S_LIMIT, h_limit=_H_LIMIT):
     """The branch at the cell of one member on one mesh, as plain numbers.
 
     Parameters
@@ -124,7 +134,8 @@ def cached_branch_samples(cache_dir, family, omega0, edge_length, s_limit=S_LIMI
             data = json.loads(path.read_text(encoding="utf-8"))
         except (OSError, ValueError):
             data = {}                       # a damaged cache file is recomputed
-        if data.get("s_limit") == s_limit:
+        # a branch followed further (a larger |H·a| limit) serves as well
+        if data.get("s_limit") == s_limit and data.get("h_limit", 2.0) >= _H_LIMIT:
             if "failed" in data:
                 raise PhasefitError(data["failed"])
             return data, True
@@ -132,7 +143,7 @@ def cached_branch_samples(cache_dir, family, omega0, edge_length, s_limit=S_LIMI
         data = branch_samples(family, omega0, edge_length, s_limit=s_limit)
     except PhasefitError as exc:
         data = {"failed": str(exc)}         # remembered, so that a resumed build skips it
-    data["s_limit"] = s_limit
+    data["s_limit"], data["h_limit"] = s_limit, _H_LIMIT
     path.parent.mkdir(parents=True, exist_ok=True)
     tmp = path.with_name(path.name + ".tmp")
     tmp.write_text(json.dumps(data), encoding="utf-8")
@@ -174,7 +185,7 @@ def _h_sides(ends):
     return None
 
 
-def node_values(fine, coarse, xi, margin=EDGE_MARGIN):
+def node_values(fine, coarse, xi, margin=EDGE_MARGIN, h_cap=H_CAP):
     """Table values at one ω0 from the branches on the meshes h (``fine``) and 2h.
 
     Parameters
@@ -187,6 +198,9 @@ def node_values(fine, coarse, xi, margin=EDGE_MARGIN):
         σ are smooth in ξ although not in H).
     margin : float
         Where a side has no fold on both meshes, E = margin times the smaller |H·a| reached.
+    h_cap : float
+        |E| is at most this: a side whose fold lies beyond it, or that reaches beyond it,
+        ends at ±h_cap (kind ``"limit"``).
 
     Returns
     -------
@@ -219,14 +233,17 @@ def node_values(fine, coarse, xi, margin=EDGE_MARGIN):
         ends = [m["ends"][hs] for m in meshes]
         kinds = [k for _, k in ends]
         reach = [p[1] for p, _ in ends]
-        if kinds == ["fold", "fold"]:
+        sign = -1.0 if hs == "lo" else 1.0
+        if kinds == ["fold", "fold"] and max(abs(r) for r in reach) <= h_cap:
             edges = reach
             edge, kind = reach[0] + (reach[0] - reach[1]) / 3.0, "fold"
+        elif min(margin * abs(r) if k != "fold" else abs(r) for r, k in zip(reach, kinds)) >= h_cap:
+            edge, kind = sign * h_cap, "limit"
+            edges = [edge, edge]
         else:
-            sign = -1.0 if hs == "lo" else 1.0
             edge = sign * margin * min(abs(r) for r in reach)
             edges = [edge, edge]
-            kind = "limit" if kinds == ["limit", "limit"] else "end"
+            kind = "end"
         vals = [_sample_side(m, hs, e, g, kind == "fold") for m, e in zip(meshes, edges)]
         f, c = vals
         out[hs] = {"edge": float(edge), "kind": kind, "h_times_a": edge * g,

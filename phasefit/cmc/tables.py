@@ -9,7 +9,8 @@ in H:
 * ``"end"``: where the exact-mesh continuation on fixed normal lines ended before a fold (a
   triangle turned over or Newton failed: the mesh cannot follow the surface further, e.g.
   where a neck thins towards a pinch), times :data:`.table_build.EDGE_MARGIN`;
-* ``"limit"``: the build's arclength limit.
+* ``"limit"``: the build's limit |H·a| ≤ :data:`.table_build.H_CAP` (0.1), where neither
+  comes first.
 
 Coordinates. On each side (``lo``: H < 0, ``hi``: H > 0) with edge E(ω0) the table uses
 ξ ∈ [0, 1] with H·a = E·(2ξ − ξ²): near H = 0, ξ ≈ H/(2E); at a fold, 1 − ξ = √(1 − H/E),
@@ -258,7 +259,7 @@ class CMCTable:
 
 
 _KIND_WORDS = {"fold": "the first fold in H", "end": "where the exact-mesh continuation ended",
-               "limit": "the build's arclength limit"}
+               "limit": "the build's limit |H·a| <= 0.1"}
 
 
 def _expit(x):

@@ -67,35 +67,32 @@ def test_table_against_the_refined_reference_points(family):
     assert np.max(np.abs(sigma / [float(r["sigma"]) for r in rows] - 1)) < tol_sigma
 
 
-def test_fold_line_of_ht_at_c_over_a_080_against_discrete_branch():
+def test_fold_line_against_discrete_branch():
     table = cmc_table("ht")
-    omega0 = MEMBERS["ht"]                   # no node of the table: the fold line interpolated
+    omega0 = table.omega0_min               # H'-T ω0 = 0.47: the fold in H at H·a ≈ −0.036
     lo, hi = table.fold_h_times_a(omega0)
     assert table.edge_kind(omega0)[0] == "fold"
     folds = []
     for h in (0.02, 0.04):
-        # the side where V_T (so φ) first grows holds the fold in H at this member
-        b = discrete_branch("ht", omega0, edge_length=h, sides=("positive",), s_limit=1.5,
+        # the side where V_T first shrinks holds the fold in H at this member
+        b = discrete_branch("ht", omega0, edge_length=h, sides=("negative",), s_limit=0.9,
                             rebase=False)
         folds.append(next(e for e in b.extrema if e.kind == "h_min"))
     ext_h = folds[0].h_times_a + (folds[0].h_times_a - folds[1].h_times_a) / 3
     ext_phi = folds[0].phi + (folds[0].phi - folds[1].phi) / 3
-    # The refined reference branch (meshes 0.01, 0.005 a) has H·a >= −0.1506 ± 0.0002 and the
-    # coarse meshes' extrapolation here leaves O(h⁴) ~ 1e-4 in H·a; the table's fold line
-    # between nodes is as good as its measured edge accuracy at the held-out ω0
-    # (provenance "edge_accuracy"), so that is the tolerance, with 3e-4 for the references.
-    tol = table.provenance["edge_accuracy"] + 3e-4
-    assert ext_h == pytest.approx(-0.1506, abs=3e-4)        # the two references agree
-    assert lo == pytest.approx(-0.1506, abs=tol)
-    assert lo == pytest.approx(ext_h, abs=tol)
-    # φ at the table's fold against φ at the branches' fold: within the table's measured φ
-    # accuracy, plus 3e-4 for the coarse meshes' extrapolation there.
-    assert table.phi(omega0, lo) == pytest.approx(ext_phi, abs=table.phi_accuracy + 3e-4)
+    # Other meshes (0.02 and 0.04 a against the table's 0.007 and 0.014 a), the same h²
+    # extrapolation: they differ by the O(h⁴) left over, measured 2e-5 in H·a and φ here;
+    # the tolerance 2e-4 is the size of the 0.02 a mesh's own correction (h² term).
+    assert abs(folds[0].h_times_a - ext_h) > 2e-5            # the extrapolation does matter
+    assert lo == pytest.approx(ext_h, abs=2e-4)
+    assert table.phi(omega0, lo) == pytest.approx(ext_phi, abs=2e-4)
+    assert table.sigma(omega0, lo) == pytest.approx(
+        folds[0].sigma + (folds[0].sigma - folds[1].sigma) / 3, rel=1e-5)
 
 
 def test_a_fresh_solve_off_the_nodes():
     table = cmc_table("ss")
-    omega0, h = 0.7, 0.15
+    omega0, h = 0.7, 0.08
     r = discrete_cmc("ss", omega0, h_times_a=h, edge_length=0.014)
     # The fresh solve on meshes twice as coarse as the table's (0.014 and 0.028 a): its
     # Richardson estimate times 4 (h² scaling) bounds how far its extrapolation can be from
@@ -127,12 +124,14 @@ def test_out_of_region_refused(omega0, h, words):
         cmc_table("ss").phi(omega0, h)
 
 
-def test_just_beyond_the_fold_refused():
+def test_just_beyond_the_fold_and_the_cap_refused():
     table = cmc_table("ht")
-    lo, hi = table.fold_h_times_a(MEMBERS["ht"])
-    table.phi(MEMBERS["ht"], lo)                      # the fold itself is tabled
+    lo, hi = table.fold_h_times_a(table.omega0_min)
+    table.phi(table.omega0_min, lo)                   # the fold itself is tabled
     with pytest.raises(PhasefitError, match="first fold in H"):
-        table.phi(MEMBERS["ht"], lo - 1e-3)
+        table.phi(table.omega0_min, lo - 1e-3)
+    with pytest.raises(PhasefitError, match="build's limit"):
+        table.phi(MEMBERS["ht"], 0.101)
 
 
 def test_cli_answers_from_the_table(capsys):
