@@ -293,10 +293,10 @@ def register(sub, parser_class, family_help):
     b.add_argument("--cache", default="phasefit-cmc-cache",
                    help="with --cmc: folder of the finished solves; a build that stopped "
                    "continues from it (default ./phasefit-cmc-cache)")
-    b.add_argument("--refine-rounds", type=ranged_int(0, 4, "a number of rounds"), default=1,
+    b.add_argument("--refine-rounds", type=ranged_int(0, 4, "a number of rounds"), default=2,
                    dest="refine_rounds",
                    help="with --cmc: how often a gap of the omega0 grid whose held-out "
-                   "midpoint misses the accuracy targets is halved (0 to 4, default 1)")
+                   "midpoint misses the accuracy targets is halved (0 to 4, default 2)")
     b.set_defaults(func=_cmd_tables_build)
     d = tsub.add_parser("distances", help="recompute the labyrinth distance tables (minutes)")
     d.add_argument("--out", help="write the new tables into this folder")

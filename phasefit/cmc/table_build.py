@@ -398,7 +398,7 @@ def _compare(table, w, values):
 OVERREACH_TOLERANCE = 2e-3
 
 
-def build_cmc_table(family, cache_dir, nodes=FIRST_NODES, refine_rounds=1,
+def build_cmc_table(family, cache_dir, nodes=FIRST_NODES, refine_rounds=2,
                     edge_length=TABLE_EDGE_LENGTH, progress=None, solve_heldout=True):
     """Build (or continue building) the CMC table of one family.
 
