@@ -483,7 +483,7 @@ def build_cmc_table(family, cache_dir, nodes=FIRST_NODES, refine_rounds=2,
                 next_gaps += [(a, w), (w, b)]
         if not next_gaps:
             break
-        total[0] += 4 * len(next_gaps)
+        total[0] += 2 * len(next_gaps)           # two meshes per new midpoint
         table = table_from_nodes(key, node_data)
         gaps = next_gaps
     # every record against the final table (a later node may have changed its gap's spline)

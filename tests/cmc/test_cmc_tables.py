@@ -157,3 +157,43 @@ def test_cli_out_of_region_is_one_line_and_exit_2(capsys, args):
     code = main(["cmc-table", "ss", *args])
     err = capsys.readouterr().err
     assert code == 2 and len(err.strip().splitlines()) == 1 and "CMC table" in err
+
+
+def _synthetic_branch(h):
+    """A branch with a known answer: H·a = 0.2 s + 0.2 s² (a fold in H at s = −0.5,
+    H·a = −0.05), φ = 0.5 + 0.01 s + 0.003 s², σ = 2.5 + 0.001 s², and a mesh error
+    1.0·h² in φ and H·a and 0.5·h² in σ (exactly what the h² extrapolation removes)."""
+    def point(s):
+        return [s, 0.2 * s + 0.2 * s * s + h * h, 0.5 + 0.01 * s + 0.003 * s * s + h * h,
+                2.5 + 0.001 * s * s + 0.5 * h * h]
+    pos = [point(s) for s in np.arange(0.0, 0.4001, 0.02)]
+    neg = [point(-s) for s in np.arange(0.0, 0.5201, 0.02)]
+    return {"family": "ht", "omega0": 0.6, "positive": {"points": pos, "fold": None,
+                                                       "end": "|H·a| > 0.13"},
+            "negative": {"points": neg, "fold": point(-0.5), "end": "fold in H"}}
+
+
+def test_node_values_extrapolate_at_fixed_xi():
+    from phasefit.cmc.table_build import XI_NODES, node_values
+
+    v = node_values(_synthetic_branch(0.007), _synthetic_branch(0.014), XI_NODES)
+    g = 2 * XI_NODES - XI_NODES ** 2
+    # lower side: the fold (exact after extrapolation), ξ relative to it
+    assert v["lo"]["kind"] == "fold" and v["lo"]["edge"] == pytest.approx(-0.05, abs=1e-12)
+    h = -0.05 * g
+    s = (-0.2 + np.sqrt(np.maximum(0.04 + 0.8 * h, 0))) / 0.4   # the root before the fold
+    # exact to the cubic splines' rounding (they reproduce these quadratics exactly)
+    assert np.allclose(v["lo"]["phi"], 0.5 + 0.01 * s + 0.003 * s * s, atol=1e-10)
+    assert np.allclose(v["lo"]["sigma"], 2.5 + 0.001 * s * s, atol=1e-10)
+    # upper side: beyond the cap |H·a| = 0.1, so the table stops there
+    assert v["hi"]["kind"] == "limit" and v["hi"]["edge"] == 0.1
+    s = (-0.2 + np.sqrt(0.04 + 0.8 * 0.1 * g)) / 0.4
+    assert np.allclose(v["hi"]["phi"], 0.5 + 0.01 * s + 0.003 * s * s, atol=1e-10)
+    # the fine mesh's own error estimate |x(h) − x(2h)|/3, from each mesh's φ at the node's
+    # H·a (where its H·a error h² moves the root)
+    def phi_on(h):
+        r = (-0.2 + np.sqrt(0.04 + 0.8 * (0.1 * g - h * h))) / 0.4
+        return 0.5 + 0.01 * r + 0.003 * r * r + h * h
+    assert np.allclose(v["hi"]["phi_error"], np.abs(phi_on(0.007) - phi_on(0.014)) / 3,
+                       atol=1e-12)
+    assert np.allclose(v["hi"]["phi_fine"], phi_on(0.007), atol=1e-10)
