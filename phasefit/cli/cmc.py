@@ -367,12 +367,16 @@ def _cmd_cmc_table(args):
     sigma = table.sigma(args.omega0, args.h_times_a)
     lo, hi = table.fold_h_times_a(args.omega0)
     kinds = table.edge_kind(args.omega0)
+    phi_acc, sigma_acc, edge_acc = table.accuracy(args.omega0)
+    # accuracies: measured at the held-out ω0 of this ω0's gap (the table's worst beside)
     result = {"family": fam.key, "omega0": args.omega0,
               "c_over_a": table.c_over_a_at(args.omega0), "h_times_a": args.h_times_a,
               "phi": phi, "sigma": sigma, "fold_h_times_a": [lo, hi],
-              "phi_accuracy": json_float(table.phi_accuracy),
-              "sigma_rel_accuracy": json_float(table.sigma_rel_accuracy), "source": "table",
-              "edge_kind": list(kinds)}
+              "phi_accuracy": json_float(phi_acc), "sigma_rel_accuracy": json_float(sigma_acc),
+              "source": "table", "edge_kind": list(kinds),
+              "fold_h_times_a_accuracy": json_float(edge_acc),
+              "phi_accuracy_worst": json_float(table.phi_accuracy),
+              "sigma_rel_accuracy_worst": json_float(table.sigma_rel_accuracy)}
     if args.json:
         print_json(result)
         return 0
@@ -383,10 +387,10 @@ def _cmd_cmc_table(args):
     print(f"  H·a {args.h_times_a:+.5f}  phi({fam.labyrinths[1]}) {phi:.7f}  sigma {sigma:.7f}")
     print(f"  tabled H·a at this omega0: [{lo:+.5f} ({words[kinds[0]]}), {hi:+.5f} "
           f"({words[kinds[1]]})]")
-    if table.phi_accuracy is not None:
-        print(f"  table accuracy (held-out exact-mesh solves): phi within "
-              f"{table.phi_accuracy:.1e}, sigma within {table.sigma_rel_accuracy:.1e} "
-              f"relative")
+    print(f"  table accuracy here (fresh exact-mesh branches at the held-out omega0 of this "
+          f"gap): phi {phi_acc:.1e}, sigma {sigma_acc:.1e} relative, ends {edge_acc:.1e} in "
+          f"H·a (worst over the table: phi {table.phi_accuracy:.1e}, sigma "
+          f"{table.sigma_rel_accuracy:.1e}; targets 2e-5, 1e-5)")
     return 0
 
 

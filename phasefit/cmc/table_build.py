@@ -447,10 +447,12 @@ def build_cmc_table(family, cache_dir, nodes=FIRST_NODES, refine_rounds=2,
     def solve_node(w):
         pair = []
         for h in (edge_length, 2.0 * edge_length):
-            d, cached = cached_branch_samples(cache_dir, key, float(w), h)
+            try:
+                d, cached = cached_branch_samples(cache_dir, key, float(w), h)
+            finally:                            # a failed solve counts as done too
+                count[0] += 1
             cpu[0] += d["cpu_seconds"]
             pair.append(d)
-            count[0] += 1
             if progress is not None:
                 progress(count[0], total[0], cached)
         return node_values(pair[0], pair[1], XI_NODES)
@@ -511,8 +513,9 @@ def build_cmc_table(family, cache_dir, nodes=FIRST_NODES, refine_rounds=2,
         "coordinates": ("per side (H < 0, H > 0) with edge E(omega0): h_times_a = "
                         "E*(2 xi - xi^2), xi in [0, 1]"),
         "interpolation": ("bicubic interpolating spline (RectBivariateSpline) of phi - phi0 "
-                          "and sigma/sigma0 - 1 in (logit omega0, xi); edges E by a cubic "
-                          "spline in logit omega0; phi0, sigma0 from the minimal tables"),
+                          "and sigma/sigma0 - 1 in (logit omega0, xi); edges E by a monotone "
+                          "cubic (PCHIP) in logit omega0; phi0, sigma0 from the minimal "
+                          "tables"),
         "edge_margin": EDGE_MARGIN, "s_limit": S_LIMIT,
         "phi_accuracy": max(r["phi_error"] for r in records),
         "sigma_rel_accuracy": max(r["sigma_rel_error"] for r in records),
@@ -523,7 +526,9 @@ def build_cmc_table(family, cache_dir, nodes=FIRST_NODES, refine_rounds=2,
                             f"omega0 (the logit-midpoint of every gap, its branches solved "
                             f"like a node's), at its {2 * (len(XI_NODES) - 1)} nodes inside "
                             f"the region"),
-        "heldout_omega0": [r["omega0"] for r in records],
+        "heldout": [[r["omega0"], r["phi_error"], r["sigma_rel_error"], r["edge_error"]]
+                    for r in sorted(records, key=lambda r: r["omega0"])],
+        "heldout_columns": ["omega0", "phi_error", "sigma_rel_error", "edge_error"],
         "heldout_unsolved": [[r["omega0"], r["unsolved"]] for r in unsolved],
         "richardson_phi_error_max": rich, "richardson_sigma_rel_error_max": rich_s,
         "build_cpu_seconds": round(cpu[0], 1),

@@ -18,7 +18,7 @@ and φ, σ are smooth in ξ where they go like √(E − H) in H. The interpolat
 the changes from the minimal member, Δφ = φ − φ0(ω0) and σ/σ0(ω0) − 1 (φ0, σ0 from the
 minimal tables, :func:`phasefit.minimal.load_table`), by a bicubic interpolating spline
 (:class:`scipy.interpolate.RectBivariateSpline`) in (logit ω0, ξ), and the edges E(ω0) by a
-cubic spline in logit ω0. At ξ = 0 the changes are 0, so at H = 0 the table returns the
+monotone cubic (PCHIP) in logit ω0, which never reaches beyond its neighbouring nodes' edges. At ξ = 0 the changes are 0, so at H = 0 the table returns the
 minimal member's φ and σ to rounding. Evaluation is vectorised and does no solve: about a
 microsecond per point.
 
@@ -117,6 +117,29 @@ class CMCTable:
     def sigma_rel_accuracy(self):
         """Measured worst relative σ error at held-out points, or None."""
         return self.provenance.get("sigma_rel_accuracy")
+
+    def accuracy(self, omega0):
+        """Measured accuracy of the table at ω0: (|Δφ|, |Δσ|/σ, edge error in H·a) of the
+        held-out ω0 in the same gap of the ω0 grid (the table against fresh branches there),
+        or the table's worst where that gap has none (a held-out solve that failed).
+
+        Parameters
+        ----------
+        omega0 : float
+            Inside the table's ω0 range.
+
+        Returns
+        -------
+        (float, float, float)
+        """
+        w = float(omega0)
+        self._check_omega0(np.asarray(w))
+        k = int(np.clip(np.searchsorted(self.omega0, w) - 1, 0, len(self.omega0) - 2))
+        for row in self.provenance.get("heldout", ()):
+            if self.omega0[k] < row[0] < self.omega0[k + 1]:
+                return float(row[1]), float(row[2]), float(row[3])
+        return (self.phi_accuracy, self.sigma_rel_accuracy,
+                self.provenance.get("edge_accuracy"))
 
     # -- interpolants (built on first use) ------------------------------------------------
 
@@ -267,7 +290,7 @@ def _expit(x):
 
 
 def _build_splines(table):
-    from scipy.interpolate import RectBivariateSpline, make_interp_spline
+    from scipy.interpolate import PchipInterpolator, RectBivariateSpline
 
     from ..minimal import load_table
 
@@ -280,7 +303,9 @@ def _build_splines(table):
     out = {"edge": {}, "phi": {}, "sigma": {}}
     for s, _ in SIDES:
         v = table.values[s]
-        out["edge"][s] = make_interp_spline(x, table.edges[s], k=kx)
+        # monotone cubic (PCHIP): never beyond its neighbouring nodes' edges, so an edge
+        # that drops between two nodes cannot overshoot (a cubic spline took one past H = 0)
+        out["edge"][s] = PchipInterpolator(x, table.edges[s])
         dphi = v["phi"] - phi0[:, None]
         rsig = v["sigma"] / sigma0[:, None] - 1.0
         out["phi"][s] = RectBivariateSpline(x, table.xi, dphi, kx=kx, ky=ky, s=0)

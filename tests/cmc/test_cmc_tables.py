@@ -58,10 +58,11 @@ def test_table_against_the_refined_reference_points(family):
     phi, sigma = table.phi(omega0, h), table.sigma(omega0, h)
     # Tolerance: the table's values are the 0.007/0.014 a extrapolation of the solver, which
     # is within 2.2e-5 in φ and 2e-6 relative in σ of this reference (docs/cmc.md, measured
-    # at H·a = −0.1, 0.1, 0.2), plus the table's own interpolation accuracy measured at
-    # held-out points (its provenance), plus the reference's own error (up to 1.9e-5).
-    tol_phi = 2.2e-5 + table.phi_accuracy + max(float(r["phi_error"]) for r in rows)
-    tol_sigma = 2e-6 + table.sigma_rel_accuracy + max(
+    # at H·a = −0.1, 0.1, 0.2), plus the table's own accuracy measured at the held-out ω0 of
+    # this gap (its provenance), plus the reference's own error (up to 1.9e-5).
+    phi_acc, sigma_acc, _ = table.accuracy(omega0)
+    tol_phi = 2.2e-5 + phi_acc + max(float(r["phi_error"]) for r in rows)
+    tol_sigma = 2e-6 + sigma_acc + max(
         float(r["sigma_error"]) / float(r["sigma"]) for r in rows)
     assert np.max(np.abs(phi - [float(r["phi"]) for r in rows])) < tol_phi
     assert np.max(np.abs(sigma / [float(r["sigma"]) for r in rows] - 1)) < tol_sigma
@@ -87,7 +88,8 @@ def test_fold_line_against_discrete_branch():
     # Tolerance 1e-3 in H·a; φ, σ at the fold likewise (measured 5e-5 and 1e-5 relative).
     assert abs(folds[0].h_times_a - ext_h) > 1e-3            # the extrapolation does matter
     assert lo == pytest.approx(ext_h, abs=1e-3)
-    assert table.phi(omega0, lo) == pytest.approx(ext_phi, abs=3e-4)
+    assert table.phi(omega0, lo) == pytest.approx(ext_phi, abs=3e-4)   # at a node: no
+    # interpolation in ω0
     assert table.sigma(omega0, lo) == pytest.approx(
         folds[0].sigma + (folds[0].sigma - folds[1].sigma) / 3, rel=5e-5)
 
@@ -99,10 +101,11 @@ def test_a_fresh_solve_off_the_nodes():
     # The fresh solve on meshes twice as coarse as the table's (0.014 and 0.028 a): its
     # Richardson estimate times 4 (h² scaling) bounds how far its extrapolation can be from
     # the table's, plus the table's held-out accuracy.
-    tol = 4 * max(r.phi_error, 1e-6) + table.phi_accuracy
+    phi_acc, sigma_acc, _ = table.accuracy(omega0)
+    tol = 4 * max(r.phi_error, 1e-6) + phi_acc
     assert abs(table.phi(omega0, h) - r.phi_extrapolated) < tol
     assert abs(table.sigma(omega0, h) / r.sigma_extrapolated - 1) < (
-        4 * max(r.sigma_error, 1e-7) / r.sigma + table.sigma_rel_accuracy)
+        4 * max(r.sigma_error, 1e-7) / r.sigma + sigma_acc)
 
 
 def test_vectorised_equals_pointwise():
@@ -148,7 +151,8 @@ def test_cli_answers_from_the_table(capsys):
     assert out["phi"] == table.phi(0.526452772191, -0.05)
     assert out["c_over_a"] == pytest.approx(0.8, abs=1e-9)
     assert out["fold_h_times_a"] == list(table.fold_h_times_a(0.526452772191))
-    assert out["phi_accuracy"] == table.phi_accuracy
+    assert out["phi_accuracy"] == table.accuracy(0.526452772191)[0]
+    assert out["phi_accuracy_worst"] == table.phi_accuracy >= out["phi_accuracy"]
 
 
 @pytest.mark.parametrize("args", [["--omega0", "0.2", "--h-times-a", "0"],
