@@ -54,9 +54,11 @@ def _report(family, table, records=None, run_cpu=None):
     print(f"  Richardson estimate of the finer mesh's own error (largest over the nodes): phi "
           f"{p['richardson_phi_error_max']:.1e}, sigma {p['richardson_sigma_rel_error_max']:.1e}"
           f" relative")
-    for r in records or ():
-        print(f"    held-out omega0 {r['omega0']:.4f}: phi {r['phi_error']:.1e}, sigma "
-              f"{r['sigma_rel_error']:.1e}, edge overreach {r['overreach']:+.1e}")
+    for w, dphi, dsig, dedge in p.get("heldout", ()):
+        print(f"    held-out omega0 {w:.4f}: phi {dphi:.1e}, sigma {dsig:.1e}, ends {dedge:.1e} "
+              f"in H·a")
+    for w, why in p.get("heldout_unsolved", ()):
+        print(f"    held-out omega0 {w:.4f}: not solved ({why})")
     omegas = np.linspace(table.omega0_min, table.omega0_max, 25)
     exact = [compute_member(family, w) for w in omegas]
     print(f"  H = 0 against the exact member (25 omega0): phi "
