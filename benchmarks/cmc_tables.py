@@ -9,8 +9,8 @@ table's provenance and, with --cache, this run's own), the held-out accuracy aga
 targets (|Δφ| ≤ 2e-5, |Δσ|/σ ≤ 1e-5: the table against fresh branches at the logit-midpoint
 of every ω0 gap, at their own nodes), H = 0 against the exact minimal member,
 the table against the refined reference points (tests/data/cmc_reference.csv, meshes 0.01,
-0.005, 0.0025 a), the lookup speed, and the machine. A full build from an empty cache is
-~40 min of CPU; with a complete cache it takes seconds.
+0.005, 0.0025 a), the lookup speed, and the machine. The shipped tables took 8.3 (S'-S'') and
+5.4 (H'-T) min of CPU; with a complete cache a build takes seconds.
 """
 
 import argparse

@@ -289,7 +289,7 @@ def register(sub, parser_class, family_help):
     b.add_argument("--quiet", action="store_true", help="no progress bar")
     b.add_argument("--cmc", action="store_true",
                    help="build the CMC tables (phasefit/cmc/data/*_cmc.csv) with the "
-                   "exact-mesh solver instead (about 40 min of CPU; resumable via --cache)")
+                   "exact-mesh solver instead (about 15 min of CPU; resumable via --cache)")
     b.add_argument("--cache", default="phasefit-cmc-cache",
                    help="with --cmc: folder of the finished solves; a build that stopped "
                    "continues from it (default ./phasefit-cmc-cache)")

@@ -11,6 +11,11 @@ or to the build's arclength limit. This is done on the mesh of edge h and of 2h.
 splines in arclength (the steps are ≤ 0.05 in arclength, so the spline error is far below the
 mesh error) and extrapolates φ and σ in h² at fixed ξ.
 
+:func:`build_cmc_table` starts from a grid uniform in logit ω0, solves a held-out ω0 at the
+logit-midpoint of every gap the same way and compares the table without it; a gap that misses
+the targets is halved (the midpoint becomes a node) and its halves checked in turn. The
+measured errors per gap go into the table's header.
+
 A build is resumable: each branch is written to a JSON file in the cache folder as soon as it
 is done, and a later build reads it back instead of solving again.
 """

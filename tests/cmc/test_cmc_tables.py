@@ -2,16 +2,21 @@
 
 References, each independent of the table's interpolation:
 
-* H = 0: the exact minimal member (phasefit.minimal.compute_member, boundary integrals; the
-  minimal tables agree with it to ~1e-13);
+* H = 0: the exact minimal member (phasefit.minimal.compute_member, boundary integrals) and
+  the minimal tables (within ~1e-13 of it);
 * tests/data/cmc_reference.csv: the exact-mesh solver on meshes of 0.01, 0.005 and 0.0025 a
   with h² extrapolation (own error ≤ 1.9e-5 in φ, ≤ 1.6e-6 relative in σ), at two members
   that are no table nodes;
-* the fold in H of H'-T at c/a = 0.80 from ``discrete_branch`` on other meshes (0.02 a and
-  0.04 a, h² extrapolated) and from the refined reference branch of docs/cmc.md (−0.1506 ±
-  0.0002 from meshes 0.01 and 0.005 a);
+* the fold in H of H'-T at ω0 = 0.47 from ``discrete_branch`` on other meshes (0.02 and
+  0.04 a, h² extrapolated);
 * a fresh ``discrete_cmc`` solve on coarser meshes (0.014 and 0.028 a) at a point that is no
-  node.
+  node;
+* ``node_values`` on a synthetic branch whose answer is known in closed form.
+
+The tolerances of the table against solves are the table's own measured accuracy for the
+ω0 gap in question (``CMCTable.accuracy``, from fresh branches at held-out ω0), plus the
+reference's stated error: the tests hold the table to what it states, which next to the c/a
+maximum is far from the 2e-5 target (docs/cmc.md).
 """
 
 import json
