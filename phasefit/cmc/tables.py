@@ -18,9 +18,13 @@ and φ, σ are smooth in ξ where they go like √(E − H) in H. The interpolat
 the changes from the minimal member, Δφ = φ − φ0(ω0) and σ/σ0(ω0) − 1 (φ0, σ0 from the
 minimal tables, :func:`phasefit.minimal.load_table`), by a bicubic interpolating spline
 (:class:`scipy.interpolate.RectBivariateSpline`) in (logit ω0, ξ), and the edges E(ω0) by a
-monotone cubic (PCHIP) in logit ω0, which never reaches beyond its neighbouring nodes' edges. At ξ = 0 the changes are 0, so at H = 0 the table returns the
-minimal member's φ and σ to rounding. Evaluation is vectorised and does no solve: about a
-microsecond per point.
+monotone cubic (PCHIP) in logit ω0, which never reaches beyond its neighbouring nodes' edges.
+At ξ = 0 the changes are 0, so at H = 0 the table returns the minimal member's φ and σ to
+rounding. Evaluation is vectorised and does no solve: about a microsecond per point.
+
+Accuracy: measured per gap of the ω0 grid against fresh branches at a held-out ω0
+(:meth:`CMCTable.accuracy`, the file's header): within |Δφ| 2e-5 and |Δσ|/σ 1e-5 away from the
+c/a maximum, up to 10-400 times worse next to it (docs/cmc.md).
 
 The files are ``phasefit/cmc/data/<family>_cmc.csv``: a ``#``-prefixed JSON provenance line
 (grid, meshes, measured accuracy, build time, version, date) and one row per (ω0, side, ξ)
