@@ -49,7 +49,8 @@ def _report(family, table, records=None, run_cpu=None):
           f"included)" + (f"; this run {run_cpu / 60:.1f} min" if run_cpu is not None else ""))
     print(f"  held-out accuracy: phi {p['phi_accuracy']:.2e} (target {TABLE_PHI_TARGET:.0e}), "
           f"sigma {p['sigma_rel_accuracy']:.2e} relative (target "
-          f"{TABLE_SIGMA_REL_TARGET:.0e}), edges beyond the held-out ones by up to {p['edge_overreach_max']:+.1e} in H·a; "
+          f"{TABLE_SIGMA_REL_TARGET:.0e}), edges beyond the held-out ones by up to "
+          f"{p['edge_overreach_max']:+.1e} in H·a; "
           f"{p['accuracy_method']}")
     print(f"  Richardson estimate of the finer mesh's own error (largest over the nodes): phi "
           f"{p['richardson_phi_error_max']:.1e}, sigma {p['richardson_sigma_rel_error_max']:.1e}"
