@@ -289,8 +289,6 @@ def _mesh_branch(samples):
     s, h, phi, sig = pts.T
     return {"splines": tuple(CubicSpline(s, v) for v in (h, phi, sig)),
             "ends": {hs: ends[direction[hs]] for hs in ("lo", "hi")},
-            "s_first": {hs: s[1] if direction[hs] == "negative" else s[-2]
-                        for hs in ("lo", "hi")},
             "s_range": (s[0], s[-1])}
 
 
