@@ -7,13 +7,18 @@ column         required meaning
 ============== ======== ==================================================================
 sample         yes      text id, unique (a leading ' before = + - @, as spreadsheet-safe
                         files have it, is dropped)
-lattice        yes      tetragonal / P4/mmm / 123, hexagonal / P6/mmm / 191, unknown
-                        (both families judged), or another lattice (not applicable): a
-                        name or symbol ``phasefit index`` prints, a space-group symbol or
-                        number, or a word of OTHER_LATTICE_WORDS (:func:`lattice_meaning`);
-                        any other name is a row error
+lattice        yes      tetragonal / P4/mmm / 123, hexagonal / P6/mmm / 191, a cubic
+                        lattice of a cubic surface (cubic-Im3m / Im-3m / Q229 / 229 for P,
+                        cubic-Pn3m / Pn-3m / Q224 / 224 / diamond for D, cubic-Ia3d / Ia-3d
+                        / Q230 / 230 / gyroid for G), unknown (every candidate judged), or
+                        another lattice (not applicable): a name or symbol ``phasefit
+                        index`` prints, a space-group symbol or number, or a word of
+                        OTHER_LATTICE_WORDS (:func:`lattice_meaning`); any other name is a
+                        row error
 a, a_err       yes      lattice constant a and its 1-sigma error (> 0)
-c, c_err       yes      lattice constant c and its 1-sigma error (> 0)
+c, c_err       yes      lattice constant c and its 1-sigma error (> 0); may be empty for a
+                        cubic lattice, and for ``unknown`` (then only the cubic surfaces are
+                        judged); see :data:`CUBIC_C_SIGMAS`
 ac_corr        no       correlation of the a and c errors, in (-1, 1); default 0
 phi_apolar     one of   volume fraction of the apolar region, in (0, 1)
 phi_polar      the two  volume fraction of the polar region, in (0, 1)
@@ -34,7 +39,13 @@ in that unit whatever ``unit`` or ``--unit`` say (a row whose ``unit`` cell says
 an error). A column that looks like a misspelling of one of these
 (e.g. ``phi_er``) is an error; any other extra column (``notes``, ...) is ignored and listed
 in :attr:`SampleFile.ignored_columns`. Every problem is reported with the file, the line,
-the sample id, the column and what was expected. No numerics here: the output is a list of validated :class:`Sample` objects, all
+the sample id, the column and what was expected.
+
+A cubic cell has one length. For a cubic lattice a given c must equal a within
+:data:`CUBIC_C_SIGMAS` combined standard errors (|c - a| <= 2 sqrt(a_err² + c_err²)), else
+the row is an error; c is then not used. An ``unknown`` row is judged against the cubic
+surfaces only when its c is empty or passes the same test, and against the genus-4 families
+only when c is given. No numerics here: the output is a list of validated :class:`Sample` objects, all
 lengths converted to nm.
 """
 
@@ -48,11 +59,11 @@ from dataclasses import dataclass, replace
 from pathlib import Path
 
 from ..errors import DataFormatError, PhasefitError, UnknownFamilyError
-from ..families import get_family
+from ..families import CUBIC_SURFACES, FAMILIES, get_family, get_surface
 
 __all__ = ["Sample", "RowError", "read_samples", "tanford_chain", "with_peak_cells", "COLUMNS",
            "LENGTH_UNITS", "CELL_COLUMNS", "lattice_meaning", "OTHER_LATTICE_WORDS",
-           "LYOTROPIC_CELL_NM"]
+           "LYOTROPIC_CELL_NM", "CUBIC_C_SIGMAS", "CUBIC_LATTICE_WORDS"]
 
 COLUMNS = ("sample", "lattice", "a", "a_err", "c", "c_err", "ac_corr", "phi_apolar",
            "phi_polar", "phi_err", "unit", "chain_carbons", "chain_volume", "chain_length")
@@ -67,6 +78,16 @@ LYOTROPIC_CELL_NM = (2.0, 50.0)
 #: Accepted length units and their size in nm.
 LENGTH_UNITS = {"nm": 1.0, "a": 0.1, "å": 0.1, "angstrom": 0.1, "angstroms": 0.1,
                 "\u212b": 0.1}
+
+#: A c given for a cubic lattice must lie within this many combined standard errors of a
+#: (a 2-sigma test: c is the same length as a, measured twice).
+CUBIC_C_SIGMAS = 2.0
+
+#: Names of the cubic surfaces' lattices besides the ``index`` names and the space-group
+#: symbols and numbers: the Q numbering of lyotropic cubic phases and the surfaces' names.
+#: Single letters (P, D, G) are not read: "P" is also the primitive-centring letter.
+CUBIC_LATTICE_WORDS = {"q229": "p", "schwarz p": "p", "q224": "d", "diamond": "d",
+                       "schwarz d": "d", "q230": "g", "gyroid": "g", "schoen g": "g"}
 
 #: Lattice words that name no space group but certainly neither family's lattice (judged not
 #: applicable); besides them, every name and symbol ``phasefit index`` prints, space-group
@@ -103,9 +124,13 @@ class Sample:
     lattice : str
         As written in the file.
     families : tuple of str
-        Family keys to judge (empty if not applicable).
+        Genus-4 family keys to judge (``"ss"``, ``"ht"``).
+    surfaces : tuple of str
+        Cubic-surface keys to judge (``"p"``, ``"d"``, ``"g"``); a sample is not applicable
+        when both tuples are empty.
     a, a_err, c, c_err : float
-        Lattice constants and 1-sigma errors (nm).
+        Lattice constants and 1-sigma errors (nm); c and c_err are None for a cubic or
+        ``unknown`` row that left them empty.
     ac_corr : float
         Correlation of the a and c errors.
     phi_apolar, phi_err : float
@@ -153,11 +178,12 @@ class Sample:
     peaks_source: str = None
     lattice_meaning: str = None
     notes: tuple = ()
+    surfaces: tuple = ()
 
     @property
     def applicable(self):
-        """Whether at least one family has this lattice's symmetry."""
-        return bool(self.families)
+        """Whether at least one family or cubic surface has this lattice's symmetry."""
+        return bool(self.families or self.surfaces)
 
     def for_family(self, family):
         """The sample as judged under ``family``: with that family's cell from the peaks
@@ -204,13 +230,14 @@ def _vocabulary():
     """Every lattice name read: key (see :func:`_key`) -> (family keys, meaning)."""
     from ..scattering import LATTICES
 
-    words = {"unknown": (("ss", "ht"), "unknown: both families judged")}
+    words = {"unknown": (("ss", "ht", *CUBIC_SURFACES),
+                         "unknown: every family and cubic surface judged")}
     for lat in LATTICES:
         try:
             fam = get_family(lat.symbol)
             entry = ((fam.key,), f"primitive {fam.lattice} ({fam.space_group})")
         except UnknownFamilyError:
-            entry = ((), _index_lattice_meaning(lat))
+            entry = (_cubic_keys(lat.symbol), _index_lattice_meaning(lat))
         symbol = lat.symbol.split(" (")[0]          # "R-3m (hexagonal setting)" -> "R-3m"
         # Cubic symbols also in the older notation without the bar (Ia3d, Pn3m, ...).
         old = symbol.replace("-", "") if lat.metric == "cubic" else symbol
@@ -219,7 +246,21 @@ def _vocabulary():
             words[_key(name).replace(" ", "")] = entry
     for word in OTHER_LATTICE_WORDS:
         words[word] = ((), word)
+    for surface in CUBIC_SURFACES.values():
+        entry = words[_key(surface.space_group)]
+        words[str(surface.space_group_number)] = entry
+        for word, key in CUBIC_LATTICE_WORDS.items():
+            if key == surface.key:
+                words[word] = words[word.replace(" ", "")] = entry
     return words
+
+
+def _cubic_keys(symbol):
+    """``("g",)`` for the space group of a cubic surface (``Ia-3d``), else ``()``."""
+    for surface in CUBIC_SURFACES.values():
+        if surface.space_group.lower() == symbol.lower():
+            return (surface.key,)
+    return ()
 
 
 _WORDS = {}
@@ -238,7 +279,9 @@ def lattice_meaning(text):
     Returns
     -------
     families : tuple of str
-        Family keys; empty for a lattice that is neither P4/mmm nor P6/mmm (not applicable).
+        Family keys (``"ss"``, ``"ht"``) and cubic-surface keys (``"p"``, ``"d"``, ``"g"``:
+        Im-3m, Pn-3m, Ia-3d, also as Q229, Q224, Q230, gyroid, diamond); empty for a lattice
+        of none of them (not applicable).
     meaning : str
         E.g. ``"body-centred tetragonal (I4/mmm)"``.
 
@@ -272,7 +315,8 @@ def lattice_meaning(text):
         except ValueError:
             families, meaning = None, None
         if families:
-            if get_family(families[0]).lattice != first:
+            surface = get_surface(families[0])
+            if getattr(surface, "lattice", "cubic") != first:
                 raise ValueError(f"lattice {text!r}: {rest.strip()} is not {first}")
             return families, meaning
         if meaning is not None:
@@ -600,6 +644,8 @@ def _parse_row(record, line, default_unit, cell_from_peaks=False, header_units=N
         families, meaning = lattice_meaning(record["lattice"])
     except ValueError as exc:
         raise ValueError(f"column 'lattice': {exc}") from None
+    surfaces = tuple(k for k in families if k in CUBIC_SURFACES)
+    families = tuple(k for k in families if k in FAMILIES)
     no_cell = not any(record.get(k, "") for k in CELL_COLUMNS)
     if no_cell and not cell_from_peaks:
         raise ValueError("columns 'a', 'a_err', 'c', 'c_err': no cell given; give it, or "
@@ -610,16 +656,31 @@ def _parse_row(record, line, default_unit, cell_from_peaks=False, header_units=N
     else:
         a = _number(record, "a", positive=True)
         a_err = _number(record, "a_err", positive=True)
-        c = _number(record, "c", positive=True)
-        c_err = _number(record, "c_err", positive=True)
+        # A cubic cell has one length: c may be left empty (then not used).
+        c_optional = bool(surfaces) and not (families and record.get("c", ""))
+        c = _number(record, "c", positive=True, optional=c_optional)
+        c_err = _number(record, "c_err", positive=True, optional=c is None)
+        if c is None and record.get("c_err", ""):
+            raise ValueError("column 'c_err': given without c; leave both empty for a "
+                             "cubic lattice")
         corr = _number(record, "ac_corr", open_corr=True, optional=True) or 0.0
+        if surfaces and c is not None and not _c_equals_a(a, a_err, c, c_err, record, scales):
+            if not families:
+                raise ValueError(
+                    f"column 'c': c = {record['c']} differs from a = {record['a']} by more "
+                    f"than {CUBIC_C_SIGMAS:g} combined standard errors, but a cubic lattice "
+                    f"({meaning}) has one length: leave c and c_err empty or give c = a")
+            surfaces = ()              # unknown with c != a: a cubic cell is ruled out
+        if c is None:
+            families = ()              # unknown without c: only the cubic surfaces
     given = "phi_apolar" if "phi_apolar" in record else "phi_polar"
     phi = _number(record, given, open_unit=True)
     phi_err = _number(record, "phi_err", positive=True)
     if phi_err >= 0.5:
         raise ValueError(f"column 'phi_err': expected an error below 0.5 (an error of "
                          f"{record['phi_err']} on a volume fraction carries no information)")
-    for length, err in (() if no_cell else (("a", a), ("c", c))):
+    for length, err in (() if no_cell else (("a", a), ("c", c)) if c is not None
+                        else (("a", a),)):
         if _number(record, f"{length}_err", positive=True) >= err:
             raise ValueError(f"column '{length}_err': expected an error smaller than {length} "
                              f"itself, got {record[f'{length}_err']}")
@@ -653,8 +714,17 @@ def _parse_row(record, line, default_unit, cell_from_peaks=False, header_units=N
                   c_err=_scaled(c_err, scales["c_err"]), ac_corr=corr, phi_apolar=phi_apolar,
                   phi_err=phi_err,
                   phi_given=given, chain_volume=v, chain_length=l_max, chain_source=source,
-                  unit_given=unit_text, lattice_meaning=meaning,
-                  notes=() if no_cell else _size_notes(a_nm, c_nm, scales["a"]))
+                  unit_given=unit_text, lattice_meaning=meaning, surfaces=surfaces,
+                  notes=() if no_cell else _size_notes(a_nm, a_nm if c_nm is None else c_nm,
+                                                       scales["a"]))
+
+
+def _c_equals_a(a, a_err, c, c_err, record, scales):
+    """Whether c equals a within :data:`CUBIC_C_SIGMAS` combined standard errors (both
+    converted to nm)."""
+    a, a_err = a * scales["a"], a_err * scales["a_err"]
+    c, c_err = c * scales["c"], c_err * scales["c_err"]
+    return abs(c - a) <= CUBIC_C_SIGMAS * math.hypot(a_err, c_err)
 
 
 def _size_notes(a, c, scale):
