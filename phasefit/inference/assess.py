@@ -40,6 +40,7 @@ import numpy as np
 from ..errors import OutOfRangeError
 from ..families import get_family
 from .calibration import bootstrap_p_value
+from .cubic_model import assess_cubic, cubic_comparison
 from .next_measurement import next_measurement
 from .likelihood import (A_PRIOR_RANGE_NM, BAYES_FACTOR_PRIORS, MODES, OMEGA0_PRIORS,
                          FamilyModel, ModeProposal, Observation)
@@ -174,12 +175,14 @@ def check_sample(sample):
                                       f"{sample.peak_cells[family]['lattice']}: {exc}") from None
         return
     if sample.a is None:        # a row whose cell was to come from peaks
-        if sample.families:
+        if sample.families or sample.surfaces:
             raise OutOfRangeError("no a, a_err, c, c_err given and no cell from peaks")
         return                  # not applicable: nothing is judged
     lo, hi = LIMITS["length_nm"]
     rel = LIMITS["relative_error_min"]
-    for col, value, err in (("a", sample.a, sample.a_err), ("c", sample.c, sample.c_err)):
+    cell = (("a", sample.a, sample.a_err),) + (
+        (("c", sample.c, sample.c_err),) if sample.c is not None else ())
+    for col, value, err in cell:
         if not lo <= value <= hi:
             lyo = LYOTROPIC_CELL_NM
             raise OutOfRangeError(f"column {col!r}: {col} = {value:.3g} nm is outside the "
@@ -195,9 +198,9 @@ def check_sample(sample):
         raise OutOfRangeError(f"column 'phi_err': an error of {sample.phi_err:.3g} is below "
                               f"{rel:g}, finer than any measured volume fraction and than the "
                               f"model's tables")
-    ratio = sample.c / sample.a
+    ratio = 1.0 if sample.c is None else sample.c / sample.a
     lo_r, hi_r = LIMITS["c_over_a"]
-    if not lo_r <= ratio <= hi_r:
+    if sample.families and not lo_r <= ratio <= hi_r:
         raise OutOfRangeError(f"c/a = {ratio:.3g} is outside the range phasefit represents "
                               f"({lo_r:g} to {hi_r:g}; both families have c/a < 0.83): check "
                               f"a and c")
@@ -316,6 +319,10 @@ class SampleAssessment:
     omega0_prior: str = "uniform"
     next_measurement: dict = None
     log_evidence_priors: dict = None
+    #: The cubic surfaces' results (:class:`phasefit.inference.cubic_model.CubicResult`,
+    #: a monolayer and a film per surface) and their Bayes-factor table.
+    cubic_results: list = field(default_factory=list)
+    cubic_comparison: dict = None
 
     @property
     def bayes_factor_log10(self):
@@ -439,7 +446,9 @@ class SampleAssessment:
                 f"the CSV's a, a_err, c, c_err, ac_corr are not used")
         if self.verdict is not None:
             d["verdict"], d["reason"] = self.verdict, self.reason
-        d["results"] = [r.as_dict() for r in self.results]
+        d["results"] = [r.as_dict() for r in self.results + self.cubic_results]
+        if self.cubic_comparison is not None:
+            d["cubic_comparison"] = self.cubic_comparison
         lg = self.bayes_factor_log10
         if lg is not None:
             d["bayes_factor_ss_ht"] = 10.0 ** lg if abs(lg) < 300 else None
@@ -452,7 +461,7 @@ class SampleAssessment:
             d["bayes_factor_scale"] = "Kass & Raftery 1995"
             d["bayes_factor_other_prior"] = self.bayes_factor_other_prior
             d["bayes_factor_prior_range"] = self.bayes_factor_prior_range
-        if self.results:
+        if self.results or self.cubic_results:
             d["next_measurement"] = self.next_measurement
         return d
 
@@ -822,10 +831,11 @@ def assess_sample(sample, options=AssessOptions(), seed=None):
             sample=sample, results=[], verdict="not applicable",
             reason=(f"neither family has this symmetry (lattice {sample.lattice!r}{what}; "
                     f"S'-S'' needs primitive tetragonal P4/mmm, H'-T primitive hexagonal "
-                    f"P6/mmm)"))
+                    f"P6/mmm, the cubic surfaces P, D, G Im-3m, Pn-3m, Ia-3d)"))
     # With peak cells (assess --peaks) each family is judged on its own indexed cell, and
     # the peaks' evidence for that cell enters the family's evidence (an added log term).
     check_sample(sample)
+    cubic = _assess_cubic_surfaces(sample, options, seed)
     judged = {family: sample.for_family(family) for family in sample.families}
     seed = options.seed if seed is None else seed
     children = np.random.SeedSequence(seed).spawn(len(sample.families))
@@ -842,10 +852,34 @@ def assess_sample(sample, options=AssessOptions(), seed=None):
         log_z_other[family] = res.prior_sensitivity["log_evidence"] + peaks
         log_z_priors[family] = {p: v + peaks for p, v in res.log_evidence_priors.items()}
     two = len(results) == 2
-    return SampleAssessment(sample=sample, results=results,
+    hint = (next_measurement(sample, results, log_z, options, judged=judged) if results
+            else None)
+    return SampleAssessment(sample=sample, results=results, cubic_results=cubic,
+                            cubic_comparison=cubic_comparison(cubic, _peak_evidence(sample)),
                             log_evidence=log_z if two else None,
                             log_evidence_other_prior=log_z_other if two else None,
                             log_evidence_priors=log_z_priors if two else None,
-                            omega0_prior=options.omega0_prior,
-                            next_measurement=next_measurement(sample, results, log_z, options,
-                                                              judged=judged))
+                            omega0_prior=options.omega0_prior, next_measurement=hint)
+
+
+def _assess_cubic_surfaces(sample, options, seed):
+    """A monolayer and a film result per cubic surface of the sample (each on its own cell
+    from the peaks under ``assess --peaks``)."""
+    seed = options.seed if seed is None else seed
+    out = []
+    for i, surface in enumerate(sample.surfaces):
+        own = sample.for_family(surface)
+        results = assess_cubic(own, surface, options.threshold, options.model_error_phi,
+                               seed=int(np.random.SeedSequence([seed, 230, i])
+                                        .generate_state(1)[0]))
+        for r in results:
+            if sample.peak_cells:
+                r.cell_from_peaks = dict(sample.peak_cells[surface])
+        out += results
+    return out
+
+
+def _peak_evidence(sample):
+    if not sample.peak_cells:
+        return None
+    return {k: float(sample.peak_cells[k]["log_peak_evidence"]) for k in sample.surfaces}

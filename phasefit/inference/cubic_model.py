@@ -454,3 +454,79 @@ def assess_cubic(sample, surface, threshold=0.05, model_error_phi=0.0, seed=0):
     log_z_a = _log_z_a(obs)
     return [_monolayer(surface, obs, sample, sigma, threshold, a_draws, log_z_a),
             _film(surface, obs, sample, sigma, threshold, a_draws, log_z_a, rng)]
+
+
+def cubic_comparison(results, peak_evidence=None):
+    """The Bayes-factor table across the cubic candidates (surface × model) of one sample.
+
+    Parameters
+    ----------
+    results : list of CubicResult
+        Every cubic result of the sample.
+    peak_evidence : dict, optional
+        Surface key -> ln peak evidence of its lattice (``assess --peaks``), added to both
+        of its models.
+
+    Returns
+    -------
+    dict or None
+        ``candidates`` (per surface and model: ``log_evidence``, ``log10_bayes_factor``
+        against the best, ``probability`` under equal prior odds of all candidates, the same
+        under the other film prior), ``best``, ``monolayer_vs_film`` (per surface: the Bayes
+        factor monolayer : film, the favoured model, Kass & Raftery words, and the factor
+        under the other film prior), ``note`` and ``scale``; None without cubic results.
+    """
+    from .assess import evidence_in_words, ratio_text
+
+    if not results:
+        return None
+    peaks = peak_evidence or {}
+    rows = []
+    for r in results:
+        extra = float(peaks.get(r.family, 0.0))
+        rows.append({"family": r.family, "surface": r.surface.name, "model": r.model,
+                     "verdict": r.verdict, "log_evidence": r.log_evidence + extra,
+                     "log_evidence_other_prior": r.log_evidence_other_prior + extra})
+
+    def normalise(key):
+        logs = np.array([row[key] for row in rows])
+        w = np.exp(logs - logs.max())
+        return logs, w / w.sum()
+
+    logs, probs = normalise("log_evidence")
+    _, probs_other = normalise("log_evidence_other_prior")
+    top = int(np.argmax(logs))
+    for row, lg, p, p_other in zip(rows, logs, probs, probs_other):
+        row.update({"log10_bayes_factor_best_to_this": float((logs[top] - lg) / math.log(10)),
+                    "probability": float(p), "probability_other_prior": float(p_other)})
+    pairs = []
+    for key in dict.fromkeys(r.family for r in results):
+        by = {row["model"]: row for row in rows if row["family"] == key}
+        if set(by) != set(CUBIC_MODELS):
+            continue
+        lg = (by["monolayer"]["log_evidence"] - by["film"]["log_evidence"]) / math.log(10)
+        lg_other = (by["monolayer"]["log_evidence_other_prior"]
+                    - by["film"]["log_evidence_other_prior"]) / math.log(10)
+        favoured = "monolayer" if lg >= 0 else "film"
+        rejected = by[favoured]["verdict"] == "inconsistent"
+        pairs.append({"family": key, "surface": CUBIC_SURFACES[key].name,
+                      "log10_bayes_factor_monolayer_film": float(lg),
+                      "favoured": favoured, "odds": ratio_text(abs(lg)),
+                      "evidence": None if rejected else
+                      evidence_in_words(10.0 ** min(abs(lg), 300)),
+                      "withheld": (f"the favoured {favoured} model is rejected; no comparison"
+                                   if rejected else None),
+                      "log10_bayes_factor_other_prior": float(lg_other),
+                      "flagged": bool(abs(lg_other - lg) > math.log10(2.0))})
+    best = rows[top]
+    return {"candidates": rows,
+            "best": {"family": best["family"], "surface": best["surface"],
+                     "model": best["model"], "probability": best["probability"]},
+            "monolayer_vs_film": pairs,
+            "prior": "equal prior odds of every candidate; film: " + FILM_PRIORS["uniform_L"],
+            "other_prior": "film: " + FILM_PRIORS["uniform_phi_film"],
+            "includes_peak_evidence": bool(peaks),
+            "note": ("a and phi alone do not tell P, D and G apart (the monolayer evidences "
+                     "are equal; the films differ only through A0 and chi)"
+                     if not peaks and len({r.family for r in results}) > 1 else None),
+            "scale": "Kass & Raftery 1995"}

@@ -20,6 +20,7 @@ import numpy as np
 from .._version import __version__
 from ..families import FAMILIES, get_family
 from ..minimal import table_filename
+from .cubic_summary import cubic_markdown_lines, cubic_overview_cells, cubic_text_lines
 
 __all__ = ["format_sample", "assessment_json", "provenance", "plot_files", "sample_figures",
            "markdown_lines", "overview_row", "overview_lines", "OVERVIEW_COLUMNS"]
@@ -114,6 +115,8 @@ def _cell_text(s, pm="+/-"):
         return "no a, c given"
     from ..inference import value_with_error
 
+    if s.c is None:                 # a cubic cell: one length
+        return f"a = {value_with_error(s.a, s.a_err, pm)} nm (cubic: c not given)"
     return (f"a = {value_with_error(s.a, s.a_err, pm)} nm, c = "
             f"{value_with_error(s.c, s.c_err, pm)} nm, c/a = {s.c / s.a:.4f}")
 
@@ -231,11 +234,13 @@ def format_sample(assessment, threshold=0.05, plots=True):
             _settings_line(r),
             *_family_block(r, plots),
         ]
+    lines += cubic_text_lines(assessment, threshold)
     lines += _bayes_lines(assessment)
     hint = assessment.next_measurement
     if hint is not None:
         lines.append(f"  what to measure next: {hint['statement']}")
-    if any(len(r.reported_modes) > 1 for r in assessment.results) or len(assessment.results) > 1:
+    if (any(len(r.reported_modes) > 1 for r in assessment.results)
+            or len(assessment.results) > 1 or assessment.cubic_results):
         lines.append(f"  ({KASS_RAFTERY})")
     return "\n".join(lines)
 
@@ -281,10 +286,12 @@ def overview_row(assessment):
     if live:
         fam, top = get_family(live[0].family), live[0].reported_modes[0]
         best = f"{fam.name} {_mode_name(top, fam)} ({top['probability']:.3f})"
+    elif assessment.cubic_results and not assessment.results:
+        best, cubic_bayes = cubic_overview_cells(assessment)
     else:
         best = "- (no family consistent)"
     if st is None:
-        bayes = "-"
+        bayes = cubic_bayes if assessment.cubic_results and not assessment.results else "-"
     else:
         words = st["withheld"] or f"{st['evidence']} evidence"
         bayes = f"{st['odds']} for {st['favoured']}: {words}"
@@ -351,8 +358,8 @@ def plot_files(assessment, stem):
     (:func:`phasefit.report.folder.file_stems`). The single list that both the figure writer
     and ``summary.md`` use, so that every embedded image exists.
     """
-    if assessment.verdict is not None:          # not applicable: no family plot at all
-        return []
+    if assessment.verdict is not None or not assessment.results:
+        return []                  # not applicable, or cubic surfaces only: no family plot
     out = [("measurement against the family curves", f"plots/{stem}_plane.png")]
     for r in assessment.results:
         name = get_family(r.family).name
@@ -511,6 +518,7 @@ def markdown_lines(assessments, data, threshold, plots, stems):
             continue
         for r in a.results:
             lines += _md_family(r, threshold)
+        lines += cubic_markdown_lines(a, threshold)
         bayes = [line.strip() for line in _bayes_lines(a)]
         if bayes:
             lines += bayes + [""]
@@ -547,7 +555,7 @@ def sample_figures(assessment, stem):
     from .plots import plot_corner, plot_omega0_modes, plot_plane, plot_trace
 
     names = iter(Path(path).name for _, path in plot_files(assessment, stem))
-    if assessment.verdict is not None:
+    if assessment.verdict is not None or not assessment.results:
         return
     yield plot_plane(assessment), next(names)
     for r in assessment.results:
