@@ -18,7 +18,7 @@ optional model error on φ added in quadrature). Two structural models per surfa
   "uniform in φ_film" (p(x) ∝ dφ_film/dx). The posterior of x is an exact 1-D grid (uniform
   nodes plus nodes packed around the best x, so that a narrow likelihood is resolved); x and
   a are independent a posteriori, so the distribution of L = x a follows by one quadrature
-  over a (Gauss-Hermite, a's posterior being its Gaussian likelihood under the flat prior).
+  over the grid of x (a's posterior being its Gaussian likelihood under the flat prior).
   The film reproduces φ where the mode's range of φ_apolar contains it; outside, the best
   member sits at the edge of the validity range and the null distribution of the minimum χ²
   is ½χ²₀ + ½χ²₁ (a boundary fit, Chernoff 1954), so p = ½ P(χ²₁ ≥ χ²). The model's p is
@@ -35,6 +35,7 @@ Lengths in nm.
 
 import math
 from dataclasses import dataclass, field
+from functools import lru_cache
 
 import numpy as np
 
@@ -56,9 +57,7 @@ FILM_PRIORS = {"uniform_L": "L uniform on [0, L_limit] given a (x = L/a uniform 
                "uniform_phi_film": "uniform in phi_film on [0, phi_film(limit)] (p(x) "
                                    "proportional to dphi_film/dx)"}
 #: Uniform grid nodes in x, and nodes packed within ±12 σ of the best x.
-_X_NODES, _X_PACKED = 4001, 401
-#: Gauss-Hermite nodes for the a integral.
-_A_NODES = 64
+_X_NODES, _X_PACKED = 20001, 2001
 #: Posterior draws for the packing quantiles.
 _DRAWS = 4000
 
@@ -77,6 +76,24 @@ def monolayer_p_value(phi_apolar, sigma):
     """χ² = ((φ − ½)/σ)² and its exact χ²₁ p-value, erfc(|φ − ½| / (σ√2))."""
     z = (phi_apolar - 0.5) / sigma
     return z * z, math.erfc(abs(z) / math.sqrt(2.0))
+
+
+@lru_cache(maxsize=None)
+def _constants(surface):
+    """(A₀, χ, x_lim, φ_film(x_lim)) of a surface, computed once (each call of the geometry
+    helpers repeats the boundary quadratures)."""
+    g = cubic_geometry(surface)
+    limit = film_thickness_limit(surface)
+    return (g.area_over_a2, g.euler_characteristic, limit,
+            float(film_volume_fraction(surface, limit)))
+
+
+def _film_fraction(surface, x):
+    """φ_film(x) = 2A₀x + (4π/3)χx³, the formula of
+    :func:`phasefit.minimal.film_volume_fraction`, with the constants cached (x within
+    [0, x_lim], which the callers guarantee)."""
+    area, chi, _, _ = _constants(surface)
+    return 2.0 * area * x + (4.0 * math.pi / 3.0) * chi * x ** 3
 
 
 def _log_normal(x, mean, sigma):
@@ -110,25 +127,24 @@ def film_x_posterior(surface, phi_apolar, sigma, mode, prior="uniform_L"):
     log_z : float
         ln ∫ N(φ; φ_apolar(x), σ) p(x) dx, the mode's φ evidence.
     """
-    limit = film_thickness_limit(surface)
+    area, chi, limit, phi_max = _constants(surface)
     x = np.linspace(0.0, limit, _X_NODES)
-    phi_of = film_volume_fraction(surface, x)
+    phi_of = _film_fraction(surface, x)
     # Nodes packed around the best x, so a likelihood narrower than the uniform spacing is
     # still resolved (φ_film is monotonic: one best node).
     target = phi_apolar if mode == "apolar film" else 1.0 - phi_apolar
     best = float(np.interp(target, phi_of, x))
     slope = float(np.interp(best, x, np.gradient(phi_of, x)))
     width = 12.0 * sigma / slope
-    packed = np.clip(best + np.linspace(-width, width, _X_PACKED), 0.0, limit)
+    packed = np.linspace(max(0.0, best - width), min(limit, best + width), _X_PACKED)
     x = np.unique(np.concatenate([x, packed]))
-    phi_film = film_volume_fraction(surface, x)
+    phi_film = _film_fraction(surface, x)
     log_like = _log_normal(phi_apolar, _phi_apolar(phi_film, mode), sigma)
     if prior == "uniform_L":
         log_prior = np.full(x.shape, -math.log(limit))
     elif prior == "uniform_phi_film":
-        g = cubic_geometry(surface)
-        dphi = 2.0 * g.area_over_a2 + 4.0 * math.pi * g.euler_characteristic * x ** 2
-        log_prior = np.log(dphi) - math.log(float(film_volume_fraction(surface, limit)))
+        dphi = 2.0 * area + 4.0 * math.pi * chi * x ** 2
+        log_prior = np.log(dphi) - math.log(phi_max)
     else:
         raise ValueError(f"prior must be one of {tuple(FILM_PRIORS)}, got {prior!r}")
     log_post = log_like + log_prior
@@ -144,21 +160,17 @@ def _cdf(x, density):
     return cdf / cdf[-1]
 
 
-def _a_nodes(a, a_err):
-    """Gauss-Hermite nodes and weights of a's posterior N(a, a_err), kept where a > 0
-    (weights renormalised; the flat prior on a cuts at 1e-3 nm, far below any cell)."""
-    t, w = np.polynomial.hermite_e.hermegauss(_A_NODES)
-    nodes, weights = a + a_err * t, w / w.sum()
-    keep = nodes > 0
-    return nodes[keep], weights[keep] / weights[keep].sum()
-
-
 def film_length_cdf(length_nm, x, density, a, a_err):
-    """P(L ≤ ℓ) for L = x a, x from its grid posterior and a ~ N(a, a_err) independent.
+    """P(L ≤ ℓ) for L = x a, x from its grid posterior and a independent of it.
+
+    P(L ≤ ℓ) = ∫ p(x) P(a ≤ ℓ/x) dx, with a's posterior its Gaussian likelihood N(a, a_err)
+    truncated to a > 0 (the flat prior on a reaches down to 1e-3 nm, far below any cell);
+    the integral runs over the exact grid of x by the trapezoid rule, where the integrand is
+    smooth (integrating over a instead would meet a kink where ℓ/a reaches x_lim).
 
     Parameters
     ----------
-    length_nm : array_like
+    length_nm : float or array_like
         ℓ (nm).
     x, density : ndarray
         The grid posterior of x (:func:`film_x_posterior`).
@@ -170,20 +182,29 @@ def film_length_cdf(length_nm, x, density, a, a_err):
     ndarray
         The CDF at ``length_nm``.
     """
-    cdf = _cdf(x, density)
-    nodes, weights = _a_nodes(a, a_err)
-    ell = np.atleast_1d(np.asarray(length_nm, float))
-    return (np.interp(ell[:, None] / nodes[None, :], x, cdf) * weights).sum(axis=1)
+    from scipy.special import ndtr      # imported here: scipy.special is not needed to start
+
+    below_zero = float(ndtr(-a / a_err))
+    positive = x > 0
+    safe_x = np.where(positive, x, 1.0)
+    out = []
+    for ell in np.atleast_1d(np.asarray(length_nm, float)):
+        # ℓ/x, with ℓ/0 = ∞ for ℓ > 0 (and 0 for ℓ = 0, where the CDF is 0)
+        ratio = np.where(positive, ell / safe_x, np.inf if ell > 0 else 0.0)
+        p_a = (ndtr((ratio - a) / a_err) - below_zero) / (1.0 - below_zero)
+        out.append(np.trapezoid(density * p_a, x))
+    return np.clip(np.array(out), 0.0, 1.0)
 
 
 def _length_quantiles(x, density, a, a_err):
-    """Median and 16/84 % quantiles of L = x a (nm), by inverting the exact CDF."""
-    nodes, _ = _a_nodes(a, a_err)
-    grid = np.linspace(0.0, x[-1] * nodes.max(), 20001)
-    cdf = film_length_cdf(grid, x, density, a, a_err)
-    q16, q50, q84 = np.interp([0.16, 0.5, 0.84], cdf, grid)
+    """Median and 16/84 % quantiles of L = x a (nm), roots of the exact CDF."""
+    from scipy.optimize import brentq
+
+    top = x[-1] * (a + 12.0 * a_err)
+    q16, q50, q84 = (brentq(lambda ell: film_length_cdf(ell, x, density, a, a_err)[0] - q,
+                            0.0, top, xtol=1e-10 * top) for q in (0.16, 0.5, 0.84))
     return {"median": float(q50), "q16": float(q16), "q84": float(q84), "unit": "nm",
-            "source": "exact grid posterior of L/a, a integrated by Gauss-Hermite quadrature"}
+            "source": "exact grid posterior of L/a, integrated against the posterior of a"}
 
 
 def _quantiles(values, unit):
@@ -264,8 +285,13 @@ def _chain_data(sample, out):
     return True
 
 
+@lru_cache(maxsize=None)
+def _cubic_geometry(surface):
+    return cubic_geometry(surface)
+
+
 def _monolayer(surface, obs, sample, sigma, threshold, a_draws, log_z_a):
-    g = cubic_geometry(surface)
+    g = _cubic_geometry(surface)
     chi2, p = monolayer_p_value(obs.phi_apolar, sigma)
     verdict = "consistent" if p >= threshold else "inconsistent"
     stats = (f"chi2 = {chi2:.2f} of (phi_apolar - 1/2) / sigma, exact chi2_1 p = {p:.3g} "
@@ -309,12 +335,12 @@ def _monolayer(surface, obs, sample, sigma, threshold, a_draws, log_z_a):
 
 def _geometry(g):
     return {"area_over_a2": g.area_over_a2, "euler_characteristic": g.euler_characteristic,
-            "genus": g.genus, "film_thickness_limit_over_a": film_thickness_limit(g.family)}
+            "genus": g.genus, "film_thickness_limit_over_a": _constants(g.family)[2]}
 
 
 def _film_mode_fit(surface, obs, sigma, mode):
     """Minimum χ² of one assignment over x in [0, x_lim] and its p-value."""
-    top = float(film_volume_fraction(surface, film_thickness_limit(surface)))
+    top = _constants(surface)[3]
     lo, hi = (0.0, top) if mode == "apolar film" else (1.0 - top, 1.0)
     nearest = min(max(obs.phi_apolar, lo), hi)
     chi2 = ((obs.phi_apolar - nearest) / sigma) ** 2
@@ -325,8 +351,8 @@ def _film_mode_fit(surface, obs, sigma, mode):
 
 
 def _film(surface, obs, sample, sigma, threshold, a_draws, log_z_a, rng):
-    g = cubic_geometry(surface)
-    limit = film_thickness_limit(surface)
+    g = _cubic_geometry(surface)
+    limit = _constants(surface)[2]
     modes, log_zs, log_zs_other = [], [], []
     for mode in FILM_MODES:
         x, dens, log_z = film_x_posterior(surface, obs.phi_apolar, sigma, mode)
@@ -347,7 +373,7 @@ def _film(surface, obs, sample, sigma, threshold, a_draws, log_z_a, rng):
         xq = rng.uniform(size=_DRAWS)
         x_draws = np.interp(xq, _cdf(x, dens), x)
         length = x_draws * a_draws
-        phi_film = film_volume_fraction(surface, x_draws)
+        phi_film = _film_fraction(surface, x_draws)
         m.update({"probability": float(prob), "probability_other_prior": float(prob_other),
                   "L_nm": _length_quantiles(x, dens, obs.a, obs.a_err),
                   "L_over_a": _grid_quantiles(x, dens, "1"),

@@ -177,7 +177,9 @@ def test_every_lattice_name_index_prints_is_read_with_its_meaning(tmp_path):
     # S'-S'' exactly when its space group is P4/mmm, H'-T when it is P6/mmm, and else
     # neither (I4/mmm, R-3m, the cubics, the 2D and 1D lattices).
     names = list(_index_names())
-    rows = [f'N{i},"{name}",10,0.05,7.5,0.05,0.45,0.02' for i, (name, _) in enumerate(names)]
+    # A cubic cell has one length: c = a for the cubic lattices.
+    rows = [f'N{i},"{name}",10,0.05,{10 if lat.metric == "cubic" else 7.5},0.05,0.45,0.02'
+            for i, (name, lat) in enumerate(names)]
     samples, errors = read_samples(write(tmp_path, "\n".join([HEADER, *rows]) + "\n"))
     assert not errors
     expected = {"P4/mmm": ("ss",), "P6/mmm": ("ht",)}
