@@ -200,9 +200,11 @@ def _length_quantiles(x, density, a, a_err):
     """Median and 16/84 % quantiles of L = x a (nm), roots of the exact CDF."""
     from scipy.optimize import brentq
 
-    top = x[-1] * (a + 12.0 * a_err)
+    # Brackets from the quantiles of x times a ± 12 sd (L = x a is monotonic in each).
+    x16, x84 = np.interp([1e-6, 1.0 - 1e-6], _cdf(x, density), x)
+    lo, hi = x16 * max(a - 12.0 * a_err, 0.0), x84 * (a + 12.0 * a_err)
     q16, q50, q84 = (brentq(lambda ell: film_length_cdf(ell, x, density, a, a_err)[0] - q,
-                            0.0, top, xtol=1e-10 * top) for q in (0.16, 0.5, 0.84))
+                            lo, hi, xtol=1e-9 * hi) for q in (0.16, 0.5, 0.84))
     return {"median": float(q50), "q16": float(q16), "q84": float(q84), "unit": "nm",
             "source": "exact grid posterior of L/a, integrated against the posterior of a"}
 

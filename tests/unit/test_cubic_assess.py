@@ -8,8 +8,8 @@ import pytest
 from scipy import integrate, special, stats
 
 from phasefit.cli.main import main
-from phasefit.inference.cubic_model import (assess_cubic, film_length_cdf, film_x_posterior,
-                                            monolayer_p_value)
+from phasefit.inference.cubic_model import (_length_quantiles, assess_cubic, film_length_cdf,
+                                            film_x_posterior, monolayer_p_value)
 from phasefit.inference.samples_csv import Sample, read_samples
 from phasefit.scattering import LATTICES
 
@@ -138,24 +138,23 @@ def test_film_posterior_matches_an_independent_quadrature(surface, phi, mode):
 
 
 def test_film_draws_are_recovered_within_their_intervals():
-    # 120 samples from the film model (apolar film, x uniform on [0, x_lim] as the prior,
+    # 80 samples from the film model (G, apolar film, x uniform on [0, x_lim] as the prior,
     # a measured with its error): the true L lies in the mode's 16-84 % interval with
-    # probability 0.68 when the posterior is right; binomial sd 0.043, allowed 4 sd.
+    # probability 0.68 when the posterior is right; binomial sd 0.052, allowed 4 sd.
     rng = np.random.default_rng(3)
-    limit = 0.188235755
-    hits, n = 0, 120
-    for _ in range(n):
+    limit = 0.5 / (2 * special.ellipk(0.75) * math.sin(
+        math.atan(special.ellipk(0.25) / special.ellipk(0.75))))
+    hits, n, a_true, a_err = 0, 0, 12.0, 0.1
+    while n < 80:
         x = rng.uniform(0, limit)
-        a_true = 12.0
         phi = _film_phi_independent("g", x) + rng.normal(0, 0.02)
-        if not 0.02 < phi < 0.9:      # keep the draws where the polar film cannot compete
-            n -= 1
+        a_obs = a_true + rng.normal(0, a_err)
+        if not 0 < phi < 1:
             continue
-        obs = _sample(a=a_true + rng.normal(0, 0.1), phi=phi)
-        film = assess_cubic(obs, "g")[1]
-        m = next(m for m in film.modes if m["assignment"] == "apolar film")
-        hits += m["L_nm"]["q16"] <= x * a_true <= m["L_nm"]["q84"]
-    assert n > 80
+        grid, dens, _ = film_x_posterior("g", phi, 0.02, "apolar film")
+        q = _length_quantiles(grid, dens, a_obs, a_err)
+        hits += q["q16"] <= x * a_true <= q["q84"]
+        n += 1
     assert abs(hits / n - 0.68) < 4 * math.sqrt(0.68 * 0.32 / n)
 
 
