@@ -29,7 +29,7 @@ def _with_peaks(samples, errors, args):
     one source: a sample named in two of them is an error (its peaks are not merged).
     """
     from ..inference import RowError, with_peak_cells
-    from ..scattering import LATTICE_NAMES, analyse_all, family_cells, read_tasks
+    from ..scattering import LATTICE_NAMES, analyse_all, cubic_cells, family_cells, read_tasks
 
     try:
         tasks = read_tasks(args.peaks)
@@ -41,7 +41,7 @@ def _with_peaks(samples, errors, args):
                for r in analyse_all(tasks, LATTICE_NAMES, jobs=args.jobs)}
     out, overridden, used = [], [], set()
     for sample in samples:
-        if not sample.families:            # not applicable: nothing is judged on a cell
+        if not sample.applicable:          # not applicable: nothing is judged on a cell
             out.append(sample)
             continue
         where = f"{args.file}, line {sample.line} (sample {sample.sample!r})"
@@ -54,7 +54,7 @@ def _with_peaks(samples, errors, args):
         used.add(sample.sample)
         best = ix.best.lattice.name if ix.best else None
         cells = {name: {**cell, "best_lattice": best}
-                 for name, cell in family_cells(ix).items()}
+                 for name, cell in {**family_cells(ix), **cubic_cells(ix)}.items()}
         try:
             judged = with_peak_cells(sample, cells, source[sample.sample])
         except PhasefitError as exc:

@@ -167,7 +167,7 @@ def check_sample(sample):
     --peaks``) each family's own cell is checked.
     """
     if sample.peak_cells:
-        for family in sample.families:
+        for family in (*sample.families, *sample.surfaces):
             try:
                 check_sample(sample.for_family(family))
             except OutOfRangeError as exc:
@@ -855,7 +855,9 @@ def assess_sample(sample, options=AssessOptions(), seed=None):
     hint = (next_measurement(sample, results, log_z, options, judged=judged) if results
             else None)
     return SampleAssessment(sample=sample, results=results, cubic_results=cubic,
-                            cubic_comparison=cubic_comparison(cubic, _peak_evidence(sample)),
+                            cubic_comparison=cubic_comparison(
+                                cubic, _peak_evidence(sample),
+                                _family_rows(sample, results, log_z, log_z_other)),
                             log_evidence=log_z if two else None,
                             log_evidence_other_prior=log_z_other if two else None,
                             log_evidence_priors=log_z_priors if two else None,
@@ -877,6 +879,15 @@ def _assess_cubic_surfaces(sample, options, seed):
                 r.cell_from_peaks = dict(sample.peak_cells[surface])
         out += results
     return out
+
+
+def _family_rows(sample, results, log_z, log_z_other):
+    """The genus-4 rows of the cubic Bayes-factor table: only with peaks (see
+    :func:`phasefit.inference.cubic_model.cubic_comparison`)."""
+    if not sample.peak_cells or not sample.surfaces:
+        return None
+    return {r.family: (get_family(r.family).name, r.verdict, log_z[r.family],
+                       log_z_other[r.family]) for r in results}
 
 
 def _peak_evidence(sample):

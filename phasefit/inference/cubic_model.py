@@ -484,7 +484,7 @@ def assess_cubic(sample, surface, threshold=0.05, model_error_phi=0.0, seed=0):
             _film(surface, obs, sample, sigma, threshold, a_draws, log_z_a, rng)]
 
 
-def cubic_comparison(results, peak_evidence=None):
+def cubic_comparison(results, peak_evidence=None, families=None):
     """The Bayes-factor table across the cubic candidates (surface × model) of one sample.
 
     Parameters
@@ -494,6 +494,11 @@ def cubic_comparison(results, peak_evidence=None):
     peak_evidence : dict, optional
         Surface key -> ln peak evidence of its lattice (``assess --peaks``), added to both
         of its models.
+    families : dict, optional
+        Genus-4 family key -> (name, verdict, ln evidence, ln evidence under the other ω0
+        prior), peak evidence included: rows of the same table. Only with peaks, where every
+        candidate's evidence is that of the same data (the peaks and φ); without them the
+        genus-4 evidence also holds c, which a cubic cell does not have.
 
     Returns
     -------
@@ -515,6 +520,10 @@ def cubic_comparison(results, peak_evidence=None):
         rows.append({"family": r.family, "surface": r.surface.name, "model": r.model,
                      "verdict": r.verdict, "log_evidence": r.log_evidence + extra,
                      "log_evidence_other_prior": r.log_evidence_other_prior + extra})
+    for key, (name, verdict, log_z, log_z_other) in (families or {}).items():
+        rows.append({"family": key, "surface": name, "model": "omega0 family",
+                     "verdict": verdict, "log_evidence": float(log_z),
+                     "log_evidence_other_prior": float(log_z_other)})
 
     def normalise(key):
         logs = np.array([row[key] for row in rows])
@@ -552,7 +561,9 @@ def cubic_comparison(results, peak_evidence=None):
                      "model": best["model"], "probability": best["probability"]},
             "monolayer_vs_film": pairs,
             "prior": "equal prior odds of every candidate; film: " + FILM_PRIORS["uniform_L"],
-            "other_prior": "film: " + FILM_PRIORS["uniform_phi_film"],
+            "other_prior": ("film: " + FILM_PRIORS["uniform_phi_film"]
+                            + ("; omega0 families: the other omega0 prior" if families
+                               else "")),
             "includes_peak_evidence": bool(peaks),
             "note": ("a and phi alone do not tell P, D and G apart (the monolayer evidences "
                      "are equal; the films differ only through A0 and chi)"

@@ -778,7 +778,7 @@ def with_peak_cells(sample, cells, source):
     out = {}
     for family in sample.families:
         fam = get_family(family)
-        lattice = next((name for name in cells if get_family(name).key == family), None)
+        lattice = next((name for name in cells if _family_key(name) == family), None)
         if lattice is None:
             word = "tetragonal" if fam.n == 4 else "hexagonal"
             raise PhasefitError(
@@ -792,5 +792,40 @@ def with_peak_cells(sample, cells, source):
             raise ValueError(f"cell of {lattice!r} lacks {', '.join(missing)}")
         out[family] = {**cell, "lattice": lattice, "space_group": fam.space_group,
                        "source": str(source)}
+    # A cubic surface is judged on its own lattice's cell; under ``unknown`` only the
+    # surfaces whose lattice indexes the peaks stay candidates.
+    surfaces = []
+    for key in sample.surfaces:
+        surface = CUBIC_SURFACES[key]
+        lattice = next((name for name in cells if _cubic_key(name) == key), None)
+        if lattice is None:
+            if "ss" in sample.families or len(sample.surfaces) > 1:
+                continue                  # unknown: this lattice does not index the peaks
+            raise PhasefitError(
+                f"the peaks in {source} do not index as cubic {surface.space_group}, the "
+                f"lattice of the {surface.name} surface, so it cannot be judged on them "
+                f"(check the peaks, or give a lattice the peaks index as)")
+        out[key] = {**dict(cells[lattice]), "lattice": lattice,
+                    "space_group": surface.space_group, "source": str(source)}
+        surfaces.append(key)
     return replace(sample, peak_cells=out, peaks_source=str(source), notes=(),
-                   **{k: None for k in CELL_COLUMNS})
+                   surfaces=tuple(surfaces), **{k: None for k in CELL_COLUMNS})
+
+
+def _family_key(lattice_name):
+    """The genus-4 family of an ``index`` lattice name, or None."""
+    try:
+        return get_family(lattice_name).key
+    except UnknownFamilyError:
+        return None
+
+
+def _cubic_key(lattice_name):
+    """The cubic surface of an ``index`` lattice name (``cubic-Ia3d`` -> ``g``), or None."""
+    from ..scattering import get_lattice
+
+    try:
+        keys = _cubic_keys(get_lattice(lattice_name).symbol)
+    except PhasefitError:
+        return None
+    return keys[0] if keys else None

@@ -13,7 +13,7 @@ from .indexing import DECISION_DELTA
 from .peaks import MAX_CANDIDATES
 from .ratios import distinguishing_lines, ratio_table
 
-__all__ = ["ASSESS_LATTICES", "CRITERION", "RATIO_LEGEND", "assess_row", "distinguishing_text",
+__all__ = ["cubic_cells", "ASSESS_LATTICES", "CRITERION", "RATIO_LEGEND", "assess_row", "distinguishing_text",
            "family_cells", "measured_range", "ratio_lines", "sample_record", "solution_record",
            "summary_text"]
 
@@ -195,6 +195,37 @@ def family_cells(indexing):
                 "a": sol.a, "a_err": sol.a_err, "c": sol.c, "c_err": sol.c_err,
                 "ac_corr": sol.ac_corr,
                 "log_peak_evidence": float(-0.5 * sol.m2ll + np.log(2 * np.pi) + 0.5 * logdet),
+                "delta_score": float(sol.score - best.score),
+                "decided": bool(indexing.decided and sol is best)}
+    return out
+
+
+def cubic_cells(indexing):
+    """Each cubic lattice's cell as indexed, for ``assess --peaks`` on the cubic surfaces.
+
+    The one-length analogue of :func:`family_cells`: in the Laplace approximation the peak
+    likelihood is L(a) ~ L_max sqrt(2 pi) a_err N(a; cell, a_err), so ``log_peak_evidence``
+    = ln L_max + (1/2) ln(2 pi) + ln a_err is what the peaks add to the log evidence that
+    ``assess`` computes with a measured as the cell. With one such factor per lattice
+    (two lengths: ln(2 pi) + (1/2) ln det, one: (1/2) ln(2 pi) + ln a_err) the evidences of
+    cubic and two-length lattices are of the same data (the peaks and phi) and compare.
+
+    Returns
+    -------
+    dict
+        Lattice name (``cubic-Ia3d``, ...) -> a, a_err (nm), c = a, c_err = a_err, ac_corr
+        0, log_peak_evidence, delta_score, decided; for the cubic lattices among the
+        solutions.
+    """
+    best = indexing.best
+    out = {}
+    for sol in indexing.solutions:
+        if sol.lattice.metric == "cubic" and sol.lattice.name not in out:
+            out[sol.lattice.name] = {
+                "a": sol.a, "a_err": sol.a_err, "c": sol.a, "c_err": sol.a_err,
+                "ac_corr": 0.0,
+                "log_peak_evidence": float(-0.5 * sol.m2ll + 0.5 * np.log(2 * np.pi)
+                                           + np.log(sol.a_err)),
                 "delta_score": float(sol.score - best.score),
                 "decided": bool(indexing.decided and sol is best)}
     return out
