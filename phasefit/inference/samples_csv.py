@@ -45,8 +45,10 @@ A cubic cell has one length. For a cubic lattice a given c must equal a within
 :data:`CUBIC_C_SIGMAS` combined standard errors (|c - a| <= 2 sqrt(a_err² + c_err²)), else
 the row is an error; c is then not used. An ``unknown`` row is judged against the cubic
 surfaces only when its c is empty or passes the same test, and against the genus-4 families
-only when c is given. No numerics here: the output is a list of validated :class:`Sample` objects, all
-lengths converted to nm.
+only when c is given.
+
+No numerics here: the output is a list of validated :class:`Sample` objects, all lengths
+converted to nm.
 """
 
 import csv

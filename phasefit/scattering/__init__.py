@@ -52,6 +52,6 @@ __all__ = ["CELL_RANGE_NM", "Q_REL_ERROR", "effective_errors", "DECISION_DELTA",
            "write_assess_rows", "LATTICE_NAMES", "LATTICES", "Lattice", "absent", "get_lattice",
            "lines", "parse_lattices", "FittedPeaks", "fit_peaks", "pseudo_voigt",
            "plot_indexing", "plot_profile", "plot_series", "CRITERION", "assess_row",
-           "family_cells", "cubic_cells", "sample_record", "summary_text", "Result", "Task", "analyse",
+           "family_cells", "sample_record", "summary_text", "Result", "Task", "analyse",
            "analyse_all", "read_tasks", "synthetic_peaks", "synthetic_profile",
-           "measured_like_profile"]
+           "measured_like_profile", "cubic_cells"]

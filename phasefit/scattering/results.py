@@ -13,9 +13,9 @@ from .indexing import DECISION_DELTA
 from .peaks import MAX_CANDIDATES
 from .ratios import distinguishing_lines, ratio_table
 
-__all__ = ["cubic_cells", "ASSESS_LATTICES", "CRITERION", "RATIO_LEGEND", "assess_row", "distinguishing_text",
-           "family_cells", "measured_range", "ratio_lines", "sample_record", "solution_record",
-           "summary_text"]
+__all__ = ["ASSESS_LATTICES", "CRITERION", "RATIO_LEGEND", "assess_row", "distinguishing_text",
+           "cubic_cells", "family_cells", "measured_range", "ratio_lines", "sample_record",
+           "solution_record", "summary_text"]
 
 CRITERION = (f"ranked by score = -2 ln(evidence), Laplace approximation (peak positions, "
              f"unrelated peaks, unobserved calculated lines, an Occam term per free length; "
