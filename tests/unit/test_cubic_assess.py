@@ -188,3 +188,38 @@ def test_cli_json_keys_of_cubic_results(tmp_path, capsys):
     assert len(table["candidates"]) == 6
     assert sum(c["probability"] for c in table["candidates"]) == pytest.approx(1.0)
     assert table["note"] and "do not tell P, D and G apart" in table["note"]
+
+
+def test_peaks_of_a_gyroid_pick_the_g_surface(tmp_path, capsys):
+    # Synthetic Ia-3d peaks (a = 12 nm: sqrt6 : sqrt8 : sqrt14 : sqrt16 ...). Im-3m and Pn-3m
+    # index every Ia-3d line too, but predict lines that are not there, so their peak
+    # evidence is lower; the reference is the indexing itself (cubic_cells), whose
+    # difference must reappear in the table's log evidences to rounding.
+    from phasefit.scattering import cubic_cells, get_lattice, index_peaks, synthetic_peaks
+
+    q, e, _, _ = synthetic_peaks(get_lattice("cubic-Ia3d"), (12.0,), 8, 0.002,
+                                 np.random.default_rng(1))
+    assert (q / q[0]) ** 2 * 6 == pytest.approx([6, 8, 14, 16, 20, 22, 24, 26], rel=0.01)
+    (tmp_path / "peaks.csv").write_text("sample,q,q_err,unit\n" + "".join(
+        f"G1,{float(x)!r},{float(y)!r},nm^-1\n" for x, y in zip(q, e)))
+    path = tmp_path / "s.csv"
+    path.write_text("sample,lattice,phi_apolar,phi_err\nG1,unknown,0.45,0.02\n")
+    code = main(["assess", str(path), "--peaks", str(tmp_path / "peaks.csv"), "--out",
+                 str(tmp_path / "r"), "--no-plots", "--json", "--walkers", "16",
+                 "--max-steps", "1000", "--calibration-sims", "50"])
+    sample = json.loads(capsys.readouterr().out)["samples"][0]
+    assert code == 0
+    table = sample["cubic_comparison"]
+    assert table["best"]["surface"] == "G" and table["includes_peak_evidence"]
+    assert {c["surface"] for c in table["candidates"]} >= {"G", "S'-S''", "H'-T"}
+    film = next(r for r in sample["results"] if r.get("model") == "film"
+                and r["family"] == "g")
+    assert film["cell_from_peaks"]["a"] == pytest.approx(12.0, rel=2e-3)
+    cells = cubic_cells(index_peaks(q, e))
+    rows = {(c["family"], c["model"]): c["log_evidence"] for c in table["candidates"]}
+    if ("p", "film") in rows:
+        assert rows[("g", "film")] - rows[("p", "film")] == pytest.approx(
+            cells["cubic-Ia3d"]["log_peak_evidence"] - cells["cubic-Im3m"]["log_peak_evidence"]
+            + (film["log_evidence"] - next(r for r in sample["results"] if r.get("model") ==
+                                           "film" and r["family"] == "p")["log_evidence"]),
+            abs=1e-6)
