@@ -663,8 +663,8 @@ def _parse_row(record, line, default_unit, cell_from_peaks=False, header_units=N
         c = _number(record, "c", positive=True, optional=c_optional)
         c_err = _number(record, "c_err", positive=True, optional=c is None)
         if c is None and record.get("c_err", ""):
-            raise ValueError("column 'c_err': given without c; leave both empty for a "
-                             "cubic lattice")
+            raise ValueError("column 'c': missing value (c_err is given; for a cubic "
+                             "lattice leave both empty)")
         corr = _number(record, "ac_corr", open_corr=True, optional=True) or 0.0
         if surfaces and c is not None and not _c_equals_a(a, a_err, c, c_err, record, scales):
             if not families:

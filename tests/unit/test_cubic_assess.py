@@ -63,7 +63,7 @@ def test_a_cubic_row_with_c_unlike_a_is_refused_in_one_line(tmp_path):
     first, second = (str(e) for e in errors)
     assert "line 2" in first and "'C1'" in first and "column 'c'" in first
     assert "\n" not in first and "one length" in first
-    assert "line 4" in second and "'c_err'" in second
+    assert "line 4" in second and "'c': missing value" in second
 
 
 def test_unknown_includes_cubic_candidates_only_for_c_empty_or_equal_to_a(tmp_path):
