@@ -2,13 +2,17 @@
 
 Run:  python benchmarks/assess.py [--calibration N] [--p-values N]
 
-Targets (2-core machine): per sample and family, with --no-plots, converged and including the
-p-value calibration (1000 bootstrap simulations), <= 2 s; a batch of 100 samples <= 2 min.
+Targets (2-core machine, idle): per sample and family, with --no-plots, converged and including
+the p-value calibration (1000 bootstrap simulations), <= 0.3 s; a batch of 100 samples <= 2 min.
+The per-sample figure is given as wall and as CPU time (the CPU time is less sensitive to other
+jobs on the machine; the load average is printed with the machine).
 Calibration: over draws from the prior, the 68 % and 95 % MCMC intervals of ω0 cover the
 truth at their nominal rates within sampling error. p-values: under data simulated
-from the model (300 per family, ω0 uniform in [0.02, 0.98] and, separately, c/a within 0.01
-of the maximum; errors 0.1 nm and 0.02) the calibrated p falls below 0.05 / 0.2 / 0.5 at
-those rates (binomial 3 sigma at N = 300: 0.038 / 0.069 / 0.087); the chi2_1 p beside it.
+from the model (300 per family, ω0 uniform in [0.02, 0.98], separately c/a within 0.01 of the
+maximum, and the truth at a table end, ω0 = 1e-4 or 0.9999; errors 0.1 nm and 0.02) the
+calibrated p falls below 0.05 / 0.2 / 0.5 at those rates (binomial 3 sigma at N = 300:
+0.038 / 0.069 / 0.087); the chi2_1 p beside it (conservative inside the range, liberal at
+its ends).
 """
 
 import argparse
@@ -58,15 +62,17 @@ def main():
 
     print("\n1. per-sample time (API, one family, converged, no plots, p-value calibration "
           "with 1000 simulations included)")
-    times, conv = [], 0
+    times, cpu, conv = [], [], 0
+    assess_sample(draw(rng)[0], AssessOptions(seed=0))     # start-up (tables, landmarks) once
     for i in range(20):
         sample, _ = draw(rng)
-        t0 = time.perf_counter()
+        t0, c0 = time.perf_counter(), time.process_time()
         res = assess_sample(sample, AssessOptions(seed=i))
         times.append(time.perf_counter() - t0)
+        cpu.append(time.process_time() - c0)
         conv += res.results[0].diagnostics["converged"]
-    print(f"   median {np.median(times):.2f} s, max {np.max(times):.2f} s over 20 samples "
-          f"({conv}/20 converged)   (target <= 2 s)")
+    print(f"   median {np.median(times):.3f} s wall ({np.median(cpu):.3f} s CPU), max "
+          f"{np.max(times):.3f} s over 20 samples ({conv}/20 converged)   (target <= 0.3 s)")
 
     print("\n2. batch of 100 samples through the CLI (--no-plots, --json to a buffer)")
     with tempfile.TemporaryDirectory() as tmp:
@@ -122,11 +128,15 @@ def p_value_rates(n, rng):
         ratio, phi = table.spline("c_over_a"), table.spline("phi")
         grid = np.linspace(1e-4, 0.9999, 100001)
         near = grid[ratio(grid) >= landmarks(family).c_over_a_max.value - 0.01]
-        for case in ("prior", "c/a max - 0.01"):
+        # "table end": the truth at an end member (omega0 = 1e-4 or 0.9999), where the
+        # distance to the curve's end point behaves like chi2_2 rather than chi2_1.
+        for case in ("prior", "c/a max - 0.01", "table end"):
             cal, asy = [], []
             t0 = time.perf_counter()
             for _ in range(n):
-                w = rng.uniform(0.02, 0.98) if case == "prior" else rng.choice(near)
+                w = (rng.uniform(0.02, 0.98) if case == "prior" else
+                     rng.choice(near) if case == "c/a max - 0.01" else
+                     rng.choice([1e-4, 0.9999]))
                 ph = phi(w) if rng.integers(2) else 1 - phi(w)
                 obs = Observation(10 + 0.1 * rng.standard_normal(), 0.1,
                                   10 * ratio(w) + 0.1 * rng.standard_normal(), 0.1, 0.0,
