@@ -322,7 +322,7 @@ def overview_row(assessment):
     if live:
         fam, top = get_family(live[0].family), live[0].reported_modes[0]
         best = f"{fam.name} {_mode_name(top, fam)} ({top['probability']:.3f})"
-    elif assessment.cubic_results and not assessment.results:
+    elif assessment.cubic_results:      # no genus-4 family consistent: the cubic lead
         best, cubic_bayes = cubic_overview_cells(assessment)
     else:
         best = "- (no family consistent)"
