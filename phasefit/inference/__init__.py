@@ -3,7 +3,8 @@
 Reading and validating the samples CSV (:mod:`.samples_csv`), the statistical model with its exact
 grid posterior (:mod:`.likelihood`), the emcee ensemble sampler (:mod:`.mcmc`), the
 calibrated p-value (:mod:`.calibration`), what to measure next (:mod:`.next_measurement`), the
-assessment of one sample: verdict, modes, packing (:mod:`.assess`), and of many samples,
+assessment of one sample: verdict, modes, packing (:mod:`.assess`; a cubic sample's monolayer
+and film models: :mod:`.cubic_model`), and of many samples,
 locally or on a Dask cluster (:mod:`.batch`).
 """
 
@@ -13,6 +14,7 @@ from .assess import (LIMITS, VERDICTS, AssessOptions, FamilyResult, SampleAssess
                      value_with_error)
 from .batch import SampleFailure, assess_many, assess_one, sample_seed
 from .calibration import bootstrap_p_value
+from .cubic_model import CubicResult, assess_cubic, cubic_comparison
 from .likelihood import (MODES, OMEGA0_PRIORS, FamilyModel, GridPosterior, ModeProposal,
                          Observation, with_model_error)
 from .samples_csv import (CELL_COLUMNS, COLUMNS, LENGTH_UNITS, RowError, Sample, SampleFile,
@@ -26,5 +28,6 @@ __all__ = [
     "assess_many", "assess_one", "sample_seed", "bootstrap_p_value", "MODES", "OMEGA0_PRIORS",
     "FamilyModel", "GridPosterior", "ModeProposal", "Observation", "with_model_error",
     "COLUMNS", "LENGTH_UNITS", "RowError", "Sample", "SampleFile", "read_samples",
-    "tanford_chain", "CELL_COLUMNS", "with_peak_cells",
+    "tanford_chain", "CELL_COLUMNS", "with_peak_cells", "CubicResult", "assess_cubic",
+    "cubic_comparison",
 ]

@@ -188,6 +188,11 @@ def test_cli_json_keys_of_cubic_results(tmp_path, capsys):
     assert len(table["candidates"]) == 6
     assert sum(c["probability"] for c in table["candidates"]) == pytest.approx(1.0)
     assert table["note"] and "do not tell P, D and G apart" in table["note"]
+    # The text and summary.md carry the same results, in the families' layout.
+    md = (tmp_path / "r" / "summary.md").read_text(encoding="utf-8")
+    assert "### G surface (Ia-3d), film: **CONSISTENT**" in md
+    assert "### G surface (Ia-3d), monolayer: **INCONSISTENT**" in md
+    assert "| apolar film |" in md and "Bayes factor monolayer : film" in md
 
 
 def test_peaks_of_a_gyroid_pick_the_g_surface(tmp_path, capsys):
