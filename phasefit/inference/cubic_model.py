@@ -391,7 +391,7 @@ def _film(surface, obs, sample, sigma, threshold, a_draws, log_z_a, rng):
                   f"{limit:.4f}) on the {g.name} surface reproduces phi_apolar = "
                   f"{obs.phi_apolar:.4f} as the {best['assignment']} (p = {p:.3g} >= "
                   f"{threshold:g}); the two assignments together cover phi_apolar "
-                  f"in (0, 1), so phi alone rarely rejects the film: the evidence against "
+                  f"in (0, 1), so phi alone cannot reject the film: the evidence against "
                   f"the monolayer and the chain reach decide")
     else:
         reason = (f"no film with L/a <= {limit:.4f} on the {g.name} surface reproduces "
