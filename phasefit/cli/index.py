@@ -192,7 +192,7 @@ def _cmd_index(args):
                          f"{', ...' if len(open_rows) > 5 else ''}) without a cell: assess "
                          f"them with {' '.join(f'--peaks {p}' for p in args.inputs)}, which judges "
                          f"each family on its own cell" if open_rows else "")
-            print(f"wrote {to_assess.out}: {len(rows)} tetragonal/hexagonal sample(s) for "
+            print(f"wrote {to_assess.out}: {len(rows)} tetragonal/hexagonal/cubic sample(s) for "
                   f"assess (fill in phi_apolar or phi_polar and phi_err){undecided}")
     if folder is not None:
         run_info = {"command": "index", "inputs": [str(i) for i in args.inputs],

@@ -25,6 +25,9 @@ CRITERION = (f"ranked by score = -2 ln(evidence), Laplace approximation (peak po
 
 #: Lattices whose best solutions become ``assess`` rows, with the lattice word ``assess`` reads.
 ASSESS_LATTICES = {"tetragonal": "tetragonal", "hexagonal": "hexagonal"}
+#: The cubic lattices ``assess`` judges (against the P, D and G surfaces): a decided one gets
+#: a row with a and a_err (a cubic cell has one length; c is left empty).
+ASSESS_CUBIC_LATTICES = ("cubic-Im3m", "cubic-Pn3m", "cubic-Ia3d")
 
 
 def _f(x):
@@ -117,10 +120,11 @@ def sample_record(result):
 
 def assess_row(indexing):
     """The ``assess`` input row of a sample whose best solution, or one of whose undecided
-    candidates, is tetragonal or hexagonal.
+    candidates, is tetragonal or hexagonal, or whose best solution is decided as one of the
+    cubic lattices of :data:`ASSESS_CUBIC_LATTICES`.
 
-    A decided sample gets its cell. An undecided one never goes on as one lattice with one
-    cell: its candidates' cells differ (the same peaks give a = 8.00 nm tetragonal and
+    A decided sample gets its cell (a cubic one a and a_err only, c empty). An undecided one
+    never goes on as one lattice with one cell: its candidates' cells differ (the same peaks give a = 8.00 nm tetragonal and
     9.24 nm hexagonal), so its row leaves a, a_err, c, c_err, ac_corr empty, its lattice is
     ``unknown`` when both lattices are candidates (else the one that is), and its note names
     the candidates with their cells: ``assess --peaks`` then judges each family on its own
@@ -143,6 +147,11 @@ def assess_row(indexing):
             best = next((s for s in pair.solutions if s.lattice.name in ASSESS_LATTICES), None)
             if best is None:
                 return None
+        if best.lattice.name in ASSESS_CUBIC_LATTICES:
+            return {"sample": indexing.sample, "lattice": best.lattice.name,
+                    "a": f"{best.a:.6g}", "a_err": f"{best.a_err:.3g}", "c": None,
+                    "c_err": None, "ac_corr": None, "unit": "nm", "phi_apolar": None,
+                    "phi_err": None, "notes": "indexed: " + indexing.verdict.replace(",", ";")}
         if best.lattice.name not in ASSESS_LATTICES:
             return None
         return {"sample": indexing.sample, "lattice": ASSESS_LATTICES[best.lattice.name],

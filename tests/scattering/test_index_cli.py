@@ -93,7 +93,8 @@ def test_to_assess_rows_read_by_assess(capsys, tmp_path):
     rows = list(csv.DictReader(text.splitlines()))
     by = {r["sample"]: r for r in rows}
     assert by["T"]["lattice"] == "tetragonal" and by["H"]["lattice"] == "hexagonal"
-    assert "G" not in by                                   # cubic: not an assess row
+    # Decided Ia-3d: a row with a only (a cubic cell has one length), judged against G.
+    assert by["G"]["lattice"] == "cubic-Ia3d" and by["G"]["c"] == by["G"]["c_err"] == ""
     assert "UNDECIDED" not in by["T"]["notes"]
     assert "UNDECIDED" in by["U"]["notes"] and by["U"]["a"] == ""     # see the next test
     # The user fills in the volume fraction; assess then reads a, c and their correlation.
@@ -101,6 +102,7 @@ def test_to_assess_rows_read_by_assess(capsys, tmp_path):
     (tmp_path / "filled.csv").write_text(filled)
     samples, errors = read_samples(tmp_path / "filled.csv", cell_from_peaks=True)
     assert not errors
+    assert next(s for s in samples if s.sample == "G").surfaces == ("g",)
     t = next(s for s in samples if s.sample == "T")
     assert abs(t.a - 10.0) < 3.5 * t.a_err and abs(t.c - 13.0) < 3.5 * t.c_err
     assert t.ac_corr != 0
