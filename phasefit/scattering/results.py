@@ -127,9 +127,9 @@ def assess_row(indexing):
     never goes on as one lattice with one cell: its candidates' cells differ (the same peaks
     give a = 8.00 nm tetragonal and 9.24 nm hexagonal), so its row leaves a, a_err, c, c_err,
     ac_corr empty, its lattice is ``unknown`` when both lattices are candidates (else the one
-    that is), and its note names the candidates with their cells: ``assess --peaks`` then judges each family on its own
-    cell, with the peak evidence in the Bayes factor (without ``--peaks`` such a row is an
-    error that says so).
+    that is), and its note names the candidates with their cells: ``assess --peaks`` then judges
+    each family on its own cell, with the peak evidence in the Bayes factor (without ``--peaks``
+    such a row is an error that says so).
 
     Returns
     -------
