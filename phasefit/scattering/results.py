@@ -14,8 +14,8 @@ from .peaks import MAX_CANDIDATES
 from .ratios import distinguishing_lines, ratio_table
 
 __all__ = ["ASSESS_LATTICES", "CRITERION", "RATIO_LEGEND", "assess_row", "distinguishing_text",
-           "family_cells", "measured_range", "ratio_lines", "sample_record", "solution_record",
-           "summary_text"]
+           "cubic_cells", "family_cells", "measured_range", "ratio_lines", "sample_record",
+           "solution_record", "summary_text"]
 
 CRITERION = (f"ranked by score = -2 ln(evidence), Laplace approximation (peak positions, "
              f"unrelated peaks, unobserved calculated lines, an Occam term per free length; "
@@ -25,6 +25,9 @@ CRITERION = (f"ranked by score = -2 ln(evidence), Laplace approximation (peak po
 
 #: Lattices whose best solutions become ``assess`` rows, with the lattice word ``assess`` reads.
 ASSESS_LATTICES = {"tetragonal": "tetragonal", "hexagonal": "hexagonal"}
+#: The cubic lattices ``assess`` judges (against the P, D and G surfaces): a decided one gets
+#: a row with a and a_err (a cubic cell has one length; c is left empty).
+ASSESS_CUBIC_LATTICES = ("cubic-Im3m", "cubic-Pn3m", "cubic-Ia3d")
 
 
 def _f(x):
@@ -117,15 +120,16 @@ def sample_record(result):
 
 def assess_row(indexing):
     """The ``assess`` input row of a sample whose best solution, or one of whose undecided
-    candidates, is tetragonal or hexagonal.
+    candidates, is tetragonal or hexagonal, or whose best solution is decided as one of the
+    cubic lattices of :data:`ASSESS_CUBIC_LATTICES`.
 
-    A decided sample gets its cell. An undecided one never goes on as one lattice with one
-    cell: its candidates' cells differ (the same peaks give a = 8.00 nm tetragonal and
-    9.24 nm hexagonal), so its row leaves a, a_err, c, c_err, ac_corr empty, its lattice is
-    ``unknown`` when both lattices are candidates (else the one that is), and its note names
-    the candidates with their cells: ``assess --peaks`` then judges each family on its own
-    cell, with the peak evidence in the Bayes factor (without ``--peaks`` such a row is an
-    error that says so).
+    A decided sample gets its cell (a cubic one a and a_err only, c empty). An undecided one
+    never goes on as one lattice with one cell: its candidates' cells differ (the same peaks
+    give a = 8.00 nm tetragonal and 9.24 nm hexagonal), so its row leaves a, a_err, c, c_err,
+    ac_corr empty, its lattice is ``unknown`` when both lattices are candidates (else the one
+    that is), and its note names the candidates with their cells: ``assess --peaks`` then judges
+    each family on its own cell, with the peak evidence in the Bayes factor (without ``--peaks``
+    such a row is an error that says so).
 
     Returns
     -------
@@ -143,6 +147,11 @@ def assess_row(indexing):
             best = next((s for s in pair.solutions if s.lattice.name in ASSESS_LATTICES), None)
             if best is None:
                 return None
+        if best.lattice.name in ASSESS_CUBIC_LATTICES:
+            return {"sample": indexing.sample, "lattice": best.lattice.name,
+                    "a": f"{best.a:.6g}", "a_err": f"{best.a_err:.3g}", "c": None,
+                    "c_err": None, "ac_corr": None, "unit": "nm", "phi_apolar": None,
+                    "phi_err": None, "notes": "indexed: " + indexing.verdict.replace(",", ";")}
         if best.lattice.name not in ASSESS_LATTICES:
             return None
         return {"sample": indexing.sample, "lattice": ASSESS_LATTICES[best.lattice.name],
@@ -195,6 +204,37 @@ def family_cells(indexing):
                 "a": sol.a, "a_err": sol.a_err, "c": sol.c, "c_err": sol.c_err,
                 "ac_corr": sol.ac_corr,
                 "log_peak_evidence": float(-0.5 * sol.m2ll + np.log(2 * np.pi) + 0.5 * logdet),
+                "delta_score": float(sol.score - best.score),
+                "decided": bool(indexing.decided and sol is best)}
+    return out
+
+
+def cubic_cells(indexing):
+    """Each cubic lattice's cell as indexed, for ``assess --peaks`` on the cubic surfaces.
+
+    The one-length analogue of :func:`family_cells`: in the Laplace approximation the peak
+    likelihood is L(a) ~ L_max sqrt(2 pi) a_err N(a; cell, a_err), so ``log_peak_evidence``
+    = ln L_max + (1/2) ln(2 pi) + ln a_err is what the peaks add to the log evidence that
+    ``assess`` computes with a measured as the cell. With one such factor per lattice
+    (two lengths: ln(2 pi) + (1/2) ln det, one: (1/2) ln(2 pi) + ln a_err) the evidences of
+    cubic and two-length lattices are of the same data (the peaks and phi) and compare.
+
+    Returns
+    -------
+    dict
+        Lattice name (``cubic-Ia3d``, ...) -> a, a_err (nm), c = a, c_err = a_err, ac_corr
+        0, log_peak_evidence, delta_score, decided; for the cubic lattices among the
+        solutions.
+    """
+    best = indexing.best
+    out = {}
+    for sol in indexing.solutions:
+        if sol.lattice.metric == "cubic" and sol.lattice.name not in out:
+            out[sol.lattice.name] = {
+                "a": sol.a, "a_err": sol.a_err, "c": sol.a, "c_err": sol.a_err,
+                "ac_corr": 0.0,
+                "log_peak_evidence": float(-0.5 * sol.m2ll + 0.5 * np.log(2 * np.pi)
+                                           + np.log(sol.a_err)),
                 "delta_score": float(sol.score - best.score),
                 "decided": bool(indexing.decided and sol is best)}
     return out
