@@ -25,7 +25,7 @@ import numpy as np
 
 from ..errors import PhasefitError
 from ..levelsets import DEFAULT_WIDTH, FourierSeries, analyse_surface, topology_label
-from .fourier_problem import CMCState, with_coefficients
+from .fourier_problem import CMCState, single_blas_thread, with_coefficients
 from .fourier_solve import S_C, S_H, S_PHI, solve_cmc
 from .pinches import cross_neck, narrowest_neck, neck_at
 
@@ -90,6 +90,7 @@ def _coefficients(state):
     return np.concatenate([[state.series.constant], state.series.coefficients])
 
 
+@single_blas_thread
 def cmc_branch(series, h_min, h_max, steps=40, ds=0.5, first_step=0.02, progress=None,
                width=DEFAULT_WIDTH, cell="fixed", stop_at_h_fold=False, neck_limit=NECK_LIMIT,
                until=None):
@@ -168,6 +169,7 @@ def cmc_branch(series, h_min, h_max, steps=40, ds=0.5, first_step=0.02, progress
     return sides[0][::-1] + [start] + sides[1]
 
 
+@single_blas_thread
 def follow_arc(prev, last, h_min, h_max, steps=40, ds=0.5, progress=None, width=DEFAULT_WIDTH,
                cell="fixed", phi=None, stop_at_h_fold=False, arclength=0.0, direction=1.0,
                neck_limit=NECK_LIMIT, segment=0, until=None):
@@ -307,6 +309,7 @@ def follow_arc(prev, last, h_min, h_max, steps=40, ds=0.5, progress=None, width=
 PATH_TERMS = 16
 
 
+@single_blas_thread
 def companion(series, h_times_a, label, steps=60, ds=0.5, h_span=2.0, progress=None,
               width=DEFAULT_WIDTH, neck_limit=NECK_LIMIT, path_terms=PATH_TERMS):
     """The companion of a given topology at H a on the branch of a minimal member.

@@ -36,6 +36,7 @@ labyrinth's volume.
 Lengths in units of a.
 """
 
+import functools
 from dataclasses import dataclass, field
 
 import numpy as np
@@ -44,7 +45,8 @@ from ..families import get_family
 from ..levelsets import (FourierSeries, Term, exact_samples, fit_level_function, lattice_images,
                          surface_quadrature, symmetric_grid)
 
-__all__ = ["SPREAD_BOUND", "DEFAULT_TERMS", "CMCState", "curvature_jacobian", "starting_series",
+__all__ = ["single_blas_thread", "SPREAD_BOUND", "DEFAULT_TERMS", "CMCState", "curvature_jacobian",
+           "starting_series",
            "with_coefficients", "measure_surface", "cmc_state", "interior_floor"]
 
 #: Largest accepted std(H)/|mean H| over the surface.
@@ -62,6 +64,28 @@ DEFAULT_TERMS = {"ht": 24, "ss": 36}
 FLOOR_SPACING, FLOOR_DISTANCE, FLOOR_FRACTION, FLOOR_WEIGHT = 0.05, 0.06, 0.1, 1e4
 
 
+def single_blas_thread(func):
+    """Run ``func`` with the BLAS library on one thread: its numbers then do not depend on
+    the machine's thread count or settings, and it runs faster.
+
+    A multithreaded BLAS splits long sums across threads, so the last digits of a dot product
+    change with the thread count (measured: the curvature Jacobian's largest entry moved in
+    the 15th digit between 1 and 2 OpenBLAS threads). The Gauss-Newton step's acceptance and
+    the arclength step's halving are decisions on such numbers, so a whole branch could take
+    another path. The solver's matrices are too small to gain from threads anyway (measured
+    on 2 shared cores: the Jacobian of 21 503 nodes took 1.2 s of CPU with 2 threads,
+    0.15 s with 1). Nested calls are free.
+    """
+    @functools.wraps(func)
+    def wrapper(*args, **kwargs):
+        from threadpoolctl import threadpool_limits
+
+        with threadpool_limits(limits=1, user_api="blas"):
+            return func(*args, **kwargs)
+    return wrapper
+
+
+@single_blas_thread
 def starting_series(family, omega0, n_terms=None, edge_length=0.01):
     """The N-term Fourier level function of the exact member (plus side = second labyrinth).
 
@@ -78,6 +102,10 @@ def _wave_to_term(series):
     m = np.zeros((sum(sizes), len(sizes)))
     m[np.arange(sum(sizes)), np.repeat(np.arange(len(sizes)), sizes)] = 1.0
     return m
+
+
+#: Points per block in :func:`curvature_jacobian` (its temporaries are (points × terms) arrays).
+JACOBIAN_BLOCK = 4096
 
 
 def curvature_jacobian(series, y):
@@ -99,6 +127,82 @@ def curvature_jacobian(series, y):
         The surface's displacement along ∇f/|∇f| per unit change of each coefficient
         (−t_j/|∇f|), units of a.
     """
+    y = np.asarray(y, float)
+    if not series.separable:
+        return _wave_curvature_jacobian(series, y)
+    h = np.empty(len(y))
+    dh = np.empty((len(y), len(series.terms) + 1))
+    speed = np.empty_like(dh)
+    for lo in range(0, len(y), JACOBIAN_BLOCK):     # pointwise: blocks bound the temporaries
+        part = slice(lo, lo + JACOBIAN_BLOCK)
+        h[part], dh[part], speed[part] = _jacobian_block(series, y[part])
+    return h, dh, speed
+
+
+def _multi_index(*axes):
+    m = [0, 0, 0]
+    for a in axes:
+        m[a] += 1
+    return tuple(m)
+
+
+def _jacobian_block(series, y):
+    """:func:`curvature_jacobian` at a block of points, from one :class:`Jet` of them."""
+    jet = series.jet(y)
+
+    def f_d(*axes):
+        return jet.function(_multi_index(*axes))
+
+    def t_d(*axes):
+        return jet.terms(_multi_index(*axes))
+
+    g = np.stack([f_d(a) for a in range(3)], axis=1)
+    hess = np.empty((len(y), 3, 3))
+    for a in range(3):
+        for b in range(a, 3):
+            hess[:, a, b] = hess[:, b, a] = f_d(a, b)
+    third = np.empty((len(y), 3, 3, 3))                 # symmetric: 10 distinct components
+    for a in range(3):
+        for b in range(a, 3):
+            for c in range(b, 3):
+                value = f_d(a, b, c)
+                for i, j, m in {(a, b, c), (a, c, b), (b, a, c), (b, c, a), (c, a, b),
+                                (c, b, a)}:
+                    third[:, i, j, m] = value
+    gn = np.linalg.norm(g, axis=1)
+    n = g / gn[:, None]
+    tr = np.trace(hess, axis1=1, axis2=2)
+    hg = np.einsum("nij,nj->ni", hess, g)
+    big_g = gn ** 2 * tr - np.sum(g * hg, axis=1)
+    h = big_g / (2.0 * gn ** 3)
+    # each term t_j's value, gradient and Hessian (unit coefficient), (N, T) each
+    t0 = t_d()
+    t1 = [t_d(a) for a in range(3)]
+    t2 = {(a, b): t_d(a, b) for a in range(3) for b in range(a, 3)}
+    g_t = sum(g[:, a, None] * t1[a] for a in range(3))             # g·∇t_j
+    hg_t = sum(hg[:, a, None] * t1[a] for a in range(3))           # (H g)·∇t_j
+    lap_t = t2[(0, 0)] + t2[(1, 1)] + t2[(2, 2)]
+    g_hess_t_g = sum((1.0 if a == b else 2.0) * (g[:, a] * g[:, b])[:, None] * t2[(a, b)]
+                     for (a, b) in t2)                              # gᵀ (∇∇t_j) g
+    # change of G = |g|² tr H − gᵀ H g and of |g|²/2 at a fixed point, per unit a_j
+    d_big_g = 2.0 * tr[:, None] * g_t + (gn ** 2)[:, None] * lap_t - 2.0 * hg_t - g_hess_t_g
+    dh_fixed = d_big_g / (2.0 * gn ** 3)[:, None] - 3.0 * (h / gn ** 2)[:, None] * g_t
+    # n·∇H from the third derivatives of f
+    n_grad_lap = np.einsum("na,nabb->n", n, third)
+    n_t_gg = np.einsum("nabc,na,nb,nc->n", third, n, g, g)
+    hhg = np.einsum("nij,nj->ni", hess, hg)
+    n_grad_g = (2.0 * np.sum(hg * n, axis=1) * tr + gn ** 2 * n_grad_lap
+                - 2.0 * np.sum(hhg * n, axis=1) - n_t_gg)
+    n_grad_h = n_grad_g / (2.0 * gn ** 3) - 3.0 * h * np.sum(hg * n, axis=1) / gn ** 2
+    speed_terms = -t0 / gn[:, None]
+    dh = np.column_stack([-n_grad_h / gn, dh_fixed + n_grad_h[:, None] * speed_terms])
+    speed = np.column_stack([-1.0 / gn, speed_terms])
+    return h, dh, speed
+
+
+def _wave_curvature_jacobian(series, y):
+    """:func:`curvature_jacobian` wave by wave (any terms; the reference the tests compare
+    the separable route with)."""
     k, amp = series._k, series._amp
     phase = y @ k.T
     c, s = np.cos(phase), np.sin(phase)

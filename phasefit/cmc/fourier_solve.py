@@ -15,7 +15,7 @@ import numpy as np
 from ..errors import PhasefitError
 from ..levelsets import DEFAULT_WIDTH, SPACING, fitting_quadrature, mean_curvature, symmetric_grid
 from .fourier_problem import (FLOOR_WEIGHT, cmc_state, curvature_jacobian, interior_floor,
-                              measure_surface, with_coefficients)
+                              measure_surface, single_blas_thread, with_coefficients)
 
 __all__ = ["S_PHI", "S_C", "S_H", "solve_cmc"]
 
@@ -28,6 +28,7 @@ SOLVE_WIDTH = DEFAULT_WIDTH
 S_PHI, S_C, S_H = 0.01, 0.05, 0.1
 
 
+@single_blas_thread
 def solve_cmc(series, h_times_a=None, arclength=None, cell="fixed", phi=None,
               width=DEFAULT_WIDTH, max_iterations=30, tol=1e-2, solve_width=SOLVE_WIDTH,
               floor=True):

@@ -27,6 +27,7 @@ import numpy as np
 
 from ..errors import PhasefitError
 from ..levelsets import DEFAULT_WIDTH, FourierSeries, critical_points
+from .fourier_problem import single_blas_thread
 from .fourier_solve import solve_cmc
 
 __all__ = ["Neck", "necks", "narrowest_neck", "neck_at", "open_neck", "cross_neck"]
@@ -163,6 +164,7 @@ def open_neck(series, neck, gap, blur=0.08):
 NECK_GAP = 0.1
 
 
+@single_blas_thread
 def cross_neck(state, towards, gap=NECK_GAP, first_step=0.02, width=DEFAULT_WIDTH,
                cell="fixed", phi=None):
     """Step across the pinch of the narrowest neck onto the branch of the other topology.

@@ -25,13 +25,14 @@ reciprocal-lattice vector inside a sphere, never written by hand. Terms are orde
 """
 
 from dataclasses import dataclass
+from functools import lru_cache
 
 import numpy as np
 
 from ..errors import PhasefitError
 
 __all__ = ["GROUPS", "SpaceGroup", "get_group", "point_group", "lattice_images", "Term",
-           "cosine_basis", "FourierSeries", "three_term_series"]
+           "cosine_basis", "FourierSeries", "SeparableWaves", "Jet", "three_term_series"]
 
 _SQ3 = np.sqrt(3.0)
 
@@ -246,6 +247,172 @@ def _stars(hkl, kvec, knorm, ops, b, complete):
     return [terms[i] for i in order]
 
 
+#: Points per block when a series is evaluated (bounds the (points × classes) temporaries to a
+#: few MB whatever the number of points).
+BLOCK = 4096
+
+
+class SeparableWaves:
+    """A series' waves regrouped as products of one-dimensional cosines.
+
+    Both point groups hold the mirrors x -> −x, y -> −y and z -> −z, so every star is closed
+    under a sign change of any one Cartesian component of its wave vectors. The waves of a
+    star with the same (|k_x|, |k_y|, |k_z|) (a *class*: its 2^m sign variants, m nonzero
+    components, half of them in the half-star) then add up to
+
+        Σ cos(k·r) = (number of its half-star waves) · cos(|k_x| x) cos(|k_y| y) cos(|k_z| z),
+
+    the sines cancelling in pairs. So f and all its derivatives at N points need the sines and
+    cosines of the few distinct |k_a| per axis only — O(N (n_x + n_y + n_z)) trigonometric
+    calls instead of O(N · waves) (17 instead of 132 for the 24-term H'-T basis) — and
+    products of their rows (:class:`Jet`).
+
+    Attributes
+    ----------
+    values : tuple of 3 (n_a,) ndarrays
+        The distinct |k_a| on each axis, units of 1/a.
+    index : (C, 3) int ndarray
+        Each class's |k_x|, |k_y|, |k_z| as indices into ``values``.
+    term_weights : (C, T) ndarray
+        How many half-star waves of term j the class holds (one nonzero per row).
+    separable : bool
+        Whether every class is whole (its half-star waves number 2^(m−1)) and belongs to one
+        term: the condition of the factorisation, true for every :func:`cosine_basis`.
+    """
+
+    def __init__(self, terms):
+        k = np.vstack([t.k for t in terms]) if terms else np.zeros((0, 3))
+        owner = np.repeat(np.arange(len(terms)), [len(t.k) for t in terms])
+        scale = max(float(np.abs(k).max()), 1.0) if len(k) else 1.0
+        # |k_a| of one class agree to rounding (they come from rotated Miller vectors)
+        keys = np.rint(np.abs(k) / scale * 1e9).astype(np.int64)
+        values, index = [], []
+        for a in range(3):
+            _, first, inverse = np.unique(keys[:, a], return_index=True, return_inverse=True)
+            values.append(np.abs(k[first, a]))
+            index.append(inverse.ravel())
+        wave_class, class_of = np.unique(np.stack(index, 1), axis=0, return_inverse=True)
+        class_of = class_of.ravel()
+        weights = np.zeros((len(wave_class), len(terms)))
+        np.add.at(weights, (class_of, owner), 1.0)
+        nonzero = (keys[np.unique(class_of, return_index=True)[1]] > 0).sum(axis=1)
+        self.separable = bool(len(terms)) and bool(
+            np.all((weights > 0).sum(axis=1) == 1)
+            and np.array_equal(weights.sum(axis=1), 2.0 ** (nonzero - 1)))
+        self.values = tuple(values)
+        self.index = wave_class
+        self.term_weights = weights
+        # per axis, the |k_a| as multiples n·v1 of the smallest nonzero one, if they are
+        # (they are for both lattices): their cosines and sines then come from cos and sin of
+        # v1·x by the angle-addition rule, two trigonometric calls per axis and point
+        self.multiples = []
+        for v in values:
+            base = v[v > 0].min() if np.any(v > 0) else 1.0
+            n = np.rint(v / base)
+            whole = np.allclose(n * base, v, rtol=1e-12, atol=0.0) and n[0] == 0 and \
+                np.array_equal(n, np.arange(len(v)))
+            self.multiples.append(float(base) if whole else None)
+
+    def amplitude_tensor(self, coefficients):
+        """The classes' amplitudes Σ_j (weight) a_j as a dense (n_x, n_y, n_z) array."""
+        tensor = np.zeros(tuple(len(v) for v in self.values))
+        tensor[tuple(self.index.T)] = self.term_weights @ np.asarray(coefficients, float)
+        return tensor
+
+
+class Jet:
+    """Derivatives of a series and of its basis terms at a set of points, each computed once.
+
+    The per-axis tables cos(v x), −v sin(v x), −v² cos(v x), v³ sin(v x) (v the distinct
+    |k_a|) are made once; :meth:`function` contracts them with the dense amplitude tensor
+    axis by axis (z first, then y, then x: no per-class array for f), :meth:`terms` builds
+    the per-class products once per derivative. Partial contractions are kept, so the
+    gradient, Hessian and third derivatives share them.
+
+    Parameters
+    ----------
+    waves : SeparableWaves
+    points : (N, 3) ndarray
+        Units of a.
+    amplitudes : (n_x, n_y, n_z) ndarray
+        :meth:`SeparableWaves.amplitude_tensor` of the series.
+    constant : float
+        a0.
+    """
+
+    def __init__(self, waves, points, amplitudes, constant):
+        self._waves = waves
+        self._amplitudes = amplitudes
+        self._constant = constant
+        self._axes = []
+        for a in range(3):
+            v = waves.values[a][:, None]
+            c, s = _cos_sin(waves.values[a], waves.multiples[a], points[:, a])
+            # d/dx cos(v x) = −v sin(v x), and so on up to the third derivative
+            self._axes.append((c, -v * s, -(v * v) * c, (v * v * v) * s))
+        self._z, self._yz, self._pairs, self._products = {}, {}, {}, {}
+
+    def function(self, orders):
+        """∂x^i ∂y^j ∂z^l f at the points (N,), ``orders`` = (i, j, l)."""
+        i, j, l = orders
+        if (j, l) not in self._yz:
+            if l not in self._z:
+                nx, ny, nz = self._amplitudes.shape
+                self._z[l] = (self._amplitudes.reshape(nx * ny, nz)
+                              @ self._axes[2][l]).reshape(nx, ny, -1)
+            self._yz[(j, l)] = np.einsum("xyn,yn->xn", self._z[l], self._axes[1][j])
+        value = np.einsum("xn,xn->n", self._axes[0][i], self._yz[(j, l)])
+        return value + self._constant if (i, j, l) == (0, 0, 0) else value
+
+    def product(self, orders):
+        """∂x^i ∂y^j ∂z^l of every class's cosine product, (C, N)."""
+        key = tuple(orders)
+        if key not in self._products:
+            i, j, l = key
+            pair = self._pairs.get((i, j))
+            if pair is None:
+                ix, iy = self._waves.index[:, 0], self._waves.index[:, 1]
+                pair = self._pairs[(i, j)] = self._axes[0][i][ix] * self._axes[1][j][iy]
+            self._products[key] = pair * self._axes[2][l][self._waves.index[:, 2]]
+        return self._products[key]
+
+    def terms(self, orders):
+        """∂x^i ∂y^j ∂z^l of every basis term t_j (unit coefficient), (N, T)."""
+        return (self._waves.term_weights.T @ self.product(orders)).T
+
+
+def _cos_sin(values, base, x):
+    """cos(v x) and sin(v x) for every v of ``values`` (rows) and x (columns).
+
+    With ``values`` = 0, base, 2 base, … (``base`` not None) by the angle-addition rule from
+    cos(base x) and sin(base x): the rounding grows by about one unit in the last place per
+    multiple (measured: 1e-15 at the twelfth), as small as that of a directly computed
+    cos(v x) whose argument is itself rounded.
+    """
+    if base is None:
+        phase = values[:, None] * x[None, :]
+        return np.cos(phase), np.sin(phase)
+    c, s = np.empty((len(values), len(x))), np.empty((len(values), len(x)))
+    c[0], s[0] = 1.0, 0.0
+    if len(values) > 1:
+        c[1], s[1] = np.cos(base * x), np.sin(base * x)
+    for n in range(2, len(values)):
+        c[n] = c[n - 1] * c[1] - s[n - 1] * s[1]
+        s[n] = s[n - 1] * c[1] + c[n - 1] * s[1]
+    return c, s
+
+
+#: Multi-indices of the gradient's components.
+_GRAD = ((1, 0, 0), (0, 1, 0), (0, 0, 1))
+
+
+def _hessian_index(a, b):
+    m = [0, 0, 0]
+    m[a] += 1
+    m[b] += 1
+    return tuple(m)
+
+
 class FourierSeries:
     """f(r) = a0 + Σ_j a_j t_j(r): a level function with the group's symmetry.
 
@@ -262,7 +429,9 @@ class FourierSeries:
     constant : float
         a0.
 
-    Lengths are in units of a.
+    Lengths are in units of a. Values and derivatives are evaluated through
+    :class:`SeparableWaves` (products of one-dimensional cosines) when the terms allow it,
+    wave by wave otherwise.
     """
 
     def __init__(self, group, c_over_a, terms, coefficients, constant=0.0):
@@ -277,18 +446,73 @@ class FourierSeries:
         self._k = np.vstack([t.k for t in self.terms]) if self.terms else np.zeros((0, 3))
         self._amp = np.concatenate([np.full(len(t.k), c) for t, c in zip(self.terms,
                                                                           self.coefficients)])
+        self._waves = _separable_waves(self._k.tobytes(), tuple(len(t.k) for t in self.terms))
+        self._tensor = (self._waves.amplitude_tensor(self.coefficients)
+                        if self._waves.separable else None)
 
     def lattice(self):
         """Lattice translations (rows), units of a."""
         return self.group.lattice(self.c_over_a)
+
+    @property
+    def separable(self):
+        """Whether the terms factor into one-dimensional cosines (:class:`SeparableWaves`):
+        true for every basis of :func:`cosine_basis`."""
+        return self._waves.separable
 
     def __call__(self, r):
         """f at points ``r`` of shape (..., 3)."""
         phase = np.asarray(r, float) @ self._k.T
         return self.constant + np.cos(phase) @ self._amp
 
+    def jet(self, r):
+        """The :class:`Jet` of this series at points ``r`` (N, 3) (separable terms only)."""
+        if not self.separable:
+            raise ValueError("the terms do not factor into one-dimensional cosines")
+        return Jet(self._waves, np.asarray(r, float).reshape(-1, 3), self._tensor,
+                   self.constant)
+
+    def value_gradient(self, r):
+        """f (...,) and its gradient (..., 3) at ``r`` (..., 3), exact."""
+        r = np.asarray(r, float)
+        shape = r.shape[:-1]
+        pts = r.reshape(-1, 3)
+        if not self.separable:
+            phase = pts @ self._k.T
+            f = self.constant + np.cos(phase) @ self._amp
+            grad = -(np.sin(phase) * self._amp) @ self._k
+            return f.reshape(shape), grad.reshape(shape + (3,))
+        f, grad = np.empty(len(pts)), np.empty((len(pts), 3))
+        for lo in range(0, len(pts), BLOCK):
+            part = slice(lo, lo + BLOCK)
+            jet = self.jet(pts[part])
+            f[part] = jet.function((0, 0, 0))
+            for a, m in enumerate(_GRAD):
+                grad[part, a] = jet.function(m)
+        return f.reshape(shape), grad.reshape(shape + (3,))
+
     def derivatives(self, r):
         """f, its gradient (..., 3) and Hessian (..., 3, 3) at ``r`` (..., 3), exact."""
+        r = np.asarray(r, float)
+        if not self.separable:
+            return self._wave_derivatives(r)
+        shape = r.shape[:-1]
+        pts = r.reshape(-1, 3)
+        f, grad, hess = np.empty(len(pts)), np.empty((len(pts), 3)), np.empty((len(pts), 3, 3))
+        for lo in range(0, len(pts), BLOCK):
+            part = slice(lo, lo + BLOCK)
+            jet = self.jet(pts[part])
+            f[part] = jet.function((0, 0, 0))
+            for a, m in enumerate(_GRAD):
+                grad[part, a] = jet.function(m)
+            for a in range(3):
+                for b in range(a, 3):
+                    hess[part, a, b] = hess[part, b, a] = jet.function(_hessian_index(a, b))
+        return f.reshape(shape), grad.reshape(shape + (3,)), hess.reshape(shape + (3, 3))
+
+    def _wave_derivatives(self, r):
+        """:meth:`derivatives` wave by wave (any terms; the reference the tests compare the
+        separable route with)."""
         phase = np.asarray(r, float) @ self._k.T
         cos, sin = np.cos(phase) * self._amp, np.sin(phase) * self._amp
         f = self.constant + cos.sum(axis=-1)
@@ -296,6 +520,16 @@ class FourierSeries:
         kk = (self._k[:, :, None] * self._k[:, None, :]).reshape(len(self._k), 9)
         hess = -(cos @ kk).reshape(cos.shape[:-1] + (3, 3))       # one matrix product
         return f, grad, hess
+
+
+@lru_cache(maxsize=64)
+def _separable_waves(wave_bytes, sizes):
+    """:class:`SeparableWaves` of the terms whose wave vectors are ``wave_bytes`` (float64,
+    row-major (waves, 3)) in runs of ``sizes``: built once per basis, since a solve makes a new
+    series for every trial step on the same terms. Keyed by value, never by object identity."""
+    k = np.frombuffer(wave_bytes, dtype=float).reshape(-1, 3)
+    bounds = np.cumsum((0,) + sizes)
+    return SeparableWaves([Term((), k[lo:hi], 0.0) for lo, hi in zip(bounds[:-1], bounds[1:])])
 
 
 def three_term_series(group, alpha, beta, c_over_a=1.0):

@@ -136,13 +136,6 @@ def _orbits(key, shape):
     return frac, counts
 
 
-def _value_grad(series, x):
-    phase = x @ series._k.T
-    f = series.constant + np.cos(phase) @ series._amp
-    grad = -(np.sin(phase) * series._amp) @ series._k
-    return f, grad
-
-
 def closest_points(series, x, iterations=12, tol=1e-12, start=None):
     """Closest points y on f = 0 and signed distances d (plus side positive), for points x.
 
@@ -165,9 +158,9 @@ def closest_points(series, x, iterations=12, tol=1e-12, start=None):
     else:
         y = x.copy()
         for _ in range(2):
-            f, g = _value_grad(series, y)
+            f, g = series.value_gradient(y)
             y = y - (f / np.sum(g * g, axis=1))[:, None] * g
-        f, g = _value_grad(series, y)
+        f, g = series.value_gradient(y)
         lam = np.sum((x - y) * g, axis=1) / np.sum(g * g, axis=1)
     done = np.zeros(len(x), bool)
     active = np.arange(len(x))
@@ -190,7 +183,7 @@ def closest_points(series, x, iterations=12, tol=1e-12, start=None):
         active = active[~small]
         if not len(active):
             break
-    f, g = _value_grad(series, y)
+    f, g = series.value_gradient(y)
     y = y - (f / np.sum(g * g, axis=1))[:, None] * g
     n = g / np.linalg.norm(g, axis=1, keepdims=True)
     return y, np.sum((x - y) * n, axis=1), done, lam
@@ -281,7 +274,7 @@ def surface_quadrature(series, grid=None, width=DEFAULT_WIDTH, previous=None, st
     if grid is None:
         grid = symmetric_grid(series.group, series.c_over_a, SPACING * width)
     x = grid.points
-    f, g = _value_grad(series, x)
+    f, g = series.value_gradient(x)
     rough = f / np.maximum(np.linalg.norm(g, axis=1), 1e-300)
     band = np.abs(rough) < 1.5 * TUBE * width
     if not band.any():
