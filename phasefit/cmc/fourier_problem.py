@@ -105,7 +105,7 @@ def _wave_to_term(series):
 
 
 #: Points per block in :func:`curvature_jacobian` (its temporaries are (points × terms) arrays).
-JACOBIAN_BLOCK = 4096
+JACOBIAN_BLOCK = 1024
 
 
 def curvature_jacobian(series, y):

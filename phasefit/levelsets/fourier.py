@@ -249,7 +249,7 @@ def _stars(hkl, kvec, knorm, ops, b, complete):
 
 #: Points per block when a series is evaluated (bounds the (points × classes) temporaries to a
 #: few MB whatever the number of points).
-BLOCK = 4096
+BLOCK = 1024
 
 
 class SeparableWaves:

@@ -136,13 +136,27 @@ def _orbits(key, shape):
     return frac, counts
 
 
+#: Bound on the Newton error constant κ of :func:`closest_points` (units of 1/a): the surfaces
+#: here have a reach of at least 6 ε ≥ 0.03 a, so principal curvatures below 35/a. Measured
+#: against iterating on to a step below 1e-12 a (24-term H'-T members at ω0 0.526 and 0.3,
+#: the 36-term S'-S'' member; cold and warm starts): the nearest points moved by at most
+#: 1.3e-12 a along the surface, the distances d by 1.4e-16 a.
+NEWTON_CURVATURE = 100.0
+
+
 def closest_points(series, x, iterations=12, tol=1e-12, start=None):
     """Closest points y on f = 0 and signed distances d (plus side positive), for points x.
 
     Newton's method on the Lagrange conditions of min |y − x|² subject to f(y) = 0,
     y − x + λ ∇f(y) = 0 and f(y) = 0 (quadratic convergence), started from two projections
     along ∇f (or from ``start`` = (y, λ) of a nearby surface: the previous Gauss-Newton
-    iterate); converged when the Newton step is below ``tol`` (units of a).
+    iterate); converged when the error the last step leaves is below ``tol`` (units of a).
+
+    Newton's error after a step of length L is about κ L² (κ of the order of the surface's
+    curvature); a point is taken as converged once L² · :data:`NEWTON_CURVATURE` < ``tol``
+    (L < 1e-7 a for the default ``tol``), one iteration before its step itself would fall
+    below ``tol`` (a quarter of the evaluations with a warm start). The final projection
+    along ∇f then puts y on f = 0 to second order.
 
     Returns
     -------
@@ -178,7 +192,7 @@ def closest_points(series, x, iterations=12, tol=1e-12, start=None):
         scale = np.minimum(1.0, 0.1 / np.maximum(length, 1e-300))
         y[active] += step[:, :3] * scale[:, None]
         lam[active] += step[:, 3] * scale
-        small = length < tol
+        small = length * length * NEWTON_CURVATURE < tol
         done[active[small]] = True
         active = active[~small]
         if not len(active):
