@@ -125,8 +125,8 @@ def _cmd_cmc(args):
     from tqdm import tqdm
 
     from ..families import get_family
-    from ..cmc import DEFAULT_TERMS, NECK_LIMIT, branch_folds, cmc_branch, companion, crossings, \
-        identity_errors, solve_cmc, starting_series
+    from ..cmc import DEFAULT_TERMS, END_NO_CONVERGENCE, NECK_LIMIT, branch_folds, cmc_branch, \
+        companion, crossings, identity_errors, no_convergence_message, solve_cmc, starting_series
     from ..levelsets import region_labels
 
     fam = get_family(args.family)
@@ -190,6 +190,10 @@ def _cmd_cmc(args):
                 break
         if target == 0.0:
             start = chain[0]
+        toward = 1.0 if target > 0 else -1.0
+        if start is None and points.ends.get(toward) == END_NO_CONVERGENCE:
+            raise PhasefitError(f"no companion with H·a = {target:g} reached: "
+                                + no_convergence_message(points, args.ds, args.terms))
         if start is None:
             reach = max((p.state.h_times_a for p in chain), key=lambda h: abs(h))
             where = (f"at c/a = {series.c_over_a:.6g}" if cell == "fixed"
@@ -210,9 +214,11 @@ def _cmd_cmc(args):
                                                           "area_per_cell": p.state.area,
                                                           "segment": p.segment}
             for p in points]
+    ends = {("negative" if d < 0 else "positive"): why for d, why in points.ends.items()}
     if args.json:
         print_json({"points": rows, "folds": [f.__dict__ for f in folds],
-                    "identity_max_error": max((e for _, e in identity), default=None)})
+                    "identity_max_error": max((e for _, e in identity), default=None),
+                    "arc_ends": ends})
     else:
         print(f"{fam.name} omega0 = {args.omega0:g}, {_cell_text(cell, series, points[0].state)}"
               f", {args.terms} Fourier terms; H in units of 1/a, positive towards "
@@ -226,6 +232,9 @@ def _cmd_cmc(args):
         if identity:
             print(f"  dA/dV = 2H along the branch: largest relative error "
                   f"{max(e for _, e in identity):.2e} over {len(identity)} steps")
+        if END_NO_CONVERGENCE in ends.values():
+            print("  the branch ends early: " + no_convergence_message(points, args.ds,
+                                                                       args.terms))
     if out is not None:
         out.mkdir(parents=True, exist_ok=True)
         _write_branch(out / "branch.csv", rows)

@@ -18,8 +18,9 @@ the second-listed labyrinth (S'' resp. T):
 The level-set machinery (bases, quadrature, topology, curvature) is :mod:`phasefit.levelsets`.
 """
 
-from .fourier_branch import (NECK_LIMIT, PATH_TERMS, BranchPoint, classify_state, cmc_branch,
-                             companion, follow_arc)
+from .fourier_branch import (ARC_MIN_WIDTH, END_NO_CONVERGENCE, NECK_LIMIT, PATH_TERMS, Arc,
+                             BranchPoint, classify_state, cmc_branch, companion, follow_arc,
+                             no_convergence_message)
 from .fourier_folds import Fold, branch_folds, crossings, identity_errors
 from .fourier_problem import (DEFAULT_TERMS, SPREAD_BOUND, CMCState, curvature_jacobian,
                               starting_series, with_coefficients)
@@ -31,7 +32,8 @@ from .pinches import Neck, cross_neck, narrowest_neck, neck_at, necks, open_neck
 
 __all__ = [
     "NECK_LIMIT", "PATH_TERMS", "BranchPoint", "classify_state", "cmc_branch", "companion",
-    "follow_arc", "Fold", "branch_folds", "crossings", "identity_errors",
+    "follow_arc", "ARC_MIN_WIDTH", "Arc", "END_NO_CONVERGENCE", "no_convergence_message",
+    "Fold", "branch_folds", "crossings", "identity_errors",
     "DEFAULT_TERMS", "SPREAD_BOUND", "CMCState", "curvature_jacobian", "starting_series",
     "with_coefficients", "S_C", "S_H", "S_PHI", "solve_cmc",
     "BranchExtremum", "DiscreteBranch", "DiscreteBranchPoint", "discrete_branch",

@@ -29,8 +29,9 @@ from .fourier_problem import CMCState, single_blas_thread, with_coefficients
 from .fourier_solve import S_C, S_H, S_PHI, solve_cmc
 from .pinches import cross_neck, narrowest_neck, neck_at
 
-__all__ = ["NECK_LIMIT", "PATH_TERMS", "BranchPoint", "classify_state", "cmc_branch",
-           "follow_arc", "companion", "next_step"]
+__all__ = ["NECK_LIMIT", "PATH_TERMS", "ARC_MIN_WIDTH", "Arc", "END_NO_CONVERGENCE",
+           "BranchPoint", "classify_state", "cmc_branch", "follow_arc", "companion", "next_step",
+           "no_convergence_message"]
 
 #: A branch is taken across a pinch (:func:`.pinches.cross_neck`) once its narrowest neck is
 #: thinner than this (units of a): closer to the pinch the quadrature needs ever narrower widths
@@ -41,6 +42,38 @@ NECK_LIMIT = 0.08
 #: that wanders off is stopped earlier still (see ``fourier_solve._wandered``), and a shorter
 #: one is cheaper.
 ARC_ITERATIONS = 15
+
+#: The narrowest quadrature width an arclength step may need (units of a), its start and its
+#: result. A predictor that extrapolates into a thin neck would otherwise have the start's
+#: quadrature narrowed √2 by √2 down to :data:`phasefit.levelsets.MIN_WIDTH` (0.005 a: a grid
+#: 64 times as fine, minutes per quadrature) for a step that then fails anyway. 0.01 a keeps
+#: every neck wider than 6 × 0.01 = 0.06 a, less than :data:`NECK_LIMIT`, where the arc crosses
+#: the pinch instead. Such a start is refused at once and the step is retaken from the last
+#: point, then shorter.
+ARC_MIN_WIDTH = DEFAULT_WIDTH / 2.0
+
+#: Why a direction of the arc ended (:attr:`Arc.ends`).
+END_RANGE, END_STEPS, END_UNTIL, END_FOLD = "range", "steps", "until", "fold"
+END_NO_CONVERGENCE, END_PINCH, END_NO_START = "no convergence", "pinch", "no start"
+
+
+class Arc(list):
+    """The points of an arc (a list of :class:`BranchPoint`), with why each direction ended.
+
+    Attributes
+    ----------
+    ends : dict
+        Direction (−1.0 or +1.0 along the arclength) -> reason: :data:`END_RANGE` (H a left
+        the range), :data:`END_STEPS` (the number of steps), :data:`END_UNTIL`,
+        :data:`END_FOLD` (``stop_at_h_fold``), :data:`END_NO_CONVERGENCE` (a step did not
+        converge even at ds/8, nor from a start whose quadrature fits :data:`ARC_MIN_WIDTH`),
+        :data:`END_PINCH` (a pinch could not be crossed) or :data:`END_NO_START` (the first
+        fixed-H step failed).
+    """
+
+    def __init__(self, points=(), ends=None):
+        super().__init__(points)
+        self.ends = dict(ends or {})
 
 
 @dataclass
@@ -124,9 +157,10 @@ def cmc_branch(series, h_min, h_max, steps=40, ds=0.5, first_step=0.02, progress
 
     Returns
     -------
-    list of BranchPoint
-        Ordered along the arc (from the h_min end to the h_max end), the minimal member
-        included. A direction ends early when a step fails to converge even at ds/8.
+    Arc
+        The BranchPoints ordered along the arc (from the h_min end to the h_max end), the
+        minimal member included, and why each direction ended (:attr:`Arc.ends`). A
+        direction ends early when a step fails to converge even at ds/8.
     """
     if not h_min <= 0.0 <= h_max:
         raise PhasefitError("the scan range must contain H = 0 (the minimal member)")
@@ -141,12 +175,13 @@ def cmc_branch(series, h_min, h_max, steps=40, ds=0.5, first_step=0.02, progress
     start = _point(zero, 0.0)
     if progress:
         progress(start)
-    sides = []
+    sides, ends = [], {}
     for sign in (-1.0, 1.0):
         limit = h_min if sign < 0 else h_max
         side = []
         if limit == 0.0:
             sides.append(side)
+            ends[sign] = END_RANGE
             continue
         try:
             first = solve_cmc(zero.series, h_times_a=sign * min(first_step, abs(limit)), **opts)
@@ -154,19 +189,23 @@ def cmc_branch(series, h_min, h_max, steps=40, ds=0.5, first_step=0.02, progress
             first = None
         if first is None or not first.solver_converged:
             sides.append(side)
+            ends[sign] = END_NO_START
             continue
         length = sign * np.hypot((x(first) - x(zero)) / scale, first.h_times_a / S_H)
         side.append(_point(first, length))
         if progress:
             progress(side[-1])
+        ends[sign] = END_UNTIL
         if until is None or not until([start] + side):
-            side += follow_arc(
+            arc = follow_arc(
                 zero, first, h_min, h_max, steps=steps - 1, ds=ds, progress=progress,
                 width=width, cell=cell, phi=opts["phi"], stop_at_h_fold=stop_at_h_fold,
                 arclength=length, direction=sign, neck_limit=neck_limit,
                 until=None if until is None else (lambda new: until([start] + side + new)))
+            side += arc
+            ends[sign] = arc.ends[sign]
         sides.append(side)
-    return sides[0][::-1] + [start] + sides[1]
+    return Arc(sides[0][::-1] + [start] + sides[1], ends)
 
 
 @single_blas_thread
@@ -214,9 +253,10 @@ def follow_arc(prev, last, h_min, h_max, steps=40, ds=0.5, progress=None, width=
 
     Returns
     -------
-    list of BranchPoint
-        The new points in order; fewer than ``steps`` when H a left the range, a step failed
-        to converge even at ds/8, or a pinch could not be crossed.
+    Arc
+        The new BranchPoints in order; fewer than ``steps`` when H a left the range, a step
+        failed to converge even at ds/8, or a pinch could not be crossed (:attr:`Arc.ends`
+        ``[direction]`` says which).
     """
     free_cell = cell == "constant_phi"
     opts = dict(width=width, cell=cell, phi=phi)
@@ -245,7 +285,8 @@ def follow_arc(prev, last, h_min, h_max, steps=40, ds=0.5, progress=None, width=
 
     def arc_solve(start, condition):
         try:
-            return solve_cmc(start, arclength=condition, max_iterations=ARC_ITERATIONS, **opts)
+            return solve_cmc(start, arclength=condition, max_iterations=ARC_ITERATIONS,
+                             min_width=ARC_MIN_WIDTH, **opts)
         except PhasefitError:
             return None
 
@@ -254,14 +295,24 @@ def follow_arc(prev, last, h_min, h_max, steps=40, ds=0.5, progress=None, width=
         # branch, or garbage past a topological transition) is refused
         return new is None or np.linalg.norm(secant(last, new)) > 2 * step
 
-    points, length = [], arclength
+    points, length = Arc(), arclength
+    end = END_STEPS
     step = first_step(prev, last)
-    while len(points) < steps and h_min <= last.h_times_a <= h_max and last.solver_converged:
+    while True:
+        if len(points) >= steps:
+            break
+        if not (h_min <= last.h_times_a <= h_max):
+            end = END_RANGE
+            break
+        if not last.solver_converged:
+            end = END_NO_START
+            break
         if neck_limit is not None and narrowing(prev, last):
             try:
                 back = -np.sign(last.h_times_a - prev.h_times_a)
                 across, beyond = cross_neck(last, back, width=width, cell=cell, phi=phi)
             except PhasefitError:
+                end = END_PINCH
                 break
             segment += 1
             for a, b in ((last, across), (across, beyond)):
@@ -270,6 +321,7 @@ def follow_arc(prev, last, h_min, h_max, steps=40, ds=0.5, progress=None, width=
             prev, last = across, beyond
             step = first_step(prev, last)
             if until is not None and until(points):
+                end = END_UNTIL
                 break
             continue
         t = secant(prev, last)
@@ -289,6 +341,7 @@ def follow_arc(prev, last, h_min, h_max, steps=40, ds=0.5, progress=None, width=
         if far(last, new, step) or not new.solver_converged:
             step /= 2.0
             if step < ds / 8.0:
+                end = END_NO_CONVERGENCE
                 break
             continue
         moved = secant(last, new)
@@ -300,8 +353,13 @@ def follow_arc(prev, last, h_min, h_max, steps=40, ds=0.5, progress=None, width=
         step = next_step(step, t, moved, ds)
         prev, last = last, new
         add(new)
-        if (stop_at_h_fold and turned) or (until is not None and until(points)):
+        if stop_at_h_fold and turned:
+            end = END_FOLD
             break
+        if until is not None and until(points):
+            end = END_UNTIL
+            break
+    points.ends[direction] = end
     return points
 
 
@@ -390,6 +448,8 @@ def companion(series, h_times_a, label, steps=60, ds=0.5, h_span=2.0, progress=N
     found = bracket(path)
     if found is None:
         seen = ", ".join(sorted({p.label for p in path}))
+        if END_NO_CONVERGENCE in path.ends.values():
+            raise PhasefitError(no_convergence_message(path, ds, n))
         raise PhasefitError(f"no companion of type {label} reaches H·a = {h:+g} on this "
                             f"member's branch within {steps} steps (types met: {seen}; "
                             f"H·a {min(p.state.h_times_a for p in path):+.3f} to "
@@ -402,6 +462,27 @@ def companion(series, h_times_a, label, steps=60, ds=0.5, h_span=2.0, progress=N
     if classify_state(state)[3] != label:
         raise PhasefitError(f"the solve at H·a = {h:+g} left the {label} branch")
     return state, path
+
+
+def no_convergence_message(arc, ds, terms):
+    """The one-line refusal for an arc that ended because its steps did not converge.
+
+    Parameters
+    ----------
+    arc : Arc
+        With :data:`END_NO_CONVERGENCE` among its ends.
+    ds : float
+        The largest arclength step it was followed with.
+    terms : int
+        Fourier terms of its level function.
+    """
+    ended = [d for d, why in arc.ends.items() if why == END_NO_CONVERGENCE]
+    outer = arc[0] if ended == [-1.0] else arc[-1]
+    return (f"the arc did not converge within steps down to ds/8 = {ds / 8.0:g} beyond "
+            f"H·a = {outer.state.h_times_a:+.4f} ({outer.label}; no start of such a step "
+            f"needs a quadrature narrower than {ARC_MIN_WIDTH:g} a): try a smaller --ds "
+            f"(e.g. {ds / 4.0:g}), more --terms (now {terms}), --label to cross a pinch, or "
+            "--scan to see where the branch goes")
 
 
 #: Turn of the arc's secant per step (radians) that the step control aims at.

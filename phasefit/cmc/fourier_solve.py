@@ -13,7 +13,8 @@ Lengths in units of a; H·a in the labyrinth convention of :mod:`.fourier_proble
 import numpy as np
 
 from ..errors import PhasefitError
-from ..levelsets import DEFAULT_WIDTH, SPACING, fitting_quadrature, mean_curvature, symmetric_grid
+from ..levelsets import (DEFAULT_WIDTH, MIN_WIDTH, SPACING, fitting_quadrature, mean_curvature,
+                         symmetric_grid)
 from .fourier_problem import (FLOOR_WEIGHT, cmc_state, curvature_jacobian, interior_floor,
                               measure_surface, single_blas_thread, with_coefficients)
 
@@ -31,7 +32,7 @@ S_PHI, S_C, S_H = 0.01, 0.05, 0.1
 @single_blas_thread
 def solve_cmc(series, h_times_a=None, arclength=None, cell="fixed", phi=None,
               width=DEFAULT_WIDTH, max_iterations=30, tol=1e-2, solve_width=SOLVE_WIDTH,
-              floor=True):
+              floor=True, min_width=MIN_WIDTH):
     """Coefficients whose zero set has (as nearly as N terms allow) constant H.
 
     Parameters
@@ -62,10 +63,19 @@ def solve_cmc(series, h_times_a=None, arclength=None, cell="fixed", phi=None,
         Keep the sign of f well inside both sides (:func:`.fourier_problem.interior_floor`).
         Off only for a start whose interior is known to be wrong: a cut neck
         (:func:`.pinches.cross_neck`).
+    min_width : float
+        The narrowest quadrature width the start and the result may need, units of a: a
+        surface with a thinner neck raises at once instead of being solved on a finer grid
+        (:func:`.fourier_branch.follow_arc` refuses its predictor's start so).
 
     Returns
     -------
     CMCState
+
+    Raises
+    ------
+    PhasefitError
+        When the start or the result needs a quadrature narrower than ``min_width``.
     """
     if (h_times_a is None) == (arclength is None):
         raise ValueError("give exactly one of h_times_a and arclength")
@@ -75,7 +85,7 @@ def solve_cmc(series, h_times_a=None, arclength=None, cell="fixed", phi=None,
     if free_cell and phi is None:
         raise ValueError("cell='constant_phi' needs phi")
     # the tube must fit inside the surface's reach: narrower for thin struts and necks
-    first = fitting_quadrature(series, width=solve_width)
+    first = fitting_quadrature(series, width=solve_width, min_width=min_width)
     solve_width = first.width
     base_grid = symmetric_grid(series.group, series.c_over_a, SPACING * solve_width)
     coef = np.concatenate([[series.constant], series.coefficients])
@@ -205,7 +215,7 @@ def solve_cmc(series, h_times_a=None, arclength=None, cell="fixed", phi=None,
     # 7e-6 instead of ~1e-8). Not for a solve that did not converge: it is no result, and an
     # iterate that wandered off may need the narrowest width (minutes at 24 terms).
     if converged:
-        final = fitting_quadrature(current, width=min(width, solve_width))
+        final = fitting_quadrature(current, width=min(width, solve_width), min_width=min_width)
         h_final = mean_curvature(current, final.points)
     else:
         final, h_final = m[0], m[1]

@@ -240,7 +240,8 @@ def _stars(hkl, kvec, knorm, ops, b, complete):
         orbit = sorted({tuple(m) for m in miller})
         seen.update(orbit)
         vecs = np.array(orbit, dtype=float) @ b
-        terms.append(Term(hkl=tuple(int(h) for h in max(orbit)), k=_half_star(vecs), norm=float(knorm[idx])))
+        terms.append(Term(hkl=tuple(int(h) for h in max(orbit)), k=_half_star(vecs),
+                          norm=float(knorm[idx])))
     inplane = [float(np.linalg.norm(t.k[0, :2])) for t in terms]
     order = sorted(range(len(terms)), key=lambda i: (round(terms[i].norm, 9), round(inplane[i], 9),
                                                      terms[i].hkl))

@@ -19,9 +19,10 @@ integral over the cell, which the trapezoidal rule on a uniform grid computes sp
 
 Three widths (ε, ε 2^-1/4, ε/√2) give the area three times and φ by two Richardson pairs;
 the differences measure what is left (reach, grid) and are reported. The Gaussian sums
-without the Steiner factor carry (ε²/2) ∫ K dA = π χ ε², a Gauss-Bonnet check of χ. The grid is reduced by the point group: one representative per orbit of
-grid points, with its orbit size as weight (the grid i/n is mapped onto itself by every
-operation), so the work is ~1/24 (P6/mmm) or ~1/16 (P4/mmm) of the cell's.
+without the Steiner factor carry (ε²/2) ∫ K dA = π χ ε², a Gauss-Bonnet check of χ. The grid
+is reduced by the point group: one representative per orbit of grid points, with its orbit
+size as weight (the grid i/n is mapped onto itself by every operation), so the work is ~1/24
+(P6/mmm) or ~1/16 (P4/mmm) of the cell's.
 
 Lengths in units of a.
 """
@@ -355,21 +356,32 @@ def surface_quadrature(series, grid=None, width=DEFAULT_WIDTH, previous=None, st
                              band=(index, y, lam))
 
 
-def fitting_quadrature(series, width=DEFAULT_WIDTH):
+def fitting_quadrature(series, width=DEFAULT_WIDTH, min_width=MIN_WIDTH):
     """:func:`surface_quadrature` at the widest width ≤ ``width`` (steps of √2) whose tube
     fits inside the surface's reach (thin necks and struts need narrower tubes).
+
+    Parameters
+    ----------
+    series : FourierSeries
+    width : float
+        The widest width tried, units of a.
+    min_width : float
+        The narrowest width tried (at least :data:`MIN_WIDTH`), units of a: each √2 step
+        doubles the nodes' density per unit area of the surface (the grid gets finer with it),
+        so a caller that would rather give up than wait can stop earlier.
 
     Raises
     ------
     PhasefitError
-        When even :data:`MIN_WIDTH` does not fit (a surface at a topological transition).
+        When even ``min_width`` does not fit (a surface at or near a topological transition).
     """
+    min_width = max(float(min_width), MIN_WIDTH)
     while True:
         try:
             return surface_quadrature(series, width=width)
         except PhasefitError as err:
             # the tolerance lets 0.02 a reach 0.005 a: four √2 steps land 1 ulp below it
-            if width / np.sqrt(2.0) < MIN_WIDTH * (1.0 - 1e-9):
+            if width / np.sqrt(2.0) < min_width * (1.0 - 1e-9):
                 raise PhasefitError(
                     "the surface has a neck or a wall too thin for the quadrature (reach below "
                     f"{TUBE * width:g} a): it is at or close to a topological transition, or "
