@@ -385,3 +385,90 @@ def test_ss_companion_from_36_terms_agrees_with_the_independent_reference(ss_ser
     assert st.phi < compute_member("ss", SS_OMEGA0).phi - 1e-3
     frac, sign, tau = interior_floor(ser, fitting_quadrature(ser))
     assert np.all(sign * st.series(frac @ st.series.lattice()) >= 0.99 * tau)
+
+
+def test_separable_jacobian_matches_the_waves():
+    # Independent route: the wave-by-wave Jacobian (fourier_problem._wave_curvature_jacobian,
+    # each wave's own derivatives summed into terms), itself checked against finite
+    # differences above. The same sums regrouped: rounding only, hence 1e-11 of each column
+    # block's scale (entries up to ~1e3 from the third derivatives).
+    from phasefit.cmc.fourier_problem import _wave_curvature_jacobian
+
+    ser = starting_series("ht", 0.5, n_terms=12, edge_length=0.03)
+    q = surface_quadrature(ser, width=0.03)
+    y = q.points[::7]
+    assert len(y) > 1024                                # more than one block
+    for fast, slow in zip(curvature_jacobian(ser, y), _wave_curvature_jacobian(ser, y)):
+        assert np.max(np.abs(fast - slow)) <= 1e-11 * np.max(np.abs(slow))
+
+
+def test_a_solve_is_bit_identical_under_other_thread_settings_and_a_slow_clock(monkeypatch):
+    # The same solve twice: once plainly, once with BLAS asked for two threads around it and
+    # every clock of the time module running 1000 s per call. Nothing may change in the last
+    # bit (the solver counts iterations, never seconds, and runs BLAS on one thread: with two,
+    # long sums change in their last digits and the step acceptances can follow).
+    import time
+
+    from threadpoolctl import threadpool_limits
+
+    ser = starting_series("ht", 0.5, n_terms=6, edge_length=0.03)
+    opts = dict(h_times_a=-0.04, width=0.03, solve_width=0.03, max_iterations=3)
+    plain = solve_cmc(ser, **opts)
+    ticks = iter(range(0, 10 ** 9, 1000))
+    for name in ("time", "monotonic", "perf_counter", "process_time"):
+        monkeypatch.setattr(time, name, lambda: float(next(ticks)))
+    with threadpool_limits(limits=2, user_api="blas"):
+        other = solve_cmc(ser, **opts)
+    assert plain.iterations == other.iterations
+    assert np.array_equal(plain.series.coefficients, other.series.coefficients)
+    assert plain.series.constant == other.series.constant
+    for key in ("h_times_a", "h_std_times_a", "phi", "sigma", "area", "quadrature_check"):
+        assert getattr(plain, key) == getattr(other, key), key
+
+
+def test_solve_refuses_a_start_thinner_than_its_width_floor():
+    # The near-pinch B companion with f at the neck's site lowered to 3 % of its value: the
+    # tube on the 6-fold axis is then 0.013 a thick (quadratic estimate), so no quadrature of
+    # width >= 0.0141 a fits it (its tube is 6 widths). With min_width the solve must raise
+    # at once instead of narrowing the grid further (what ARC_MIN_WIDTH does for arcs).
+    from phasefit.cmc import narrowest_neck
+    from phasefit.errors import PhasefitError
+
+    series, h = _near_pinch_series()
+    neck = narrowest_neck(series)
+    thin = FourierSeries(series.group, series.c_over_a, series.terms, series.coefficients,
+                         series.constant - 0.97 * neck.value)
+    assert narrowest_neck(thin).width < 6 * 0.0141
+    with pytest.raises(PhasefitError, match="too thin for the quadrature"):
+        solve_cmc(thin, h_times_a=h, min_width=0.0141)
+
+
+def test_an_arc_whose_steps_never_converge_ends_after_a_few_tries(monkeypatch):
+    # Every arclength solve fails (as for a hopeless start): follow_arc must try each step
+    # length twice (predictor, then from the last point), halve it down to ds/8 and stop,
+    # saying why; every try with the width floor. The one-line message names what to change.
+    import phasefit.cmc.fourier_branch as fb
+    from phasefit.cmc import ARC_MIN_WIDTH, END_NO_CONVERGENCE, no_convergence_message
+    from phasefit.errors import PhasefitError
+
+    calls = []
+
+    def failing(start, **kwargs):
+        calls.append(kwargs)
+        raise PhasefitError("did not fit")
+
+    monkeypatch.setattr(fb, "solve_cmc", failing)
+    series = _planes(0.0)
+    prev = CMCState(series, 0.10, 0.0, 0.0, 0.50, 1.0, 1.0, True, 3, 0.0)
+    last = CMCState(series, 0.15, 0.0, 0.0, 0.51, 1.0, 1.0, True, 3, 0.0)
+    arc = fb.follow_arc(prev, last, -1.0, 1.0, steps=5, ds=0.5, neck_limit=None)
+    assert list(arc) == [] and arc.ends == {1.0: END_NO_CONVERGENCE}
+    # first step: the two points' spacing in the scaled plane (|(0.01/0.01, 0.05/0.1)| = 1.1)
+    # capped at ds = 0.5; then 0.25, 0.125 and 0.0625 = ds/8; 0.03125 < ds/8 ends it
+    assert len(calls) == 8
+    assert all(c["min_width"] == ARC_MIN_WIDTH for c in calls)
+    arc.append(BranchPoint(last, -6, "B", 3, 3, arclength=1.0))
+    message = no_convergence_message(arc, 0.5, 24)
+    assert "\n" not in message
+    assert message.startswith("the arc did not converge within steps down to ds/8 = 0.0625")
+    assert "H·a = +0.1500" in message and "try a smaller --ds" in message

@@ -115,3 +115,44 @@ def test_bad_group_and_c_over_a():
         get_group("Im-3m")
     with pytest.raises(PhasefitError, match="c/a"):
         cosine_basis("p4mmm", -1.0, n_terms=3)
+
+
+@pytest.mark.parametrize("group, c_over_a, n_terms", [("p6mmm", 0.8, 24), ("p6mmm", 1.7, 40),
+                                                      ("p4mmm", 0.7, 36), ("p4mmm", 1.3, 20)])
+def test_separable_evaluation_matches_the_waves(group, c_over_a, n_terms):
+    # Independent route: Σ cos(k·r) wave by wave (FourierSeries._wave_derivatives). The
+    # products of one-dimensional cosines regroup the same sum, so they agree to rounding:
+    # ~1e-15 relative per wave (the angle-addition tables add ~1 ulp per multiple), times the
+    # ~150 waves and |k|² ≤ 1e3 of the Hessian, hence 1e-12 of each quantity's scale.
+    from phasefit.levelsets import FourierSeries
+
+    terms = cosine_basis(group, c_over_a, n_terms=n_terms)
+    s = FourierSeries(group, c_over_a, terms, RNG.normal(size=len(terms)), 0.3)
+    assert s.separable
+    r = RNG.uniform(-1.5, 1.5, size=(2500, 3))            # more than one evaluation block
+    for fast, slow in zip(s.derivatives(r), s._wave_derivatives(r)):
+        assert np.max(np.abs(fast - slow)) <= 1e-12 * np.max(np.abs(slow))
+    f, g = s.value_gradient(r)
+    f_ref, g_ref, _ = s._wave_derivatives(r)
+    assert np.max(np.abs(f - f_ref)) <= 1e-12 * np.max(np.abs(f_ref))
+    assert np.max(np.abs(g - g_ref)) <= 1e-12 * np.max(np.abs(g_ref))
+    # shapes as for the wave route: one point, and a batch of (..., 3)
+    assert s.derivatives(r[0])[2].shape == (3, 3)
+    assert s.value_gradient(r[:6].reshape(2, 3, 3))[1].shape == (2, 3, 3)
+
+
+def test_terms_without_mirror_closure_are_evaluated_wave_by_wave():
+    # A lone wave (1, 2, 3) is not closed under x -> −x: no factorisation, and the series
+    # must still be exact (reference: cos(k·r) written out).
+    from phasefit.levelsets import FourierSeries, Term
+
+    k = np.array([[1.0, 2.0, 3.0]])
+    s = FourierSeries("p4mmm", 1.0, [Term((1, 2, 3), k, float(np.linalg.norm(k)))], [2.0], 0.5)
+    assert not s.separable
+    r = RNG.uniform(-1, 1, size=(7, 3))
+    f, g, h = s.derivatives(r)
+    phase = r @ k[0]
+    np.testing.assert_allclose(f, 0.5 + 2.0 * np.cos(phase), rtol=1e-14)
+    np.testing.assert_allclose(g, -2.0 * np.sin(phase)[:, None] * k, rtol=1e-13)
+    np.testing.assert_allclose(h, -2.0 * np.cos(phase)[:, None, None] * np.outer(k[0], k[0]),
+                               rtol=1e-13)
