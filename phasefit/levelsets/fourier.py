@@ -345,13 +345,21 @@ class Jet:
         self._waves = waves
         self._amplitudes = amplitudes
         self._constant = constant
-        self._axes = []
-        for a in range(3):
-            v = waves.values[a][:, None]
-            c, s = _cos_sin(waves.values[a], waves.multiples[a], points[:, a])
-            # d/dx cos(v x) = −v sin(v x), and so on up to the third derivative
-            self._axes.append((c, -v * s, -(v * v) * c, (v * v * v) * s))
+        self._trig = [_cos_sin(waves.values[a], waves.multiples[a], points[:, a])
+                      for a in range(3)]
+        self._tables = {}
         self._z, self._yz, self._pairs, self._products = {}, {}, {}, {}
+
+    def _axis(self, a, order):
+        """∂^order/∂x_a^order of cos(v x_a) for every distinct v of axis a, (n_a, N)."""
+        key = (a, order)
+        if key not in self._tables:
+            c, s = self._trig[a]
+            v = self._waves.values[a][:, None]
+            # d/dx cos(v x) = −v sin(v x), and so on up to the third derivative
+            self._tables[key] = (c, -v * s, -(v * v) * c, (v * v * v) * s)[order] \
+                if order else c
+        return self._tables[key]
 
     def function(self, orders):
         """∂x^i ∂y^j ∂z^l f at the points (N,), ``orders`` = (i, j, l)."""
@@ -360,9 +368,9 @@ class Jet:
             if l not in self._z:
                 nx, ny, nz = self._amplitudes.shape
                 self._z[l] = (self._amplitudes.reshape(nx * ny, nz)
-                              @ self._axes[2][l]).reshape(nx, ny, -1)
-            self._yz[(j, l)] = np.einsum("xyn,yn->xn", self._z[l], self._axes[1][j])
-        value = np.einsum("xn,xn->n", self._axes[0][i], self._yz[(j, l)])
+                              @ self._axis(2, l)).reshape(nx, ny, -1)
+            self._yz[(j, l)] = np.einsum("xyn,yn->xn", self._z[l], self._axis(1, j))
+        value = np.einsum("xn,xn->n", self._axis(0, i), self._yz[(j, l)])
         return value + self._constant if (i, j, l) == (0, 0, 0) else value
 
     def product(self, orders):
@@ -373,8 +381,8 @@ class Jet:
             pair = self._pairs.get((i, j))
             if pair is None:
                 ix, iy = self._waves.index[:, 0], self._waves.index[:, 1]
-                pair = self._pairs[(i, j)] = self._axes[0][i][ix] * self._axes[1][j][iy]
-            self._products[key] = pair * self._axes[2][l][self._waves.index[:, 2]]
+                pair = self._pairs[(i, j)] = self._axis(0, i)[ix] * self._axis(1, j)[iy]
+            self._products[key] = pair * self._axis(2, l)[self._waves.index[:, 2]]
         return self._products[key]
 
     def terms(self, orders):
@@ -463,8 +471,14 @@ class FourierSeries:
 
     def __call__(self, r):
         """f at points ``r`` of shape (..., 3)."""
-        phase = np.asarray(r, float) @ self._k.T
-        return self.constant + np.cos(phase) @ self._amp
+        r = np.asarray(r, float)
+        if not self.separable:
+            return self.constant + np.cos(r @ self._k.T) @ self._amp
+        pts = r.reshape(-1, 3)
+        f = np.empty(len(pts))
+        for lo in range(0, len(pts), BLOCK):
+            f[lo:lo + BLOCK] = self.jet(pts[lo:lo + BLOCK]).function((0, 0, 0))
+        return f.reshape(r.shape[:-1])[()]          # a scalar for one point, as before
 
     def jet(self, r):
         """The :class:`Jet` of this series at points ``r`` (N, 3) (separable terms only)."""
@@ -482,7 +496,7 @@ class FourierSeries:
             phase = pts @ self._k.T
             f = self.constant + np.cos(phase) @ self._amp
             grad = -(np.sin(phase) * self._amp) @ self._k
-            return f.reshape(shape), grad.reshape(shape + (3,))
+            return f.reshape(shape)[()], grad.reshape(shape + (3,))
         f, grad = np.empty(len(pts)), np.empty((len(pts), 3))
         for lo in range(0, len(pts), BLOCK):
             part = slice(lo, lo + BLOCK)
@@ -490,7 +504,7 @@ class FourierSeries:
             f[part] = jet.function((0, 0, 0))
             for a, m in enumerate(_GRAD):
                 grad[part, a] = jet.function(m)
-        return f.reshape(shape), grad.reshape(shape + (3,))
+        return f.reshape(shape)[()], grad.reshape(shape + (3,))
 
     def derivatives(self, r):
         """f, its gradient (..., 3) and Hessian (..., 3, 3) at ``r`` (..., 3), exact."""
@@ -509,7 +523,7 @@ class FourierSeries:
             for a in range(3):
                 for b in range(a, 3):
                     hess[part, a, b] = hess[part, b, a] = jet.function(_hessian_index(a, b))
-        return f.reshape(shape), grad.reshape(shape + (3,)), hess.reshape(shape + (3, 3))
+        return f.reshape(shape)[()], grad.reshape(shape + (3,)), hess.reshape(shape + (3, 3))
 
     def _wave_derivatives(self, r):
         """:meth:`derivatives` wave by wave (any terms; the reference the tests compare the
