@@ -405,12 +405,23 @@ def test_separable_jacobian_matches_the_waves():
 def test_a_solve_is_bit_identical_under_other_thread_settings_and_a_slow_clock(monkeypatch):
     # The same solve twice: once plainly, once with BLAS asked for two threads around it and
     # every clock of the time module running 1000 s per call. Nothing may change in the last
-    # bit (the solver counts iterations, never seconds, and runs BLAS on one thread: with two,
-    # long sums change in their last digits and the step acceptances can follow).
+    # bit: the solver counts iterations, never seconds, and runs BLAS on one thread (with two,
+    # long sums change in their last digits, measured on the 24-term H'-T quadrature, and
+    # the step acceptances can follow). A solve this small may not show the difference
+    # itself, so the thread count seen inside the solve is checked too.
     import time
 
-    from threadpoolctl import threadpool_limits
+    import phasefit.cmc.fourier_solve as fs
+    from threadpoolctl import threadpool_info, threadpool_limits
 
+    seen = []
+    measure = fs.measure_surface
+
+    def counting(*args, **kwargs):
+        seen.extend(lib["num_threads"] for lib in threadpool_info() if lib["user_api"] == "blas")
+        return measure(*args, **kwargs)
+
+    monkeypatch.setattr(fs, "measure_surface", counting)
     ser = starting_series("ht", 0.5, n_terms=6, edge_length=0.03)
     opts = dict(h_times_a=-0.04, width=0.03, solve_width=0.03, max_iterations=3)
     plain = solve_cmc(ser, **opts)
@@ -419,6 +430,7 @@ def test_a_solve_is_bit_identical_under_other_thread_settings_and_a_slow_clock(m
         monkeypatch.setattr(time, name, lambda: float(next(ticks)))
     with threadpool_limits(limits=2, user_api="blas"):
         other = solve_cmc(ser, **opts)
+    assert seen and set(seen) == {1}
     assert plain.iterations == other.iterations
     assert np.array_equal(plain.series.coefficients, other.series.coefficients)
     assert plain.series.constant == other.series.constant
