@@ -67,9 +67,12 @@ def command_cpu(args, pythonpath=None):
     if pythonpath:
         env["PYTHONPATH"] = str(pythonpath) + os.pathsep + env.get("PYTHONPATH", "")
     before = resource.getrusage(resource.RUSAGE_CHILDREN)
-    out = subprocess.run([sys.executable, "-m", "phasefit", "cmc", *args, "--json"], env=env,
-                         capture_output=True, text=True, check=True).stdout
+    run = subprocess.run([sys.executable, "-m", "phasefit", "cmc", *args, "--json"], env=env,
+                         capture_output=True, text=True)
     after = resource.getrusage(resource.RUSAGE_CHILDREN)
+    if run.returncode not in (0, 1):          # 1: a companion that is reported not converged
+        raise SystemExit(f"phasefit cmc {' '.join(args)} failed: {run.stderr.strip()}")
+    out = run.stdout
     cpu = (after.ru_utime - before.ru_utime) + (after.ru_stime - before.ru_stime)
     return cpu, json.loads(out)
 
