@@ -444,7 +444,7 @@ def companion(series, h_times_a, label, steps=60, ds=0.5, h_span=2.0, progress=N
     path = cmc_branch(walk, *limits, steps=steps, ds=ds, progress=progress, width=width,
                       neck_limit=neck_limit, until=lambda run: bracket(run) is not None)
     if h < 0:
-        path = path[::-1]
+        path = Arc(path[::-1], path.ends)
     found = bracket(path)
     if found is None:
         seen = ", ".join(sorted({p.label for p in path}))
@@ -477,7 +477,9 @@ def no_convergence_message(arc, ds, terms):
         Fourier terms of its level function.
     """
     ended = [d for d, why in arc.ends.items() if why == END_NO_CONVERGENCE]
-    outer = arc[0] if ended == [-1.0] else arc[-1]
+    # the outermost point in a direction that ended so (arclength signed by direction)
+    beyond = [p for p in arc if any(p.arclength * d > 0 for d in ended)] or list(arc)
+    outer = max(beyond, key=lambda p: abs(p.arclength))
     return (f"the arc did not converge within steps down to ds/8 = {ds / 8.0:g} beyond "
             f"H·a = {outer.state.h_times_a:+.4f} ({outer.label}; no start of such a step "
             f"needs a quadrature narrower than {ARC_MIN_WIDTH:g} a): try a smaller --ds "

@@ -484,3 +484,17 @@ def test_an_arc_whose_steps_never_converge_ends_after_a_few_tries(monkeypatch):
     assert "\n" not in message
     assert message.startswith("the arc did not converge within steps down to ds/8 = 0.0625")
     assert "H·a = +0.1500" in message and "try a smaller --ds" in message
+
+
+def test_the_refusal_names_the_outermost_point_of_the_direction_that_failed():
+    # An arc along both directions (arclength signed by direction) whose negative side ended
+    # without converging: the message must name that side's outermost point, not the other's.
+    from phasefit.cmc import END_NO_CONVERGENCE, Arc, no_convergence_message
+
+    series = _planes(0.0)
+    points = [BranchPoint(CMCState(series, h, 0.0, 0.0, 0.5, 1.0, 1.0, True, 3, 0.0), -6, "B",
+                          3, 3, arclength=s) for h, s in ((-0.3, -2.0), (-0.1, -1.0),
+                                                          (0.0, 0.0), (0.2, 1.5))]
+    arc = Arc(points, {-1.0: END_NO_CONVERGENCE, 1.0: "range"})
+    assert "beyond H·a = -0.3000" in no_convergence_message(arc, 1.0, 36)
+    assert "(e.g. 0.25), more --terms (now 36)" in no_convergence_message(arc, 1.0, 36)
