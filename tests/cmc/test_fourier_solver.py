@@ -498,3 +498,25 @@ def test_the_refusal_names_the_outermost_point_of_the_direction_that_failed():
     arc = Arc(points, {-1.0: END_NO_CONVERGENCE, 1.0: "range"})
     assert "beyond H·a = -0.3000" in no_convergence_message(arc, 1.0, 36)
     assert "(e.g. 0.25), more --terms (now 36)" in no_convergence_message(arc, 1.0, 36)
+
+
+def test_cmc_cli_says_in_one_line_that_the_arc_did_not_converge(monkeypatch, capsys):
+    # The command's side of the refusal: an arc that ended without converging short of the
+    # wanted H·a (here given, instead of solved: the branch is replaced) ends the command
+    # with one line naming what to change, exit status 2.
+    import phasefit.cmc as cmc
+    from phasefit.cli.main import main
+
+    series = _planes(0.0)
+    points = cmc.Arc([BranchPoint(CMCState(series, h, 0.0, 0.0, 0.5, 1.0, 1.0, True, 3, 0.0),
+                                  -6, "B", 3, 3, arclength=s) for h, s in ((0.0, 0.0),
+                                                                           (0.02, 0.2))],
+                     {1.0: cmc.END_NO_CONVERGENCE})
+    monkeypatch.setattr(cmc, "starting_series", lambda *args, **kwargs: series)
+    monkeypatch.setattr(cmc, "cmc_branch", lambda *args, **kwargs: points)
+    assert main(["cmc", "ht", "--omega0", "0.5", "--h-times-a", "0.3", "--solver",
+                 "fourier", "--json"]) == 2
+    err = capsys.readouterr().err.strip()
+    assert "\n" not in err and "Traceback" not in err
+    assert "did not converge within" in err and "beyond H·a = +0.0200" in err
+    assert "try a smaller --ds (e.g. 0.125)" in err
