@@ -310,8 +310,8 @@ class SeparableWaves:
         for v in values:
             base = v[v > 0].min() if np.any(v > 0) else 1.0
             n = np.rint(v / base)
-            whole = np.allclose(n * base, v, rtol=1e-12, atol=0.0) and n[0] == 0 and \
-                np.array_equal(n, np.arange(len(v)))
+            whole = (np.allclose(n * base, v, rtol=1e-12, atol=0.0)
+                     and np.array_equal(n, np.arange(len(v))))
             self.multiples.append(float(base) if whole else None)
 
     def amplitude_tensor(self, coefficients):
@@ -357,8 +357,15 @@ class Jet:
             c, s = self._trig[a]
             v = self._waves.values[a][:, None]
             # d/dx cos(v x) = −v sin(v x), and so on up to the third derivative
-            self._tables[key] = (c, -v * s, -(v * v) * c, (v * v * v) * s)[order] \
-                if order else c
+            if order == 0:
+                table = c
+            elif order == 1:
+                table = -v * s
+            elif order == 2:
+                table = -(v * v) * c
+            else:
+                table = (v * v * v) * s
+            self._tables[key] = table
         return self._tables[key]
 
     def function(self, orders):
