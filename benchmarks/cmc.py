@@ -53,7 +53,8 @@ ROOT = Path(__file__).resolve().parent.parent
 #: The examples of docs/cmc.md (arguments of `phasefit cmc`), and their CPU seconds (user +
 #: system) before the separable evaluation: commit 10f3edb on an Intel Xeon (SkylakeX
 #: OpenBLAS kernels), 2 cores shared with other jobs (load 5-12), default BLAS threads (2).
-#: That S'-S'' run ended not converged (H spread 1.45 %).
+#: That S'-S'' run ended not converged (H spread 1.45 %); with OPENBLAS_NUM_THREADS=1 the same
+#: code converged (0.469 %) in 337.9 s.
 COMPANIONS = [
     (["ht", "--omega0", "0.526452772191", "--h-times-a", "-0.05", "--solver", "fourier"], 153.5),
     (["ss", "--omega0", "0.771393713348", "--h-times-a", "0.1", "--solver", "fourier"], 565.2),
