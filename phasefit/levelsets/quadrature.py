@@ -19,9 +19,10 @@ integral over the cell, which the trapezoidal rule on a uniform grid computes sp
 
 Three widths (ε, ε 2^-1/4, ε/√2) give the area three times and φ by two Richardson pairs;
 the differences measure what is left (reach, grid) and are reported. The Gaussian sums
-without the Steiner factor carry (ε²/2) ∫ K dA = π χ ε², a Gauss-Bonnet check of χ. The grid is reduced by the point group: one representative per orbit of
-grid points, with its orbit size as weight (the grid i/n is mapped onto itself by every
-operation), so the work is ~1/24 (P6/mmm) or ~1/16 (P4/mmm) of the cell's.
+without the Steiner factor carry (ε²/2) ∫ K dA = π χ ε², a Gauss-Bonnet check of χ. The grid
+is reduced by the point group: one representative per orbit of grid points, with its orbit
+size as weight (the grid i/n is mapped onto itself by every operation), so the work is ~1/24
+(P6/mmm) or ~1/16 (P4/mmm) of the cell's.
 
 Lengths in units of a.
 """
@@ -136,11 +137,12 @@ def _orbits(key, shape):
     return frac, counts
 
 
-def _value_grad(series, x):
-    phase = x @ series._k.T
-    f = series.constant + np.cos(phase) @ series._amp
-    grad = -(np.sin(phase) * series._amp) @ series._k
-    return f, grad
+#: Bound on the Newton error constant κ of :func:`closest_points` (units of 1/a): the surfaces
+#: here have a reach of at least 6 ε ≥ 0.03 a, so principal curvatures below 35/a. Measured
+#: against iterating on to a step below 1e-12 a (24-term H'-T members at ω0 0.526 and 0.3,
+#: the 36-term S'-S'' member; cold and warm starts): the nearest points moved by at most
+#: 1.3e-12 a along the surface, the distances d by 1.4e-16 a.
+NEWTON_CURVATURE = 100.0
 
 
 def closest_points(series, x, iterations=12, tol=1e-12, start=None):
@@ -149,7 +151,13 @@ def closest_points(series, x, iterations=12, tol=1e-12, start=None):
     Newton's method on the Lagrange conditions of min |y − x|² subject to f(y) = 0,
     y − x + λ ∇f(y) = 0 and f(y) = 0 (quadratic convergence), started from two projections
     along ∇f (or from ``start`` = (y, λ) of a nearby surface: the previous Gauss-Newton
-    iterate); converged when the Newton step is below ``tol`` (units of a).
+    iterate); converged when the error the last step leaves is below ``tol`` (units of a).
+
+    Newton's error after a step of length L is about κ L² (κ of the order of the surface's
+    curvature); a point is taken as converged once L² · :data:`NEWTON_CURVATURE` < ``tol``
+    (L < 1e-7 a for the default ``tol``), one iteration before its step itself would fall
+    below ``tol`` (a quarter of the evaluations with a warm start). The final projection
+    along ∇f then puts y on f = 0 to second order.
 
     Returns
     -------
@@ -165,9 +173,9 @@ def closest_points(series, x, iterations=12, tol=1e-12, start=None):
     else:
         y = x.copy()
         for _ in range(2):
-            f, g = _value_grad(series, y)
+            f, g = series.value_gradient(y)
             y = y - (f / np.sum(g * g, axis=1))[:, None] * g
-        f, g = _value_grad(series, y)
+        f, g = series.value_gradient(y)
         lam = np.sum((x - y) * g, axis=1) / np.sum(g * g, axis=1)
     done = np.zeros(len(x), bool)
     active = np.arange(len(x))
@@ -185,12 +193,12 @@ def closest_points(series, x, iterations=12, tol=1e-12, start=None):
         scale = np.minimum(1.0, 0.1 / np.maximum(length, 1e-300))
         y[active] += step[:, :3] * scale[:, None]
         lam[active] += step[:, 3] * scale
-        small = length < tol
+        small = length * length * NEWTON_CURVATURE < tol
         done[active[small]] = True
         active = active[~small]
         if not len(active):
             break
-    f, g = _value_grad(series, y)
+    f, g = series.value_gradient(y)
     y = y - (f / np.sum(g * g, axis=1))[:, None] * g
     n = g / np.linalg.norm(g, axis=1, keepdims=True)
     return y, np.sum((x - y) * n, axis=1), done, lam
@@ -281,7 +289,7 @@ def surface_quadrature(series, grid=None, width=DEFAULT_WIDTH, previous=None, st
     if grid is None:
         grid = symmetric_grid(series.group, series.c_over_a, SPACING * width)
     x = grid.points
-    f, g = _value_grad(series, x)
+    f, g = series.value_gradient(x)
     rough = f / np.maximum(np.linalg.norm(g, axis=1), 1e-300)
     band = np.abs(rough) < 1.5 * TUBE * width
     if not band.any():
@@ -348,21 +356,32 @@ def surface_quadrature(series, grid=None, width=DEFAULT_WIDTH, previous=None, st
                              band=(index, y, lam))
 
 
-def fitting_quadrature(series, width=DEFAULT_WIDTH):
+def fitting_quadrature(series, width=DEFAULT_WIDTH, min_width=MIN_WIDTH):
     """:func:`surface_quadrature` at the widest width ≤ ``width`` (steps of √2) whose tube
     fits inside the surface's reach (thin necks and struts need narrower tubes).
+
+    Parameters
+    ----------
+    series : FourierSeries
+    width : float
+        The widest width tried, units of a.
+    min_width : float
+        The narrowest width tried (at least :data:`MIN_WIDTH`), units of a: each √2 step
+        doubles the nodes' density per unit area of the surface (the grid gets finer with it),
+        so a caller that would rather give up than wait can stop earlier.
 
     Raises
     ------
     PhasefitError
-        When even :data:`MIN_WIDTH` does not fit (a surface at a topological transition).
+        When even ``min_width`` does not fit (a surface at or near a topological transition).
     """
+    min_width = max(float(min_width), MIN_WIDTH)
     while True:
         try:
             return surface_quadrature(series, width=width)
         except PhasefitError as err:
             # the tolerance lets 0.02 a reach 0.005 a: four √2 steps land 1 ulp below it
-            if width / np.sqrt(2.0) < MIN_WIDTH * (1.0 - 1e-9):
+            if width / np.sqrt(2.0) < min_width * (1.0 - 1e-9):
                 raise PhasefitError(
                     "the surface has a neck or a wall too thin for the quadrature (reach below "
                     f"{TUBE * width:g} a): it is at or close to a topological transition, or "
