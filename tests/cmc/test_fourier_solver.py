@@ -204,10 +204,14 @@ def test_cmc_cli_rejects_bad_requests_with_one_line(argv, message, capsys):
 def test_cmc_cli_will_not_overwrite(tmp_path, capsys):
     from phasefit.cli.main import main
 
+    # A folder with something in it is refused before any work (an empty one is used, as
+    # assess does: there is nothing in it to overwrite).
     out = tmp_path / "done"
     out.mkdir()
+    (out / "notes.txt").write_text("mine")
     assert main(["cmc", "ht", "--omega0", "0.5", "--h-times-a", "0.1", "--out", str(out)]) == 2
     assert "already exists" in capsys.readouterr().err
+    assert [f.name for f in out.iterdir()] == ["notes.txt"]
 
 
 def test_stretching_the_cell_keeps_the_function_of_fractional_coordinates():
