@@ -76,6 +76,26 @@ def _with_peaks(samples, errors, args):
     return out
 
 
+def _arviz_choice(requested):
+    """Whether to write the ArviZ posterior files, and summary.json's ``posterior_files``.
+
+    ``requested``: True (``--arviz``: the extra must be installed, else one line and exit 2,
+    before any sampling), False (``--no-arviz``), None (the default: written when the
+    ``phasefit[arviz]`` extra is installed)."""
+    from ..report import ARVIZ_INSTALL, arviz_missing, posterior_files_entry, require_arviz
+
+    if requested is False:
+        return False, posterior_files_entry(False, "--no-arviz")
+    if requested:
+        require_arviz("--arviz")
+        return True, posterior_files_entry(True)
+    missing = arviz_missing()
+    if missing:
+        return False, posterior_files_entry(
+            False, f"{', '.join(missing)} not installed ({ARVIZ_INSTALL} adds them)")
+    return True, posterior_files_entry(True)
+
+
 def _cmd_assess(args):
     from tqdm import tqdm
 
@@ -111,6 +131,7 @@ def _cmd_assess(args):
                           cell_from_peaks=args.peaks is not None)
     out = Path("reports") / Path(args.file).stem if args.out is None else args.out
     folder = ReportFolder(out, args.force).check()
+    arviz, posterior_files = _arviz_choice(args.arviz)
     samples, errors = parsed
     if parsed.ignored_columns:
         print(f"phasefit: note: ignoring column(s) {', '.join(map(repr, parsed.ignored_columns))}"
@@ -161,7 +182,8 @@ def _cmd_assess(args):
         assessments = SpilledList(folder.stage / ".assessments.pickle")
         # Each sample's files are written by the process that assessed it (a worker with
         # --jobs), which then drops its chains; the paths come back for the manifest.
-        writer = SampleWriter(str(folder.stage), stems, plots=not args.no_plots)
+        writer = SampleWriter(str(folder.stage), stems, plots=not args.no_plots, arviz=arviz,
+                              run_seed=args.seed)
         results = assess_many(samples, options, jobs=args.jobs, scheduler=args.scheduler,
                               finish=writer)
         for index, outcome in tqdm(results, total=len(samples), desc="assessing",
@@ -193,7 +215,7 @@ def _cmd_assess(args):
         skipped = sorted(errors + failed, key=lambda e: e.line)
         files = {s.sample: files[s.sample] for s in samples if s.sample in files}  # file order
         write_summary(folder, assessments, options, args.file, skipped, files,
-                      plots=not args.no_plots, stems=stems)
+                      plots=not args.no_plots, stems=stems, posterior_files=posterior_files)
         if args.json:        # the summary's JSON, streamed from the file just written
             with open(folder.stage / "summary.json", encoding="utf-8") as fh:
                 shutil.copyfileobj(fh, sys.stdout)
@@ -204,6 +226,9 @@ def _cmd_assess(args):
                                               if any(f.startswith(f"{d}/") for f in written)]
     print(f"report: {folder.out}/ ({len(written) + 1} files: {', '.join(parts)}, manifest)",
           file=sys.stderr)
+    if args.arviz is None and not arviz:
+        print(f"phasefit: note: no ArviZ posterior files (chains/*.nc): "
+              f"{posterior_files['reason']}", file=sys.stderr)
     if skipped:
         print(f"phasefit: {len(skipped)} bad row(s) skipped (--keep-going)", file=sys.stderr)
         return 1
@@ -224,9 +249,18 @@ def register(sub, parser_class, family_help):
                    "the one source that names it (a sample in two sources is an error)")
     s.add_argument("--json", action="store_true", help="print the results as JSON on stdout")
     s.add_argument("--out", help="report folder (default reports/<input stem>/)")
-    s.add_argument("--force", action="store_true", help="replace an existing report folder (only one phasefit wrote)")
+    s.add_argument("--force", action="store_true",
+                   help="replace an existing report folder (only one phasefit wrote)")
     s.add_argument("--seed", type=seed_value, default=0, help="random seed, >= 0 (default 0)")
     s.add_argument("--no-plots", action="store_true", help="skip the figures (batch work)")
+    posterior = s.add_mutually_exclusive_group()
+    posterior.add_argument("--arviz", action="store_true", default=None,
+                           help="write each run's ArviZ InferenceData file "
+                           "chains/<sample>_<family>.nc beside its CSV (needs "
+                           "'pip install \"phasefit[arviz]\"'); the default writes them "
+                           "whenever that extra is installed")
+    posterior.add_argument("--no-arviz", action="store_false", dest="arviz",
+                           help="no ArviZ files, even with the extra installed")
     s.add_argument("--keep-going", action="store_true",
                    help="assess the valid rows even if some rows are bad (exit status 1)")
     s.add_argument("--unit", default="nm", help="length unit of rows without a 'unit' value: "
@@ -260,4 +294,4 @@ def register(sub, parser_class, family_help):
                    dest="calibration_sims",
                    help="bootstrap simulations per sample and family for the calibrated "
                    "p-value (default 1000: Monte Carlo error 0.007 at p = 0.05)")
-    s.set_defaults(func=_cmd_assess)
+    s.set_defaults(func=_cmd_assess, arviz=None)

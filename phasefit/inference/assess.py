@@ -9,7 +9,8 @@ For each sample and each family with the sample's symmetry:
    **inconsistent**, with the reason in words;
 3. emcee sampling of (±ω0, a), walkers started in equal numbers in every mode (branch ×
    assignment) holding more than 1e-3 of the grid posterior, with stretch moves and
-   mode-jump moves (:class:`phasefit.inference.likelihood.ModeProposal`), run to 50 autocorrelation times;
+   mode-jump moves (:class:`phasefit.inference.likelihood.ModeProposal`), run to 50
+   autocorrelation times;
    the MCMC mode probabilities and ω0 distribution are compared with the grid's;
 4. per mode (branch × assignment) holding >= 1 % of the grid posterior: its probability
    (exact grid; the MCMC's beside it), ω0 quantiles (grid), predicted c/a, φ_apolar, σ and
@@ -239,7 +240,8 @@ class FamilyResult:
     """The judgement of one sample under one family (lengths in nm).
 
     ``as_dict`` gives the JSON contract; the remaining attributes (``draws``, ``grid``)
-    feed the report's tables and plots.
+    feed the report's tables and plots, and ``chain`` (``(steps, walkers, 2)``: x = ±ω0,
+    a in nm) with ``log_prob`` (``(steps, walkers)``) its chain files.
     """
 
     family: str
@@ -266,6 +268,7 @@ class FamilyResult:
     log_evidence_priors: dict = field(repr=False, default=None)
     draws: dict = field(repr=False, default=None)
     chain: np.ndarray = field(repr=False, default=None)
+    log_prob: np.ndarray = field(repr=False, default=None)
     grid: object = field(repr=False, default=None)
 
     def as_dict(self):
@@ -536,7 +539,8 @@ def _chain_statement(thickness, reach, l_max):
     """Can chains of fully extended length l_max fill the apolar labyrinth?"""
     t_ratio = float(np.median(thickness / l_max))
     p_mean = float(np.mean(thickness <= l_max))
-    result = {"mean_thickness_over_l_max": t_ratio, "probability_mean_thickness_within_l_max": p_mean}
+    result = {"mean_thickness_over_l_max": t_ratio,
+              "probability_mean_thickness_within_l_max": p_mean}
     covered = np.isfinite(reach)
     if covered.mean() <= 0.5:
         result["verdict"] = "yes (on average only)" if t_ratio <= 1 else "no"
@@ -547,7 +551,8 @@ def _chain_statement(thickness, reach, l_max):
         return result
     r_ratio = float(np.median(reach[covered] / l_max))
     p_reach = float(np.mean(reach[covered] <= l_max))
-    result.update({"max_distance_over_l_max": r_ratio, "probability_max_distance_within_l_max": p_reach})
+    result.update({"max_distance_over_l_max": r_ratio,
+                   "probability_max_distance_within_l_max": p_reach})
     if r_ratio <= 1:
         result["verdict"] = "yes"
         text = (f"every point of the apolar labyrinth lies within l_max of the interface: its "
@@ -802,7 +807,7 @@ def assess_family(sample, family, options=AssessOptions(), seed=None):
         prior_sensitivity=sensitivity, pooled_summary=pooled_summary,
         modes_across=modes_across, log_evidence_priors=log_z_priors,
         draws={"omega0": omega0, "a": a, "k": k, "branch": branch},
-        chain=run.chain, grid=grid)
+        chain=run.chain, log_prob=run.log_prob, grid=grid)
 
 
 def assess_sample(sample, options=AssessOptions(), seed=None):

@@ -28,14 +28,15 @@ import tempfile
 from dataclasses import dataclass
 from pathlib import Path
 
-import numpy as np
 
 from .._version import __version__
 from ..errors import PhasefitError
+from ..families import get_family
 from ..processes import chunks
 
-__all__ = ["ReportFolder", "OutputFile", "MANIFEST", "file_stems", "MAX_STEM", "SpilledList", "SampleWriter",
-           "write_sample_files", "write_summary", "write_report", "check_output_folder"]
+__all__ = ["ReportFolder", "OutputFile", "MANIFEST", "file_stems", "MAX_STEM", "SpilledList",
+           "SampleWriter", "write_sample_files", "write_summary", "write_report",
+           "check_output_folder"]
 
 #: Name of the manifest that marks a folder as a phasefit report.
 MANIFEST = "phasefit-manifest.json"
@@ -432,19 +433,29 @@ class _Staging:
 
 
 # -- the files of a report ------------------------------------------------------------------
-def _write_chain(path, chain):
-    steps, walkers, _ = chain.shape
-    step, walker = np.meshgrid(np.arange(steps), np.arange(walkers), indexing="ij")
-    x = chain[..., 0].ravel()
-    table = np.column_stack([step.ravel(), walker.ravel(), np.abs(x), x > 0,
-                             chain[..., 1].ravel()])
-    np.savetxt(path, table, fmt=["%d", "%d", "%.12g", "%d", "%.12g"], delimiter=",",
-               header="step,walker,omega0,second_labyrinth_apolar,a_nm", comments="")
+def _posterior_attrs(assessment, result, run_seed):
+    """The attributes of a run's ArviZ file: what it is, and how to reproduce it."""
+    fam = get_family(result.family)
+    d = result.diagnostics
+    attrs = {"family": fam.key, "family_name": fam.name, "sample": assessment.sample.sample,
+             "labyrinths": f"first {fam.labyrinths[0]}, second {fam.labyrinths[1]}",
+             "seed": int(d["seed"]), "burn_in": int(d["burn_in"]),
+             "omega0_prior": result.omega0_prior,
+             "seed_description": "seed of this family's run (assess_family(..., seed=seed) "
+                                 "repeats it); the report's --seed is run_seed"}
+    if run_seed is not None:
+        attrs["run_seed"] = int(run_seed)
+    return attrs
 
 
-def _write_sample(stage, assessment, stem, plots):
+def _write_sample(stage, assessment, stem, plots, arviz=False, run_seed=None):
     """Write one sample's chains (and figures) into the folder ``stage``; the relative paths.
-    Usable in any process on this machine (it touches nothing but its own files)."""
+    Usable in any process on this machine (it touches nothing but its own files).
+
+    ``arviz``: also ``chains/<stem>_<family>.nc``, the ArviZ InferenceData file of each
+    run (:func:`.chains.write_inference_data`); ``run_seed`` is the report's seed, recorded
+    in it."""
+    from .chains import write_chain_csv, write_inference_data
     from .summary import _write_plots
 
     def path(relative):
@@ -455,8 +466,13 @@ def _write_sample(stage, assessment, stem, plots):
     written = []
     for r in assessment.results:
         rel = f"chains/{stem}_{r.family}.csv"
-        _write_chain(path(rel), r.chain)
+        write_chain_csv(path(rel), r.chain)
         written.append(rel)
+        if arviz:
+            rel = f"chains/{stem}_{r.family}.nc"
+            write_inference_data(path(rel), r.chain, r.log_prob,
+                                 _posterior_attrs(assessment, r, run_seed))
+            written.append(rel)
     if plots:
         import matplotlib
 
@@ -467,10 +483,12 @@ def _write_sample(stage, assessment, stem, plots):
     return written
 
 
-def write_sample_files(folder, assessment, stem, plots=True):
+def write_sample_files(folder, assessment, stem, plots=True, arviz=False, run_seed=None):
     """Write one sample's chains (and figures) into the staged ``folder``, as soon as the
-    sample is done; returns the relative paths written."""
-    written = _write_sample(folder.stage, assessment, stem, plots)
+    sample is done; returns the relative paths written. ``arviz``: also the ArviZ
+    InferenceData file of each run, ``chains/<stem>_<family>.nc`` (needs the
+    ``phasefit[arviz]`` extra; ``run_seed``, the report's seed, is recorded in it)."""
+    written = _write_sample(folder.stage, assessment, stem, plots, arviz, run_seed)
     folder.record(written)
     return written
 
@@ -488,12 +506,14 @@ class SampleWriter:
     stage: str
     stems: dict
     plots: bool = True
+    arviz: bool = False
+    run_seed: int = None
 
     def __call__(self, assessment):
         files = _write_sample(Path(self.stage), assessment, self.stems[assessment.sample.sample],
-                              self.plots)
+                              self.plots, self.arviz, self.run_seed)
         for r in assessment.results:
-            r.chain = r.draws = r.grid = None
+            r.chain = r.log_prob = r.draws = r.grid = None
         return assessment, files
 
 
@@ -525,7 +545,7 @@ class SpilledList:
 
 
 def write_summary(folder, assessments, options, input_path=None, skipped=(), files=None,
-                  plots=True, stems=None):
+                  plots=True, stems=None, posterior_files=None):
     """Write ``summary.json`` and ``summary.md`` into the staged ``folder``.
 
     ``assessments`` is any re-iterable sequence (a list, or a :class:`SpilledList`):
@@ -533,12 +553,16 @@ def write_summary(folder, assessments, options, input_path=None, skipped=(), fil
     ``json.dumps(assessment_json(...), indent=2)`` gives. ``files`` maps each sample name to
     the relative paths of its files (``"files"`` in summary.json); ``stems`` maps it to its
     file-name stem (default :func:`file_stems` of the assessed names), for the figure links of
-    ``summary.md``."""
+    ``summary.md``; ``posterior_files`` (:func:`.chains.posterior_files_entry`) says once
+    whether the ArviZ posterior files were written, and if not why (``"posterior_files"`` in
+    summary.json, a line in summary.md)."""
     from .summary import assessment_json, markdown_lines
 
     data = assessment_json([], options, input_path, skipped)
     if files is not None:
         data["files"] = {name: list(paths) for name, paths in files.items()}
+    if posterior_files is not None:
+        data["posterior_files"] = dict(posterior_files)
     with open(folder.path("summary.json"), "w", encoding="utf-8") as fh:
         if len(assessments) == 0:
             fh.write(json.dumps(data, indent=2) + "\n")
@@ -570,18 +594,25 @@ def check_output_folder(out, force=False):
 
 
 def write_report(assessments, out, options, input_path=None, plots=True, force=False,
-                 skipped=()):
+                 skipped=(), arviz=False):
     """Write a whole report folder at once (the library's one-call form).
 
     Returns the paths written (the manifest last). The folder is staged and renamed into
-    place, see :class:`ReportFolder`."""
+    place, see :class:`ReportFolder`. ``arviz``: also each run's ArviZ InferenceData file
+    ``chains/<stem>_<family>.nc`` (raises :class:`PhasefitError` naming the install command
+    when the ``phasefit[arviz]`` extra is missing)."""
+    from .chains import posterior_files_entry, require_arviz
+
+    if arviz:
+        require_arviz("arviz=True")
     folder = ReportFolder(out, force).check()
     stems = file_stems([a.sample.sample for a in assessments])
     files = {}
     with folder.staging():
         for a in assessments:
             files[a.sample.sample] = write_sample_files(folder, a, stems[a.sample.sample],
-                                                        plots)
-        write_summary(folder, assessments, options, input_path, skipped, files, plots, stems)
+                                                        plots, arviz, options.seed)
+        write_summary(folder, assessments, options, input_path, skipped, files, plots, stems,
+                      posterior_files_entry(arviz, "not requested (arviz=False)"))
         written = folder.files()
     return [folder.out / rel for rel in written] + [folder.out / MANIFEST]

@@ -33,7 +33,8 @@ GRID_TOLERANCE = 0.02
 def _fmt(q, digits=4):
     if q is None:
         return "-"
-    return f"{q['median']:.{digits}g} (+{q['q84'] - q['median']:.2g} / -{q['median'] - q['q16']:.2g})"
+    return (f"{q['median']:.{digits}g} (+{q['q84'] - q['median']:.2g} / "
+            f"-{q['median'] - q['q16']:.2g})")
 
 
 def _mode_name(m, fam):
@@ -320,10 +321,11 @@ def provenance(options, input_path=None):
     its manifest (:data:`phasefit.report.folder.MANIFEST`)."""
     tables = {}
     for key in FAMILIES:
-        text = (resources.files("phasefit.minimal.data") / table_filename(key)).read_text(encoding="utf-8")
+        text = (resources.files("phasefit.minimal.data")
+                / table_filename(key)).read_text(encoding="utf-8")
         meta = json.loads(text.splitlines()[0][2:])
-        tables[key] = {"file": f"phasefit/minimal/data/{table_filename(key)}", "sha256": _sha256(text),
-                       "created": meta.get("created")}
+        tables[key] = {"file": f"phasefit/minimal/data/{table_filename(key)}",
+                       "sha256": _sha256(text), "created": meta.get("created")}
     return {"phasefit_version": __version__, "input": str(input_path) if input_path else None,
             "tables": tables, "seed": options.seed, "threshold": options.threshold,
             "walkers": options.walkers, "tau_multiple": options.tau_multiple,
@@ -441,6 +443,19 @@ def _md_family(r, threshold):
     return lines
 
 
+def _md_posterior_files(entry):
+    """summary.md's one paragraph on the ArviZ posterior files (none without an entry)."""
+    if entry is None:
+        return []
+    if entry["written"]:
+        return ["Chains: `chains/<sample>_<family>.csv` and, for ArviZ, "
+                "`chains/<sample>_<family>.nc` (InferenceData: `arviz.from_netcdf(path)`; "
+                "posterior `omega0`, `second_labyrinth_apolar`, `a_nm`, sample_stats `lp`; "
+                "chain = walker, draw = kept step).", ""]
+    return [f"Chains: `chains/<sample>_<family>.csv`; no ArviZ posterior files (`.nc`): "
+            f"{_md_name(entry['reason'])}.", ""]
+
+
 def markdown_lines(assessments, data, threshold, plots, stems):
     """The lines of summary.md, yielded sample by sample, so that a batch of any size is
     written without holding its whole text (``assessments`` may be a :class:`SpilledList`).
@@ -448,13 +463,15 @@ def markdown_lines(assessments, data, threshold, plots, stems):
     prov = data["provenance"]
     lines = ["# phasefit assessment", "",
              f"phasefit {__version__}; lengths in nm, volumes nm³, areas nm²; input "
-             f"{_md_name(str(prov['input']))}; seed {prov['seed']}; p-value threshold {threshold:g} "
+             f"{_md_name(str(prov['input']))}; seed {prov['seed']}; p-value threshold "
+             f"{threshold:g} "
              f"(calibrated by {prov['calibration_sims']} bootstrap simulations); ω0 prior "
              f"{prov['omega0_prior']}; model error c/a {prov['model_error_c_over_a']:g}, "
              f"φ_apolar {prov['model_error_phi']:g}.", "",
              f"Labyrinths: S'-S'' has S' (first) and S'' (second), H'-T has H' (first) and T "
              f"(second); a mode is a branch of the family (left or right of its c/a maximum) "
              f"and the labyrinth holding the apolar chains. {KASS_RAFTERY}.", "",
+             *_md_posterior_files(data.get("posterior_files")),
              "## Overview", "",
              "One row per sample: each family's verdict, the most probable mode of the family "
              "in the lead (the consistent one; of two, the one the Bayes factor favours) and "
