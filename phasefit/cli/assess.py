@@ -76,26 +76,6 @@ def _with_peaks(samples, errors, args):
     return out
 
 
-def _arviz_choice(requested):
-    """Whether to write the ArviZ posterior files, and summary.json's ``posterior_files``.
-
-    ``requested``: True (``--arviz``: the extra must be installed, else one line and exit 2,
-    before any sampling), False (``--no-arviz``), None (the default: written when the
-    ``phasefit[arviz]`` extra is installed)."""
-    from ..report import ARVIZ_INSTALL, arviz_missing, posterior_files_entry, require_arviz
-
-    if requested is False:
-        return False, posterior_files_entry(False, "--no-arviz")
-    if requested:
-        require_arviz("--arviz")
-        return True, posterior_files_entry(True)
-    missing = arviz_missing()
-    if missing:
-        return False, posterior_files_entry(
-            False, f"{', '.join(missing)} not installed ({ARVIZ_INSTALL} adds them)")
-    return True, posterior_files_entry(True)
-
-
 def _cmd_assess(args):
     from tqdm import tqdm
 
@@ -110,6 +90,7 @@ def _cmd_assess(args):
     )
     from ..report import (
         ReportFolder,
+        resolve_arviz,
         SampleWriter,
         SpilledList,
         file_stems,
@@ -131,7 +112,8 @@ def _cmd_assess(args):
                           cell_from_peaks=args.peaks is not None)
     out = Path("reports") / Path(args.file).stem if args.out is None else args.out
     folder = ReportFolder(out, args.force).check()
-    arviz, posterior_files = _arviz_choice(args.arviz)
+    arviz, posterior_files = resolve_arviz(
+        args.arviz, "--arviz" if args.arviz else "--no-arviz")
     samples, errors = parsed
     if parsed.ignored_columns:
         print(f"phasefit: note: ignoring column(s) {', '.join(map(repr, parsed.ignored_columns))}"

@@ -12,6 +12,7 @@ from .chains import (
     arviz_missing,
     posterior_files_entry,
     require_arviz,
+    resolve_arviz,
     write_chain_csv,
     write_inference_data,
 )
@@ -37,6 +38,6 @@ __all__ = [
     "ReportFolder", "OutputFile", "SampleWriter", "SpilledList", "file_stems",
     "write_sample_files", "write_summary",
     "overview_lines", "overview_row", "ARVIZ_INSTALL", "CHAIN_VARIABLES", "ChainVariable",
-    "arviz_missing", "posterior_files_entry", "require_arviz", "write_chain_csv",
+    "arviz_missing", "posterior_files_entry", "require_arviz", "resolve_arviz", "write_chain_csv",
     "write_inference_data",
 ]

@@ -24,7 +24,7 @@ from ..errors import PhasefitError
 
 __all__ = ["ChainVariable", "CHAIN_VARIABLES", "chain_variables", "write_chain_csv",
            "write_inference_data", "arviz_missing", "require_arviz", "ARVIZ_INSTALL",
-           "posterior_files_entry"]
+           "posterior_files_entry", "resolve_arviz"]
 
 #: What to run to get the ArviZ posterior files.
 ARVIZ_INSTALL = 'pip install "phasefit[arviz]"'
@@ -196,3 +196,33 @@ def posterior_files_entry(written, why_not=None):
     if not written:
         entry["reason"] = why_not or "not requested"
     return entry
+
+
+def resolve_arviz(requested, option="--arviz"):
+    """Whether to write the ArviZ posterior files, and summary.json's ``posterior_files``.
+
+    Parameters
+    ----------
+    requested : bool or None
+        True: they must be written (raises :class:`PhasefitError` naming the install command
+        when the ``phasefit[arviz]`` extra is missing; checked before any sampling). False:
+        not written. None (the default of ``assess`` and :func:`.folder.write_report`):
+        written when the extra is installed, else not, and the entry says why.
+    option : str
+        How the request is named in messages (``--arviz``, ``--no-arviz``, ``arviz=True``).
+
+    Returns
+    -------
+    (bool, dict)
+        Whether to write them, and the :func:`posterior_files_entry`.
+    """
+    if requested is False:
+        return False, posterior_files_entry(False, f"not requested ({option})")
+    if requested:
+        require_arviz(option)
+        return True, posterior_files_entry(True)
+    missing = arviz_missing()
+    if missing:
+        return False, posterior_files_entry(
+            False, f"{', '.join(missing)} not installed ({ARVIZ_INSTALL} adds them)")
+    return True, posterior_files_entry(True)

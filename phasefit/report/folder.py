@@ -594,17 +594,17 @@ def check_output_folder(out, force=False):
 
 
 def write_report(assessments, out, options, input_path=None, plots=True, force=False,
-                 skipped=(), arviz=False):
+                 skipped=(), arviz=None):
     """Write a whole report folder at once (the library's one-call form).
 
     Returns the paths written (the manifest last). The folder is staged and renamed into
-    place, see :class:`ReportFolder`. ``arviz``: also each run's ArviZ InferenceData file
-    ``chains/<stem>_<family>.nc`` (raises :class:`PhasefitError` naming the install command
-    when the ``phasefit[arviz]`` extra is missing)."""
-    from .chains import posterior_files_entry, require_arviz
+    place, see :class:`ReportFolder`. ``arviz``: each run's ArviZ InferenceData file
+    ``chains/<stem>_<family>.nc`` too, as ``assess`` does: None (default) when the
+    ``phasefit[arviz]`` extra is installed, True always (a :class:`PhasefitError` naming the
+    install command when the extra is missing), False never."""
+    from .chains import resolve_arviz
 
-    if arviz:
-        require_arviz("arviz=True")
+    arviz, posterior_files = resolve_arviz(arviz, f"arviz={arviz}")
     folder = ReportFolder(out, force).check()
     stems = file_stems([a.sample.sample for a in assessments])
     files = {}
@@ -613,6 +613,6 @@ def write_report(assessments, out, options, input_path=None, plots=True, force=F
             files[a.sample.sample] = write_sample_files(folder, a, stems[a.sample.sample],
                                                         plots, arviz, options.seed)
         write_summary(folder, assessments, options, input_path, skipped, files, plots, stems,
-                      posterior_files_entry(arviz, "not requested (arviz=False)"))
+                      posterior_files)
         written = folder.files()
     return [folder.out / rel for rel in written] + [folder.out / MANIFEST]

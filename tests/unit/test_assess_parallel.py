@@ -10,6 +10,7 @@ import time
 import pytest
 
 from phasefit.cli.main import main
+from phasefit.report import arviz_missing
 
 HEADER = "sample,lattice,a,a_err,c,c_err,phi_apolar,phi_err"
 ROWS = ["S1,tetragonal,10.0,0.05,7.5,0.05,0.45,0.02",
@@ -34,7 +35,10 @@ def report(capsys, tmp_path, name, *extra):
 def test_jobs_2_gives_the_bytes_of_jobs_1(capsys, tmp_path):
     one, text_one = report(capsys, tmp_path, "one", "--jobs", "1")
     two, text_two = report(capsys, tmp_path, "two", "--jobs", "2")
-    assert len([f for f in one if f.startswith("chains/")]) == 5    # U1: both families
+    assert len([f for f in one if f.startswith("chains/") and f.endswith(".csv")]) == 5
+    # (U1: both families), and with the phasefit[arviz] extra each CSV's ArviZ file:
+    # netCDF files too are the same bytes whatever process wrote them.
+    assert len([f for f in one if f.endswith(".nc")]) == (0 if arviz_missing() else 5)
     assert one == two
     assert text_one == text_two            # printed in file order, whatever finished first
 

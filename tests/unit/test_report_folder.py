@@ -6,7 +6,6 @@ clear message.
 """
 
 import json
-import os
 import re
 import signal
 import subprocess
@@ -16,10 +15,13 @@ import time
 import pytest
 
 from phasefit.cli.main import main
-from phasefit.report import MANIFEST, file_stems
+from phasefit.report import MANIFEST, arviz_missing, file_stems
 
 HEADER = "sample,lattice,a,a_err,c,c_err,phi_apolar,phi_err"
 FAST = ["--no-plots", "--max-steps", "20", "--walkers", "8"]
+#: Beside each chains CSV, its ArviZ file when the phasefit[arviz] extra is installed (the
+#: default of assess then writes it).
+POSTERIOR = () if arviz_missing() else (".nc",)
 
 
 def row(name, c="7.5"):
@@ -122,10 +124,13 @@ def test_rerun_replaces_the_whole_report_and_is_byte_identical(capsys, tmp_path)
             assert first[name] == second[name], name
     small = csv(tmp_path, ["S1"], "big.csv")
     assert run(capsys, small, "--out", rep, "--force", *FAST)[0] == 0
-    assert sorted(p.name for p in (rep / "chains").iterdir()) == ["S1_ss.csv"]
-    assert (rep / "chains" / "S1_ss.csv").read_bytes() == first["chains/S1_ss.csv"]
+    chains = [f"S1_ss{suffix}" for suffix in (".csv", *POSTERIOR)]
+    assert sorted(p.name for p in (rep / "chains").iterdir()) == chains
+    for name in chains:
+        assert (rep / "chains" / name).read_bytes() == first[f"chains/{name}"]
     manifest = json.loads((rep / MANIFEST).read_text())
-    assert set(manifest["files"]) == {"summary.json", "summary.md", "chains/S1_ss.csv"}
+    assert set(manifest["files"]) == {"summary.json", "summary.md",
+                                      *(f"chains/{name}" for name in chains)}
     assert leftovers(tmp_path) == []
 
 
@@ -188,8 +193,9 @@ def test_second_run_on_the_same_folder_is_refused(capsys, tmp_path):
     # Formerly two runs on one --out both exited 0 with interleaved chain files.
     rep = tmp_path / "rep"
     path = csv(tmp_path, [f"S{i}" for i in range(30)])
+    # --no-arviz: the chains CSV alone, this test's 30 samples as fast as they can be.
     first = subprocess.Popen([sys.executable, "-m", "phasefit", "assess", str(path), "--out",
-                              str(rep), *FAST], stdout=subprocess.DEVNULL,
+                              str(rep), *FAST, "--no-arviz"], stdout=subprocess.DEVNULL,
                              stderr=subprocess.PIPE, text=True, cwd=tmp_path)
     try:
         assert _wait_for(lambda: _staged_chains(tmp_path)), "the first run never wrote"
@@ -216,12 +222,13 @@ def test_colliding_and_long_names_get_distinct_files_listed_in_the_summary(capsy
     rep = tmp_path / "rep"
     code, _, err = run(capsys, csv(tmp_path, names), "--out", rep, *FAST)
     assert code == 0, err
-    chains = sorted(p.name for p in (rep / "chains").iterdir())
+    chains = sorted(p.name for p in (rep / "chains").glob("*.csv"))
     assert len(chains) == 5 and "s_1_ss.csv" in chains
     files = json.loads((rep / "summary.json").read_text())["files"]
     assert set(files) == set(names)
     listed = [f for name in names for f in files[name]]
-    assert len(set(listed)) == 5 and all((rep / f).is_file() for f in listed)
+    assert len(set(listed)) == 5 * (1 + len(POSTERIOR))
+    assert all((rep / f).is_file() for f in listed)
 
 
 def test_file_stems_are_stable_and_distinct():
