@@ -12,9 +12,10 @@ so that f vanishes on the surface and grows into the second labyrinth (its plus 
 the signed distance in a band about the surface; with a lighter weight (:data:`VOLUME_WEIGHT`)
 f is also fitted to the signed distance at a 14³ grid filling the cell, which keeps the
 level set free of spurious sheets far from the surface (without it, 12-48 term fits of S'-S''
-and H'-T grew extra components). The symmetric basis makes one piece enough: the fit then holds on every
-image of the piece. The approximation error is the distance of the exact surface points from
-the level set f = 0 (each point projected by Newton steps along ∇f), in units of a.
+and H'-T grew extra components). The symmetric basis makes one piece enough: the fit then
+holds on every image of the piece. The approximation error is the distance of the exact
+surface points from the level set f = 0 (each point projected by Newton steps along ∇f), in
+units of a.
 
 Coordinates: the level function's origin is the lattice point Q of the family's prism
 (:mod:`phasefit.families`), so exact points are moved by −Q.
@@ -201,6 +202,7 @@ def plot_series_errors(rows, title="", fig=None):
 
     if fig is None:
         fig = plt.figure(figsize=(5.6, 4.2))
+    fig.set_layout_engine("constrained")         # the y label inside the saved figure
     ax = fig.add_subplot(111)
     n = [r.n_terms for r in rows]
     ax.semilogy(n, [r.max_distance for r in rows], "o-", label="largest distance")

@@ -11,10 +11,16 @@ import numpy as np
 from ..families import get_family
 from .meshing import cell_mesh, piece_mesh
 
-__all__ = ["render_member", "piece_view", "SIDE_COLORS"]
+__all__ = ["render_member", "piece_view", "SIDE_COLORS", "ROLE_COLORS", "visible_sides"]
 
 #: Colours of the side facing the first- and the second-listed labyrinth.
 SIDE_COLORS = {"first": np.array([0.25, 0.45, 0.85]), "second": np.array([0.95, 0.6, 0.2])}
+#: Colours of the sides when the apolar labyrinth is given: the side facing the chains
+#: orange, the side facing the water blue.
+ROLE_COLORS = {"apolar": SIDE_COLORS["second"], "polar": SIDE_COLORS["first"]}
+#: A side covering less than this share of a picture's surface pixels is called hidden
+#: (a few pixels at a cusp, seen edge-on).
+HIDDEN_SHARE = 0.02
 _RENDER_EDGE = 0.03
 
 
@@ -26,7 +32,7 @@ def _view_basis(elev, azim):
     return right, up, towards_viewer
 
 
-def _paint(ax, vertices, faces, elev, azim):
+def _paint(ax, vertices, faces, elev, azim, side_colors=SIDE_COLORS):
     from matplotlib.collections import PolyCollection
 
     right, up, toward = _view_basis(elev, azim)
@@ -35,7 +41,7 @@ def _paint(ax, vertices, faces, elev, azim):
     normal /= np.linalg.norm(normal, axis=1, keepdims=True)
     facing = normal @ toward
     light = np.abs(normal @ (toward + 0.5 * up) / np.linalg.norm(toward + 0.5 * up))
-    base = np.where(facing[:, None] > 0, SIDE_COLORS["second"], SIDE_COLORS["first"])
+    base = np.where(facing[:, None] > 0, side_colors["second"], side_colors["first"])
     colors = base * (0.35 + 0.65 * light[:, None])
     depth = (p @ toward).mean(axis=1)
     order = np.argsort(depth)
@@ -97,7 +103,48 @@ def _prism_edges(fam, a, c):
     return np.array(lines)
 
 
-def render_member(family, omega0, cells=(2, 2, 1), fig=None, edge_length=_RENDER_EDGE):
+def visible_sides(fig, axes, side_colors):
+    """Share of the surface pixels of ``axes`` (drawn in ``fig``) showing each side.
+
+    Parameters
+    ----------
+    fig : matplotlib Figure
+        Drawn on an Agg canvas (``fig.canvas.draw()`` is called here).
+    axes : sequence of Axes
+        The pictures to look at.
+    side_colors : dict
+        ``{"first": rgb, "second": rgb}``, the colours the sides were painted in: the two
+        must differ in hue (blue against orange), which shading (brightness) keeps.
+
+    Returns
+    -------
+    dict
+        ``{"first": share, "second": share}``, shares of the pixels of either colour
+        (white background, black edges and antialiased blends belong to neither).
+    """
+    fig.canvas.draw()
+    image = np.asarray(fig.canvas.buffer_rgba())[..., :3].astype(float) / 255.0
+    height = image.shape[0]
+    counts = {"first": 0, "second": 0}
+    hues = {side: np.asarray(c, float) / np.linalg.norm(c) for side, c in side_colors.items()}
+    for ax in axes:
+        box = ax.get_window_extent()
+        rows = slice(max(0, int(height - box.y1)), int(height - box.y0))
+        cols = slice(max(0, int(box.x0)), int(box.x1))
+        pixels = image[rows, cols].reshape(-1, 3)
+        norm = np.linalg.norm(pixels, axis=1)
+        keep = norm > 0.05
+        direction = pixels[keep] / norm[keep, None]
+        # A painted pixel is its side's colour times a brightness: the same direction in RGB.
+        close = {side: direction @ hue > 0.99 for side, hue in hues.items()}
+        for side in counts:
+            counts[side] += int(np.count_nonzero(close[side]))
+    total = max(1, counts["first"] + counts["second"])
+    return {side: n / total for side, n in counts.items()}
+
+
+def render_member(family, omega0, cells=(2, 2, 1), fig=None, edge_length=_RENDER_EDGE,
+                  apolar=None):
     """Figure with the piece in its prism and a block of cells seen from above.
 
     Parameters
@@ -109,35 +156,56 @@ def render_member(family, omega0, cells=(2, 2, 1), fig=None, edge_length=_RENDER
     cells : (int, int, int)
         Block shown in the top view.
     fig : matplotlib Figure, optional
+    edge_length : float
+        Mesh edge length, units of a.
+    apolar : {"first", "second"}, optional
+        The labyrinth holding the apolar chains (a mode of an assessment): its side is
+        painted orange and named apolar, the other side blue and named polar. Without it,
+        the first labyrinth's side is blue and the second's orange.
 
     Returns
     -------
     matplotlib.figure.Figure
+        The legend names each colour's labyrinth and says when a side faces away from the
+        viewer in both pictures (less than :data:`HIDDEN_SHARE` of the surface pixels).
     """
     import matplotlib.pyplot as plt
     from matplotlib.patches import Patch
 
     fam = get_family(family)
+    if apolar not in (None, "first", "second"):
+        raise ValueError(f"apolar must be 'first', 'second' or None, got {apolar!r}")
+    if apolar is None:
+        colors = SIDE_COLORS
+    else:
+        polar = "first" if apolar == "second" else "second"
+        colors = {apolar: ROLE_COLORS["apolar"], polar: ROLE_COLORS["polar"]}
     piece = piece_mesh(fam, omega0, edge_length)
     fig = fig if fig is not None else plt.figure(figsize=(11, 5))
+    fig.set_layout_engine("constrained")
     ax1, ax2 = fig.subplots(1, 2)
 
     elev, azim = piece_view(piece)
-    right, up = _paint(ax1, piece.vertices, piece.faces, elev, azim)
+    right, up = _paint(ax1, piece.vertices, piece.faces, elev, azim, colors)
     for seg in _prism_edges(fam, piece.a, piece.c):
         ax1.plot(seg @ right, seg @ up, color="k", lw=0.8)
     ax1.set_title(f"(a) {fam.name} piece in its prism, omega0 = {piece.omega0:g}\n"
                   f"c/a = {piece.c:.4f} (lengths in units of a)", fontsize=10)
 
     block = cell_mesh(piece, cells)
-    _paint(ax2, block.vertices, block.faces, 90.0, -90.0)
+    _paint(ax2, block.vertices, block.faces, 90.0, -90.0, colors)
     ax2.set_title(f"(b) {cells[0]} x {cells[1]} x {cells[2]} unit cells seen along c", fontsize=10)
     for ax in (ax1, ax2):
         ax.set_aspect("equal")
         ax.autoscale_view()
         ax.axis("off")
-    fig.legend(handles=[Patch(color=SIDE_COLORS["first"], label=f"side facing {fam.labyrinths[0]}"),
-                        Patch(color=SIDE_COLORS["second"], label=f"side facing {fam.labyrinths[1]}")],
-               loc="lower center", ncol=2, fontsize=9)
-    fig.tight_layout(rect=(0, 0.06, 1, 1))
+    shares = visible_sides(fig, (ax1, ax2), colors)
+    handles = []
+    for i, side in enumerate(("first", "second")):
+        role = ("" if apolar is None else
+                " (apolar: the chains)" if side == apolar else " (polar: the water)")
+        hidden = " - faces away from the viewer here" if shares[side] < HIDDEN_SHARE else ""
+        handles.append(Patch(color=colors[side],
+                             label=f"side facing {fam.labyrinths[i]}{role}{hidden}"))
+    fig.legend(handles=handles, loc="outside lower center", ncol=2, fontsize=9)
     return fig

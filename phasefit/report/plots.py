@@ -1,24 +1,45 @@
 """Posterior plots of an assessment. Each function takes an optional ``fig`` and returns it.
 
 matplotlib (and corner) are imported inside the functions, so the numerical modules never
-load them.
+load them. The figures use constrained layout (titles and labels inside the figure) and plain
+tick numbers (no "+1.2e1" offset).
 """
 
 import numpy as np
 
 from ..families import FAMILIES, get_family
-from ..inference import MODES, Observation
+from ..inference import MODES, Observation, value_with_error
 from ..minimal import load_table
 
 __all__ = ["plot_plane", "plot_omega0_modes", "plot_corner", "plot_trace"]
 
 
-
-
 def _figure(fig, **kwargs):
+    """A new figure, or the caller's, with constrained layout (titles never clipped)."""
     import matplotlib.pyplot as plt
 
-    return fig if fig is not None else plt.figure(**kwargs)
+    fig = fig if fig is not None else plt.figure(**kwargs)
+    fig.set_layout_engine("constrained")
+    return fig
+
+
+def _plain_numbers(*axes):
+    """Tick labels as the numbers themselves: no offset ("+1.2e1") on any axis."""
+    for ax in axes:
+        ax.ticklabel_format(useOffset=False, axis="both")
+
+
+def _free_spot(box_at, candidates, taken, frame):
+    """The first of ``candidates`` whose box (``box_at(candidate)``, display coordinates)
+    lies inside ``frame`` and overlaps none of ``taken``; else the first inside ``frame``;
+    else the first candidate."""
+    boxes = [(c, box_at(c)) for c in candidates]
+    inside = [(c, b) for c, b in boxes if frame.contains(b.x0, b.y0) and
+              frame.contains(b.x1, b.y1)]
+    for candidate, box in inside:
+        if not any(box.overlaps(t) for t in taken):
+            return candidate, box
+    return (inside or boxes)[0]
 
 
 def _curves(keys):
@@ -63,6 +84,9 @@ def plot_plane(assessment, fig=None):
                                s.phi_apolar, s.phi_err).c_over_a
         label = (f"{s.sample} measured" if fam_key is None else
                  f"{s.sample}, peaks as {s.peak_cells[fam_key]['lattice']}")
+        label += (f"\nc/a = {value_with_error(r, r_err, '±')}\n"
+                  f"φ_apolar = {value_with_error(s.phi_apolar, s.phi_err, '±')}\n"
+                  f"(ellipses 1σ, 2σ)")
         points.append((label, s.phi_apolar, r, s.phi_err, r_err))
     curves = _curves(s.families)
     dmin = [min(float(np.min(np.hypot((x - x0) / sx, (y - y0) / sy)))
@@ -76,13 +100,21 @@ def plot_plane(assessment, fig=None):
 
     fig = _figure(fig, figsize=(10, 6))
     ax, inset = fig.subplots(1, 2, gridspec_kw={"width_ratios": [3, 1.2]})
+    ax.set_xlim(*xlim)
+    ax.set_ylim(*ylim)
+    measured = []
     for label, x0, y0, sx, sy in points:
         for k, alpha in ((2, 0.15), (1, 0.35)):
             ax.add_patch(Ellipse((x0, y0), 2 * k * sx, 2 * k * sy, color="k", alpha=alpha,
                                  lw=0))
         ax.plot(x0, y0, "k+", ms=14, mew=1.5)
-        ax.annotate(f"{label}\n(1σ, 2σ)", (x0, y0), xytext=(6, -18),
-                    textcoords="offset points", fontsize=8)
+        measured.append(ax.annotate(label, (x0, y0), xytext=(8, -8), va="top",
+                                    textcoords="offset points", fontsize=8,
+                                    bbox=dict(boxstyle="round,pad=0.2", fc="white", ec="none",
+                                              alpha=0.8)))
+        measured[-1].set_in_layout(False)        # inside the panel: no room to make for it
+    renderer = fig.canvas.get_renderer()
+    curve_labels = []
     y_top = max(p[2] + 3 * p[4] for p in points)
     shown = 0
     for (key, branch, lab, name, x, y), d in zip(curves, dmin):
@@ -94,23 +126,31 @@ def plot_plane(assessment, fig=None):
         shown += 1
         color, ls = _COLORS[(key, lab)], "-" if branch == "left" else "--"
         ax.plot(x, y, color=color, ls=ls, lw=1.6)
-        # Label on the curve, at an inside point 60 % of the way along the visible stretch
-        # (curves crossing the panel at the same place then get different label positions).
+        # Label on the curve at the first point along its visible stretch (from 25 %, then
+        # 60 %, then elsewhere) where it covers neither the measurement's label nor another
+        # curve's label.
         idx = np.nonzero(inside)[0]
-        i = idx[int((0.25 + 0.35 * (shown % 2)) * (len(idx) - 1))]
-        j = min(i + 1, len(x) - 1)
-        dx, dy = (x[j] - x[i]) / (xlim[1] - xlim[0]), (y[j] - y[i]) / (ylim[1] - ylim[0])
-        angle = np.degrees(np.arctan2(dy, dx)) if (dx or dy) else 0.0
-        angle = angle - 180 if angle > 90 else angle + 180 if angle < -90 else angle
-        ax.text(x[i], y[i], f"{get_family(key).name} {branch}, apolar {name}", color=color,
-                fontsize=8, rotation=angle, rotation_mode="anchor", ha="center", va="bottom",
-                transform_rotates_text=True,
-                bbox=dict(boxstyle="round,pad=0.1", fc="white", ec="none", alpha=0.7))
+        text = ax.text(0, 0, f"{get_family(key).name} {branch}, apolar {name}", color=color,
+                       fontsize=8, rotation_mode="anchor", ha="center", va="bottom",
+                       transform_rotates_text=True,
+                       bbox=dict(boxstyle="round,pad=0.1", fc="white", ec="none", alpha=0.7))
+        text.set_in_layout(False)     # placed inside the panel below, after the layout
+
+        def at(fraction, x=x, y=y, idx=idx, text=text):
+            i = idx[int(fraction * (len(idx) - 1))]
+            j = min(i + 1, len(x) - 1)
+            dx, dy = (x[j] - x[i]) / (xlim[1] - xlim[0]), (y[j] - y[i]) / (ylim[1] - ylim[0])
+            angle = np.degrees(np.arctan2(dy, dx)) if (dx or dy) else 0.0
+            angle = angle - 180 if angle > 90 else angle + 180 if angle < -90 else angle
+            text.set_position((x[i], y[i]))
+            text.set_rotation(angle)
+            return text.get_window_extent(renderer)
+
+        first = 0.25 + 0.35 * (shown % 2)
+        curve_labels.append((at, [first, 1.1 - first, 0.1, 0.9, 0.45, 0.75, 0.05, 0.95]))
     if shown == 0:
         ax.text(0.5, 0.9, "no family curve within reach", transform=ax.transAxes,
                 ha="center", fontsize=9)
-    ax.set_xlim(*xlim)
-    ax.set_ylim(*ylim)
     ax.set_xlabel(r"$\phi_\mathrm{apolar}$ (dimensionless)")
     ax.set_ylabel("c/a (dimensionless)")
     ax.set_title(f"sample {s.sample}: the measurement and the family curves near it\n"
@@ -133,7 +173,13 @@ def plot_plane(assessment, fig=None):
     inset.set_ylabel("c/a", fontsize=8)
     inset.set_title("whole plane (box: left panel;\ngrey: families without this symmetry)",
                     fontsize=8)
-    fig.tight_layout()
+    _plain_numbers(ax, inset)
+    fig.canvas.draw()                # the layout fixed, so that the boxes below are final
+    taken = [t.get_window_extent(renderer) for t in measured]
+    for at, fractions in curve_labels:
+        fraction, box = _free_spot(at, fractions, taken, ax.get_window_extent(renderer))
+        at(fraction)
+        taken.append(box)
     return fig
 
 
@@ -182,7 +228,7 @@ def plot_omega0_modes(result, sample_id, fig=None):
                  f"maximum; shaded: each reported mode's 16-84 % interval, exact grid)",
                  fontsize=10)
     ax.legend(fontsize=7)
-    fig.tight_layout()
+    _plain_numbers(ax)
     return fig
 
 
@@ -196,7 +242,8 @@ def plot_corner(result, sample_id, fig=None):
             warnings.simplefilter("ignore", FutureWarning)
             import corner
     except ImportError:  # pragma: no cover - corner is a declared dependency
-        raise ImportError("the corner plot needs the 'corner' package: pip install corner") from None
+        raise ImportError("the corner plot needs the 'corner' package: "
+                          "pip install corner") from None
     d = result.draws
     ratio = load_table(result.family).spline("c_over_a")(d["omega0"])
     data = np.column_stack([d["omega0"], d["a"], d["a"] * ratio])
@@ -224,5 +271,5 @@ def plot_trace(result, sample_id, fig=None):
     axes[0].set_title(f"sample {sample_id}, {get_family(result.family).name}: "
                       f"tau = {max(diag['tau'].values()):.1f} steps, "
                       f"acceptance {diag['acceptance']:.2f}")
-    fig.tight_layout()
+    _plain_numbers(*axes)
     return fig

@@ -570,12 +570,13 @@ def sample_figures(assessment, stem):
     for r in assessment.results:
         fam = get_family(r.family)
         for i, m in enumerate(r.reported_modes, 1):
-            fig = render_member(r.family, m["omega0"]["median"])
+            fig = render_member(r.family, m["omega0"]["median"],
+                                apolar=m["apolar_labyrinth"])
             rejected = " - CONDITIONAL ON A REJECTED MODEL" if r.verdict == "inconsistent" else ""
             fig.suptitle(f"sample {assessment.sample.sample}, {fam.name} mode {i} of "
                          f"{len(r.reported_modes)}: {_mode_title(m)}, {_mode_p_text(m)}, "
                          f"median omega0 = "
-                         f"{m['omega0']['median']:.4f}{rejected}", fontsize=11, y=1.02)
+                         f"{m['omega0']['median']:.4f}{rejected}", fontsize=11)
             yield fig, next(names)
         yield plot_omega0_modes(r, assessment.sample.sample), next(names)
         yield plot_corner(r, assessment.sample.sample), next(names)
