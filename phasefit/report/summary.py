@@ -107,16 +107,26 @@ def _p_value_text(r, threshold, pm="+/-"):
     return p_value_text(r.p_value_calibration, threshold, pm)
 
 
+def _value_with_error(value, err, pm="+/-"):
+    from ..inference import value_with_error
+
+    return value_with_error(value, err, pm)
+
+
 def _cell_text(s, pm="+/-"):
     """The sample's cell in words: measured, or from the peaks per family."""
     if s.peak_cells:
         return f"a, c from the peaks in {s.peaks_source}: each family's own indexed cell"
     if s.a is None:
         return "no a, c given"
-    from ..inference import value_with_error
+    from ..inference import Observation, value_with_error
 
+    # c/a with its first-order error (a, c errors and their correlation), to its digits.
+    ratio, ratio_err = Observation(s.a, s.a_err, s.c, s.c_err, s.ac_corr or 0.0, s.phi_apolar,
+                                   s.phi_err).c_over_a
     return (f"a = {value_with_error(s.a, s.a_err, pm)} nm, c = "
-            f"{value_with_error(s.c, s.c_err, pm)} nm, c/a = {s.c / s.a:.4f}")
+            f"{value_with_error(s.c, s.c_err, pm)} nm, c/a = "
+            f"{value_with_error(ratio, ratio_err, pm)}")
 
 
 def _peak_cell_line(r, pm="+/-"):
@@ -131,13 +141,16 @@ def _peak_cell_line(r, pm="+/-"):
                                                  "decision margin")
             if best == cell["lattice"]
             else f"; {cell['delta_score']:.1f} in score behind the peaks' best lattice, {best}")
-    from ..inference import value_with_error
+    from ..inference import Observation, value_with_error
 
+    ratio, ratio_err = Observation(cell["a"], cell["a_err"], cell["c"], cell["c_err"],
+                                   cell["ac_corr"], 0.5, 0.1).c_over_a     # (φ unused here)
     return (f"cell from the peaks, indexed as {cell['lattice']} ({cell['space_group']}): "
             f"a = {value_with_error(cell['a'], cell['a_err'], pm)} nm, c = "
             f"{value_with_error(cell['c'], cell['c_err'], pm)} nm (corr "
             f"{cell['ac_corr']:+.2f}), c/a = "
-            f"{cell['c'] / cell['a']:.4f}; ln peak evidence {cell['log_peak_evidence']:.2f} "
+            f"{value_with_error(ratio, ratio_err, pm)}; ln peak evidence "
+            f"{cell['log_peak_evidence']:.2f} "
             f"added to this family's log evidence{rank}")
 
 
@@ -216,7 +229,7 @@ def format_sample(assessment, threshold=0.05, plots=True):
     """
     s = assessment.sample
     lines = [f"sample {s.sample} (line {s.line}; lattice {s.lattice}): {_cell_text(s)}, "
-             f"phi_apolar = {s.phi_apolar:.4f} +/- {s.phi_err:.2g}"]
+             f"phi_apolar = {_value_with_error(s.phi_apolar, s.phi_err)}"]
     lines += [f"  NOTE: {note}" for note in s.notes]
     if assessment.verdict is not None:
         lines.append(f"  {assessment.verdict.upper()}: {assessment.reason}")
@@ -520,7 +533,7 @@ def markdown_lines(assessments, data, threshold, plots, stems):
         lines += ["", f'<a id="sample-{stems[s.sample]}"></a>', "",
                   f"## Sample {_md_name(s.sample)}", "",
                   f"Input line {s.line}, lattice {_md_name(s.lattice)}: {_cell_text(s, '±')}, "
-                  f"φ_apolar = {s.phi_apolar:.4f} ± {s.phi_err:.2g}.", ""]
+                  f"φ_apolar = {_value_with_error(s.phi_apolar, s.phi_err, '±')}.", ""]
         for note in s.notes:
             lines += [f"> **Note:** {note}.", ""]
         if a.verdict is not None:
