@@ -14,6 +14,13 @@ from ..minimal import load_table
 __all__ = ["plot_plane", "plot_omega0_modes", "plot_corner", "plot_trace"]
 
 
+def _short(name, limit=40):
+    """A sample name as a figure shows it: at most ``limit`` characters (a long name would
+    squeeze the panels to nothing; the file name and the JSON keep it whole)."""
+    name = str(name)
+    return name if len(name) <= limit else name[:limit - 1] + "…"
+
+
 def _figure(fig, **kwargs):
     """A new figure, or the caller's, with constrained layout (titles never clipped)."""
     import matplotlib.pyplot as plt
@@ -82,8 +89,8 @@ def plot_plane(assessment, fig=None):
         one = s if fam_key is None else s.for_family(fam_key)
         r, r_err = Observation(one.a, one.a_err, one.c, one.c_err, one.ac_corr,
                                s.phi_apolar, s.phi_err).c_over_a
-        label = (f"{s.sample} measured" if fam_key is None else
-                 f"{s.sample}, peaks as {s.peak_cells[fam_key]['lattice']}")
+        label = (f"{_short(s.sample, 30)} measured" if fam_key is None else
+                 f"{_short(s.sample, 30)}, peaks as {s.peak_cells[fam_key]['lattice']}")
         label += (f"\nc/a = {value_with_error(r, r_err, '±')}\n"
                   f"φ_apolar = {value_with_error(s.phi_apolar, s.phi_err, '±')}\n"
                   f"(ellipses 1σ, 2σ)")
@@ -153,7 +160,7 @@ def plot_plane(assessment, fig=None):
                 ha="center", fontsize=9)
     ax.set_xlabel(r"$\phi_\mathrm{apolar}$ (dimensionless)")
     ax.set_ylabel("c/a (dimensionless)")
-    ax.set_title(f"sample {s.sample}: the measurement and the family curves near it\n"
+    ax.set_title(f"sample {_short(s.sample)}: the measurement and the family curves near it\n"
                  f"(solid: left branch, dashed: right branch; panel ±{half:.0f} standard errors)",
                  fontsize=10)
     ax.grid(alpha=0.3)
@@ -224,7 +231,7 @@ def plot_omega0_modes(result, sample_id, fig=None):
     ax.set_xlim(lo - pad, hi + pad)
     ax.set_xlabel(r"$\omega_0$ (dimensionless)")
     ax.set_ylabel(r"posterior density of $\omega_0$")
-    ax.set_title(f"sample {sample_id}, {fam.name}: ω0 posterior per mode\n(dotted: c/a "
+    ax.set_title(f"sample {_short(sample_id)}, {fam.name}: ω0 posterior per mode\n(dotted: c/a "
                  f"maximum; shaded: each reported mode's 16-84 % interval, exact grid)",
                  fontsize=10)
     ax.legend(fontsize=7)
@@ -253,7 +260,8 @@ def plot_corner(result, sample_id, fig=None):
     n_modes = len(result.reported_modes)
     pooled = (f" - MCMC draws of all {n_modes} modes pooled (a mixture; per-mode values in "
               f"the summary)" if n_modes > 1 else " - MCMC draws")
-    fig.suptitle(f"sample {sample_id}, {get_family(result.family).name}{pooled}", y=1.02)
+    fig.suptitle(f"sample {_short(sample_id)}, {get_family(result.family).name}{pooled}",
+                 y=1.02)
     return fig
 
 
@@ -268,7 +276,7 @@ def plot_trace(result, sample_id, fig=None):
         ax.set_ylabel(label)
     axes[1].set_xlabel("step after burn-in")
     diag = result.diagnostics
-    axes[0].set_title(f"sample {sample_id}, {get_family(result.family).name}: "
+    axes[0].set_title(f"sample {_short(sample_id)}, {get_family(result.family).name}: "
                       f"tau = {max(diag['tau'].values()):.1f} steps, "
                       f"acceptance {diag['acceptance']:.2f}")
     _plain_numbers(*axes)

@@ -586,7 +586,9 @@ def sample_figures(assessment, stem):
             fig = render_member(r.family, m["omega0"]["median"],
                                 apolar=m["apolar_labyrinth"])
             rejected = " - CONDITIONAL ON A REJECTED MODEL" if r.verdict == "inconsistent" else ""
-            fig.suptitle(f"sample {assessment.sample.sample}, {fam.name} mode {i} of "
+            name = assessment.sample.sample
+            name = name if len(name) <= 40 else name[:39] + "…"      # as the other figures
+            fig.suptitle(f"sample {name}, {fam.name} mode {i} of "
                          f"{len(r.reported_modes)}: {_mode_title(m)}, {_mode_p_text(m)}, "
                          f"median omega0 = "
                          f"{m['omega0']['median']:.4f}{rejected}", fontsize=11)

@@ -25,6 +25,13 @@ def value_with_error(value, err, unit=""):
     return f"{value:.{decimals}f} ± {err:.{decimals}f}{unit}"
 
 
+def _short(name, limit=40):
+    """A sample name as a figure shows it: at most ``limit`` characters (a long name would
+    squeeze the panels to nothing; the file name and the JSON keep it whole)."""
+    name = str(name)
+    return name if len(name) <= limit else name[:limit - 1] + "…"
+
+
 def _wrap(text, width=110):
     """A title that fits the figure: an undecided verdict names its rivals and runs long."""
     import textwrap
@@ -80,7 +87,7 @@ def plot_indexing(result, fig=None):
     ax1, ax2 = fig.subplots(2, 1, sharex=True, gridspec_kw={"height_ratios": [2, 1]})
     sol = ix.best
     if sol is None:
-        ax1.set_title(_wrap(f"{ix.sample}: {ix.verdict}"), fontsize=8)
+        ax1.set_title(_wrap(f"{_short(ix.sample)}: {ix.verdict}"), fontsize=8)
         return fig
     ok = sol.indexed
     qc, qo, qe = sol.q_calc[ok], ix.q[ok], ix.q_err[ok]
@@ -97,7 +104,8 @@ def plot_indexing(result, fig=None):
               for x, y, h in zip(qc, qo, sol.hkl[ok])]
     ax1.set_ylabel("observed q (1/nm)")
     c = "" if sol.c is None else f", c = {value_with_error(sol.c, sol.c_err, 'nm')}"
-    ax1.set_title(f"{ix.sample}: {sol.lattice.name}, a = {value_with_error(sol.a, sol.a_err, 'nm')}"
+    ax1.set_title(f"{_short(ix.sample)}: {sol.lattice.name}, "
+                  f"a = {value_with_error(sol.a, sol.a_err, 'nm')}"
                   f"{c}\n{_wrap(ix.verdict)}", fontsize=8)
     ax1.legend(fontsize=7, loc="upper left")
     ax2.axhline(0, color="0.7", lw=1)
@@ -154,7 +162,7 @@ def plot_profile(result, fig=None, top=3):
                       for h, x in zip(hkl[ql <= last], ql[ql <= last])]
     ax.set_ylim(lo / 2, hi * 1.5 ** (top + 5))
     ax.set_ylabel("I")
-    ax.set_title(_wrap(f"{ix.sample}: {ix.verdict}"), fontsize=8)
+    ax.set_title(_wrap(f"{_short(ix.sample)}: {ix.verdict}"), fontsize=8)
     ax.legend(fontsize=7, loc="lower left")
     ax_res.axhline(0, color="0.7", lw=1)
     ax_res.plot(t.q[fitted], ((t.I - curve) / t.sigma)[fitted], ".", ms=2, color="tab:red")
@@ -212,7 +220,7 @@ def plot_series(results, x=None, xlabel="file order", fig=None):
     ax2.set_xlabel(xlabel)
     _plain_numbers(ax1, ax2)
     if positions and len(results) <= 20:
-        ax2.set_xticks(x, [r.indexing.sample for r in results],
+        ax2.set_xticks(x, [_short(r.indexing.sample, 20) for r in results],
                        rotation=30 if len(results) > 6 else 0, ha="right" if len(results) > 6
                        else "center", fontsize=7)
     elif positions or np.all(x == np.round(x)):

@@ -254,7 +254,8 @@ def test_per_mode_results_are_stable_across_seeds():
     assert modes[0] == modes[1] == modes[2] and len(modes[0]) >= 2
     for i in range(len(modes[0])):
         ref = runs[0].reported_modes[i]
-        spread = ref["packing"]["max_distance_apolar"]["q84"] - ref["packing"]["max_distance_apolar"]["q16"]
+        reach = ref["packing"]["max_distance_apolar"]
+        spread = reach["q84"] - reach["q16"]
         for r in runs[1:]:
             m = r.reported_modes[i]
             assert m["omega0"] == ref["omega0"]
@@ -447,7 +448,8 @@ def test_next_measurement_decides_at_the_suggested_error_and_not_at_twice_it():
     assert "phi_apolar error of +/-" in hint["statement"]
     first, second = hint["candidates"]
     lead = next(m for m in res.results[0].reported_modes
-                if (m["branch"], m["apolar_labyrinth"]) == (first["branch"], first["apolar_labyrinth"]))
+                if (m["branch"], m["apolar_labyrinth"])
+                == (first["branch"], first["apolar_labyrinth"]))
     at = dict(a=s.a, c=s.a * lead["c_over_a"]["median"], phi=lead["phi_apolar"]["median"],
               a_err=s.a_err, c_err=s.c_err)
 
@@ -480,7 +482,7 @@ def test_plane_plot_zooms_on_the_measurement_and_labels_the_curves_near_it():
     x0, x1 = ax.get_xlim()
     y0, y1 = ax.get_ylim()
     assert x1 - x0 == pytest.approx(8 * s.phi_err) and y1 - y0 == pytest.approx(8 * r_err)
-    labels = {t.get_text() for t in ax.texts if "apolar" in t.get_text()}
+    labels = {t.get_text() for t in ax.texts if ", apolar " in t.get_text()}    # curves
     peak = landmarks("ss").c_over_a_max.omega0          # where the branches meet
     near = set()
     for w in np.linspace(1e-3, 0.999, 1500):
@@ -503,7 +505,8 @@ def test_next_measurement_between_families():
     first, second = hint["candidates"]
     assert first["family"] != second["family"] and hint["phi_err"] < s.phi_err
     lead = next(m for r in res.results if r.family == first["family"] for m in r.reported_modes
-                if (m["branch"], m["apolar_labyrinth"]) == (first["branch"], first["apolar_labyrinth"]))
+                if (m["branch"], m["apolar_labyrinth"])
+                == (first["branch"], first["apolar_labyrinth"]))
 
     def odds(phi_err):
         t = _sample("ss", s.a, s.a * lead["c_over_a"]["median"], lead["phi_apolar"]["median"],

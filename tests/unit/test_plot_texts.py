@@ -260,3 +260,26 @@ def test_surface_picture_names_the_apolar_side_and_a_hidden_one():
         legend_colour = fig.legends[0].legend_handles[0].get_facecolor()[:3]
         np.testing.assert_allclose(legend_colour, colours["first"], atol=1e-6)
         plt.close(fig)
+
+
+def test_a_300_character_sample_name_keeps_the_panels(tmp_path):
+    # A long name in every title once collapsed the constrained layout (a warning, an error
+    # in this suite); the figures show it shortened, the files and JSON keep it whole.
+    from phasefit.inference.samples_csv import Sample
+    from phasefit.report import plot_plane
+
+    long = "x" * 300
+    (result,) = _peaks(tmp_path, [(long, "hexagonal", (9.0, 7.0), 9)])
+    for fig in (plot_indexing(result), plot_series([result, result])):
+        fig.canvas.draw()
+        assert all(ax.get_window_extent().height > 50 for ax in fig.axes)
+        assert all(len(t.get_text()) < 200 for ax in fig.axes
+                   for t in [ax.title, *ax.get_xticklabels()])
+        plt.close(fig)
+    sample = Sample(sample=long, line=2, lattice="ss", families=("ss",), a=10.0, a_err=0.05,
+                    c=7.0, c_err=0.05, ac_corr=0.0, phi_apolar=0.5, phi_err=0.02,
+                    phi_given="phi_apolar")
+    fig = plot_plane(SimpleNamespace(sample=sample))
+    assert fig.axes[0].get_window_extent().height > 50
+    assert "x" * 39 + "…" in fig.axes[0].get_title() and long not in fig.axes[0].get_title()
+    plt.close(fig)
