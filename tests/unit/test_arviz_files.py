@@ -165,7 +165,8 @@ def test_without_the_extra_no_nc_and_one_note_in_the_report(capsys, tmp_path, mo
     assert code == 0, err
     assert sorted(p.name for p in (rep / "chains").iterdir()) == ["S1_ss.csv", "S2_ss.csv"]
     entry = json.loads((rep / "summary.json").read_text())["posterior_files"]
-    assert entry["written"] is False and "arviz not installed" in entry["reason"]
+    assert entry["written"] is False and entry["reason"].startswith("arviz")
+    assert 'not installed (pip install "phasefit[arviz]"' in entry["reason"]
     md = (rep / "summary.md").read_text()
     assert md.count("no ArviZ posterior files") == 1          # once, not per sample
     assert err.count("no ArviZ posterior files") == 1
