@@ -20,7 +20,7 @@ sys.path.insert(0, str(Path(__file__).resolve().parent))
 from _machine import describe  # noqa: E402
 
 HEAVY = ["matplotlib", "corner", "trimesh", "triangle", "emcee", "pandas", "scipy.optimize",
-         "scipy.interpolate"]
+         "scipy.interpolate", "xarray", "arviz"]
 COMMANDS = {"phasefit --help": ["--help"], "phasefit family ss --omega0 0.5":
             ["family", "ss", "--omega0", "0.5"]}
 

@@ -125,7 +125,8 @@ def test_the_check_catches_a_planted_import(parts, source, reason):
 
 def test_fast_commands_load_no_heavy_library():
     # `phasefit --help` and `phasefit family` must not pay for plotting, meshing or sampling.
-    heavy = ["matplotlib", "trimesh", "triangle", "emcee", "corner", "pandas"]
+    heavy = ["matplotlib", "trimesh", "triangle", "emcee", "corner", "pandas", "xarray",
+             "arviz"]
     code = ("import sys; from phasefit.cli import main; "
             "import contextlib, io\n"
             "with contextlib.redirect_stdout(io.StringIO()):\n"
