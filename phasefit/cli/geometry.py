@@ -1,10 +1,11 @@
-"""Geometry commands: ``family``, ``table``, ``landmarks``, ``omega0``, ``tables`` and ``figures``."""
+"""Geometry commands: ``family`` (ω0 families and the cubic P, D, G), ``table``, ``landmarks``,
+``omega0``, ``tables`` and ``figures``."""
 
 import sys
 from pathlib import Path
 
 from ..errors import PhasefitError
-from ..families import FAMILIES, get_family
+from ..families import CUBIC_SURFACES, FAMILIES, SURFACE_NAMES, get_family, get_surface
 from ..minimal import QUANTITIES, compute_member
 from .argument_types import OMEGA0_HELP, finite_float, positive_int, seed_value
 from .output import UNITS_NOTE, json_float, print_json
@@ -15,8 +16,20 @@ _LABELS = {
     "phi": "phi (second labyrinth)",
 }
 
+_CUBIC_LABELS = {
+    "area_over_a2": "A0 = S/a^2", "euler_characteristic": "chi (Euler characteristic)",
+    "genus": "genus = 1 - chi/2", "sigma": "sigma = S/V^(2/3)", "phi": "phi (each labyrinth)",
+}
+
+
 def _cmd_family(args):
-    fam = get_family(args.family)
+    surface = get_surface(args.family)
+    if surface.key in CUBIC_SURFACES:
+        return _cubic_family(surface, args)
+    if args.omega0 is None:
+        raise PhasefitError(f"{surface.name} needs --omega0, in [{surface.omega0_min}, "
+                            f"{surface.omega0_max}]")
+    fam = surface
     member = compute_member(fam, args.omega0)
     d = {k: (float(v) if k != "family" else v) for k, v in member.as_dict().items()}
     if args.json:
@@ -27,6 +40,31 @@ def _cmd_family(args):
     for k in ("omega0",) + QUANTITIES:
         print(f"  {_LABELS[k]:<24} {d[k]:.12g}")
     print(f"  ({UNITS_NOTE})")
+    return 0
+
+
+def _cubic_family(surface, args):
+    from ..minimal import CUBIC_QUANTITIES, cubic_geometry
+
+    if args.omega0 is not None:
+        raise PhasefitError(f"the cubic {surface.name} surface ({surface.space_group}) has no "
+                            f"omega0; leave out --omega0")
+    geometry = cubic_geometry(surface)
+    d = geometry.as_dict()
+    # c/a of the genus-4 output, here exactly 1: the keys that apply are kept side by side.
+    d = {"family": d.pop("family"), "name": d.pop("name"), "c_over_a": 1.0, **d}
+    if args.json:
+        print_json(d)
+        return 0
+    print(f"{surface.long_name} ({surface.name}; cubic, {surface.space_group}, No. "
+          f"{surface.space_group_number}); Bonnet association angle "
+          f"{geometry.bonnet_angle_deg:.10g} deg (D 0, P 90)")
+    for k in CUBIC_QUANTITIES:
+        value = d[k]
+        print(f"  {_CUBIC_LABELS[k]:<28} {value:.12g}" if isinstance(value, float)
+              else f"  {_CUBIC_LABELS[k]:<28} {value}")
+    print("  (per conventional cubic cell of edge a: S its surface area, V = a^3 its volume;\n"
+          "   all quantities dimensionless)")
     return 0
 
 
@@ -76,9 +114,17 @@ def _cmd_omega0(args):
 
 
 def _rebuild(args, data_package, filename, nodes, label, build, write):
-    """Shared body of the table-rebuilding commands: refuse to overwrite, show progress,
-    write each file atomically (never a half-written table)."""
+    """Shared body of the table-rebuilding commands: check the outputs before any work, show
+    progress, build both families, then write; the written paths with their results.
+
+    ``--out FOLDER`` is a folder of phasefit's own, written as a report folder is (staged,
+    manifest, lock, renamed into place when both tables are written). ``--into-package``
+    replaces each installed file whole or not at all (the package folder also holds code, so
+    it is never replaced as a whole)."""
     from tqdm import tqdm
+
+    from ..atomic import check_file_place
+    from ..report import ReportFolder
 
     if args.out is None and not args.into_package:
         # Rewriting the installed package's data changes every later result: never by
@@ -89,20 +135,33 @@ def _rebuild(args, data_package, filename, nodes, label, build, write):
         raise PhasefitError("--out and --into-package exclude each other")
     if args.out == "":
         raise PhasefitError("--out: expected a folder name, got an empty string")
-    out = Path(args.out) if args.out else _package_data_dir(data_package)
-    out.mkdir(parents=True, exist_ok=True)
-    targets = [(key, out / filename(key)) for key in FAMILIES]
-    existing = [str(p) for _, p in targets if p.exists()]
-    if existing and not args.force:
-        raise PhasefitError(f"{', '.join(existing)} already exist(s); pass --force to overwrite")
-    for key, path in targets:
-        with tqdm(total=nodes, desc=f"{FAMILIES[key].name} {label}", unit="member",
-                  file=sys.stderr, disable=args.quiet) as bar:
-            result = build(key, progress=lambda _w: bar.update())
-        tmp = path.with_name(path.name + ".tmp")
-        write(result, tmp)
-        tmp.replace(path)
-        yield path, result
+    folder = None
+    if args.out is not None:
+        folder = ReportFolder(args.out, args.force, what="tables folder").check()
+        out = folder.out
+    else:
+        out = _package_data_dir(data_package)
+        for key in FAMILIES:
+            check_file_place(out / filename(key), args.force, "table file")
+
+    def built():
+        for key in FAMILIES:
+            with tqdm(total=nodes, desc=f"{FAMILIES[key].name} {label}", unit="member",
+                      file=sys.stderr, disable=args.quiet) as bar:
+                yield key, build(key, progress=lambda _w: bar.update())
+
+    written = []
+    if folder is not None:
+        with folder.staging({"command": f"tables {args.tables_command}"}):
+            for key, result in built():
+                write(result, folder.path(filename(key)))
+                written.append((out / filename(key), result))
+        return written
+    results = list(built())            # both built before either installed file changes
+    for key, result in results:
+        write(result, out / filename(key))             # atomic: whole or not at all
+        written.append((out / filename(key), result))
+    return written
 
 
 def _cmd_tables_build(args):
@@ -164,9 +223,11 @@ def _cmd_figures(args):
 
 def register(sub, parser_class, family_help):
     """Add this module's commands to the subparsers ``sub``."""
-    s = sub.add_parser("family", help="exact geometry of one family member")
-    s.add_argument("family", help=family_help)
-    s.add_argument("--omega0", type=finite_float, required=True, help=OMEGA0_HELP)
+    s = sub.add_parser("family", help="exact geometry of one family member, or of the cubic "
+                       "P, D or G surface")
+    s.add_argument("family", help="family or cubic surface: " + ", ".join(SURFACE_NAMES))
+    s.add_argument("--omega0", type=finite_float, help=OMEGA0_HELP + "; required for ss and ht, "
+                   "refused for p, d, g")
     s.add_argument("--json", action="store_true", help="print one JSON object")
     s.set_defaults(func=_cmd_family)
 
@@ -193,14 +254,16 @@ def register(sub, parser_class, family_help):
     b.add_argument("--out", help="write the new tables into this folder")
     b.add_argument("--into-package", action="store_true", dest="into_package",
                    help="replace the tables installed with phasefit (instead of --out)")
-    b.add_argument("--force", action="store_true", help="overwrite existing table files")
+    b.add_argument("--force", action="store_true", help="replace an existing --out folder "
+                   "(only one phasefit wrote) or the installed tables")
     b.add_argument("--quiet", action="store_true", help="no progress bar")
     b.set_defaults(func=_cmd_tables_build)
     d = tsub.add_parser("distances", help="recompute the labyrinth distance tables (minutes)")
     d.add_argument("--out", help="write the new tables into this folder")
     d.add_argument("--into-package", action="store_true", dest="into_package",
                    help="replace the tables installed with phasefit (instead of --out)")
-    d.add_argument("--force", action="store_true", help="overwrite existing table files")
+    d.add_argument("--force", action="store_true", help="replace an existing --out folder "
+                   "(only one phasefit wrote) or the installed tables")
     d.add_argument("--quiet", action="store_true", help="no progress bar")
     d.set_defaults(func=_cmd_tables_distances)
     c = tsub.add_parser("check", help="compare the splines with exact members")
@@ -209,6 +272,8 @@ def register(sub, parser_class, family_help):
     c.set_defaults(func=_cmd_tables_check)
 
     s = sub.add_parser("figures", help="redraw figures 4-7 of Fogden (1996) as PNG")
-    s.add_argument("--out", required=True, help="output folder")
-    s.add_argument("--force", action="store_true", help="overwrite existing files")
+    s.add_argument("--out", required=True, help="output folder (the four PNG files and "
+                   "phasefit-manifest.json; staged and renamed into place when complete)")
+    s.add_argument("--force", action="store_true", help="replace an existing --out folder "
+                   "(only one phasefit wrote)")
     s.set_defaults(func=_cmd_figures)

@@ -15,7 +15,7 @@ import pytest
 
 ROOT = Path(__file__).resolve().parents[2]
 PACKAGE = ROOT / "phasefit"
-BASICS = {"errors", "families", "_version", "processes"}
+BASICS = {"errors", "families", "_version", "processes", "atomic"}
 
 
 def allowed_arrows():
@@ -131,6 +131,7 @@ def test_fast_commands_load_no_heavy_library():
             "import contextlib, io\n"
             "with contextlib.redirect_stdout(io.StringIO()):\n"
             "    main(['family', 'ss', '--omega0', '0.5'])\n"
+            "    main(['family', 'gyroid', '--json'])\n"
             f"print([m for m in {heavy!r} if m in sys.modules])")
     out = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, check=True)
     assert out.stdout.strip() == "[]"
