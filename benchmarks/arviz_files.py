@@ -6,9 +6,9 @@ Target: writing chains/<sample>_<family>.nc costs at most 10 % of an assessment'
 (per run, including the one xarray import of each process) and is smaller than the chains
 CSV beside it, so that it can be written by default whenever the phasefit[arviz] extra is
 installed. Figures: CPU time (time.process_time) of the CSV and of the .nc for a chain of 64
-walkers at the default's typical 1000 kept steps and at the 20000-step cap, their sizes, the
-import of xarray + h5netcdf in a fresh interpreter, and `phasefit assess --no-plots` on the
-first samples of the shipped example with --no-arviz and with --arviz.
+walkers at 1000 kept steps and at the 20000-step cap, their sizes, the import of h5netcdf in
+a fresh interpreter, and `phasefit assess --no-plots` on the first samples of the shipped
+example with --no-arviz and with --arviz.
 """
 
 import argparse
@@ -55,8 +55,8 @@ def main():
     require_arviz("benchmarks/arviz_files.py")
     print(describe())
     base = child_cpu("pass")
-    imp = child_cpu("import xarray, h5netcdf") - base
-    print(f"\n1. import xarray + h5netcdf (once per process): {imp:.2f} s CPU")
+    imp = child_cpu("import h5netcdf") - base
+    print(f"\n1. import h5netcdf (once per process): {imp:.2f} s CPU")
     rng = np.random.default_rng(0)
     print("\n2. one run's chain files (64 walkers; CPU s, MB)")
     print("   steps   CSV s   .nc s   CSV MB   .nc MB")

@@ -10,8 +10,8 @@ The netCDF file is an ArviZ InferenceData file (netCDF4/HDF5 groups, ArviZ's lay
 the walkers' log-probabilities; every variable has dims ``(chain, draw)``, chain = emcee
 walker, draw = kept step after burn-in, so that ``posterior[name][w, s]`` is the CSV's value
 at ``walker = w, step = s``. Read it with ``arviz.from_netcdf(path)`` (ArviZ 0.x and 1.x) or
-``xarray.open_dataset(path, group="posterior")``. It is written with xarray and h5netcdf
-(imported only here, only when a file is written), the ``phasefit[arviz]`` extra.
+``xarray.open_dataset(path, group="posterior")``. It is written with h5netcdf (imported
+only here, only when a file is written), part of the ``phasefit[arviz]`` extra.
 """
 
 import importlib.util
@@ -29,8 +29,8 @@ __all__ = ["ChainVariable", "CHAIN_VARIABLES", "chain_variables", "write_chain_c
 #: What to run to get the ArviZ posterior files.
 ARVIZ_INSTALL = 'pip install "phasefit[arviz]"'
 #: The modules the ArviZ posterior file needs: ArviZ to read it (the reason for the file),
-#: xarray and h5netcdf to write it.
-_ARVIZ_MODULES = ("arviz", "xarray", "h5netcdf")
+#: h5netcdf to write it.
+_ARVIZ_MODULES = ("arviz", "h5netcdf")
 
 
 @dataclass(frozen=True)
@@ -149,35 +149,38 @@ def write_inference_data(path, chain, log_prob, attrs):
     Notes
     -----
     Groups ``posterior`` (one variable per :func:`chain_variables` row, its ``attrs`` as
-    netCDF attributes) and ``sample_stats`` (``lp``); dims ``(chain, draw)`` = (walker, kept
-    step), ArviZ's order: the arrays are the chain transposed. ``zlib`` compression (level 4)
-    on every variable.
+    netCDF attributes) and ``sample_stats`` (``lp``), each with the coordinate variables
+    ``chain`` and ``draw``; dims ``(chain, draw)`` = (walker, kept step), ArviZ's order: the
+    arrays are the chain transposed. Written with h5netcdf directly (netCDF4 on HDF5, what
+    ArviZ's own ``to_netcdf`` writes), uncompressed: compression halved the size but doubled
+    the time, and the file is smaller than the CSV without it
+    (``benchmarks/arviz_files.py``).
     """
-    import xarray as xr
+    import h5netcdf
 
     chain = np.asarray(chain)
     log_prob = np.asarray(log_prob, dtype=float)
     steps, walkers, _ = chain.shape
     if log_prob.shape != (steps, walkers):
         raise ValueError(f"log_prob has shape {log_prob.shape}, expected {(steps, walkers)}")
-    coords = {"chain": np.arange(walkers), "draw": np.arange(steps)}
-    dims = ("chain", "draw")
     common = {"phasefit_version": __version__, "inference_library": "emcee",
               "inference_library_version": _emcee_version(), **attrs}
-    posterior = xr.Dataset(
-        {v.name: xr.DataArray(v.values(chain).T, dims=dims, attrs=v.attrs)
-         for v in chain_variables(chain)}, coords=coords, attrs=common)
-    sample_stats = xr.Dataset(
-        {"lp": xr.DataArray(log_prob.T, dims=dims,
-                            attrs={"units": "1", "long_name": "log-probability",
-                                   "description": "log posterior density of the walker's "
-                                                  "position, up to a constant"})},
-        coords=coords, attrs=common)
-    posterior["chain"].attrs["description"] = "emcee walker"
-    posterior["draw"].attrs["description"] = "kept step after burn-in"
-    for group, ds, mode in (("posterior", posterior, "w"), ("sample_stats", sample_stats, "a")):
-        encoding = {name: {"zlib": True, "complevel": 4} for name in ds.data_vars}
-        ds.to_netcdf(path, mode=mode, group=group, engine="h5netcdf", encoding=encoding)
+    posterior = [(v.name, v.values(chain).T, v.attrs) for v in chain_variables(chain)]
+    lp = [("lp", log_prob.T, {"units": "1", "long_name": "log-probability",
+                               "description": "log posterior density of the walker's "
+                                              "position, up to a constant"})]
+    with h5netcdf.File(path, "w") as f:
+        for group, variables in (("posterior", posterior), ("sample_stats", lp)):
+            g = f.create_group(group)
+            g.dimensions = {"chain": walkers, "draw": steps}
+            g.create_variable("chain", ("chain",), data=np.arange(walkers)).attrs[
+                "description"] = "emcee walker"
+            g.create_variable("draw", ("draw",), data=np.arange(steps)).attrs[
+                "description"] = "kept step after burn-in"
+            for name, values, var_attrs in variables:
+                v = g.create_variable(name, ("chain", "draw"), data=np.ascontiguousarray(values))
+                v.attrs.update(var_attrs)
+            g.attrs.update(common)
 
 
 def posterior_files_entry(written, why_not=None):
