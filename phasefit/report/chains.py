@@ -9,7 +9,7 @@ The netCDF file is an ArviZ InferenceData file (netCDF4/HDF5 groups, ArviZ's lay
 ``posterior`` with one variable per row of the table, group ``sample_stats`` with ``lp``,
 the walkers' log-probabilities; every variable has dims ``(chain, draw)``, chain = emcee
 walker, draw = kept step after burn-in, so that ``posterior[name][w, s]`` is the CSV's value
-at ``walker = w, step = s``. Read it with ``arviz.from_netcdf(path)`` (ArviZ 0.x and 1.x) or
+at ``walker = w, step = s``. Read it with ``arviz.from_netcdf(path)`` (tested with ArviZ 0.23) or
 ``xarray.open_dataset(path, group="posterior")``. It is written with h5netcdf (imported
 only here, only when a file is written), part of the ``phasefit[arviz]`` extra.
 """
