@@ -14,6 +14,7 @@ at ``walker = w, step = s``. Read it with ``arviz.from_netcdf(path)`` (tested wi
 only here, only when a file is written), part of the ``phasefit[arviz]`` extra.
 """
 
+import contextlib
 import importlib.util
 from dataclasses import dataclass, field
 
@@ -130,6 +131,24 @@ def _emcee_version():
         return "unknown"
 
 
+@contextlib.contextmanager
+def _signals_held():
+    """SIGINT and SIGTERM held back while HDF5 writes and closes the file (tens of ms), then
+    delivered: an interrupt inside HDF5's close left an h5netcdf File whose finalizer raised
+    it again, a traceback on stderr beside "phasefit: interrupted". Where signals cannot be
+    blocked (no ``pthread_sigmask``), nothing is held."""
+    import signal
+
+    if not hasattr(signal, "pthread_sigmask"):
+        yield
+        return
+    previous = signal.pthread_sigmask(signal.SIG_BLOCK, {signal.SIGINT, signal.SIGTERM})
+    try:
+        yield
+    finally:
+        signal.pthread_sigmask(signal.SIG_SETMASK, previous)
+
+
 def write_inference_data(path, chain, log_prob, attrs):
     """Write one run as an ArviZ InferenceData netCDF file.
 
@@ -169,7 +188,7 @@ def write_inference_data(path, chain, log_prob, attrs):
     lp = [("lp", log_prob.T, {"units": "1", "long_name": "log-probability",
                                "description": "log posterior density of the walker's "
                                               "position, up to a constant"})]
-    with h5netcdf.File(path, "w") as f:
+    with _signals_held(), h5netcdf.File(path, "w") as f:
         for group, variables in (("posterior", posterior), ("sample_stats", lp)):
             g = f.create_group(group)
             g.dimensions = {"chain": walkers, "draw": steps}
