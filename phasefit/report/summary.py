@@ -133,18 +133,28 @@ def _p_value_text(r, threshold, pm="+/-"):
     return p_value_text(r.p_value_calibration, threshold, pm)
 
 
+def _value_with_error(value, err, pm="+/-"):
+    from ..inference import value_with_error
+
+    return value_with_error(value, err, pm)
+
+
 def _cell_text(s, pm="+/-"):
     """The sample's cell in words: measured, or from the peaks per family."""
     if s.peak_cells:
         return f"a, c from the peaks in {s.peaks_source}: each family's own indexed cell"
     if s.a is None:
         return "no a, c given"
-    from ..inference import value_with_error
+    from ..inference import Observation, value_with_error
 
     if s.c is None:                 # a cubic cell: one length
         return f"a = {value_with_error(s.a, s.a_err, pm)} nm (cubic: c not given)"
+    # c/a with its first-order error (a, c errors and their correlation), to its digits.
+    ratio, ratio_err = Observation(s.a, s.a_err, s.c, s.c_err, s.ac_corr or 0.0, s.phi_apolar,
+                                   s.phi_err).c_over_a
     return (f"a = {value_with_error(s.a, s.a_err, pm)} nm, c = "
-            f"{value_with_error(s.c, s.c_err, pm)} nm, c/a = {s.c / s.a:.4f}")
+            f"{value_with_error(s.c, s.c_err, pm)} nm, c/a = "
+            f"{value_with_error(ratio, ratio_err, pm)}")
 
 
 def _peak_cell_line(r, pm="+/-"):
@@ -159,13 +169,16 @@ def _peak_cell_line(r, pm="+/-"):
                                                  "decision margin")
             if best == cell["lattice"]
             else f"; {cell['delta_score']:.1f} in score behind the peaks' best lattice, {best}")
-    from ..inference import value_with_error
+    from ..inference import Observation, value_with_error
 
+    ratio, ratio_err = Observation(cell["a"], cell["a_err"], cell["c"], cell["c_err"],
+                                   cell["ac_corr"], 0.5, 0.1).c_over_a     # (φ unused here)
     return (f"cell from the peaks, indexed as {cell['lattice']} ({cell['space_group']}): "
             f"a = {value_with_error(cell['a'], cell['a_err'], pm)} nm, c = "
             f"{value_with_error(cell['c'], cell['c_err'], pm)} nm (corr "
             f"{cell['ac_corr']:+.2f}), c/a = "
-            f"{cell['c'] / cell['a']:.4f}; ln peak evidence {cell['log_peak_evidence']:.2f} "
+            f"{value_with_error(ratio, ratio_err, pm)}; ln peak evidence "
+            f"{cell['log_peak_evidence']:.2f} "
             f"added to this family's log evidence{rank}")
 
 
@@ -244,7 +257,7 @@ def format_sample(assessment, threshold=0.05, plots=True):
     """
     s = assessment.sample
     lines = [f"sample {s.sample} (line {s.line}; lattice {s.lattice}): {_cell_text(s)}, "
-             f"phi_apolar = {s.phi_apolar:.4f} +/- {s.phi_err:.2g}"]
+             f"phi_apolar = {_value_with_error(s.phi_apolar, s.phi_err)}"]
     lines += [f"  NOTE: {note}" for note in s.notes]
     if assessment.verdict is not None:
         lines.append(f"  {assessment.verdict.upper()}: {assessment.reason}")
@@ -363,10 +376,11 @@ def provenance(options, input_path=None):
     its manifest (:data:`phasefit.report.folder.MANIFEST`)."""
     tables = {}
     for key in FAMILIES:
-        text = (resources.files("phasefit.minimal.data") / table_filename(key)).read_text(encoding="utf-8")
+        text = (resources.files("phasefit.minimal.data")
+                / table_filename(key)).read_text(encoding="utf-8")
         meta = json.loads(text.splitlines()[0][2:])
-        tables[key] = {"file": f"phasefit/minimal/data/{table_filename(key)}", "sha256": _sha256(text),
-                       "created": meta.get("created")}
+        tables[key] = {"file": f"phasefit/minimal/data/{table_filename(key)}",
+                       "sha256": _sha256(text), "created": meta.get("created")}
     return {"phasefit_version": __version__, "input": str(input_path) if input_path else None,
             "tables": tables, "seed": options.seed, "threshold": options.threshold,
             "walkers": options.walkers, "tau_multiple": options.tau_multiple,
@@ -487,6 +501,19 @@ def _md_family(r, threshold):
     return lines
 
 
+def _md_posterior_files(entry):
+    """summary.md's one paragraph on the ArviZ posterior files (none without an entry)."""
+    if entry is None:
+        return []
+    if entry["written"]:
+        return ["Chains: `chains/<sample>_<family>.csv` and, for ArviZ, "
+                "`chains/<sample>_<family>.nc` (InferenceData: `arviz.from_netcdf(path)`; "
+                "posterior `omega0`, `second_labyrinth_apolar`, `a_nm`, sample_stats `lp`; "
+                "chain = walker, draw = kept step).", ""]
+    return [f"Chains: `chains/<sample>_<family>.csv`; no ArviZ posterior files (`.nc`): "
+            f"{_md_name(entry['reason'])}.", ""]
+
+
 def markdown_lines(assessments, data, threshold, plots, stems):
     """The lines of summary.md, yielded sample by sample, so that a batch of any size is
     written without holding its whole text (``assessments`` may be a :class:`SpilledList`).
@@ -494,13 +521,15 @@ def markdown_lines(assessments, data, threshold, plots, stems):
     prov = data["provenance"]
     lines = ["# phasefit assessment", "",
              f"phasefit {__version__}; lengths in nm, volumes nm³, areas nm²; input "
-             f"{_md_name(str(prov['input']))}; seed {prov['seed']}; p-value threshold {threshold:g} "
+             f"{_md_name(str(prov['input']))}; seed {prov['seed']}; p-value threshold "
+             f"{threshold:g} "
              f"(calibrated by {prov['calibration_sims']} bootstrap simulations); ω0 prior "
              f"{prov['omega0_prior']}; model error c/a {prov['model_error_c_over_a']:g}, "
              f"φ_apolar {prov['model_error_phi']:g}.", "",
              f"Labyrinths: S'-S'' has S' (first) and S'' (second), H'-T has H' (first) and T "
              f"(second); a mode is a branch of the family (left or right of its c/a maximum) "
              f"and the labyrinth holding the apolar chains. {KASS_RAFTERY}.", "",
+             *_md_posterior_files(data.get("posterior_files")),
              "## Overview", "",
              "One row per sample: each family's verdict, the most probable mode of the family "
              "in the lead (the consistent one; of two, the one the Bayes factor favours) and "
@@ -549,7 +578,7 @@ def markdown_lines(assessments, data, threshold, plots, stems):
         lines += ["", f'<a id="sample-{stems[s.sample]}"></a>', "",
                   f"## Sample {_md_name(s.sample)}", "",
                   f"Input line {s.line}, lattice {_md_name(s.lattice)}: {_cell_text(s, '±')}, "
-                  f"φ_apolar = {s.phi_apolar:.4f} ± {s.phi_err:.2g}.", ""]
+                  f"φ_apolar = {_value_with_error(s.phi_apolar, s.phi_err, '±')}.", ""]
         for note in s.notes:
             lines += [f"> **Note:** {note}.", ""]
         if a.verdict is not None:
@@ -600,12 +629,15 @@ def sample_figures(assessment, stem):
     for r in assessment.results:
         fam = get_family(r.family)
         for i, m in enumerate(r.reported_modes, 1):
-            fig = render_member(r.family, m["omega0"]["median"])
+            fig = render_member(r.family, m["omega0"]["median"],
+                                apolar=m["apolar_labyrinth"])
             rejected = " - CONDITIONAL ON A REJECTED MODEL" if r.verdict == "inconsistent" else ""
-            fig.suptitle(f"sample {assessment.sample.sample}, {fam.name} mode {i} of "
+            name = assessment.sample.sample
+            name = name if len(name) <= 40 else name[:39] + "…"      # as the other figures
+            fig.suptitle(f"sample {name}, {fam.name} mode {i} of "
                          f"{len(r.reported_modes)}: {_mode_title(m)}, {_mode_p_text(m)}, "
                          f"median omega0 = "
-                         f"{m['omega0']['median']:.4f}{rejected}", fontsize=11, y=1.02)
+                         f"{m['omega0']['median']:.4f}{rejected}", fontsize=11)
             yield fig, next(names)
         yield plot_omega0_modes(r, assessment.sample.sample), next(names)
         yield plot_corner(r, assessment.sample.sample), next(names)
