@@ -69,8 +69,8 @@ class SamplerResult:
         return self.chain[::thin].reshape(-1, self.chain.shape[-1])
 
 
-def run_ensemble(log_probability, initial, seed, proposal=None, tau_multiple=50, min_steps=300,
-                 max_steps=20000, burn_in=50, jump_fraction=0.5):
+def run_ensemble(log_probability, initial, seed, proposal=None, tau_multiple=50, min_steps=150,
+                 max_steps=20000, burn_in=50, jump_fraction=0.8):
     """Sample ``log_probability`` with emcee until the chain is ``tau_multiple`` τ long.
 
     Parameters
@@ -95,7 +95,9 @@ def run_ensemble(log_probability, initial, seed, proposal=None, tau_multiple=50,
         inside the modes, drawn from the exact grid posterior (only the modes' shares are off),
         so a short burn-in suffices.
     jump_fraction : float
-        Share of the moves that use ``proposal`` (the rest are emcee's stretch move).
+        Share of the moves that use ``proposal`` (the rest are emcee's stretch move). With the
+        assessment's proposal (the grid posterior's shape, acceptance ~0.5) 0.8 gives τ ≈ 3
+        steps against ≈ 4.5 at 0.5, measured over prior draws (benchmarks/assess.py).
 
     Returns
     -------
