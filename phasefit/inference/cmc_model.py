@@ -64,6 +64,13 @@ _FINE = (241, 61)
 _COARSE_CACHE = {}
 
 
+def _simpson_weights(x):
+    """Composite Simpson weights on a uniform grid of an odd number of nodes."""
+    w = np.ones(len(x))
+    w[1:-1:2], w[2:-1:2] = 4.0, 2.0
+    return w * (x[1] - x[0]) / 3.0
+
+
 def _trapezoid_weights(x):
     w = np.empty(len(x))
     d = np.diff(x)
@@ -335,7 +342,8 @@ class CMCFamilyModel:
         A first grid (1201 ω0 × 21 u, its table values computed once) over the whole tabled
         region locates the mass; a second (241 × 61) spans the box of (ω0, u) where the first
         has density above 1e-14 of its peak (the whole range in u or ω0 where the box is
-        wider than half of it). Trapezoid rule in both coordinates.
+        wider than half of it). The evidence by Simpson's rule in both coordinates, the
+        posterior masses by the trapezoid rule.
 
         Returns
         -------
@@ -356,12 +364,17 @@ class CMCFamilyModel:
         u = np.linspace(u_lo, u_hi, _FINE[1])
         h, ratio, phi = self._tabulate(w, u)
         logp = self.log_density(w, u, (h, ratio, phi))
-        log_weights = np.log(_trapezoid_weights(w))[:, None] + np.log(_trapezoid_weights(u))
-        log_mass = logp + log_weights
-        log_z = float(logsumexp(log_mass))
+        # The evidence by Simpson's rule (error ~h⁴; the trapezoid's h² error in u was 1e-4
+        # in log Z at 61 nodes); the posterior masses by the trapezoid, whose positive,
+        # smooth weights keep the quantiles free of Simpson's 4-2 zigzag.
+        log_z = float(logsumexp(logp + np.log(_simpson_weights(w))[:, None]
+                                + np.log(_simpson_weights(u))))
+        log_mass = logp + np.log(_trapezoid_weights(w))[:, None] \
+            + np.log(_trapezoid_weights(u))
+        log_mass -= logsumexp(log_mass)
         a_mean, _ = self.minimal.conditional_a(w)
         return CMCGridPosterior(family=self.family, omega0=w, u=u, h_times_a=h,
-                                mass=np.exp(log_mass - log_z), a_mean=np.asarray(a_mean),
+                                mass=np.exp(log_mass), a_mean=np.asarray(a_mean),
                                 log_evidence=log_z, h_prior_range=self.h_prior_range,
                                 prior=self.omega0_prior)
 
