@@ -168,8 +168,11 @@ class CMCGridPosterior:
         return max(probs, key=probs.get)
 
     def _mode_cdf(self, mode):
-        m = self._select(mode).sum(axis=0)
-        return _h_cdf(self.h_times_a, m)
+        """CDF of H·a within one mode (None: both), computed once per mode."""
+        cache = self.__dict__.setdefault("_cdf_cache", {})
+        if mode not in cache:
+            cache[mode] = _h_cdf(self.h_times_a, self._select(mode).sum(axis=0))
+        return cache[mode]
 
     def h_quantiles(self, mode=None, levels=(0.16, 0.5, 0.84)):
         """Quantiles of H·a (dimensionless) within one mode (None: over both)."""
