@@ -428,6 +428,11 @@ def minimal_log_evidence_over(model, omega0_range, points=20001):
     return float(logsumexp(logp + np.log(_trapezoid_weights(w))))
 
 
+#: Odds for the CMC model from which the verdict is "the data need curvature" ("positive" on
+#: the Kass & Raftery scale); below them "minimal is enough".
+_NEEDS_CURVATURE_ODDS = 3.0
+
+
 def _kass_raftery(odds):
     """Kass & Raftery (1995) words for odds >= 1."""
     if not np.isfinite(odds) or odds >= 150:
@@ -467,12 +472,13 @@ def bayes_factor_cmc_vs_minimal(family, observation, omega0_prior="uniform",
     -------
     dict
         ``log_bayes_factor`` (natural log, CMC over minimal), ``log10_bayes_factor``,
-        ``favoured`` ("cmc" or "minimal"), ``verdict`` ("the data need curvature" or "minimal
-        is enough"), ``evidence`` (Kass & Raftery words for the odds of the favoured one),
-        ``log_evidence_cmc``, ``log_evidence_minimal``, ``omega0_range``, ``h_prior_range``,
-        ``omega0_prior``, ``cmc`` (:meth:`CMCGridPosterior.summary`) and ``sensitivity``: per
-        factor ``width_factor``, ``h_prior_range``, ``clipped``, ``log10_bayes_factor``,
-        ``favoured``.
+        ``favoured`` ("cmc" or "minimal": the sign of the factor), ``verdict`` ("the data need
+        curvature" when the odds for the CMC model are at least 3 : 1, "positive" on the Kass &
+        Raftery scale; "minimal is enough" otherwise), ``evidence`` (Kass & Raftery words for
+        the odds of the favoured one), ``log_evidence_cmc``, ``log_evidence_minimal``,
+        ``omega0_range``, ``h_prior_range``, ``omega0_prior``, ``cmc``
+        (:meth:`CMCGridPosterior.summary`) and ``sensitivity``: per factor ``width_factor``,
+        ``h_prior_range``, ``clipped``, ``log10_bayes_factor``, ``favoured``.
     """
     kwargs = dict(omega0_prior=omega0_prior, model_error_c_over_a=model_error_c_over_a,
                   model_error_phi=model_error_phi, a_prior_range=a_prior_range)
@@ -489,12 +495,14 @@ def bayes_factor_cmc_vs_minimal(family, observation, omega0_prior="uniform",
         other = CMCFamilyModel(family, observation, h_prior_range=scaled, **kwargs)
         lb = other.grid_posterior().log_evidence - log_z_min
         sensitivity.append({"width_factor": float(f), "h_prior_range": list(scaled),
-                            "clipped": bool(clipped), "log10_bayes_factor": lb / np.log(10),
+                            "clipped": bool(clipped), "log10_bayes_factor": float(lb / np.log(10)),
                             "favoured": "cmc" if lb > 0 else "minimal"})
     favoured = "cmc" if log_b > 0 else "minimal"
+    # curvature is needed only when the data say so at least "positively" (odds 3 : 1)
+    needs = log_b >= np.log(_NEEDS_CURVATURE_ODDS)
     return {"log_bayes_factor": float(log_b), "log10_bayes_factor": float(log_b / np.log(10)),
             "favoured": favoured,
-            "verdict": "the data need curvature" if favoured == "cmc" else "minimal is enough",
+            "verdict": "the data need curvature" if needs else "minimal is enough",
             "evidence": _kass_raftery(float(np.exp(min(abs(log_b), 700.0)))),
             "log_evidence_cmc": grid.log_evidence, "log_evidence_minimal": log_z_min,
             "omega0_range": [cmc.omega0_min, cmc.omega0_max],

@@ -177,7 +177,8 @@ def test_bayes_factor_favours_minimal_at_h_zero_and_cmc_where_phi_resolves_it():
 
 
 def test_bayes_factor_result_and_curvature_words():
-    obs = _observation("ht", 0.7, 0.08, 1, phi_err=0.002)
+    # φ error 0.001: φ moves by 5 errors between H·a = 0 and 0.08 (measured odds 7 : 1)
+    obs = _observation("ht", 0.7, 0.08, 1, phi_err=0.001)
     out = bayes_factor_cmc_vs_minimal("ht", obs)
     assert out["favoured"] == "cmc" and out["verdict"] == "the data need curvature"
     assert out["omega0_range"] == [0.47, 0.95]
@@ -188,12 +189,20 @@ def test_bayes_factor_result_and_curvature_words():
     # radius a/|H·a| from the median |H·a|, a ≈ 10 nm
     assert 10.0 / mode["h_times_a"]["q84"] < mode["radius"]["median"] < 10.0 / 0.02
     # the same data with the other assignment (first labyrinth apolar): towards the polar one
-    obs0 = _observation("ht", 0.7, 0.08, 0, phi_err=0.002)
+    obs0 = _observation("ht", 0.7, 0.08, 0, phi_err=0.001)
     grid = CMCFamilyModel("ht", obs0).grid_posterior()
     assert grid.most_probable_mode() == ("right", "first")
     assert grid.curvature_towards(("right", "first")) == "polar"
     factors = [s["width_factor"] for s in out["sensitivity"]]
     assert factors == [0.5, 2.0] and out["sensitivity"][1]["clipped"]
+    # the default range is the whole table, so its double (clipped to it) is the same prior
+    assert out["sensitivity"][1]["log10_bayes_factor"] == pytest.approx(
+        out["log10_bayes_factor"], abs=1e-12)
+    # the same curvature with the φ error 0.01: φ moves by half an error, so the odds are
+    # below 3 : 1 and the verdict is that the minimal model is enough
+    weak = bayes_factor_cmc_vs_minimal("ht", _observation("ht", 0.7, 0.08, 1, phi_err=0.01))
+    assert weak["verdict"] == "minimal is enough"
+    assert weak["evidence"] == "not worth more than a bare mention"
 
 
 def test_bad_h_prior_range_is_one_clear_error():
