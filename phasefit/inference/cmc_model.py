@@ -62,6 +62,8 @@ _COARSE = (1201, 21)
 #: Zoomed grid over the box where the first pass has density above 1e-14 of its peak.
 _FINE = (241, 61)
 _COARSE_CACHE = {}
+#: At most this many first-pass grids are kept (each ~0.6 MB).
+_COARSE_CACHE_SIZE = 16
 
 
 def _simpson_weights(x):
@@ -324,6 +326,8 @@ class CMCFamilyModel:
     def _coarse(self):
         key = (self.family, self.h_prior_range)
         if key not in _COARSE_CACHE:
+            if len(_COARSE_CACHE) >= _COARSE_CACHE_SIZE:      # many H prior ranges asked for
+                _COARSE_CACHE.pop(next(iter(_COARSE_CACHE)))
             w = np.linspace(self.omega0_min, self.omega0_max, _COARSE[0])
             u = np.linspace(0.0, 1.0, _COARSE[1])
             _COARSE_CACHE[key] = (w, u) + self._tabulate(w, u)
