@@ -29,6 +29,7 @@ from .cubic import (
                        film_volume_fraction,
                        sheet_area,
 )
+from .cubic_checks import CUBE_FRAME, bonnet_angle_rad, patch_mesh
 from .landmarks import Extremum, Landmarks, landmarks, omega0_for_c_over_a
 from .gauss_rules import gauss_legendre
 from .tables import (
@@ -51,5 +52,6 @@ __all__ = [
     "GeometryTable", "build_table", "check_tables", "load_table", "read_table", "table_filename",
     "write_table", "sheet_R", "weierstrass_vector", "CUBIC_DEFAULT_ORDER", "CUBIC_QUANTITIES",
     "CubicGeometry", "cubic_geometry", "cubic_lattice_parameters", "film_thickness_limit",
-    "film_thickness_over_a", "film_volume_fraction", "sheet_area",
+    "film_thickness_over_a", "film_volume_fraction", "sheet_area", "CUBE_FRAME",
+    "bonnet_angle_rad", "patch_mesh",
 ]

@@ -236,7 +236,7 @@ def period_lattice(name, theta=None, order=24, panels=64):
             "primitive_volume_over_a3": index / 8.0}
 
 
-def patch_mesh(name, n_radial, n_angular):
+def patch_mesh(name, n_radial, n_angular, theta=None):
     """Triangulated Weierstrass patch: the image of W on a grid, as vertices and triangles.
 
     Vertices at ω = r₁ + s² e^{iα}, s = τ √ρ_max(α), on a uniform grid in τ ∈ [0, 1] and in α
@@ -249,6 +249,9 @@ def patch_mesh(name, n_radial, n_angular):
         ``p``, ``d`` or ``g`` (the shape differs, the area does not).
     n_radial, n_angular : int
         Grid intervals in τ and in each of the two α ranges.
+    theta : float, optional
+        Association angle in radians (default: the surface's own); the mirror patch W̄ of
+        the surface at θ is the image of this patch at −θ under y -> −y.
 
     Returns
     -------
@@ -260,7 +263,7 @@ def patch_mesh(name, n_radial, n_angular):
         Unit normals N = (2u, 2v, |ω|² − 1)/(1 + |ω|²) at the vertices (the Gauss map, the
         same for P, D and G).
     """
-    theta = bonnet_angle_rad(name)
+    theta = bonnet_angle_rad(name) if theta is None else float(theta)
     tau = np.linspace(0.0, 1.0, n_radial + 1)
     alpha = np.concatenate([np.linspace(0.0, _ALPHA_CORNER, n_angular + 1),
                             np.linspace(_ALPHA_CORNER, math.pi, n_angular + 1)[1:]])
