@@ -23,9 +23,10 @@ image is kept with its representative point in the cell [0, a)³ (an open period
 for the genus-4 cells). Coincident vertices on the patch boundaries are welded.
 
 Setting: the flat point's normal (a ⟨111⟩ direction) is turned to (1, 1, 1) and the flat
-point placed at (¼, ¼, ¼) a for P (Im-3m, a labyrinth centred at the origin) and at the
-origin for D (Pn-3m, origin choice 2) and G (Ia-3d, origin at an inversion centre on the
-surface). These are the settings of the nodal approximations cos X + cos Y + cos Z (P),
+point placed at (¼, ¼, ¼) a for P (Im-3m, a labyrinth centred at the origin), at the origin
+for D (Pn-3m, origin choice 2) and at (¾, ¾, ¾) a for G (Ia-3d; the other inversion centres on
+the surface, such as the origin, are turned by 60° about their ⟨111⟩ axis relative to the patch).
+These are the settings of the nodal approximations cos X + cos Y + cos Z (P),
 sin X sin Y sin Z + sin X cos Y cos Z + cos X sin Y cos Z + cos X cos Y sin Z (D, X = πx/a)
 and sin X cos Y + sin Y cos Z + sin Z cos X (G), X = 2πx/a otherwise.
 
@@ -45,13 +46,14 @@ from ..minimal import (CUBE_FRAME, bonnet_angle_rad, cubic_geometry, cubic_latti
                        patch_mesh)
 
 __all__ = ["cubic_cell_mesh", "cubic_estimated_triangles", "CubicMesh", "SHEET_IMAGES_PER_CELL",
-           "FLAT_POINT_POSITION", "periodic_weld", "periodic_euler_characteristic"]
+           "FLAT_POINT_POSITION", "periodic_weld", "periodic_euler_characteristic",
+           "periodic_labyrinth_fraction"]
 
 #: Images of S (1/8 of a Gauss sphere) per conventional cell: the area A₀ a² over S₁/8.
 SHEET_IMAGES_PER_CELL = {"p": 16, "d": 8, "g": 32}
 
 #: Where the flat point r₁ of the patch sits, in units of a (see the module docstring).
-FLAT_POINT_POSITION = {"p": (0.25, 0.25, 0.25), "d": (0.0, 0.0, 0.0), "g": (0.0, 0.0, 0.0)}
+FLAT_POINT_POSITION = {"p": (0.25, 0.25, 0.25), "d": (0.0, 0.0, 0.0), "g": (0.75, 0.75, 0.75)}
 
 #: (x, y, z) -> (x, −z, y): turns the flat point's normal (1, 1, −1)/√3 (in the cube frame)
 #: into (1, 1, 1)/√3.
@@ -271,3 +273,81 @@ def periodic_euler_characteristic(mesh):
     edges = np.unique(np.sort(np.concatenate([f[:, [0, 1]], f[:, [1, 2]], f[:, [2, 0]]]),
                               axis=1), axis=0)
     return len(v) - len(edges) + len(f)
+
+
+def periodic_labyrinth_fraction(mesh, lines=64):
+    """Volume fraction of the labyrinth the face normals point into, from vertical lines.
+
+    On each line x = x_i, y = y_j of a ``lines`` x ``lines`` grid over the block's base (the
+    grid offset by an irrational fraction of its spacing, so that no line meets a symmetric
+    edge of the mesh), the crossings with the triangles are found, and the length of the line
+    on the normals' side is −Σ s_k z_k (+ the block height if the line starts on that side),
+    s_k = ±1 the sign of the face normal's z component: exact for the flat triangles, so the
+    only errors are the mesh's (O(h²)) and the average over the grid of lines.
+
+    Parameters
+    ----------
+    mesh : CubicMesh
+        A cell or block whose faces are consistently oriented modulo the block (P, G: any
+        block; D: an even number of cells along each axis).
+    lines : int
+        Lines per axis.
+
+    Returns
+    -------
+    float
+        The fraction of the block's volume on the normals' side.
+    """
+    if mesh.family == "d" and any(k % 2 for k in mesh.cells):
+        raise ValueError("D's orientation repeats only over 2 cells: use an even block")
+    box = mesh.a * np.array(mesh.cells, dtype=float)
+    p = mesh.vertices[mesh.faces]
+    p = p - np.floor(p[:, 0] / box)[:, None, :] * box          # first vertex in the block
+    spacing = box[:2] / lines
+    offset = spacing * (0.5 + 0.1 * math.sqrt(2.0) - 0.14)
+    lo = np.ceil((p[:, :, :2].min(axis=1) - offset) / spacing).astype(int)
+    hi = np.floor((p[:, :, :2].max(axis=1) - offset) / spacing).astype(int)
+    count_x, count_y = np.maximum(hi - lo + 1, 0).T
+    tri = np.repeat(np.arange(len(p)), count_x * count_y)
+    first = np.repeat(np.cumsum(count_x * count_y) - count_x * count_y, count_x * count_y)
+    local = np.arange(len(tri)) - first
+    ix = lo[tri, 0] + local % count_x[tri]
+    iy = lo[tri, 1] + local // count_x[tri]
+    q = p[tri]
+    x, y = ix * spacing[0] + offset[0], iy * spacing[1] + offset[1]
+    d1, d2 = q[:, 1] - q[:, 0], q[:, 2] - q[:, 0]
+    det = d1[:, 0] * d2[:, 1] - d1[:, 1] * d2[:, 0]
+    rx, ry = x - q[:, 0, 0], y - q[:, 0, 1]
+    with np.errstate(divide="ignore", invalid="ignore"):   # det = 0: edge-on, no hit
+        b1 = (rx * d2[:, 1] - ry * d2[:, 0]) / det
+        b2 = (d1[:, 0] * ry - d1[:, 1] * rx) / det
+        hit = (det != 0) & (b1 >= 0) & (b2 >= 0) & (b1 + b2 <= 1)
+    z = q[hit, 0, 2] + b1[hit] * d1[hit, 2] + b2[hit] * d2[hit, 2]
+    z = z - np.floor(z / box[2]) * box[2]
+    sign = np.sign(det[hit])
+    line = (ix[hit] % lines) * lines + iy[hit] % lines
+    order = np.lexsort((z, line))
+    line, z, sign = line[order], z[order], sign[order]
+    length = np.zeros(lines * lines)
+    np.add.at(length, line, -sign * z)
+    starts = np.r_[0, np.nonzero(np.diff(line))[0] + 1]
+    starts_inside = starts[sign[starts] < 0]
+    length[line[starts_inside]] += box[2]
+    # Lines that never meet the surface run along a channel: their side is that of the
+    # nearest face (by its centroid, modulo the block) seen along its normal.
+    missed = np.setdiff1d(np.arange(lines * lines), line)
+    if len(missed):
+        from scipy.spatial import cKDTree
+
+        centroids = p.mean(axis=1)
+        normals = np.cross(p[:, 1] - p[:, 0], p[:, 2] - p[:, 0])
+        points = np.column_stack([(missed // lines) * spacing[0] + offset[0],
+                                  (missed % lines) * spacing[1] + offset[1],
+                                  np.zeros(len(missed))])
+        tree = cKDTree(centroids - np.floor(centroids / box) * box, boxsize=box)
+        _, nearest = tree.query(points)
+        gap = points - centroids[nearest]
+        gap -= np.round(gap / box) * box
+        inside = np.einsum("ij,ij->i", gap, normals[nearest]) > 0
+        length[missed[inside]] = box[2]
+    return float(length.mean() / box[2])
