@@ -4,7 +4,7 @@ import math
 from pathlib import Path
 
 from ..errors import PhasefitError
-from ..families import get_family
+from ..families import CUBIC_SURFACES, get_family, get_surface
 from .argument_types import OMEGA0_HELP, edge_length, finite_float, ranged_float, ranged_int
 from .output import save_figure
 
@@ -28,7 +28,11 @@ def _cmd_surface(args):
         write_mesh,
     )
 
+    if get_surface(args.family).key in CUBIC_SURFACES:
+        return _cmd_cubic_surface(args)
     fam = get_family(args.family)
+    if args.omega0 is None:
+        raise PhasefitError(f"{fam.name} needs --omega0 (the family parameter)")
     if args.unit.strip().lower() not in LENGTH_UNITS:
         raise PhasefitError(f"unknown unit {args.unit!r}; expected nm or A (angstrom)")
     if args.a is not None and not args.a > 0:
@@ -64,6 +68,47 @@ def _cmd_surface(args):
     return 0
 
 
+def _cmd_cubic_surface(args):
+    """``surface p|d|g``: the conventional cubic cell (or a block) of P, D or G."""
+    from ..report import OutputFile
+    from ..inference import LENGTH_UNITS
+    from ..mesh import (DEFAULT_EDGE_LENGTH, MAX_TRIANGLES, MESH_FORMATS, cubic_cell_mesh,
+                        cubic_estimated_triangles, write_mesh)
+
+    surface = get_surface(args.family)
+    if args.omega0 is not None:
+        raise PhasefitError(f"the cubic {surface.name} surface has no --omega0 (that is for "
+                            f"the ss and ht families)")
+    if args.piece:
+        raise PhasefitError(f"--piece is for the ss and ht families; {surface.name} is written "
+                            f"as its cubic cell or a block (--cells)")
+    if args.unit.strip().lower() not in LENGTH_UNITS:
+        raise PhasefitError(f"unknown unit {args.unit!r}; expected nm or A (angstrom)")
+    if args.a is None and args.unit != "nm":
+        raise PhasefitError("--unit needs --a (without --a the lengths are in units of a)")
+    out = Path(args.out)
+    if out.suffix.lower().lstrip(".") not in MESH_FORMATS:
+        raise PhasefitError(f"unknown mesh format {out.suffix or '(none)'!r} for {out}; "
+                            f"use .stl, .obj or .ply")
+    target = OutputFile(out, args.force).check()        # before any meshing
+    edge = DEFAULT_EDGE_LENGTH if args.edge_length is None else args.edge_length
+    estimate = cubic_estimated_triangles(surface.key, edge, math.prod(args.cells))
+    if estimate > MAX_TRIANGLES:
+        raise PhasefitError(f"that mesh would have about {estimate:.2g} triangles (limit "
+                            f"{MAX_TRIANGLES:.0e}); use fewer --cells or a larger --edge-length")
+    mesh = cubic_cell_mesh(surface.key, edge, tuple(args.cells))
+    if args.a is not None:
+        mesh = mesh.scaled(args.a, args.unit)
+    with target.staging():            # staged beside it, renamed over it only when complete
+        write_mesh(mesh, target.stage, overwrite=True)
+    unit = "units of a" if mesh.length_unit == "a" else mesh.length_unit
+    print(f"wrote {out}: {surface.long_name} ({surface.space_group}), "
+          f"{' x '.join(map(str, args.cells))} cubic cell(s), {len(mesh.vertices)} vertices, "
+          f"{len(mesh.faces)} triangles; lengths in {unit} (a = {mesh.a:g}); face normals "
+          f"follow the Gauss map (one labyrinth)")
+    return 0
+
+
 def _cmd_render(args):
     import matplotlib
 
@@ -89,9 +134,11 @@ def _cmd_render(args):
 
 def register(sub, parser_class, family_help):
     """Add this module's commands to the subparsers ``sub``."""
-    s = sub.add_parser("surface", help="exact triangle mesh of a member (STL, OBJ or PLY)")
-    s.add_argument("family", help=family_help)
-    s.add_argument("--omega0", type=finite_float, required=True, help=OMEGA0_HELP)
+    s = sub.add_parser("surface", help="exact triangle mesh of a member or of P, D, G "
+                       "(STL, OBJ or PLY)")
+    s.add_argument("family", help=family_help + "; or p, d, g (the cubic surfaces)")
+    s.add_argument("--omega0", type=finite_float, default=None,
+                   help=OMEGA0_HELP + " (ss and ht only)")
     s.add_argument("--a", type=ranged_float(A_RANGE[0], A_RANGE[1], "a cell length"),
                    help=f"cell length a, in [{A_RANGE[0]:g}, {A_RANGE[1]:g}] (in --unit; "
                    f"default: lengths in units of a)")

@@ -17,7 +17,7 @@ from pathlib import Path
 from .._version import __version__
 from ..atomic import check_file_place, write_file_atomically
 from ..errors import PhasefitError
-from ..families import get_family
+from ..families import CUBIC_SURFACES, get_family, get_surface
 
 __all__ = ["write_mesh", "provenance", "MESH_FORMATS"]
 
@@ -30,15 +30,24 @@ def provenance(mesh):
 
     Parameters
     ----------
-    mesh : phasefit.mesh.meshing.SurfaceMesh
+    mesh : phasefit.mesh.meshing.SurfaceMesh or phasefit.mesh.cubic_mesh.CubicMesh
 
     Returns
     -------
     list of str
         The first line fits the 80-byte STL header on its own.
     """
-    fam = get_family(mesh.family)
     unit = "units of a" if mesh.length_unit == "a" else mesh.length_unit
+    if mesh.family in CUBIC_SURFACES:
+        surface = get_surface(mesh.family)
+        what = ("conventional cubic cell" if mesh.kind == "cell" else
+                f"block of {'x'.join(map(str, mesh.cells))} cells")
+        return [f"phasefit {__version__} {surface.key} cubic unit={mesh.length_unit}",
+                f"{surface.long_name} surface ({surface.space_group}); {what}, open periodic "
+                f"patch",
+                f"a = {mesh.a:.10g}, lengths in {unit}",
+                "face normals follow the Gauss map of the Weierstrass patch"]
+    fam = get_family(mesh.family)
     what = {"piece": "basic piece in its prism",
             "cell": "unit cell, open periodic patch",
             "block": f"block of {'x'.join(map(str, mesh.cells))} cells, open periodic patch"}
@@ -64,8 +73,8 @@ def _with_provenance(data, fmt, lines):
 
 
 def write_mesh(mesh, path, overwrite=False):
-    """Write ``mesh`` (a :class:`phasefit.mesh.meshing.SurfaceMesh`) to ``path``, whole or
-    not at all.
+    """Write ``mesh`` (a :class:`phasefit.mesh.meshing.SurfaceMesh` or
+    :class:`phasefit.mesh.cubic_mesh.CubicMesh`) to ``path``, whole or not at all.
 
     The format follows the extension (.stl, .obj or .ply). The file is written beside its
     place, fsynced and renamed over it in one atomic step (:mod:`phasefit.atomic`): a failed
