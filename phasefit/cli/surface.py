@@ -62,7 +62,8 @@ def _cmd_surface(args):
         write_mesh(mesh, target.stage, overwrite=True)
     what = "basic piece" if args.piece else f"{' x '.join(map(str, args.cells))} unit cell(s)"
     print(f"wrote {out}: {fam.name} omega0 = {mesh.omega0:g}, {what}, {len(mesh.vertices)} "
-          f"vertices, {len(mesh.faces)} triangles; lengths in {'units of a' if unit == 'a' else unit}"
+          f"vertices, {len(mesh.faces)} triangles; lengths in "
+          f"{'units of a' if unit == 'a' else unit}"
           f" (a = {mesh.a:g}, c = {mesh.c:.6g}); face normals point into the "
           f"{fam.labyrinths[1]} labyrinth")
     return 0
@@ -77,7 +78,7 @@ def _cmd_cubic_surface(args):
 
     surface = get_surface(args.family)
     if args.omega0 is not None:
-        raise PhasefitError(f"the cubic {surface.name} surface has no --omega0 (that is for "
+        raise PhasefitError(f"the cubic {surface.name} surface has no omega0 (--omega0 is for "
                             f"the ss and ht families)")
     if args.piece:
         raise PhasefitError(f"--piece is for the ss and ht families; {surface.name} is written "

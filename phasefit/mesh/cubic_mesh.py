@@ -128,7 +128,9 @@ def _weld(vertices, faces, tol):
     key = np.round(vertices / tol).astype(np.int64)
     _, index, inverse = np.unique(key, axis=0, return_index=True, return_inverse=True)
     faces = inverse.ravel()[faces]
-    keep = (faces[:, 0] != faces[:, 1]) & (faces[:, 1] != faces[:, 2]) & (faces[:, 2] != faces[:, 0])
+    # The grid's row at r₁ collapses to one point: its triangles become degenerate.
+    keep = ((faces[:, 0] != faces[:, 1]) & (faces[:, 1] != faces[:, 2])
+            & (faces[:, 2] != faces[:, 0]))
     return vertices[index], faces[keep]
 
 
