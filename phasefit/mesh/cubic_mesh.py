@@ -42,6 +42,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
+from .meshing import DEFAULT_EDGE_LENGTH
 from ..minimal import (CUBE_FRAME, bonnet_angle_rad, cubic_geometry, cubic_lattice_parameters,
                        patch_mesh)
 
@@ -115,11 +116,11 @@ def _grid_size(family, edge_length):
     return max(2, math.ceil(math.sqrt(triangles / 4.0)))
 
 
-def cubic_estimated_triangles(family, edge_length, cells=1):
+def cubic_estimated_triangles(family, edge_length=None, cells=1):
     """Triangles of :func:`cubic_cell_mesh` before building it (exact count of the grid:
     2 patches of 4n² triangles per image of S, less the n degenerate ones at r₁ per patch)."""
     key = cubic_geometry(family).family
-    n = _grid_size(key, edge_length)
+    n = _grid_size(key, DEFAULT_EDGE_LENGTH if edge_length is None else edge_length)
     per_patch = 4 * n * n - 2 * n
     return per_patch * 2 * SHEET_IMAGES_PER_CELL[key] * int(cells)
 
@@ -213,15 +214,18 @@ def _orbit(key, sector, gens):
     return list(found.values())
 
 
-def cubic_cell_mesh(family, edge_length=0.02, cells=(1, 1, 1), grid=None):
+def cubic_cell_mesh(family, edge_length=None, cells=(1, 1, 1), grid=None):
     """Exact triangle mesh of P, D or G in its conventional cubic cell (or a block).
 
     Parameters
     ----------
     family : str
         ``p``, ``d``, ``g`` or an alias (``Im3m``, ``gyroid``, ...).
-    edge_length : float
-        Target triangle edge length on the surface, in units of a.
+    edge_length : float, optional
+        Target triangle edge length on the surface, in units of a, in (0, 0.5] (default
+        :data:`phasefit.mesh.DEFAULT_EDGE_LENGTH`, 0.004: 2.8e5 to 4.5e5 triangles per cell).
+        The grid is uniform in the patch's coordinates, so the edges vary about it (shorter
+        near the flat points).
     cells : (int, int, int)
         Cells along x, y, z (each >= 1).
     grid : int, optional
@@ -233,6 +237,9 @@ def cubic_cell_mesh(family, edge_length=0.02, cells=(1, 1, 1), grid=None):
         Vertices in units of a; the images of the patch welded where they meet.
     """
     key = cubic_geometry(family).family
+    edge_length = DEFAULT_EDGE_LENGTH if edge_length is None else edge_length
+    if not 0 < edge_length <= 0.5:
+        raise ValueError(f"edge_length must be in (0, 0.5] (units of a), got {edge_length!r}")
     cells = tuple(int(k) for k in cells)
     if len(cells) != 3 or min(cells) < 1:
         raise ValueError(f"cells must be three whole numbers >= 1, got {cells!r}")
