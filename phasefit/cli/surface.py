@@ -116,15 +116,29 @@ def _cmd_render(args):
     matplotlib.use("Agg")
     import matplotlib.pyplot as plt
 
-    from ..mesh import render_member
+    from ..mesh import render_cubic, render_member
 
     from ..report import OutputFile
 
     out = Path(args.out)
+    surface = get_surface(args.family)
+    if surface.key in CUBIC_SURFACES and args.omega0 is not None:
+        raise PhasefitError(f"the cubic {surface.name} surface has no omega0 (--omega0 is for "
+                            f"the ss and ht families)")
     if out.suffix.lower() != ".png":
         raise PhasefitError(f"{out}: the picture is written as PNG; use a .png file name")
-    target = OutputFile(out, args.force).check()
+    if surface.key in CUBIC_SURFACES:
+        target = OutputFile(out, args.force).check()
+        fig = render_cubic(surface.key)
+        save_figure(fig, target, 120)
+        plt.close(fig)
+        print(f"wrote {out}: {surface.long_name} ({surface.space_group}), the cubic cell seen "
+              f"obliquely and along [111]; lengths in units of a")
+        return 0
     fam = get_family(args.family)
+    if args.omega0 is None:
+        raise PhasefitError(f"{fam.name} needs --omega0 (the family parameter)")
+    target = OutputFile(out, args.force).check()
     fig = render_member(fam, args.omega0)
     save_figure(fig, target, 120)
     plt.close(fig)
@@ -155,9 +169,11 @@ def register(sub, parser_class, family_help):
     s.add_argument("--force", action="store_true", help="overwrite an existing file")
     s.set_defaults(func=_cmd_surface)
 
-    s = sub.add_parser("render", help="picture of the piece in its prism and of a block of cells")
-    s.add_argument("family", help=family_help)
-    s.add_argument("--omega0", type=finite_float, required=True, help=OMEGA0_HELP)
+    s = sub.add_parser("render", help="picture of the piece in its prism and of a block of "
+                       "cells, or of the cubic cell of P, D, G")
+    s.add_argument("family", help=family_help + "; or p, d, g (the cubic surfaces)")
+    s.add_argument("--omega0", type=finite_float, default=None,
+                   help=OMEGA0_HELP + " (ss and ht only)")
     s.add_argument("--out", required=True, help="output PNG file")
     s.add_argument("--force", action="store_true", help="overwrite an existing file")
     s.set_defaults(func=_cmd_render)

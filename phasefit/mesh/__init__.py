@@ -39,7 +39,7 @@ from .meshing import (
                         piece_phi,
                         piece_sigma,
 )
-from .render import render_member
+from .render import render_cubic, render_member
 
 __all__ = [
     "CubicMesh", "cubic_cell_mesh", "cubic_estimated_triangles", "periodic_euler_characteristic",
@@ -48,5 +48,5 @@ __all__ = [
     "distance_table_filename", "labyrinth_distances", "load_distance_table",
     "write_distance_table", "MESH_FORMATS", "write_mesh", "DEFAULT_EDGE_LENGTH", "MAX_TRIANGLES",
     "SurfaceMesh", "cell_mesh", "estimated_triangles", "euler_characteristic", "lattice_vectors",
-    "mesh_area", "piece_mesh", "piece_phi", "piece_sigma", "render_member",
+    "mesh_area", "piece_mesh", "piece_phi", "piece_sigma", "render_member", "render_cubic",
 ]

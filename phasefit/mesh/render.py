@@ -1,5 +1,6 @@
 """Pictures of a family member: the piece in its prism (Fogden's figure 1) and a block of
-unit cells seen along c (figure 2), the two sides of the surface in two colours.
+unit cells seen along c (figure 2), the two sides of the surface in two colours; and of the
+cubic cell of P, D or G (:func:`render_cubic`).
 
 Drawn by projecting the exact mesh and painting the triangles back to front (matplotlib's
 2-D collections are fast and exact for this; mplot3d is not needed). A triangle whose normal
@@ -11,7 +12,8 @@ import numpy as np
 from ..families import get_family
 from .meshing import cell_mesh, piece_mesh
 
-__all__ = ["render_member", "piece_view", "SIDE_COLORS", "ROLE_COLORS", "visible_sides"]
+__all__ = ["render_member", "render_cubic", "piece_view", "SIDE_COLORS", "ROLE_COLORS",
+           "visible_sides"]
 
 #: Colours of the side facing the first- and the second-listed labyrinth.
 SIDE_COLORS = {"first": np.array([0.25, 0.45, 0.85]), "second": np.array([0.95, 0.6, 0.2])}
@@ -207,5 +209,57 @@ def render_member(family, omega0, cells=(2, 2, 1), fig=None, edge_length=_RENDER
         hidden = " - faces away from the viewer here" if shares[side] < HIDDEN_SHARE else ""
         handles.append(Patch(color=colors[side],
                              label=f"side facing {fam.labyrinths[i]}{role}{hidden}"))
+    fig.legend(handles=handles, loc="outside lower center", ncol=2, fontsize=9)
+    return fig
+
+
+def _cube_edges(a):
+    corners = np.array([[i, j, k] for i in (0, 1) for j in (0, 1) for k in (0, 1)], float) * a
+    return np.array([[corners[p], corners[q]] for p in range(8) for q in range(p + 1, 8)
+                     if np.count_nonzero(corners[p] != corners[q]) == 1])
+
+
+def render_cubic(name, fig=None, edge_length=_RENDER_EDGE):
+    """Figure of the P, D or G surface: its cubic cell seen obliquely and along [111].
+
+    Parameters
+    ----------
+    name : str
+        ``p``, ``d``, ``g`` or an alias.
+    fig : matplotlib Figure, optional
+    edge_length : float
+        Mesh edge length, units of a.
+
+    Returns
+    -------
+    matplotlib.figure.Figure
+        The two sides in two colours (orange: the side the faces' Gauss-map normals point
+        into); the cell's edges drawn in black. The cell is the open periodic patch of
+        :func:`phasefit.mesh.cubic_cell_mesh`, so images of the patch reach a little beyond
+        the cube.
+    """
+    import matplotlib.pyplot as plt
+    from matplotlib.patches import Patch
+
+    from ..families import get_surface
+    from .cubic_mesh import cubic_cell_mesh
+
+    surface = get_surface(name)
+    mesh = cubic_cell_mesh(surface.key, edge_length)
+    fig = fig if fig is not None else plt.figure(figsize=(11, 5))
+    fig.set_layout_engine("constrained")
+    axes = fig.subplots(1, 2)
+    views = ((25.0, 30.0, "(a) the cubic cell"), (35.26439, 45.0, "(b) seen along [111]"))
+    for ax, (elev, azim, title) in zip(axes, views):
+        right, up = _paint(ax, mesh.vertices, mesh.faces, elev, azim)
+        for seg in _cube_edges(1.0):
+            ax.plot(seg @ right, seg @ up, color="k", lw=0.6)
+        ax.set_title(f"{title}: {surface.long_name} ({surface.space_group})\n"
+                     f"lengths in units of a", fontsize=10)
+        ax.set_aspect("equal")
+        ax.autoscale_view()
+        ax.axis("off")
+    handles = [Patch(color=SIDE_COLORS["first"], label="side away from the normals"),
+               Patch(color=SIDE_COLORS["second"], label="side the Gauss-map normals point into")]
     fig.legend(handles=handles, loc="outside lower center", ncol=2, fontsize=9)
     return fig

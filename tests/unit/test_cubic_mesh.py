@@ -183,3 +183,21 @@ def test_cli_refusals_in_one_line(capsys, tmp_path, monkeypatch, argv, fragment)
     err = capsys.readouterr().err
     assert code == 2 and fragment in err and len(err.strip().splitlines()) == 1
     assert list(tmp_path.iterdir()) == []
+
+
+def test_render_draws_both_sides_of_the_cell(capsys, tmp_path):
+    pytest.importorskip("matplotlib")
+    from phasefit.mesh.render import SIDE_COLORS, visible_sides
+
+    out = tmp_path / "p.png"
+    assert main(["render", "p", "--out", str(out)]) == 0
+    assert out.read_bytes()[:8] == b"\x89PNG\r\n\x1a\n"
+    assert "Im-3m" in capsys.readouterr().out
+    import matplotlib.pyplot as plt
+    from phasefit.mesh import render_cubic
+
+    fig = render_cubic("g")
+    shares = visible_sides(fig, fig.axes[:2], SIDE_COLORS)
+    plt.close(fig)
+    # G's cell shows both sides in both views (measured about a half each)
+    assert min(shares.values()) > 0.2
