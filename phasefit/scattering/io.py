@@ -56,6 +56,7 @@ nm. A CSV field is at most 131,072 characters.
 
 import csv
 import math
+from array import array
 import re
 from dataclasses import dataclass, field
 from pathlib import Path
@@ -227,6 +228,34 @@ def _hkl(text, path, line):
     return hkl + (0,) * (3 - len(hkl))       # as lattices.py labels lines: (h, k, 0), (h, 0, 0)
 
 
+class _SamplePeaks:
+    """One sample's peaks while a peak list is read, packed: 32 bytes a peak (q, q_err,
+    intensity, line) instead of a tuple of Python objects (~200 bytes), so that a peak list
+    of millions of rows costs about its own size in memory. ``hkl`` holds only the rows
+    that give one (row index -> 3-tuple)."""
+
+    __slots__ = ("q", "q_err", "intensity", "lines", "hkl")
+
+    def __init__(self):
+        self.q, self.q_err, self.intensity = array("d"), array("d"), array("d")
+        self.lines = array("q")
+        self.hkl = {}
+
+    def add(self, q, q_err, intensity, hkl, line):
+        if hkl is not None:
+            self.hkl[len(self.q)] = hkl
+        self.q.append(q)
+        self.q_err.append(q_err)
+        self.intensity.append(intensity)
+        self.lines.append(line)
+
+    def columns(self):
+        """q, q_err, intensity (float arrays) and the file's line numbers (int array)."""
+        return (np.frombuffer(self.q, float).copy(), np.frombuffer(self.q_err, float).copy(),
+                np.frombuffer(self.intensity, float).copy(),
+                np.frombuffer(self.lines, np.int64).copy())
+
+
 def read_peak_list(path, q_unit=None, q_range=None):
     """Read a peak-list CSV into one :class:`PeakList` per sample (file order of first rows).
 
@@ -252,19 +281,60 @@ def read_peak_list(path, q_unit=None, q_range=None):
         Missing or unreadable file, missing columns or unit, bad values (file, line, column).
     """
     path = Path(path)
-    text = _read_text(path)
-    rows = []
-    reader = csv.reader(text.splitlines())
+    fh = _open_text(path)
+    with fh:
+        return _read_peak_rows(path, fh, q_unit, q_range)
+
+
+def _open_text(path):
+    """``path`` opened for reading text (a BOM dropped); DataFormatError for a missing or
+    unreadable file. Decoding errors and NUL bytes are found by :func:`_text_lines`."""
     try:
-        for i, r in enumerate(reader):
-            if any(c.strip() for c in r) and not r[0].lstrip().startswith("#"):
-                rows.append((i + 1, r))
-    except csv.Error as exc:
-        raise DataFormatError(f"{_where(path, reader.line_num)}: not valid CSV ({exc})") from None
-    if not rows:
+        return open(path, encoding="utf-8-sig", newline="")
+    except FileNotFoundError:
+        raise DataFormatError(f"{path}: no such file") from None
+    except OSError as exc:
+        raise DataFormatError(f"{path}: cannot read it ({exc.strerror or exc})") from None
+
+
+def _text_lines(path, fh):
+    """The lines of the open file ``fh`` one at a time, as ``str.splitlines`` of its whole
+    text gives them, without holding the text: a peak list of hundreds of MB stays on disk.
+
+    Raises DataFormatError as :func:`_read_text` does (not text, NUL bytes, unreadable).
+    """
+    try:
+        for physical in fh:
+            if "\x00" in physical:    # valid UTF-8, but no text file holds NUL characters
+                raise DataFormatError(f"{path}: not a text file (it holds NUL bytes)")
+            # newline="" splits at \n, \r and \r\n only; splitlines also at \v, \f, ...
+            yield from physical.splitlines()
+    except UnicodeDecodeError as exc:
+        raise DataFormatError(f"{path}: not a text file ({exc.reason})") from None
+    except OSError as exc:
+        raise DataFormatError(f"{path}: cannot read it ({exc.strerror or exc})") from None
+
+
+def _read_peak_rows(path, fh, q_unit, q_range):
+    """:func:`read_peak_list` on the open file ``fh``: one row in memory at a time, each
+    sample's peaks kept as packed columns (:class:`_SamplePeaks`)."""
+    reader = csv.reader(_text_lines(path, fh))
+
+    def data_rows():
+        try:
+            for i, r in enumerate(reader):
+                if any(c.strip() for c in r) and not r[0].lstrip().startswith("#"):
+                    yield i + 1, r
+        except csv.Error as exc:
+            raise DataFormatError(f"{_where(path, reader.line_num)}: not valid CSV "
+                                  f"({exc})") from None
+
+    rows = data_rows()
+    first = next(rows, None)
+    if first is None:
         raise DataFormatError(f"{path}: the file is empty; expected a header line with the "
                               f"columns sample, q (or d), q_err (or d_err), unit")
-    hline, header = rows[0]
+    hline, header = first
     columns = [_peak_column(h) for h in header]
     header = [c[0] for c in columns]
     header_units = {c[0]: c[1] for c in columns if c[1] is not None}
@@ -293,7 +363,7 @@ def read_peak_list(path, q_unit=None, q_range=None):
                "--q-unit is for q columns")
         raise DataFormatError(f"{_where(path, hline)}: no unit for {kind}: give it with {how}")
     peaks = {}
-    for line, cells in rows[1:]:
+    for line, cells in rows:
         if len(cells) != len(header):
             raise DataFormatError(f"{_where(path, line)}: expected {len(header)} fields as in "
                                   f"the header, found {len(cells)}")
@@ -336,28 +406,33 @@ def read_peak_list(path, q_unit=None, q_range=None):
         if rec.get("intensity"):
             inten = _number(rec["intensity"], path, line, "intensity")
         hkl = _hkl(rec["hkl"], path, line) if rec.get("hkl") else None
-        peaks.setdefault(rec["sample"], []).append((q, qe, inten, hkl, line))
+        sample = peaks.get(rec["sample"])
+        if sample is None:
+            sample = peaks[rec["sample"]] = _SamplePeaks()
+        sample.add(q, qe, inten, hkl, line)
     if not peaks:
         raise DataFormatError(f"{path}: no peaks below the header")
     q_range = check_q_range(q_range)
     out = []
-    for name, rows_ in peaks.items():
-        rows_.sort(key=lambda r: r[0])
-        q = np.array([r[0] for r in rows_])
+    for name, sample in peaks.items():
+        q, q_err, inten, lines = sample.columns()
+        # stable, as sorting the rows by q: equal q keep their file order for the message
+        order = np.argsort(q, kind="stable")
+        q, q_err, inten, lines = q[order], q_err[order], inten[order], lines[order]
+        hkl = [sample.hkl.get(int(j)) for j in order]
         dup = np.nonzero(np.diff(q) == 0)[0]
         if len(dup):
-            raise DataFormatError(f"{_where(path, rows_[dup[0] + 1][4], kind)}: sample "
+            raise DataFormatError(f"{_where(path, int(lines[dup[0] + 1]), kind)}: sample "
                                   f"{name!r} has the same peak twice (line "
-                                  f"{rows_[dup[0]][4]})")
+                                  f"{int(lines[dup[0]])})")
         meta = {}
         if q_range is not None:
-            kept = [r for r in rows_ if q_range[0] <= r[0] <= q_range[1]]
-            meta = {"q_range": list(q_range), "outside_q_range": len(rows_) - len(kept)}
-            rows_ = kept
-        out.append(PeakList(name, np.array([r[0] for r in rows_], float),
-                            np.array([r[1] for r in rows_], float),
-                            np.array([r[2] for r in rows_], float), [r[3] for r in rows_],
-                            [r[4] for r in rows_], str(path), meta))
+            kept = (q >= q_range[0]) & (q <= q_range[1])
+            meta = {"q_range": list(q_range), "outside_q_range": int(len(q) - kept.sum())}
+            q, q_err, inten, lines = q[kept], q_err[kept], inten[kept], lines[kept]
+            hkl = [h for h, k in zip(hkl, kept) if k]
+        out.append(PeakList(name, q, q_err, inten, hkl, [int(v) for v in lines], str(path),
+                            meta))
     return out
 
 
