@@ -19,11 +19,11 @@ SIGMA_MISMATCH = 3.0
 Q_REL_ERROR_MAX = 0.05
 
 
-def _series_axis(results):
+def _series_axis(names):
     """x values of a series: the number in every sample name if each has one, else the order."""
     nums = []
-    for r in results:
-        found = re.findall(r"[-+]?\d+(?:\.\d+)?", r.indexing.sample)
+    for name in names:
+        found = re.findall(r"[-+]?\d+(?:\.\d+)?", name)
         if not found:
             return None, "file order"
         nums.append(float(found[-1]))
@@ -32,81 +32,145 @@ def _series_axis(results):
     return nums, "number in the sample name"
 
 
-def _write_report(folder, results, payload):
-    """index.json, peaks.csv, fitted_peaks.csv (profiles) and the figures, into the staged
-    report ``folder``; figure names from :func:`~phasefit.report.file_stems` (distinct for
-    any two sample names, at most 80 characters)."""
-    import csv
+#: A series longer than this gets the series figure only, not figures per sample.
+MANY_SAMPLES = 20
+#: Text that stands for the samples' records in the JSON document until they are copied in.
+_SAMPLES_MARK = "\x00samples\x00"
 
-    import matplotlib
-    import numpy as np
 
-    matplotlib.use("Agg")
-    import matplotlib.pyplot as plt
+def _record_text(record):
+    """One sample's record as ``json.dumps(payload, indent=2)`` writes it inside the
+    ``samples`` list (4 spaces deeper than on its own)."""
+    return "\n".join("    " + line for line in json.dumps(record, indent=2).splitlines())
 
-    from ..report import file_stems
-    from ..scattering import plot_indexing, plot_profile, plot_series, spreadsheet_cell
 
-    many = len(results) > 20          # a long series: the series figure, not one per sample
-    stems = file_stems([r.indexing.sample for r in results])
-    figures = {}
-    for r in ([] if many else results):
-        stem = stems[r.indexing.sample]
-        names = [f"{stem}_indexing.png"] + ([f"{stem}_profile.png"] if r.task.is_profile else [])
-        figures[r.indexing.sample] = names
-    with open(folder.path("index.json"), "w", encoding="utf-8") as fh:
-        json.dump({**payload, "files": figures}, fh, indent=2)
-    cell = spreadsheet_cell
-    with open(folder.path("peaks.csv"), "w", newline="", encoding="utf-8") as fh:
-        w = csv.writer(fh)
+def _write_json(fh, head, spool, count, tail=None):
+    """Write ``json.dumps({**head, "samples": records, **tail}, indent=2)`` to ``fh``, the
+    ``count`` records copied from ``spool`` (:func:`_record_text` joined by ``,\n``), so
+    that no list of all records is held."""
+    import shutil
+
+    text = json.dumps({**head, "samples": _SAMPLES_MARK, **(tail or {})}, indent=2)
+    before, after = text.split(json.dumps(_SAMPLES_MARK), 1)
+    fh.write(before)
+    if count:
+        fh.write("[\n")
+        spool.seek(0)
+        shutil.copyfileobj(spool, fh)
+        fh.write("\n  ]")
+    else:
+        fh.write("[]")
+    fh.write(after)
+
+
+class _Report:
+    """The report folder written one sample at a time: peaks.csv and fitted_peaks.csv rows
+    and each sample's figures as its result comes, index.json and series.png at the end.
+
+    Figure names come from :func:`~phasefit.report.file_stems` (distinct for any two sample
+    names, at most 80 characters). Only the series figure's few numbers per sample are
+    kept (:class:`~phasefit.scattering.SeriesPoint`).
+    """
+
+    def __init__(self, folder, checked):
+        import csv
+
+        import matplotlib
+
+        matplotlib.use("Agg")
+        from ..report import file_stems
+
+        self.folder = folder
+        self.count = len(checked)
+        self.many = self.count > MANY_SAMPLES   # a long series: the series figure only
+        stems = file_stems([c.sample for c in checked])
+        self.figures = {}
+        for c in ([] if self.many else checked):
+            stem = stems[c.sample]
+            self.figures[c.sample] = ([f"{stem}_indexing.png"]
+                                      + ([f"{stem}_profile.png"] if c.is_profile else []))
+        self.points = []
+        self._peaks_file = open(folder.path("peaks.csv"), "w", newline="", encoding="utf-8")
+        self._peaks = csv.writer(self._peaks_file)
         # q_err: the error the indexing used, the peak's own with --q-rel-error in quadrature
-        w.writerow(["sample", "lattice", "q_nm^-1", "q_err_nm^-1", "h", "k", "l",
-                    "q_calc_nm^-1", "residual_sigma"])
-        for r in results:
-            ix = r.indexing
-            s = ix.best
-            for i in range(len(ix.q)):
-                if s is not None and s.indexed[i]:
-                    h = list(s.hkl[i])
-                    w.writerow([cell(ix.sample), s.lattice.name, f"{ix.q[i]:.6g}",
-                                f"{ix.q_err[i]:.3g}", *h, f"{s.q_calc[i]:.6g}",
-                                f"{(ix.q[i] - s.q_calc[i]) / ix.q_err[i]:.2f}"])
-                else:
-                    w.writerow([cell(ix.sample), "", f"{ix.q[i]:.6g}", f"{ix.q_err[i]:.3g}",
-                                "", "", "", "", ""])
-    fitted = [r for r in results if r.fitted is not None]
-    if fitted:
-        with open(folder.path("fitted_peaks.csv"), "w", newline="", encoding="utf-8") as fh:
-            w = csv.writer(fh)
-            w.writerow(["sample", "q_nm^-1", "q_err_nm^-1", "fwhm_nm^-1", "fwhm_err_nm^-1",
-                        "area", "area_err", "eta", "flags", "kind", "indexed_input"])
+        self._peaks.writerow(["sample", "lattice", "q_nm^-1", "q_err_nm^-1", "h", "k", "l",
+                              "q_calc_nm^-1", "residual_sigma"])
+        self._fitted_file = self._fitted = None
+
+    def add(self, r):
+        """Write the rows and figures of one result (nothing of it is kept but its
+        :class:`~phasefit.scattering.SeriesPoint`)."""
+        import csv
+
+        import matplotlib.pyplot as plt
+        import numpy as np
+
+        from ..scattering import plot_indexing, plot_profile, series_point, spreadsheet_cell
+
+        cell = spreadsheet_cell
+        ix = r.indexing
+        s = ix.best
+        for i in range(len(ix.q)):
+            if s is not None and s.indexed[i]:
+                h = list(s.hkl[i])
+                self._peaks.writerow([cell(ix.sample), s.lattice.name, f"{ix.q[i]:.6g}",
+                                      f"{ix.q_err[i]:.3g}", *h, f"{s.q_calc[i]:.6g}",
+                                      f"{(ix.q[i] - s.q_calc[i]) / ix.q_err[i]:.2f}"])
+            else:
+                self._peaks.writerow([cell(ix.sample), "", f"{ix.q[i]:.6g}",
+                                      f"{ix.q_err[i]:.3g}", "", "", "", "", ""])
+        f = r.fitted
+        if f is not None:
+            if self._fitted is None:
+                self._fitted_file = open(self.folder.path("fitted_peaks.csv"), "w",
+                                         newline="", encoding="utf-8")
+                self._fitted = csv.writer(self._fitted_file)
+                self._fitted.writerow(["sample", "q_nm^-1", "q_err_nm^-1", "fwhm_nm^-1",
+                                       "fwhm_err_nm^-1", "area", "area_err", "eta", "flags",
+                                       "kind", "indexed_input"])
 
             def number(x, form):          # a broad feature is not fitted: empty, not nan
                 return format(x, form) if np.isfinite(x) else ""
 
-            for r in fitted:
-                f = r.fitted
-                for i in range(len(f)):
-                    w.writerow([cell(r.indexing.sample), f"{f.q[i]:.6g}",
-                                number(f.q_err[i], ".3g"), f"{f.fwhm[i]:.4g}",
-                                number(f.fwhm_err[i], ".3g"), number(f.area[i], ".4g"),
-                                number(f.area_err[i], ".3g"), number(f.eta[i], ".3f"),
-                                f.flags[i], f.kind[i], int(f.bragg[i])])
-    meta = {"Software": None}
-    for r in ([] if many else results):
-        names = figures[r.indexing.sample]
-        fig = plot_indexing(r)
-        fig.savefig(folder.path(names[0]), dpi=110, metadata=meta)
-        plt.close(fig)
-        if r.task.is_profile:
-            fig = plot_profile(r)
-            fig.savefig(folder.path(names[1]), dpi=110, metadata=meta)
+            for i in range(len(f)):
+                self._fitted.writerow([cell(ix.sample), f"{f.q[i]:.6g}",
+                                       number(f.q_err[i], ".3g"), f"{f.fwhm[i]:.4g}",
+                                       number(f.fwhm_err[i], ".3g"), number(f.area[i], ".4g"),
+                                       number(f.area_err[i], ".3g"), number(f.eta[i], ".3f"),
+                                       f.flags[i], f.kind[i], int(f.bragg[i])])
+        meta = {"Software": None}
+        if not self.many:
+            names = self.figures[ix.sample]
+            fig = plot_indexing(r)
+            fig.savefig(self.folder.path(names[0]), dpi=110, metadata=meta)
             plt.close(fig)
-    if len(results) > 1:
-        x, label = _series_axis(results)
-        fig = plot_series(results, x, label)
-        fig.savefig(folder.path("series.png"), dpi=110, metadata=meta)
-        plt.close(fig)
+            if r.task.is_profile:
+                fig = plot_profile(r)
+                fig.savefig(self.folder.path(names[1]), dpi=110, metadata=meta)
+                plt.close(fig)
+        if self.count > 1:
+            self.points.append(series_point(r))
+
+    def finish(self, head, spool):
+        """index.json (``head``, the spooled records and the figure names), the CSV files
+        closed, and series.png for more than one sample."""
+        import matplotlib.pyplot as plt
+
+        from ..scattering import plot_series
+
+        with open(self.folder.path("index.json"), "w", encoding="utf-8") as fh:
+            _write_json(fh, head, spool, self.count, {"files": self.figures})
+        self.close()
+        if self.count > 1:
+            x, label = _series_axis([p.sample for p in self.points])
+            fig = plot_series(self.points, x, label)
+            fig.savefig(self.folder.path("series.png"), dpi=110, metadata={"Software": None})
+            plt.close(fig)
+
+    def close(self):
+        for fh in (self._peaks_file, self._fitted_file):
+            if fh is not None and not fh.closed:
+                fh.close()
 
 
 def input_notes(tasks):
@@ -142,9 +206,13 @@ def _wavelength(text):
 
 
 def _cmd_index(args):
+    import contextlib
+    import shutil
+    import tempfile
+
     from ..report import OutputFile, ReportFolder
-    from ..scattering import (CRITERION, analyse_all, assess_row, check_q_range,
-                              parse_lattices, read_tasks, sample_record, summary_text,
+    from ..scattering import (CRITERION, analyse_stream, assess_row, check_inputs,
+                              check_q_range, parse_lattices, sample_record, summary_text,
                               write_assess_rows)
 
     lattices = parse_lattices(args.lattice)
@@ -161,52 +229,80 @@ def _cmd_index(args):
             raise PhasefitError(f"--to-assess {to_assess.out} lies inside the report folder "
                                 f"{folder.out}, which is replaced as a whole; write it "
                                 f"elsewhere")
-    # Every input read before any output.
-    tasks = read_tasks(args.inputs, args.q_unit, args.wavelength, q_range,
-                       args.sigma_from_scatter)
-    for note in input_notes(tasks):
+    # Every input checked before any output (first pass); a profile's arrays are not kept:
+    # the second pass reads each again in its turn, so memory is flat in the series' length.
+    checked = check_inputs(args.inputs, args.q_unit, args.wavelength, q_range,
+                           args.sigma_from_scatter)
+    for note in input_notes(checked):
         # stderr: notes never mix with --json output on stdout.
         print(printable(f"phasefit: note: {note}"), file=sys.stderr)
-    # The bar goes to stderr and only on a terminal, so it never mixes with --json output.
     cell_range = tuple(args.cell_range)
-    results = analyse_all(tasks, [lat.name for lat in lattices], args.min_snr, args.jobs,
-                          q_rel_error=args.q_rel_error, cell_range=cell_range,
-                          coexistence=args.coexistence)
-    payload = {"unit": "nm", "q_unit": "1/nm", "criterion": CRITERION,
-               "lattices": [lat.name for lat in lattices], "q_rel_error": args.q_rel_error,
-               "cell_range_nm": list(cell_range), "coexistence": bool(args.coexistence),
-               "samples": [sample_record(r) for r in results]}
-    if args.json:
-        print(json.dumps(payload, indent=2))
-    else:
-        for r in results:
-            print(printable(summary_text(r)))      # names from files: no ESC reaches the terminal
-        print("lengths in nm, q in 1/nm; " + CRITERION)
-    if to_assess is not None:
-        rows = [row for row in (assess_row(r.indexing) for r in results) if row]
-        with to_assess.staging():
-            write_assess_rows(to_assess.stage, rows, overwrite=True)
-        if not args.json:
-            open_rows = [row["sample"] for row in rows if row["a"] is None]
-            undecided = (f"; {len(open_rows)} undecided ({', '.join(open_rows[:5])}"
-                         f"{', ...' if len(open_rows) > 5 else ''}) without a cell: assess "
-                         f"them with {' '.join(f'--peaks {p}' for p in args.inputs)}, which judges "
-                         f"each family on its own cell" if open_rows else "")
-            print(f"wrote {to_assess.out}: {len(rows)} tetragonal/hexagonal/cubic sample(s) for "
-                  f"assess (fill in phi_apolar or phi_polar and phi_err){undecided}")
-    if folder is not None:
-        run_info = {"command": "index", "inputs": [str(i) for i in args.inputs],
-                    "lattice": args.lattice, "min_snr": args.min_snr, "jobs": args.jobs,
-                    "coexistence": bool(args.coexistence),
-                    "q_rel_error": args.q_rel_error, "cell_range_nm": list(cell_range),
-                    "q_unit": args.q_unit, "q_range": None if q_range is None else list(q_range),
-                    "wavelength_nm": args.wavelength,
-                    "sigma_from_scatter": args.sigma_from_scatter}
-        with folder.staging(run_info):
-            _write_report(folder, results, payload)
-        if not args.json:
-            print(f"wrote report {folder.out}/ (index.json, peaks.csv, fitted_peaks.csv for "
-                  f"profiles, figures, manifest)")
+    head = {"unit": "nm", "q_unit": "1/nm", "criterion": CRITERION,
+            "lattices": [lat.name for lat in lattices], "q_rel_error": args.q_rel_error,
+            "cell_range_nm": list(cell_range), "coexistence": bool(args.coexistence)}
+    run_info = {"command": "index", "inputs": [str(i) for i in args.inputs],
+                "lattice": args.lattice, "min_snr": args.min_snr, "jobs": args.jobs,
+                "coexistence": bool(args.coexistence),
+                "q_rel_error": args.q_rel_error, "cell_range_nm": list(cell_range),
+                "q_unit": args.q_unit, "q_range": None if q_range is None else list(q_range),
+                "wavelength_nm": args.wavelength,
+                "sigma_from_scatter": args.sigma_from_scatter}
+    count = len(checked)
+    rows = []
+    with contextlib.ExitStack() as stack:
+        # Each sample's JSON record (and terminal text) waits in a temporary file, not in
+        # memory, until every sample is done: nothing reaches stdout if a later one fails.
+        records = stack.enter_context(tempfile.TemporaryFile("w+", encoding="utf-8"))
+        texts = (None if args.json else
+                 stack.enter_context(tempfile.TemporaryFile("w+", encoding="utf-8")))
+        report = None
+        if folder is not None:
+            stack.enter_context(folder.staging(run_info))
+            report = _Report(folder, checked)
+            stack.callback(report.close)
+        # The bar goes to stderr and only on a terminal, so it never mixes with --json output.
+        results = analyse_stream(checked, [lat.name for lat in lattices], args.min_snr,
+                                 args.jobs, q_rel_error=args.q_rel_error,
+                                 cell_range=cell_range, coexistence=args.coexistence,
+                                 q_unit=args.q_unit, wavelength=args.wavelength,
+                                 q_range=q_range, sigma_from_scatter=args.sigma_from_scatter)
+        for k, r in enumerate(results):
+            records.write((",\n" if k else "") + _record_text(sample_record(r)))
+            if texts is not None:
+                # names from files: no ESC reaches the terminal
+                texts.write(printable(summary_text(r)) + "\n")
+            if to_assess is not None:
+                row = assess_row(r.indexing)
+                if row:
+                    rows.append(row)
+            if report is not None:
+                report.add(r)
+            del r                 # its arrays go before the next sample is read
+        if args.json:
+            _write_json(sys.stdout, head, records, count)
+            sys.stdout.write("\n")
+        else:
+            texts.seek(0)
+            shutil.copyfileobj(texts, sys.stdout)
+            print("lengths in nm, q in 1/nm; " + CRITERION)
+        if to_assess is not None:
+            with to_assess.staging():
+                write_assess_rows(to_assess.stage, rows, overwrite=True)
+            if not args.json:
+                open_rows = [row["sample"] for row in rows if row["a"] is None]
+                undecided = (f"; {len(open_rows)} undecided ({', '.join(open_rows[:5])}"
+                             f"{', ...' if len(open_rows) > 5 else ''}) without a cell: "
+                             f"assess them with {' '.join(f'--peaks {p}' for p in args.inputs)}"
+                             f", which judges each family on its own cell"
+                             if open_rows else "")
+                print(f"wrote {to_assess.out}: {len(rows)} tetragonal/hexagonal/cubic "
+                      f"sample(s) for assess (fill in phi_apolar or phi_polar and phi_err)"
+                      f"{undecided}")
+        if report is not None:
+            report.finish(head, records)
+    if folder is not None and not args.json:
+        print(f"wrote report {folder.out}/ (index.json, peaks.csv, fitted_peaks.csv for "
+              f"profiles, figures, manifest)")
     return 0
 
 

@@ -41,8 +41,10 @@ from .lattices import (
 )
 from .peaks import FittedPeaks, estimate_sigma, fit_peaks, pseudo_voigt
 from .plots import plot_indexing, plot_profile, plot_series
-from .results import CRITERION, assess_row, cubic_cells, family_cells, sample_record, summary_text
-from .profile_series import Result, Task, analyse, analyse_all, read_tasks
+from .results import (CRITERION, SeriesPoint, assess_row, cubic_cells, family_cells,
+                      sample_record, series_point, summary_text)
+from .profile_series import (CheckedInput, Result, Task, analyse, analyse_all, analyse_stream,
+                             check_inputs, read_tasks)
 from .synthetic import measured_like_profile, synthetic_peaks, synthetic_profile
 
 __all__ = ["CELL_RANGE_NM", "Q_REL_ERROR", "effective_errors", "DECISION_DELTA", "Indexing",
@@ -54,4 +56,5 @@ __all__ = ["CELL_RANGE_NM", "Q_REL_ERROR", "effective_errors", "DECISION_DELTA",
            "plot_indexing", "plot_profile", "plot_series", "CRITERION", "assess_row",
            "family_cells", "sample_record", "summary_text", "Result", "Task", "analyse",
            "analyse_all", "read_tasks", "synthetic_peaks", "synthetic_profile",
-           "measured_like_profile", "cubic_cells"]
+           "measured_like_profile", "cubic_cells", "SeriesPoint", "series_point",
+           "CheckedInput", "analyse_stream", "check_inputs"]

@@ -7,6 +7,8 @@ placed so that they do not overlap one another (:func:`_place_without_overlap`).
 
 import numpy as np
 
+from .results import SeriesPoint, series_point
+
 __all__ = ["plot_indexing", "plot_profile", "plot_series", "value_with_error"]
 
 #: Colour of the lines of the top candidates in the profile figure, best first.
@@ -178,32 +180,34 @@ def plot_profile(result, fig=None, top=3):
 def plot_series(results, x=None, xlabel="file order", fig=None):
     """Lattice constants of the best solutions against the series position ``x``.
 
-    One colour per lattice in both panels (the c panel shows the lattices with a c); grey
-    bands mark undecided samples. Without ``x`` (file order) each sample is a tick labelled
-    with its name (up to 20 samples; beyond, integer positions); integer ``x`` values give
-    integer ticks.
+    ``results`` are :class:`~.profile_series.Result` or their
+    :class:`~.results.SeriesPoint` (the few numbers the figure needs). One colour per
+    lattice in both panels (the c panel shows the lattices with a c); grey bands mark
+    undecided samples. Without ``x`` (file order) each sample is a tick labelled with its
+    name (up to 20 samples; beyond, integer positions); integer ``x`` values give integer
+    ticks.
     """
     from matplotlib.patches import Patch
     from matplotlib.ticker import MaxNLocator
 
+    points = [p if isinstance(p, SeriesPoint) else series_point(p) for p in results]
     fig = _fig(fig)
     ax1, ax2 = fig.subplots(2, 1, sharex=True)
     positions = x is None
-    x = np.arange(len(results)) if positions else np.asarray(x, float)
-    names = sorted({r.indexing.best.lattice.name for r in results if r.indexing.best})
+    x = np.arange(len(points)) if positions else np.asarray(x, float)
+    names = sorted({p.lattice for p in points if p.lattice is not None})
     colours = {name: f"C{i % 10}" for i, name in enumerate(names)}
     with_c = []
     for name in names:
-        sel = [i for i, r in enumerate(results)
-               if r.indexing.best and r.indexing.best.lattice.name == name]
-        b = [results[i].indexing.best for i in sel]
+        sel = [i for i, p in enumerate(points) if p.lattice == name]
+        b = [points[i] for i in sel]
         ax1.errorbar(x[sel], [s.a for s in b], yerr=[s.a_err for s in b], fmt="o", ms=3,
                      color=colours[name], label=name)
         if b[0].c is not None:
             with_c.append(name)
             ax2.errorbar(x[sel], [s.c for s in b], yerr=[s.c_err for s in b], fmt="o", ms=3,
                          color=colours[name], label=name)
-    und = [i for i, r in enumerate(results) if not r.indexing.decided]
+    und = [i for i, p in enumerate(points) if not p.decided]
     for ax in (ax1, ax2):
         for i in und:
             ax.axvline(x[i], color="0.85", lw=2, zorder=0)
@@ -219,9 +223,9 @@ def plot_series(results, x=None, xlabel="file order", fig=None):
     ax2.set_ylabel("c (nm)")
     ax2.set_xlabel(xlabel)
     _plain_numbers(ax1, ax2)
-    if positions and len(results) <= 20:
-        ax2.set_xticks(x, [_short(r.indexing.sample, 20) for r in results],
-                       rotation=30 if len(results) > 6 else 0, ha="right" if len(results) > 6
+    if positions and len(points) <= 20:
+        ax2.set_xticks(x, [_short(p.sample, 20) for p in points],
+                       rotation=30 if len(points) > 6 else 0, ha="right" if len(points) > 6
                        else "center", fontsize=7)
     elif positions or np.all(x == np.round(x)):
         ax2.xaxis.set_major_locator(MaxNLocator(integer=True))

@@ -6,6 +6,7 @@ result is plain data, so a series of thousands of profiles spreads over processe
 results come back in input order.
 """
 
+from collections import deque
 from dataclasses import dataclass
 
 import numpy as np
@@ -17,7 +18,8 @@ from .io import expand_inputs, is_peak_list, read_peak_list, read_profile
 from .lattices import get_lattice
 from .peaks import fit_peaks
 
-__all__ = ["Task", "Result", "analyse", "analyse_all", "read_tasks"]
+__all__ = ["Task", "Result", "CheckedInput", "analyse", "analyse_all", "analyse_stream",
+           "check_inputs", "read_tasks"]
 
 
 @dataclass
@@ -165,3 +167,141 @@ def read_tasks(inputs, q_unit=None, wavelength=None, q_range=None, sigma_from_sc
                                 f"{t.source}); sample names must be unique")
         seen[t.sample] = t.source
     return tasks
+
+
+@dataclass
+class CheckedInput:
+    """One sample found valid by :func:`check_inputs`, without its profile's arrays.
+
+    ``task`` holds a peak list's :class:`Task` (its few peaks); a profile's is None and the
+    file is read again by :func:`analyse_stream` when its turn comes.
+    """
+
+    sample: str
+    source: str
+    meta: dict
+    is_profile: bool
+    task: Task = None
+
+
+@dataclass(frozen=True)
+class ReadOptions:
+    """How inputs are read (the arguments of :func:`read_tasks` after ``inputs``)."""
+
+    q_unit: str = None
+    wavelength: float = None
+    q_range: tuple = None
+    sigma_from_scatter: bool = False
+
+
+def check_inputs(inputs, q_unit=None, wavelength=None, q_range=None, sigma_from_scatter=False):
+    """Read and check every input, as :func:`read_tasks`, keeping only what is small.
+
+    The first of two passes: every input is checked (any error raised here, before a single
+    output is written), but a profile's q, I and sigma are dropped as soon as it has been
+    read; :func:`analyse_stream` reads it again. Memory stays flat in the number of
+    profiles; peak lists are kept (a few peaks each, packed in arrays).
+
+    Parameters and errors as for :func:`read_tasks`.
+
+    Returns
+    -------
+    list of CheckedInput
+        In input order; ``meta`` and ``source`` as the tasks of :func:`read_tasks` have them.
+    """
+    checked = []
+    seen = {}
+    for path in expand_inputs(inputs):
+        if is_peak_list(path):
+            found = [CheckedInput(pl.sample, str(path), pl.meta, False,
+                                  Task(pl.sample, pl.q, pl.q_err, hkl_user=pl.hkl,
+                                       source=str(path), meta=pl.meta))
+                     for pl in read_peak_list(path, q_unit, q_range)]
+        else:
+            pr = read_profile(path, q_unit, wavelength, q_range, sigma_from_scatter)
+            found = [CheckedInput(pr.sample, str(path), pr.meta, True)]
+            del pr                        # the arrays go; the file is read again in its turn
+        for c in found:
+            if c.sample in seen:
+                raise PhasefitError(f"sample {c.sample!r} appears twice ({seen[c.sample]} and "
+                                    f"{c.source}); sample names must be unique")
+            seen[c.sample] = c.source
+        checked.extend(found)
+    return checked
+
+
+def _load(checked, options):
+    """The :class:`Task` of a checked input; a profile read again from its file."""
+    if not checked.is_profile:
+        return checked.task
+    pr = read_profile(checked.source, options.q_unit, options.wavelength, options.q_range,
+                      options.sigma_from_scatter)
+    return Task(pr.sample, pr.q, I=pr.I, sigma=pr.sigma, source=checked.source, meta=pr.meta)
+
+
+def _stream_args(pending, names, min_snr, settings, options):
+    # Taken off the queue as consumed: no task outlives its turn in this generator.
+    while pending:
+        item = pending.popleft()
+        task = _load(item, options)
+        item.task = None
+        del item
+        yield task, names, min_snr, settings
+        del task
+
+
+def analyse_stream(checked, lattice_names, min_snr=5.0, jobs=1, progress=True,
+                   q_rel_error=Q_REL_ERROR, cell_range=CELL_RANGE_NM, coexistence=False,
+                   q_unit=None, wavelength=None, q_range=None, sigma_from_scatter=False):
+    """Analyse checked inputs one at a time, yielding each :class:`Result` in input order.
+
+    The second pass after :func:`check_inputs`: a profile is read again just before its
+    analysis, and nothing here keeps a task or a result once the next one is asked for, so
+    memory stays flat in the number of samples as long as the caller keeps only what it
+    needs of each result. The numbers are those of :func:`analyse_all` on :func:`read_tasks`.
+
+    Parameters
+    ----------
+    checked : list of CheckedInput
+        From :func:`check_inputs`; emptied as it is consumed (the peak lists' tasks are let
+        go one by one).
+    lattice_names, min_snr, jobs, progress, q_rel_error, cell_range, coexistence
+        As for :func:`analyse_all`.
+    q_unit, wavelength, q_range, sigma_from_scatter
+        As given to :func:`check_inputs` (the profiles are read again with them).
+
+    Raises
+    ------
+    PhasefitError
+        A profile that changed between the two passes and no longer reads; a worker that
+        died (:class:`~phasefit.errors.WorkerDiedError`).
+    """
+    from tqdm import tqdm
+
+    names = tuple(lattice_names)
+    total = len(checked)
+    quiet = not progress or total < 2
+    bar = tqdm(total=total, unit="sample", disable=True if quiet else None, desc="indexing")
+    settings = {"q_rel_error": q_rel_error, "cell_range": cell_range,
+                "coexistence": coexistence}
+    options = ReadOptions(q_unit, wavelength, q_range, sigma_from_scatter)
+    pending = checked if isinstance(checked, deque) else deque(checked)
+    if pending is not checked:
+        checked.clear()
+    args = _stream_args(pending, names, min_snr, settings, options)
+    try:
+        if jobs <= 1 or total < 2:
+            for a in args:
+                result = _run(a)
+                del a
+                bar.update()
+                yield result
+                del result
+        else:
+            chunk = max(1, min(32, total // (4 * jobs)))
+            for result in in_processes(_run, args, jobs, ordered=True, chunk=chunk):
+                bar.update()
+                yield result
+                del result
+    finally:
+        bar.close()

@@ -5,6 +5,7 @@ Lengths in nm, q in 1/nm throughout.
 
 import math
 import textwrap
+from typing import NamedTuple
 
 import numpy as np
 
@@ -13,9 +14,10 @@ from .indexing import DECISION_DELTA
 from .peaks import MAX_CANDIDATES
 from .ratios import distinguishing_lines, ratio_table
 
-__all__ = ["ASSESS_LATTICES", "CRITERION", "RATIO_LEGEND", "assess_row", "distinguishing_text",
+__all__ = ["ASSESS_LATTICES", "CRITERION", "RATIO_LEGEND", "SeriesPoint", "assess_row",
+           "distinguishing_text",
            "cubic_cells", "family_cells", "measured_range", "ratio_lines", "sample_record",
-           "solution_record", "summary_text"]
+           "series_point", "solution_record", "summary_text"]
 
 CRITERION = (f"ranked by score = -2 ln(evidence), Laplace approximation (peak positions, "
              f"unrelated peaks, unobserved calculated lines, an Occam term per free length; "
@@ -28,6 +30,29 @@ ASSESS_LATTICES = {"tetragonal": "tetragonal", "hexagonal": "hexagonal"}
 #: The cubic lattices ``assess`` judges (against the P, D and G surfaces): a decided one gets
 #: a row with a and a_err (a cubic cell has one length; c is left empty).
 ASSESS_CUBIC_LATTICES = ("cubic-Im3m", "cubic-Pn3m", "cubic-Ia3d")
+
+
+class SeriesPoint(NamedTuple):
+    """What the series figure needs of one sample: its name, whether it is decided, and
+    its best solution's lattice and lengths (nm); lattice None when nothing indexed."""
+
+    sample: str
+    decided: bool
+    lattice: str = None
+    a: float = None
+    a_err: float = None
+    c: float = None
+    c_err: float = None
+
+
+def series_point(result):
+    """The :class:`SeriesPoint` of a :class:`~.profile_series.Result` (a few numbers: kept
+    for the series figure when the result itself, with its arrays, is let go)."""
+    ix = result.indexing
+    b = ix.best
+    if b is None:
+        return SeriesPoint(ix.sample, bool(ix.decided))
+    return SeriesPoint(ix.sample, bool(ix.decided), b.lattice.name, b.a, b.a_err, b.c, b.c_err)
 
 
 def _f(x):
