@@ -266,8 +266,11 @@ def _cmd_index(args):
                                  cell_range=cell_range, coexistence=args.coexistence,
                                  q_unit=args.q_unit, wavelength=args.wavelength,
                                  q_range=q_range, sigma_from_scatter=args.sigma_from_scatter)
-        for k, r in enumerate(results):
-            records.write((",\n" if k else "") + _record_text(sample_record(r)))
+        # No enumerate(): its cached (k, r) tuple would keep r alive while the next is made.
+        first = True
+        for r in results:
+            records.write(("" if first else ",\n") + _record_text(sample_record(r)))
+            first = False
             if texts is not None:
                 # names from files: no ESC reaches the terminal
                 texts.write(printable(summary_text(r)) + "\n")
