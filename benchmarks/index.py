@@ -1,6 +1,7 @@
 """Benchmark of indexing: per-profile cost, a 1000-profile series on 2 processes, accuracy.
 
 Run:  python benchmarks/index.py [--profiles 20] [--series 1000] [--draws 10] [--skip-series]
+      python benchmarks/index.py --memory-only [--memory-profiles 30 300]
 
 Targets: peak fitting + indexing against all twelve candidates <= 0.2 s per clean synthetic
 profile on one core, and <= 1 s per measured-like profile of <= 5000 points (power-law
@@ -12,6 +13,14 @@ one unrelated peak, q_err = 0.002 1/nm) how often the true lattice ranks first, 
 the verdict is decided, and how often the lengths lie within 3 reported errors; and for
 peak sets of 6 random positions (no lattice) how often a lattice is (wrongly) decided.
 All data are synthetic, made with phasefit.scattering.synthetic (seeded).
+
+Memory (``--memory``, or ``--memory-only``): the peak RSS (``ru_maxrss`` of the child, the
+figure ``/usr/bin/time -v`` prints) of `phasefit index --lattice tetragonal --json` on
+synthetic tetragonal peak lists of 200 and 2,000 samples and on series of 1000-point profiles
+(default 30 and 300), and of reading a 20 MB peak list (20,000 samples of 35 peaks) alone.
+Target: flat in the number of samples, i.e. the larger run within 10 % (+10 MB) of the
+smaller, since `index` checks every input first and then holds one sample at a time; a
+peak list read costs at most 5 times its size above the interpreter's.
 """
 
 import argparse
@@ -157,20 +166,116 @@ def accuracy(draws):
     print(f"  random 6-peak sets decided (false decisions): {wrong}/{draws * 2}")
 
 
+def _peak_list(path, n, rng, per_sample=10):
+    """A peak-list CSV of ``n`` tetragonal samples (one line dropped, one unrelated peak)."""
+    lat = get_lattice("tetragonal")
+    with open(path, "w") as fh:
+        fh.write("sample,q,q_err,unit\n")
+        for k in range(n):
+            a = 9 + 3 * rng.random()
+            q, qe, _, _ = synthetic_peaks(lat, (a, 1.3 * a), per_sample, 0.002, rng, 1, 1)
+            fh.writelines(f"s{k:05d},{x:.6f},{e:.4g},nm^-1\n" for x, e in zip(q, qe))
+
+
+#: Run by a child Python: the module or script in argv[1] with the rest as its arguments,
+#: then its own peak RSS (kB) on stderr's last line. RUSAGE_CHILDREN would give the largest
+#: of all children so far, not this one's.
+_RSS_RUNNER = """import resource, runpy, sys
+target, sys.argv = sys.argv[1], sys.argv[1:]
+try:
+    if target.endswith(".py"):
+        runpy.run_path(target, run_name="__main__")
+    else:
+        runpy.run_module(target, run_name="__main__", alter_sys=True)
+except SystemExit:
+    pass
+print(resource.getrusage(resource.RUSAGE_SELF).ru_maxrss, file=sys.stderr)
+"""
+
+
+def _peak_rss(argv):
+    """(peak RSS in MB, CPU s) of a child Python running ``argv`` (a module name or a .py
+    file, then its arguments); its output discarded."""
+    r0 = resource.getrusage(resource.RUSAGE_CHILDREN)
+    done = subprocess.run([sys.executable, "-c", _RSS_RUNNER, *argv], check=True,
+                          stdout=subprocess.DEVNULL, stderr=subprocess.PIPE, text=True)
+    r1 = resource.getrusage(resource.RUSAGE_CHILDREN)
+    cpu = (r1.ru_utime - r0.ru_utime) + (r1.ru_stime - r0.ru_stime)
+    return int(done.stderr.strip().splitlines()[-1]) / 1024, cpu
+
+
+def memory(profile_counts):
+    """Peak RSS of whole `index` runs: flat in the number of samples."""
+    with tempfile.TemporaryDirectory() as tmp:
+        tmp = Path(tmp)
+        rng = np.random.default_rng(1)
+        base, _ = _peak_rss(["phasefit", "--version"])
+        print(f"peak RSS of `phasefit --version` (the interpreter and numpy): {base:.0f} MB")
+        sizes = {}
+        for n in (200, 2000):
+            path = tmp / f"peaks{n}.csv"
+            _peak_list(path, n, rng)
+            sizes[n], cpu = _peak_rss(["phasefit", "index", "--lattice", "tetragonal",
+                                       "--json", str(path)])
+            print(f"index --lattice tetragonal --json, peak list of {n} samples: peak RSS "
+                  f"{sizes[n]:.0f} MB, {cpu:.1f} CPU s")
+        print(f"  per sample kept: {(sizes[2000] - sizes[200]) / 1800 * 1024:.1f} kB "
+              f"[target: flat, 2000 within 10 % + 10 MB of 200]")
+        series_rss = {}
+        for n in profile_counts:
+            folder = tmp / f"series{n}"
+            folder.mkdir()
+            prng = np.random.default_rng(2)
+            for i in range(n):
+                I, s = profile(prng, 10 + 2.0 * i / n)
+                body = "\n".join(f"{x:.6f} {y:.6g} {z:.4g}" for x, y, z in zip(Q, I, s))
+                (folder / f"t{i:04d}.dat").write_text("# q_nm^-1 I sigma\n" + body + "\n")
+            series_rss[n], cpu = _peak_rss(["phasefit", "index", "--lattice", "tetragonal",
+                                            "--json", str(folder)])
+            print(f"index --lattice tetragonal --json, series of {n} profiles of {len(Q)} "
+                  f"points: peak RSS {series_rss[n]:.0f} MB, {cpu:.1f} CPU s")
+        lo, hi = min(profile_counts), max(profile_counts)
+        if hi > lo:
+            print(f"  per profile kept: {(series_rss[hi] - series_rss[lo]) / (hi - lo) * 1024:.1f}"
+                  f" kB [target: flat]")
+        big = tmp / "big.csv"
+        with open(big, "w") as fh:
+            fh.write("sample,q,q_err,unit\n")
+            for k in range(20000):
+                fh.writelines(f"s{k:05d},{q:.7f},0.002,nm^-1\n"
+                              for q in np.sort(rng.uniform(0.1, 3.0, 35)))
+        mb = big.stat().st_size / 1e6
+        script = tmp / "read.py"
+        script.write_text("import sys\nfrom phasefit.scattering import read_peak_list\n"
+                          "read_peak_list(sys.argv[1])\n")
+        rss, cpu = _peak_rss([str(script), str(big)])
+        print(f"read_peak_list of a {mb:.0f} MB peak list (20000 samples x 35 peaks): peak RSS "
+              f"{rss:.0f} MB, {cpu:.1f} CPU s [target: <= 5 x the file above the "
+              f"interpreter's {base:.0f} MB]")
+
+
 def main():
     ap = argparse.ArgumentParser()
     ap.add_argument("--profiles", type=int, default=20)
     ap.add_argument("--series", type=int, default=1000)
     ap.add_argument("--draws", type=int, default=10)
     ap.add_argument("--skip-series", action="store_true")
+    ap.add_argument("--memory", action="store_true", help="also the peak-RSS section")
+    ap.add_argument("--memory-only", action="store_true", help="only the peak-RSS section")
+    ap.add_argument("--memory-profiles", type=int, nargs="+", default=[30, 300])
     args = ap.parse_args()
     print(describe())
+    if args.memory_only:
+        memory(args.memory_profiles)
+        return
     per_profile(args.profiles)
     measured_like(args.profiles)
     real_profiles()
     accuracy(args.draws)
     if not args.skip_series:
         series(args.series)
+    if args.memory:
+        memory(args.memory_profiles)
 
 
 if __name__ == "__main__":
