@@ -197,8 +197,10 @@ def _peak_rss(argv):
     """(peak RSS in MB, CPU s) of a child Python running ``argv`` (a module name or a .py
     file, then its arguments); its output discarded."""
     r0 = resource.getrusage(resource.RUSAGE_CHILDREN)
-    done = subprocess.run([sys.executable, "-c", _RSS_RUNNER, *argv], check=True,
+    done = subprocess.run([sys.executable, "-c", _RSS_RUNNER, *argv],
                           stdout=subprocess.DEVNULL, stderr=subprocess.PIPE, text=True)
+    if done.returncode:
+        raise SystemExit(f"{' '.join(argv)} failed:\n{done.stderr}")
     r1 = resource.getrusage(resource.RUSAGE_CHILDREN)
     cpu = (r1.ru_utime - r0.ru_utime) + (r1.ru_stime - r0.ru_stime)
     return int(done.stderr.strip().splitlines()[-1]) / 1024, cpu
@@ -242,8 +244,9 @@ def memory(profile_counts):
         with open(big, "w") as fh:
             fh.write("sample,q,q_err,unit\n")
             for k in range(20000):
-                fh.writelines(f"s{k:05d},{q:.7f},0.002,nm^-1\n"
-                              for q in np.sort(rng.uniform(0.1, 3.0, 35)))
+                # one peak in each of 35 bins of 0.08 1/nm: never the same q twice
+                qs = 0.1 + 0.08 * (np.arange(35) + rng.uniform(0.05, 0.95, 35))
+                fh.writelines(f"s{k:05d},{q:.7f},0.002,nm^-1\n" for q in qs)
         mb = big.stat().st_size / 1e6
         script = tmp / "read.py"
         script.write_text("import sys\nfrom phasefit.scattering import read_peak_list\n"
