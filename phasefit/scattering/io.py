@@ -414,12 +414,15 @@ def _read_peak_rows(path, fh, q_unit, q_range):
         raise DataFormatError(f"{path}: no peaks below the header")
     q_range = check_q_range(q_range)
     out = []
-    for name, sample in peaks.items():
+    for name in list(peaks):
+        sample = peaks.pop(name)     # its packed rows go once its PeakList is made
         q, q_err, inten, lines = sample.columns()
         # stable, as sorting the rows by q: equal q keep their file order for the message
         order = np.argsort(q, kind="stable")
         q, q_err, inten, lines = q[order], q_err[order], inten[order], lines[order]
-        hkl = [sample.hkl.get(int(j)) for j in order]
+        given = sample.hkl
+        del sample
+        hkl = [given.get(int(j)) for j in order]
         dup = np.nonzero(np.diff(q) == 0)[0]
         if len(dup):
             raise DataFormatError(f"{_where(path, int(lines[dup[0] + 1]), kind)}: sample "
