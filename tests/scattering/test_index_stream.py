@@ -129,7 +129,7 @@ def test_the_command_frees_each_profile_after_its_rows_and_figures(capsys, tmp_p
 
 def test_reading_a_peak_list_costs_about_its_size(tmp_path):
     # 40 samples x 250 peaks: 10,000 rows, ~0.3 MB. Reading it as lists of Python strings
-    # peaked at 23 times the file's size; packed arrays keep it under 10 (measured 4.4).
+    # peaked at 23 times the file's size; packed arrays keep it under 10 (measured 3.0).
     path = tmp_path / "big.csv"
     rng = np.random.default_rng(0)
     with open(path, "w", newline="") as fh:
