@@ -4,6 +4,11 @@ Each task is self-contained (the data, the candidate names, the detection thresh
 result is plain data, so a series of thousands of profiles spreads over processes with
 :func:`phasefit.processes.in_processes` (a worker that dies ends the run with one line);
 results come back in input order.
+
+Two routes: :func:`read_tasks` then :func:`analyse_all` holds every task and result;
+:func:`check_inputs` then :func:`analyse_stream` (what ``phasefit index`` uses) checks every
+input first, then reads, analyses and yields one sample at a time, so that memory stays flat
+in the number of profiles. Both give the same numbers.
 """
 
 from collections import deque
@@ -185,7 +190,7 @@ class CheckedInput:
 
 
 @dataclass(frozen=True)
-class ReadOptions:
+class _ReadOptions:
     """How inputs are read (the arguments of :func:`read_tasks` after ``inputs``)."""
 
     q_unit: str = None
@@ -284,7 +289,7 @@ def analyse_stream(checked, lattice_names, min_snr=5.0, jobs=1, progress=True,
     bar = tqdm(total=total, unit="sample", disable=True if quiet else None, desc="indexing")
     settings = {"q_rel_error": q_rel_error, "cell_range": cell_range,
                 "coexistence": coexistence}
-    options = ReadOptions(q_unit, wavelength, q_range, sigma_from_scatter)
+    options = _ReadOptions(q_unit, wavelength, q_range, sigma_from_scatter)
     pending = checked if isinstance(checked, deque) else deque(checked)
     if pending is not checked:
         checked.clear()
