@@ -50,7 +50,7 @@ from .calibration import bootstrap_p_value
 from .cubic_model import assess_cubic, cubic_comparison
 from .next_measurement import next_measurement
 from .likelihood import (A_PRIOR_RANGE_NM, BAYES_FACTOR_PRIORS, MODES, OMEGA0_PRIORS,
-                         FamilyModel, ModeProposal, Observation)
+                         FamilyModel, ModeProposal, Observation, evidence_in_words)
 from .mcmc import run_ensemble
 from .samples_csv import LYOTROPIC_CELL_NM
 
@@ -88,19 +88,6 @@ PRIOR_DEFINITIONS = {
 ACROSS_MAXIMUM_VALLEY = 0.5
 #: Posterior draws per reported mode (from the exact grid) for its packing quantiles.
 _MODE_DRAWS = 4000
-
-
-def evidence_in_words(odds):
-    """Kass & Raftery (1995) scale for odds >= 1 (a Bayes factor or a ratio of mode
-    probabilities): < 3 not worth more than a bare mention, 3-20 positive, 20-150 strong,
-    > 150 very strong."""
-    if not np.isfinite(odds) or odds >= 150:
-        return "very strong"
-    if odds >= 20:
-        return "strong"
-    if odds >= 3:
-        return "positive"
-    return "not worth more than a bare mention"
 
 
 #: Ratios up to this are written out ("22.4 : 1"), larger ones as powers of ten.

@@ -45,7 +45,7 @@ import numpy as np
 from scipy.special import logsumexp
 
 from ..errors import PhasefitError
-from .likelihood import A_PRIOR_RANGE_NM, OMEGA0_PRIORS, FamilyModel
+from .likelihood import A_PRIOR_RANGE_NM, OMEGA0_PRIORS, FamilyModel, evidence_in_words
 
 __all__ = ["CMCFamilyModel", "CMCGridPosterior", "CMC_MODES", "CURVATURE_WORDS",
            "bayes_factor_cmc_vs_minimal", "minimal_log_evidence_over"]
@@ -437,17 +437,6 @@ def minimal_log_evidence_over(model, omega0_range, points=20001):
 _NEEDS_CURVATURE_ODDS = 3.0
 
 
-def _kass_raftery(odds):
-    """Kass & Raftery (1995) words for odds >= 1."""
-    if not np.isfinite(odds) or odds >= 150:
-        return "very strong"
-    if odds >= 20:
-        return "strong"
-    if odds >= 3:
-        return "positive"
-    return "not worth more than a bare mention"
-
-
 def bayes_factor_cmc_vs_minimal(family, observation, omega0_prior="uniform",
                                 h_prior_range=None, model_error_c_over_a=0.0,
                                 model_error_phi=0.0, a_prior_range=A_PRIOR_RANGE_NM,
@@ -507,7 +496,7 @@ def bayes_factor_cmc_vs_minimal(family, observation, omega0_prior="uniform",
     return {"log_bayes_factor": float(log_b), "log10_bayes_factor": float(log_b / np.log(10)),
             "favoured": favoured,
             "verdict": "the data need curvature" if needs else "minimal is enough",
-            "evidence": _kass_raftery(float(np.exp(min(abs(log_b), 700.0)))),
+            "evidence": evidence_in_words(float(np.exp(min(abs(log_b), 700.0)))),
             "log_evidence_cmc": grid.log_evidence, "log_evidence_minimal": log_z_min,
             "omega0_range": [cmc.omega0_min, cmc.omega0_max],
             "h_prior_range": list(cmc.h_prior_range), "omega0_prior": omega0_prior,

@@ -55,7 +55,8 @@ from scipy.special import chdtrc, logsumexp, ndtr
 from ..minimal import landmarks, load_table
 
 __all__ = ["Observation", "FamilyModel", "GridPosterior", "ModeProposal", "MODES",
-           "OMEGA0_PRIORS", "BAYES_FACTOR_PRIORS", "A_PRIOR_RANGE_NM", "with_model_error"]
+           "OMEGA0_PRIORS", "BAYES_FACTOR_PRIORS", "A_PRIOR_RANGE_NM", "with_model_error",
+           "evidence_in_words"]
 
 _LOG_2PI = np.log(2.0 * np.pi)
 
@@ -126,6 +127,19 @@ def with_model_error(observation, c_over_a=0.0, phi=0.0):
                        ac_corr=observation.ac_corr * observation.c_err / c_err,
                        phi_apolar=observation.phi_apolar,
                        phi_err=float(np.hypot(observation.phi_err, phi)))
+
+
+def evidence_in_words(odds):
+    """Kass & Raftery (1995) scale for odds >= 1 (a Bayes factor or a ratio of mode
+    probabilities): < 3 not worth more than a bare mention, 3-20 positive, 20-150 strong,
+    > 150 very strong."""
+    if not np.isfinite(odds) or odds >= 150:
+        return "very strong"
+    if odds >= 20:
+        return "strong"
+    if odds >= 3:
+        return "positive"
+    return "not worth more than a bare mention"
 
 
 @dataclass(frozen=True)
