@@ -259,3 +259,42 @@ def test_profile_reader_raises_nothing_but_data_format_errors(tmp_path, rows):
     except DataFormatError:
         return
     assert np.all(np.abs(p.I) <= 1e12 * p.sigma) and np.all(p.sigma > 0)
+
+
+# -- the fast commands' options, fuzzed ----------------------------------------------------
+_value = st.one_of(st.floats(allow_nan=True, allow_infinity=True).map(repr),
+                   st.sampled_from(["0", "-1", "1", "0.5", "1e-320", "1e308", "", "x", "0x1",
+                                    "nan", "-inf", "1e", "--json", "ss", "g", "\x1b[31m"]))
+_FAST_COMMANDS = [
+    lambda f, v, w: ["family", f, "--omega0", v],
+    lambda f, v, w: ["family", f, "--omega0", v, "--json"],
+    lambda f, v, w: ["family", f],
+    lambda f, v, w: ["omega0", f, "--c-over-a", v],
+    lambda f, v, w: ["landmarks", f, "--json"],
+    lambda f, v, w: ["cmc-table", f, "--omega0", v, "--h-times-a", w],
+    lambda f, v, w: ["cmc-table", f, "--omega0", v, "--h-times-a", w, "--json"],
+]
+
+
+@settings(max_examples=120, derandomize=True, deadline=None, database=None,
+          suppress_health_check=[HealthCheck.function_scoped_fixture])
+@given(command=st.sampled_from(_FAST_COMMANDS),
+       family=st.sampled_from(["ss", "ht", "p", "d", "gyroid", "H'-T", "tet", "", "x" * 300]),
+       value=_value, other=_value)
+def test_fast_commands_answer_or_refuse_in_one_line(capsys, command, family, value, other):
+    # Whatever the values, a fast command answers (exit 0, output on stdout) or refuses: exit
+    # 2 with one "phasefit: error:" line (argparse's usage line before it for a malformed
+    # option), never a traceback; and no control character reaches the terminal.
+    try:
+        code = main(command(family, value, other))
+    except SystemExit as exc:             # argparse: a malformed option or value
+        code = exc.code
+    out = capsys.readouterr()
+    assert code in (0, 2), (code, out.err)
+    assert "Traceback" not in out.err
+    assert "\x1b" not in out.out + out.err
+    if code == 0:
+        assert out.out and not out.err.strip().startswith("phasefit: error")
+    else:
+        assert out.err.strip().splitlines()[-1].startswith("phasefit: error: ") \
+            or "error:" in out.err.strip().splitlines()[-1], out.err
