@@ -27,7 +27,7 @@ import numpy as np
 
 from ..minimal import load_table
 
-__all__ = ["chi2_min", "bootstrap_p_value", "candidate_members"]
+__all__ = ["chi2_min", "bootstrap_p_value", "candidate_members", "resampled_stretches"]
 
 #: Spacing of the candidate members along a curve, in standard errors.
 _STEP = 0.05
@@ -56,6 +56,43 @@ def _lattice_variance(obs, ratio):
             + ratio ** 2 * obs.a_err ** 2)
 
 
+def resampled_stretches(keep, omega0, ratio, phi, sd_ratio, phi_err, step):
+    """The stretches of a family curve where ``keep`` holds (one node beyond each end),
+    each resampled every ``step`` standard errors of arc length in the (c/a, φ) plane.
+
+    Parameters
+    ----------
+    keep : (N,) bool ndarray
+        Nodes of the curve to keep.
+    omega0, ratio, phi : (N,) ndarrays
+        The curve's nodes: ω0, c/a and φ_apolar there.
+    sd_ratio : (N,) ndarray
+        Standard error of c/a at each node (taken at each step's midpoint).
+    phi_err : float
+        Standard error of φ_apolar.
+    step : float
+        Spacing of the new nodes, in standard errors.
+
+    Returns
+    -------
+    list of (M,) ndarrays
+        The ω0 of the new nodes, one array (at least 3 nodes) per stretch.
+    """
+    if not keep.any():
+        return []
+    keep = keep | np.roll(keep, 1) | np.roll(keep, -1)
+    edges = np.diff(np.concatenate([[0], keep.astype(int), [0]]))
+    out = []
+    for start, stop in zip(np.nonzero(edges == 1)[0], np.nonzero(edges == -1)[0]):
+        seg = slice(start, stop)
+        sd_mid = 0.5 * (sd_ratio[seg][1:] + sd_ratio[seg][:-1])
+        arc = np.concatenate([[0.0], np.cumsum(np.hypot(np.diff(ratio[seg]) / sd_mid,
+                                                        np.diff(phi[seg]) / phi_err))])
+        n = max(3, int(np.ceil(arc[-1] / step)) + 1)
+        out.append(np.interp(np.linspace(0.0, arc[-1], n), arc, omega0[seg]))
+    return out
+
+
 def candidate_members(model, centre, radius):
     """Members (ω0, k) placed every 0.05 σ along both assignment curves within ``radius``
     standard errors of ``centre = (a, c/a, φ_apolar)`` in the (c/a, φ) plane.
@@ -71,21 +108,10 @@ def candidate_members(model, centre, radius):
     out_w, out_k = [], []
     for k in (0, 1):
         phi = phi_second if k == 1 else 1.0 - phi_second
-        dist = np.hypot((ratio - r0) / sd_r, (phi - p0) / obs.phi_err)
-        keep = dist <= radius
-        if not keep.any():
-            continue
-        keep = keep | np.roll(keep, 1) | np.roll(keep, -1)       # one node beyond each end
-        edges = np.diff(np.concatenate([[0], keep.astype(int), [0]]))
-        for start, stop in zip(np.nonzero(edges == 1)[0], np.nonzero(edges == -1)[0]):
-            seg = slice(start, stop)
-            # Arc length in standard errors (σ of c/a taken at each step's midpoint).
-            sd_mid = 0.5 * (sd_r[seg][1:] + sd_r[seg][:-1])
-            step = np.hypot(np.diff(ratio[seg]) / sd_mid, np.diff(phi[seg]) / obs.phi_err)
-            arc = np.concatenate([[0.0], np.cumsum(step)])
-            n = max(3, int(np.ceil(arc[-1] / _STEP)) + 1)
-            out_w.append(np.interp(np.linspace(0.0, arc[-1], n), arc, w[seg]))
-            out_k.append(np.full(n, k))
+        keep = np.hypot((ratio - r0) / sd_r, (phi - p0) / obs.phi_err) <= radius
+        for nodes in resampled_stretches(keep, w, ratio, phi, sd_r, obs.phi_err, _STEP):
+            out_w.append(nodes)
+            out_k.append(np.full(len(nodes), k))
     omega0, k = np.concatenate(out_w), np.concatenate(out_k)
     return omega0, k, model.c_over_a.unchecked(omega0), model.phi_apolar(omega0, k)
 

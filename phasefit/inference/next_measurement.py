@@ -44,6 +44,7 @@ sample's seed), so the hint is reproducible under ``--seed``.
 import numpy as np
 
 from ..families import get_family
+from .calibration import resampled_stretches
 from .likelihood import MODES, FamilyModel, Observation
 
 __all__ = ["next_measurement", "candidate_odds", "reach_probability", "TARGET_ODDS",
@@ -154,17 +155,7 @@ def _nodes(model, ratio_box, phi_box, sd_ratio_of, phi_err):
         phi = phi_second if k == 1 else 1.0 - phi_second
         keep = near_r & (phi >= phi_box[0] - _NODE_REACH * phi_err) & \
             (phi <= phi_box[1] + _NODE_REACH * phi_err)
-        if not keep.any():
-            continue
-        keep = keep | np.roll(keep, 1) | np.roll(keep, -1)       # one node beyond each end
-        edges = np.diff(np.concatenate([[0], keep.astype(int), [0]]))
-        for start, stop in zip(np.nonzero(edges == 1)[0], np.nonzero(edges == -1)[0]):
-            seg = slice(start, stop)
-            sd_mid = 0.5 * (sd_r[seg][1:] + sd_r[seg][:-1])
-            step = np.hypot(np.diff(ratio[seg]) / sd_mid, np.diff(phi[seg]) / phi_err)
-            arc = np.concatenate([[0.0], np.cumsum(step)])
-            n = max(3, int(np.ceil(arc[-1] / _NODE_STEP)) + 1)
-            nodes = np.interp(np.linspace(0.0, arc[-1], n), arc, w[seg])
+        for nodes in resampled_stretches(keep, w, ratio, phi, sd_r, phi_err, _NODE_STEP):
             if nodes[0] < model.omega0_peak < nodes[-1]:
                 nodes = np.union1d(nodes, [model.omega0_peak])
             out.append((k, nodes))
