@@ -399,8 +399,8 @@ def _cmd_cmc_table(args):
     if args.json:
         print_json(result)
         return 0
-    words = {"fold": "fold in H", "end": "end of the exact-mesh continuation",
-             "limit": "the build's limit |H·a| <= 0.1"}
+    from ..cmc import EDGE_KIND_WORDS as words
+
     print(f"{fam.name} omega0 = {args.omega0:g}, c/a = {result['c_over_a']:.6g} (fixed), from "
           f"the shipped CMC table; H in units of 1/a, positive towards {fam.labyrinths[1]}")
     print(f"  H·a {args.h_times_a:+.5f}  phi({fam.labyrinths[1]}) {phi:.7f}  sigma {sigma:.7f}")

@@ -209,11 +209,19 @@ def _cmd_tables_build_cmc(args):
         raise PhasefitError("--out and --into-package exclude each other")
     if args.out == "" or args.cache == "":
         raise PhasefitError("--out/--cache: expected a folder name, got an empty string")
-    out = Path(args.out) if args.out else _package_data_dir("phasefit.cmc.data")
+    from ..atomic import check_file_place
+    from ..report import ReportFolder
+
+    # The places are checked before the minutes of solving, as for the other tables.
+    folder = None
+    if args.out is not None:
+        folder = ReportFolder(args.out, args.force, what="tables folder").check()
+        out = folder.out
+    else:
+        out = _package_data_dir("phasefit.cmc.data")
+        for key in FAMILIES:
+            check_file_place(out / cmc_table_filename(key), args.force, "table file")
     targets = [(key, out / cmc_table_filename(key)) for key in FAMILIES]
-    existing = [str(p) for _, p in targets if p.exists()]
-    if existing and not args.force:
-        raise PhasefitError(f"{', '.join(existing)} already exist(s); pass --force to overwrite")
     cache = Path(args.cache)
     cpu0, wall0 = time.process_time(), time.perf_counter()
     tables = []
@@ -228,11 +236,14 @@ def _cmd_tables_build_cmc(args):
             table, _ = build_cmc_table(key, cache / key, refine_rounds=args.refine_rounds,
                                        progress=progress)
         tables.append((path, table))
-    out.mkdir(parents=True, exist_ok=True)
+    if folder is not None:
+        with folder.staging({"command": "tables build --cmc"}):
+            for path, table in tables:
+                write_cmc_table(table, folder.path(path.name))
+    else:
+        for path, table in tables:          # both built before either installed file changes
+            write_cmc_table(table, path, overwrite=True)
     for path, table in tables:
-        tmp = path.with_name(path.name + ".tmp")
-        write_cmc_table(table, tmp)
-        tmp.replace(path)
         p = table.provenance
         print(f"wrote {path} ({len(table.omega0)} omega0 x {len(table.xi)} xi x 2 sides, omega0 "
               f"in [{p['omega0_min']:g}, {p['omega0_max']:g}]; held-out accuracy: phi "

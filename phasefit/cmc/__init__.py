@@ -31,7 +31,7 @@ from .fourier_solve import S_C, S_H, S_PHI, solve_cmc
 from .mesh_branch import BranchExtremum, DiscreteBranch, DiscreteBranchPoint, discrete_branch
 from .mesh_reference import ReferencePoint, reference_points
 from .mesh_solve import COMPANION_EDGE_LENGTH, DiscreteCMC, discrete_cmc
-from .tables import CMCTable, cmc_table, cmc_table_filename, read_cmc_table, write_cmc_table
+from .tables import EDGE_KIND_WORDS, CMCTable, cmc_table, cmc_table_filename, read_cmc_table, write_cmc_table
 from .table_build import TABLE_PHI_TARGET, TABLE_SIGMA_REL_TARGET, build_cmc_table
 from .pinches import Neck, cross_neck, narrowest_neck, neck_at, necks, open_neck
 
@@ -43,7 +43,7 @@ __all__ = [
     "with_coefficients", "S_C", "S_H", "S_PHI", "solve_cmc",
     "BranchExtremum", "DiscreteBranch", "DiscreteBranchPoint", "discrete_branch",
     "ReferencePoint", "reference_points", "COMPANION_EDGE_LENGTH", "DiscreteCMC", "discrete_cmc",
-    "CMCTable", "cmc_table", "cmc_table_filename", "read_cmc_table", "write_cmc_table",
+    "CMCTable", "EDGE_KIND_WORDS", "cmc_table", "cmc_table_filename", "read_cmc_table", "write_cmc_table",
     "build_cmc_table", "TABLE_PHI_TARGET", "TABLE_SIGMA_REL_TARGET",
     "Neck", "cross_neck", "narrowest_neck", "neck_at", "necks", "open_neck",
 ]

@@ -40,10 +40,12 @@ from pathlib import Path
 
 import numpy as np
 
+from ..atomic import write_file_atomically
 from ..errors import DataFormatError, OutOfRangeError
 from ..families import get_family
 
-__all__ = ["CMCTable", "cmc_table", "read_cmc_table", "write_cmc_table", "cmc_table_filename",
+__all__ = ["CMCTable", "EDGE_KIND_WORDS", "cmc_table", "read_cmc_table", "write_cmc_table",
+           "cmc_table_filename",
            "CMC_TABLE_COLUMNS", "SIDES"]
 
 #: Columns of a CMC table file, in order. ``side`` is −1 (H < 0) or +1 (H > 0); ``edge_kind``
@@ -193,9 +195,10 @@ class CMCTable:
         return lo, hi
 
     def edge_kind(self, omega0):
-        """How each side ends at ω0: (kind of lo, kind of hi), each ``"fold"`` when both
-        neighbouring nodes end at a fold in H, else ``"end"`` or ``"limit"`` (the kind of
-        the node that is not a fold)."""
+        """How each side ends at ω0: (kind of lo, kind of hi), each the kind both
+        neighbouring nodes share (``"fold"``, ``"end"`` or ``"limit"``, or that of the node
+        itself at a node), else ``"between"``: an edge interpolated between nodes that end
+        differently, which is neither a fold nor the build's limit."""
         w = float(omega0)
         self._check_omega0(np.asarray(w))
         k = int(np.clip(np.searchsorted(self.omega0, w) - 1, 0, len(self.omega0) - 2))
@@ -206,7 +209,7 @@ class CMCTable:
                 pair = {self.edge_kinds[s][k]}
             elif w == self.omega0[k + 1]:
                 pair = {self.edge_kinds[s][k + 1]}
-            out.append("fold" if pair == {"fold"} else sorted(pair - {"fold"})[0])
+            out.append(pair.pop() if len(pair) == 1 else "between")
         return tuple(out)
 
     def _coordinates(self, omega0, h_times_a):
@@ -285,8 +288,11 @@ class CMCTable:
         return float(out) if np.ndim(out) == 0 else out
 
 
-_KIND_WORDS = {"fold": "the first fold in H", "end": "where the exact-mesh continuation ended",
-               "limit": "the build's limit |H·a| <= 0.1"}
+#: How a side of the tabled region ends, in words (:meth:`CMCTable.edge_kind`).
+EDGE_KIND_WORDS = {"fold": "the first fold in H", "end": "where the exact-mesh continuation ended",
+                   "limit": "the build's limit |H·a| <= 0.1",
+                   "between": "interpolated between neighbouring omega0 whose ends differ"}
+_KIND_WORDS = EDGE_KIND_WORDS
 
 
 def _expit(x):
@@ -317,8 +323,10 @@ def _build_splines(table):
     return out
 
 
-def write_cmc_table(table, path):
-    """Write a :class:`CMCTable` as CSV with its JSON provenance line."""
+def write_cmc_table(table, path, overwrite=False):
+    """Write a :class:`CMCTable` as CSV with its JSON provenance line, whole or not at all
+    (:func:`phasefit.atomic.write_file_atomically`: never through a link; an existing file
+    only with ``overwrite``)."""
     lines = ["# " + json.dumps(table.provenance, sort_keys=True), ",".join(CMC_TABLE_COLUMNS)]
     for s, sign in SIDES:
         v = table.values[s]
@@ -329,7 +337,7 @@ def write_cmc_table(table, path):
                         v["phi_error"][i, j], v["sigma_error"][i, j]]
                 lines.append(",".join(repr(float(n)) for n in nums) + ","
                              + table.edge_kinds[s][i])
-    Path(path).write_text("\n".join(lines) + "\n", encoding="utf-8")
+    write_file_atomically(path, "\n".join(lines) + "\n", overwrite, "CMC table")
 
 
 def _parse(text, source):

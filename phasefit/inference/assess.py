@@ -454,7 +454,11 @@ class SampleAssessment:
                 f"the CSV's a, a_err, c, c_err, ac_corr are not used")
         if self.verdict is not None:
             d["verdict"], d["reason"] = self.verdict, self.reason
-        d["results"] = [r.as_dict() for r in self.results + self.cubic_results]
+        # The cubic surfaces' results beside the genus-4 ones, not among them: a reader of
+        # `results` meets the keys it knows for every entry.
+        d["results"] = [r.as_dict() for r in self.results]
+        if self.cubic_results:
+            d["cubic_results"] = [r.as_dict() for r in self.cubic_results]
         if self.cubic_comparison is not None:
             d["cubic_comparison"] = self.cubic_comparison
         lg = self.bayes_factor_log10

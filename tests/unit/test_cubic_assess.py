@@ -175,15 +175,17 @@ def test_cli_json_keys_of_cubic_results(tmp_path, capsys):
     out = capsys.readouterr().out
     assert code == 0
     g1, u1 = json.loads(out)["samples"]
-    assert [(r["family"], r["model"]) for r in g1["results"]] == [("g", "monolayer"),
-                                                                   ("g", "film")]
-    film = g1["results"][1]
+    # The cubic results beside the genus-4 ones (none here), never among them.
+    assert g1["results"] == [] and u1["results"] == []
+    assert [(r["family"], r["model"]) for r in g1["cubic_results"]] == [("g", "monolayer"),
+                                                                         ("g", "film")]
+    film = g1["cubic_results"][1]
     assert set(film["L_nm"]) >= {"median", "q16", "q84"}
     assert film["film_thickness_limit_over_a"] == pytest.approx(0.188236, abs=1e-6)
     assert set(film["phi_film"]) >= {"median", "q16", "q84"}
     assert {m["assignment"] for m in film["modes"]} == {"apolar film", "polar film"}
-    assert g1["results"][0]["phi_apolar"] == 0.5
-    assert {r["family"] for r in u1["results"]} == {"p", "d", "g"}
+    assert g1["cubic_results"][0]["phi_apolar"] == 0.5
+    assert {r["family"] for r in u1["cubic_results"]} == {"p", "d", "g"}
     table = u1["cubic_comparison"]
     assert len(table["candidates"]) == 6
     assert sum(c["probability"] for c in table["candidates"]) == pytest.approx(1.0)
@@ -217,7 +219,8 @@ def test_peaks_of_a_gyroid_pick_the_g_surface(tmp_path, capsys):
     table = sample["cubic_comparison"]
     assert table["best"]["surface"] == "G" and table["includes_peak_evidence"]
     assert {c["surface"] for c in table["candidates"]} >= {"G", "S'-S''", "H'-T"}
-    film = next(r for r in sample["results"] if r.get("model") == "film"
+    assert {r["family"] for r in sample["results"]} == {"ss", "ht"}
+    film = next(r for r in sample["cubic_results"] if r.get("model") == "film"
                 and r["family"] == "g")
     assert film["cell_from_peaks"]["a"] == pytest.approx(12.0, rel=2e-3)
     cells = cubic_cells(index_peaks(q, e))
@@ -225,6 +228,6 @@ def test_peaks_of_a_gyroid_pick_the_g_surface(tmp_path, capsys):
     if ("p", "film") in rows:
         assert rows[("g", "film")] - rows[("p", "film")] == pytest.approx(
             cells["cubic-Ia3d"]["log_peak_evidence"] - cells["cubic-Im3m"]["log_peak_evidence"]
-            + (film["log_evidence"] - next(r for r in sample["results"] if r.get("model") ==
+            + (film["log_evidence"] - next(r for r in sample["cubic_results"] if r.get("model") ==
                                            "film" and r["family"] == "p")["log_evidence"]),
             abs=1e-6)
