@@ -68,18 +68,15 @@ def check_file_place(path, overwrite=False, what="file"):
 def stage_beside(path):
     """A new empty file beside ``path`` (same folder, hence same file system) to write into.
 
-    Its permissions are those of a file created by ``open`` (0666 less the umask), not
-    ``mkstemp``'s 0600, since it becomes the output itself.
+    It is ``mkstemp``'s (owner read-write) while it is written; :func:`commit_stage` gives it
+    the permissions of a file created by ``open`` (0666 less the umask) before it becomes the
+    output (set earlier, a umask without the owner's write bit would make the stage
+    unwritable).
     """
     path = Path(path)
     fd, name = tempfile.mkstemp(prefix=f".{path.name}.tmp-", suffix=path.suffix,
                                 dir=path.absolute().parent)
-    try:
-        umask = os.umask(0)
-        os.umask(umask)
-        os.fchmod(fd, 0o666 & ~umask)
-    finally:
-        os.close(fd)
+    os.close(fd)
     return Path(name)
 
 
@@ -89,7 +86,10 @@ def commit_stage(stage, path):
     The data reaches the disk before the name points at it (``fsync`` of the file), and the
     rename itself after (``fsync`` of the folder, where the system allows it).
     """
+    umask = os.umask(0)
+    os.umask(umask)
     with open(stage, "rb+") as fh:
+        os.fchmod(fh.fileno(), 0o666 & ~umask)
         os.fsync(fh.fileno())
     os.replace(stage, path)
     try:

@@ -243,13 +243,17 @@ def _cmd_tables_build_cmc(args):
     else:
         for path, table in tables:          # both built before either installed file changes
             write_cmc_table(table, path, overwrite=True)
+    def accuracy(x):          # None: no held-out omega0 could be solved
+        return "not measured" if x is None else f"{x:.1e}"
+
     for path, table in tables:
         p = table.provenance
         print(f"wrote {path} ({len(table.omega0)} omega0 x {len(table.xi)} xi x 2 sides, omega0 "
               f"in [{p['omega0_min']:g}, {p['omega0_max']:g}]; held-out accuracy: phi "
-              f"{p['phi_accuracy']:.1e} (target {p['phi_target']:.0e}), sigma "
-              f"{p['sigma_rel_accuracy']:.1e} relative (target {p['sigma_rel_target']:.0e}); "
-              f"build CPU {p['build_cpu_seconds'] / 60:.1f} min in all)")
+              f"{accuracy(p['phi_accuracy'])} (target {p['phi_target']:.0e}), sigma "
+              f"{accuracy(p['sigma_rel_accuracy'])} relative (target "
+              f"{p['sigma_rel_target']:.0e}); build CPU {p['build_cpu_seconds'] / 60:.1f} min "
+              f"in all)")
     print(f"this run: {(time.process_time() - cpu0) / 60:.1f} min CPU, "
           f"{(time.perf_counter() - wall0) / 60:.1f} min wall (solves found in {cache} were "
           f"not repeated)")
@@ -284,7 +288,8 @@ def _cmd_tables_check_cmc(args):
         good = worst_phi <= TABLE_PHI_TARGET and worst_sigma <= TABLE_SIGMA_REL_TARGET
         ok &= good
         print(f"{FAMILIES[key].name}: worst phi {worst_phi:.1e} (target "
-              f"{TABLE_PHI_TARGET:.0e}), sigma {worst_sigma:.1e} relative (target {TABLE_SIGMA_REL_TARGET:.0e})")
+              f"{TABLE_PHI_TARGET:.0e}), sigma {worst_sigma:.1e} relative (target "
+              f"{TABLE_SIGMA_REL_TARGET:.0e})")
     print("OK" if ok else "FAILED: table error above target")
     return 0 if ok else 1
 

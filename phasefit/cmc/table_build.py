@@ -158,38 +158,6 @@ def cached_branch_samples(cache_dir, family, omega0, edge_length, s_limit=S_LIMI
     return data, False
 
 
-def _branch_arrays(samples):
-    """One branch through s = 0 up to the first folds: (s, H, φ, σ) arrays ordered by s and
-    the monotone stretch's ends (s_lo, s_hi) and the fold or end per H sign."""
-    neg = np.array(samples["negative"]["points"])[1:][::-1]
-    pos = np.array(samples["positive"]["points"])
-    pts = np.vstack([neg, pos]) if len(neg) else pos
-    ends = {}
-    for side in ("positive", "negative"):
-        d = samples[side]
-        last = np.array(d["points"][-1])
-        ends[side] = (np.array(d["fold"]), "fold") if d["fold"] is not None else (
-            last, "limit" if str(d["end"]).startswith("|s|") else "end")
-    for side, (p, kind) in list(ends.items()):
-        if kind == "fold":
-            pts = np.vstack([pts, p])
-    order = np.argsort(pts[:, 0])
-    pts = pts[order]
-    keep = np.concatenate([[True], np.diff(pts[:, 0]) > 1e-12])
-    return pts[keep], ends
-
-
-def _h_sides(ends):
-    """Which direction of s carries H > 0 ("hi") and which H < 0 ("lo")."""
-    h_pos = ends["positive"][0][1]
-    h_neg = ends["negative"][0][1]
-    if h_pos > 0 and h_neg < 0:
-        return {"hi": "positive", "lo": "negative"}
-    if h_pos < 0 and h_neg > 0:
-        return {"hi": "negative", "lo": "positive"}
-    return None
-
-
 def node_values(fine, coarse, xi, margin=EDGE_MARGIN, h_cap=H_CAP):
     """Table values at one ω0 from the branches on the meshes h (``fine``) and 2h.
 
@@ -520,10 +488,10 @@ def build_cmc_table(family, cache_dir, nodes=FIRST_NODES, refine_rounds=2,
                           "cubic (PCHIP) in logit omega0; phi0, sigma0 from the minimal "
                           "tables"),
         "edge_margin": EDGE_MARGIN, "s_limit": S_LIMIT,
-        "phi_accuracy": max(r["phi_error"] for r in records),
-        "sigma_rel_accuracy": max(r["sigma_rel_error"] for r in records),
-        "edge_overreach_max": max(r["overreach"] for r in records),
-        "edge_accuracy": max(r["edge_error"] for r in records),
+        "phi_accuracy": max((r["phi_error"] for r in records), default=None),
+        "sigma_rel_accuracy": max((r["sigma_rel_error"] for r in records), default=None),
+        "edge_overreach_max": max((r["overreach"] for r in records), default=None),
+        "edge_accuracy": max((r["edge_error"] for r in records), default=None),
         "phi_target": TABLE_PHI_TARGET, "sigma_rel_target": TABLE_SIGMA_REL_TARGET,
         "accuracy_method": (f"largest |table - fresh solve| over {len(records)} held-out "
                             f"omega0 (the logit-midpoint of every gap, its branches solved "

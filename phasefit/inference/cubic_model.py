@@ -556,9 +556,17 @@ def cubic_comparison(results, peak_evidence=None, families=None):
                       "log10_bayes_factor_other_prior": float(lg_other),
                       "flagged": bool(abs(lg_other - lg) > math.log10(2.0))})
     best = rows[top]
+    # The lead among the candidates the data do not reject (None if all are): what a summary
+    # names, since the highest evidence may belong to a rejected model.
+    live = [row for row in rows if row["verdict"] == "consistent"]
+    lead = max(live, key=lambda row: row["log_evidence"]) if live else None
     return {"candidates": rows,
             "best": {"family": best["family"], "surface": best["surface"],
-                     "model": best["model"], "probability": best["probability"]},
+                     "model": best["model"], "probability": best["probability"],
+                     "verdict": best["verdict"]},
+            "best_consistent": None if lead is None else {
+                "family": lead["family"], "surface": lead["surface"], "model": lead["model"],
+                "probability": lead["probability"]},
             "monolayer_vs_film": pairs,
             "prior": "equal prior odds of every candidate; film: " + FILM_PRIORS["uniform_L"],
             "other_prior": ("film: " + FILM_PRIORS["uniform_phi_film"]

@@ -64,7 +64,6 @@ _MIRROR_Y = np.diag([1.0, -1.0, 1.0])
 #: about x).
 _ROT_I = np.array([[0.0, -1.0, 0.0], [1.0, 0.0, 0.0], [0.0, 0.0, 1.0]])
 _ROT_INV = np.diag([1.0, -1.0, -1.0])
-_LIMIT_TRIANGLES = 2e7
 
 
 @dataclass(frozen=True)

@@ -269,7 +269,7 @@ def film_thickness_limit(name, order=CUBIC_DEFAULT_ORDER):
     The parallel surfaces at distance ℓ stay regular while ℓ < 1/√|K|_max. With
     K = −4 |ζ⁸ − 14ζ⁴ + 1| / (1 + |ω|²)⁴ (Weierstrass units) the maximum |K| = 4 is reached at
     ω = 0 and at the other points whose normal is a cube axis, so ℓ_max = 1/2 and
-    L/a ≤ 1/(2a). (Whether film faces from opposite sides of a channel meet before that is a
+    L/a ≤ 1/(2 a_W), a_W the lattice parameter in Weierstrass units. (Whether film faces from opposite sides of a channel meet before that is a
     global question this bound does not decide; for P, D and G the channels are wider.)
     """
     return 0.5 / cubic_lattice_parameters(order)[_cubic(name).key]

@@ -103,7 +103,9 @@ def cubic_overview_cells(assessment):
     """(best candidate text, Bayes text) of the overview row for a sample with cubic
     results only."""
     comp = assessment.cubic_comparison
-    best = comp["best"]
+    best = comp["best_consistent"]
+    if best is None:
+        return "- (no candidate consistent)", "-"
     pairs = {p["family"]: p for p in comp["monolayer_vs_film"]}
     pair = pairs.get(best["family"])
     bayes = "-" if pair is None else (

@@ -206,3 +206,27 @@ def test_node_values_extrapolate_at_fixed_xi():
     assert np.allclose(v["hi"]["phi_error"], np.abs(phi_on(0.007) - phi_on(0.014)) / 3,
                        atol=1e-12)
     assert np.allclose(v["hi"]["phi_fine"], phi_on(0.007), atol=1e-10)
+
+
+def test_written_table_reads_back_and_is_never_overwritten_unasked(tmp_path):
+    # write_cmc_table -> read_cmc_table gives the same interpolant (the CSV carries every
+    # digit: repr of floats); an existing file is replaced only when asked, and never through
+    # a link.
+    from phasefit.cmc import cmc_table, read_cmc_table, write_cmc_table
+    from phasefit.errors import PhasefitError
+
+    table = cmc_table("ss")
+    path = tmp_path / "ss_cmc.csv"
+    write_cmc_table(table, path)
+    again = read_cmc_table(path)
+    w, h = np.array([0.65, 0.8, 0.9]), np.array([-0.05, 0.02, 0.08])
+    assert np.array_equal(again.phi(w, h), table.phi(w, h))
+    assert np.array_equal(again.sigma(w, h), table.sigma(w, h))
+    with pytest.raises(PhasefitError, match="already exists"):
+        write_cmc_table(table, path)
+    link = tmp_path / "link.csv"
+    link.symlink_to(path)
+    with pytest.raises(PhasefitError):
+        write_cmc_table(table, link, overwrite=True)
+    write_cmc_table(table, path, overwrite=True)
+    assert [p.name for p in tmp_path.iterdir() if ".tmp" in p.name] == []
