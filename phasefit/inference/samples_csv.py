@@ -658,8 +658,10 @@ def _parse_row(record, line, default_unit, cell_from_peaks=False, header_units=N
     else:
         a = _number(record, "a", positive=True)
         a_err = _number(record, "a_err", positive=True)
-        # A cubic cell has one length: c may be left empty (then not used).
-        c_optional = bool(surfaces) and not (families and record.get("c", ""))
+        # A cubic cell has one length: c may be left empty (then not used); so may it for a
+        # lattice nothing judges (not applicable: no length is used).
+        c_optional = (bool(surfaces) and not (families and record.get("c", ""))) \
+            or not (families or surfaces)
         c = _number(record, "c", positive=True, optional=c_optional)
         c_err = _number(record, "c_err", positive=True, optional=c is None)
         if c is None and record.get("c_err", ""):

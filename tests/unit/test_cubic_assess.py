@@ -231,3 +231,13 @@ def test_peaks_of_a_gyroid_pick_the_g_surface(tmp_path, capsys):
             + (film["log_evidence"] - next(r for r in sample["cubic_results"] if r.get("model") ==
                                            "film" and r["family"] == "p")["log_evidence"]),
             abs=1e-6)
+
+
+def test_a_lattice_nothing_judges_needs_no_c(tmp_path, capsys):
+    # docs/cubic.md: Pm-3n and Fd-3m stay not applicable, and a cubic cell has one length;
+    # such a row (and a lamellar one) with c empty is not applicable, not a row error.
+    path = _csv(tmp_path, ["A,Pm-3n,12,0.1,,,0.5,0.02", "B,lamellar,5,0.1,,,0.5,0.02"])
+    code = main(["assess", str(path), "--out", str(tmp_path / "r"), "--no-plots", "--json"])
+    samples = json.loads(capsys.readouterr().out)["samples"]
+    assert code == 0
+    assert [s["verdict"] for s in samples] == ["not applicable", "not applicable"]
