@@ -171,9 +171,10 @@ def test_ctrl_c_one_line_exit_130_previous_report_intact(tmp_path, jobs):
     assert subprocess.run(cmd + [str(csv(tmp_path, ["S1", "S2"], "old.csv"))],
                           capture_output=True, cwd=tmp_path).returncode == 0
     before = snapshot(rep)
-    # Far more samples than the run reaches before the signal (about 0.2 s each): the run
-    # must still be going when the first staged chains appear and Ctrl-C follows.
-    path = csv(tmp_path, [f"S{i}" for i in range(400)])
+    # More samples than the run reaches before the signal (about 0.2 s each, some 25 s in
+    # all): the run must still be going when the first staged chains appear and Ctrl-C
+    # follows, and must end within the wait below even if the signal were missed.
+    path = csv(tmp_path, [f"S{i}" for i in range(120)])
     # A job started in the background of a non-interactive shell (as CI may run the suite)
     # inherits SIGINT ignored, and Python then never raises KeyboardInterrupt: give the child
     # the default disposition, as a terminal's foreground job has.
