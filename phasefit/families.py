@@ -113,6 +113,13 @@ def _normalised(name):
     return str(name).strip().lower().replace("\u2032", "'").replace("\u2033", "''")
 
 
+def _family_for(key):
+    for fam in FAMILIES.values():
+        if key in fam.aliases:
+            return fam
+    return None
+
+
 def get_family(name) -> Family:
     """Return the :class:`Family` for any accepted name (case-insensitive).
 
@@ -131,9 +138,9 @@ def get_family(name) -> Family:
     if isinstance(name, Family):
         return name
     key = _normalised(name)
-    for fam in FAMILIES.values():
-        if key in fam.aliases:
-            return fam
+    fam = _family_for(key)
+    if fam is not None:
+        return fam
     cubic = _cubic_for(key)
     if cubic is not None:
         raise UnknownFamilyError(
@@ -214,10 +221,7 @@ def get_surface(name):
     if isinstance(name, (Family, CubicSurface)):
         return name
     key = _normalised(name)
-    for fam in FAMILIES.values():
-        if key in fam.aliases:
-            return fam
-    cubic = _cubic_for(key)
-    if cubic is not None:
-        return cubic
+    found = _family_for(key) or _cubic_for(key)
+    if found is not None:
+        return found
     raise UnknownFamilyError(f"unknown surface {name!r}; valid names: {', '.join(SURFACE_NAMES)}")

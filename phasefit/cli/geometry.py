@@ -113,6 +113,21 @@ def _cmd_omega0(args):
     return 0
 
 
+def _checked_places(args, data_package, filename):
+    """Where rebuilt tables go, checked before any work: the :class:`ReportFolder` of
+    ``--out`` (None with ``--into-package``) and the folder the files land in."""
+    from ..atomic import check_file_place
+    from ..report import ReportFolder
+
+    if args.out is not None:
+        folder = ReportFolder(args.out, args.force, what="tables folder").check()
+        return folder, folder.out
+    out = _package_data_dir(data_package)
+    for key in FAMILIES:
+        check_file_place(out / filename(key), args.force, "table file")
+    return None, out
+
+
 def _rebuild(args, data_package, filename, nodes, label, build, write):
     """Shared body of the table-rebuilding commands: check the outputs before any work, show
     progress, build both families, then write; the written paths with their results.
@@ -123,9 +138,6 @@ def _rebuild(args, data_package, filename, nodes, label, build, write):
     it is never replaced as a whole)."""
     from tqdm import tqdm
 
-    from ..atomic import check_file_place
-    from ..report import ReportFolder
-
     if args.out is None and not args.into_package:
         # Rewriting the installed package's data changes every later result: never by
         # default, only when asked for by name.
@@ -135,14 +147,7 @@ def _rebuild(args, data_package, filename, nodes, label, build, write):
         raise PhasefitError("--out and --into-package exclude each other")
     if args.out == "":
         raise PhasefitError("--out: expected a folder name, got an empty string")
-    folder = None
-    if args.out is not None:
-        folder = ReportFolder(args.out, args.force, what="tables folder").check()
-        out = folder.out
-    else:
-        out = _package_data_dir(data_package)
-        for key in FAMILIES:
-            check_file_place(out / filename(key), args.force, "table file")
+    folder, out = _checked_places(args, data_package, filename)
 
     def built():
         for key in FAMILIES:
@@ -209,18 +214,8 @@ def _cmd_tables_build_cmc(args):
         raise PhasefitError("--out and --into-package exclude each other")
     if args.out == "" or args.cache == "":
         raise PhasefitError("--out/--cache: expected a folder name, got an empty string")
-    from ..atomic import check_file_place
-    from ..report import ReportFolder
-
     # The places are checked before the minutes of solving, as for the other tables.
-    folder = None
-    if args.out is not None:
-        folder = ReportFolder(args.out, args.force, what="tables folder").check()
-        out = folder.out
-    else:
-        out = _package_data_dir("phasefit.cmc.data")
-        for key in FAMILIES:
-            check_file_place(out / cmc_table_filename(key), args.force, "table file")
+    folder, out = _checked_places(args, "phasefit.cmc.data", cmc_table_filename)
     targets = [(key, out / cmc_table_filename(key)) for key in FAMILIES]
     cache = Path(args.cache)
     cpu0, wall0 = time.process_time(), time.perf_counter()

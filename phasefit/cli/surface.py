@@ -16,41 +16,48 @@ A_RANGE = (1e-6, 1e6)
 MAX_CELLS = 1000
 
 
-def _cmd_surface(args):
-    from ..report import OutputFile
+def _checked_target(args):
+    """The length options and the output file checked before any meshing (both the ω0
+    families and the cubic surfaces): the output path and its :class:`OutputFile`."""
     from ..inference import LENGTH_UNITS
-    from ..mesh import (
-        MAX_TRIANGLES,
-        MESH_FORMATS,
-        cell_mesh,
-        estimated_triangles,
-        piece_mesh,
-        write_mesh,
-    )
+    from ..mesh import MESH_FORMATS
+    from ..report import OutputFile
 
-    if get_surface(args.family).key in CUBIC_SURFACES:
-        return _cmd_cubic_surface(args)
-    fam = get_family(args.family)
-    if args.omega0 is None:
-        raise PhasefitError(f"{fam.name} needs --omega0 (the family parameter)")
     if args.unit.strip().lower() not in LENGTH_UNITS:
         raise PhasefitError(f"unknown unit {args.unit!r}; expected nm or A (angstrom)")
     if args.a is not None and not args.a > 0:
         raise PhasefitError(f"--a must be a positive length, got {args.a:g}")
     if args.a is None and args.unit != "nm":
         raise PhasefitError("--unit needs --a (without --a the lengths are in units of a)")
-    if args.piece and args.cells != [1, 1, 1]:
-        raise PhasefitError("--piece and --cells exclude each other")
     out = Path(args.out)
     if out.suffix.lower().lstrip(".") not in MESH_FORMATS:
         raise PhasefitError(f"unknown mesh format {out.suffix or '(none)'!r} for {out}; "
                             f"use .stl, .obj or .ply")
-    target = OutputFile(out, args.force).check()        # before any meshing
-    cells = 1 if args.piece else math.prod(args.cells)       # exact: Python integers
-    estimate = estimated_triangles(fam, args.omega0, args.edge_length, cells)
+    return out, OutputFile(out, args.force).check()
+
+
+def _check_size(estimate):
+    """Refuse a mesh whose predicted triangle count is above the limit."""
+    from ..mesh import MAX_TRIANGLES
+
     if estimate > MAX_TRIANGLES:
         raise PhasefitError(f"that mesh would have about {estimate:.2g} triangles (limit "
                             f"{MAX_TRIANGLES:.0e}); use fewer --cells or a larger --edge-length")
+
+
+def _cmd_surface(args):
+    from ..mesh import cell_mesh, estimated_triangles, piece_mesh, write_mesh
+
+    if get_surface(args.family).key in CUBIC_SURFACES:
+        return _cmd_cubic_surface(args)
+    fam = get_family(args.family)
+    if args.omega0 is None:
+        raise PhasefitError(f"{fam.name} needs --omega0 (the family parameter)")
+    if args.piece and args.cells != [1, 1, 1]:
+        raise PhasefitError("--piece and --cells exclude each other")
+    out, target = _checked_target(args)
+    cells = 1 if args.piece else math.prod(args.cells)       # exact: Python integers
+    _check_size(estimated_triangles(fam, args.omega0, args.edge_length, cells))
     mesh = piece_mesh(fam, args.omega0, args.edge_length)
     if not args.piece:
         mesh = cell_mesh(mesh, tuple(args.cells))
@@ -71,10 +78,8 @@ def _cmd_surface(args):
 
 def _cmd_cubic_surface(args):
     """``surface p|d|g``: the conventional cubic cell (or a block) of P, D or G."""
-    from ..report import OutputFile
-    from ..inference import LENGTH_UNITS
-    from ..mesh import (DEFAULT_EDGE_LENGTH, MAX_TRIANGLES, MESH_FORMATS, cubic_cell_mesh,
-                        cubic_estimated_triangles, write_mesh)
+    from ..mesh import (DEFAULT_EDGE_LENGTH, cubic_cell_mesh, cubic_estimated_triangles,
+                        write_mesh)
 
     surface = get_surface(args.family)
     if args.omega0 is not None:
@@ -83,20 +88,9 @@ def _cmd_cubic_surface(args):
     if args.piece:
         raise PhasefitError(f"--piece is for the ss and ht families; {surface.name} is written "
                             f"as its cubic cell or a block (--cells)")
-    if args.unit.strip().lower() not in LENGTH_UNITS:
-        raise PhasefitError(f"unknown unit {args.unit!r}; expected nm or A (angstrom)")
-    if args.a is None and args.unit != "nm":
-        raise PhasefitError("--unit needs --a (without --a the lengths are in units of a)")
-    out = Path(args.out)
-    if out.suffix.lower().lstrip(".") not in MESH_FORMATS:
-        raise PhasefitError(f"unknown mesh format {out.suffix or '(none)'!r} for {out}; "
-                            f"use .stl, .obj or .ply")
-    target = OutputFile(out, args.force).check()        # before any meshing
+    out, target = _checked_target(args)
     edge = DEFAULT_EDGE_LENGTH if args.edge_length is None else args.edge_length
-    estimate = cubic_estimated_triangles(surface.key, edge, math.prod(args.cells))
-    if estimate > MAX_TRIANGLES:
-        raise PhasefitError(f"that mesh would have about {estimate:.2g} triangles (limit "
-                            f"{MAX_TRIANGLES:.0e}); use fewer --cells or a larger --edge-length")
+    _check_size(cubic_estimated_triangles(surface.key, edge, math.prod(args.cells)))
     mesh = cubic_cell_mesh(surface.key, edge, tuple(args.cells))
     if args.a is not None:
         mesh = mesh.scaled(args.a, args.unit)
