@@ -139,6 +139,16 @@ def curvature_jacobian(series, y):
     return h, dh, speed
 
 
+def _mean_curvature(g, hess):
+    """|∇f|, the unit normal, tr Hess, Hess·∇f, G = |∇f|² tr Hess − ∇f·Hess·∇f and the mean
+    curvature H = G / (2|∇f|³) of the level surface, from ∇f (N, 3) and Hess f (N, 3, 3)."""
+    gn = np.linalg.norm(g, axis=1)
+    tr = np.trace(hess, axis1=1, axis2=2)
+    hg = np.einsum("nij,nj->ni", hess, g)
+    big_g = gn ** 2 * tr - np.sum(g * hg, axis=1)
+    return gn, g / gn[:, None], tr, hg, big_g, big_g / (2.0 * gn ** 3)
+
+
 def _multi_index(*axes):
     m = [0, 0, 0]
     for a in axes:
@@ -169,12 +179,7 @@ def _jacobian_block(series, y):
                 for i, j, m in {(a, b, c), (a, c, b), (b, a, c), (b, c, a), (c, a, b),
                                 (c, b, a)}:
                     third[:, i, j, m] = value
-    gn = np.linalg.norm(g, axis=1)
-    n = g / gn[:, None]
-    tr = np.trace(hess, axis1=1, axis2=2)
-    hg = np.einsum("nij,nj->ni", hess, g)
-    big_g = gn ** 2 * tr - np.sum(g * hg, axis=1)
-    h = big_g / (2.0 * gn ** 3)
+    gn, n, tr, hg, big_g, h = _mean_curvature(g, hess)
     # each term t_j's value, gradient and Hessian (unit coefficient), (N, T) each
     t0 = t_d()
     t1 = [t_d(a) for a in range(3)]
@@ -209,12 +214,7 @@ def _wave_curvature_jacobian(series, y):
     g = -(s * amp) @ k
     kk = (k[:, :, None] * k[:, None, :]).reshape(len(k), 9)
     hess = -((c * amp) @ kk).reshape(-1, 3, 3)
-    gn = np.linalg.norm(g, axis=1)
-    n = g / gn[:, None]
-    tr = np.trace(hess, axis1=1, axis2=2)
-    hg = np.einsum("nij,nj->ni", hess, g)
-    big_g = gn ** 2 * tr - np.sum(g * hg, axis=1)
-    h = big_g / (2.0 * gn ** 3)
+    gn, n, tr, hg, big_g, h = _mean_curvature(g, hess)
     kg, khg, kn = g @ k.T, hg @ k.T, n @ k.T
     k2 = np.sum(k * k, axis=1)
     # change of G and |g| at a fixed point, per unit amplitude of each wave cos(k·y)
