@@ -114,6 +114,13 @@ def in_processes(fn, items, jobs, ordered=True, chunk=1, initializer=None, inita
                     flight.append(pool.submit(_chunk, fn, part))
                 except BrokenProcessPool:       # broken between two results: same ending
                     raise died() from None
+                except OSError:
+                    # A pool that a dead worker broke may already have closed its wake-up
+                    # pipe ("handle is closed"): the same ending, if a worker did die.
+                    processes.update(getattr(pool, "_processes", None) or {})
+                    if any(p.exitcode not in (None, 0) for p in processes.values()):
+                        raise died() from None
+                    raise
                 processes.update(getattr(pool, "_processes", None) or {})
                 return True
             return False
